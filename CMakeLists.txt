@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.25)
+project(clunk VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Exact event-driven simulation of torsional systems with clearances")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BUILD_TESTING "Build the doctest suite" ON)
+option(BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(CLUNK_WERROR "Treat warnings as errors" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(GSL REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+set(CLUNK_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(CLUNK_WERROR)
+  list(APPEND CLUNK_WARNINGS -Werror)
+endif()
+
+# One-line helper: a target with the project's warnings.
+function(clunk_warnings target)
+  target_compile_options(${target} PRIVATE ${CLUNK_WARNINGS})
+endfunction()
+
+add_subdirectory(lib)
+add_subdirectory(tools)
+
+if(BUILD_TESTING)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,23 @@
+# The clunk library: scene -> model and excitation -> solver -> solution (-> metrics, maps, reports).
+file(READ ${PROJECT_SOURCE_DIR}/doc/scenes/paper.toml PAPER_TOML)
+configure_file(clunk/scene/paper_scene.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/paper_scene.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/doc/scenes/paper.toml)
+
+add_library(clunk
+  clunk/model/model.cpp
+  clunk/model/excitation.cpp
+  clunk/model/state_space.cpp
+  clunk/model/modal.cpp
+  clunk/model/initial_state.cpp
+  clunk/scene/scene.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/paper_scene.cpp
+  clunk/solver/spectral_propagator.cpp
+  clunk/solver/event_locator.cpp
+  clunk/solver/simulate.cpp
+  clunk/solution/solution.cpp
+)
+add_library(clunk::clunk ALIAS clunk)
+target_include_directories(clunk PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+target_compile_features(clunk PUBLIC cxx_std_20)
+target_link_libraries(clunk PUBLIC Eigen3::Eigen GSL::gsl PRIVATE tomlplusplus::tomlplusplus)
+clunk_warnings(clunk)

@@ -1,0 +1,32 @@
+// Initial states: the static twist of paper eq 9-10, generalised to any number of clearances, or a given
+// state.
+//
+// Static twist: theta_bar = K_lin^-1 T(t0) with every clearance element taken as a linear spring (eq 9).
+// Then, for each clearance element e with static twist psi_bar_e, every coordinate on the side of e away
+// from ground is turned by +-1/2 sign(psi_bar_e) delta_e (eq 10: the coordinates upstream of k23). The
+// contact spring torque k (psi - sign delta/2) then equals the linear torque k psi_bar, so the shifted
+// state is in equilibrium in its contact configuration. Requires a grounded model (K_lin invertible) and
+// clearance elements that are bridges of the element graph (true of any chain).
+#pragma once
+
+#include <Eigen/Dense>
+#include <optional>
+#include <string>
+
+#include "clunk/model/excitation.hpp"
+#include "clunk/model/model.hpp"
+
+namespace clunk {
+
+struct InitialState {
+  Eigen::VectorXd theta_rad;
+  Eigen::VectorXd omega_rad_s;
+  /// Contact states, when known exactly (the static twist knows them); otherwise taken from theta.
+  std::optional<Configuration> config;
+};
+
+/// Eq 9-10 at time t0. Throws InputError (field "initial") if the static problem is not solvable.
+InitialState static_initial_state(const Model& model, const Excitation& excitation, double t0_s,
+                                  const std::string& source = "initial");
+
+}  // namespace clunk

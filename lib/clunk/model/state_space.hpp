@@ -1,0 +1,24 @@
+// First-order form of eq 1 for one contact configuration (paper eq 3).
+//
+// State x = [theta; theta_dot] (rad, rad/s). Within a configuration
+//   J theta_ddot + C theta_dot + K theta = u(t) + f        (f: clearance offsets, eq 6)
+// so x_dot = A x + [0; J^-1 (u + f)] with A = [[0, I], [-J^-1 K, -J^-1 C]].
+//
+// The solver works in the balanced state x~ = [theta; theta_dot / w0] with the velocity scale w0 (rad/s),
+// which makes both blocks of A of one magnitude (w0 near the fastest linearised frequency):
+//   A~ = [[0, w0 I], [-J^-1 K / w0, -J^-1 C]].
+#pragma once
+
+#include <Eigen/Dense>
+
+#include "clunk/model/model.hpp"
+
+namespace clunk {
+
+/// A~ for a configuration (w0 = 1 gives the unscaled A of eq 3).
+Eigen::MatrixXd state_matrix(const Model& model, const Configuration& config, double w0_rad_s = 1.0);
+
+/// A velocity scale for the balanced state: sqrt(max_i sum_e k_e / J_i) over the linearised model, or 1.
+double velocity_scale(const Model& model);
+
+}  // namespace clunk

@@ -1,0 +1,252 @@
+#include "clunk/scene/scene.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "clunk/errors.hpp"
+
+namespace clunk {
+namespace {
+
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const std::string& field, const std::string& reason) const {
+    throw InputError(source_, field, reason);
+  }
+
+  void only_keys(const toml::table& t, const std::string& path, std::initializer_list<const char*> allowed) const {
+    std::set<std::string> ok(allowed.begin(), allowed.end());
+    for (auto&& [k, v] : t)
+      if (!ok.count(std::string(k.str()))) fail(path.empty() ? std::string(k.str()) : path + "." + std::string(k.str()), "unknown key");
+  }
+
+  std::optional<double> number(const toml::table& t, const std::string& path, const char* key) const {
+    const toml::node* n = t.get(key);
+    if (!n) return std::nullopt;
+    if (auto i = n->as_integer()) return static_cast<double>(i->get());
+    if (auto f = n->as_floating_point()) {
+      if (!std::isfinite(f->get())) fail(path + "." + key, "must be finite");
+      return f->get();
+    }
+    fail(path + "." + key, "must be a number");
+  }
+  double required_number(const toml::table& t, const std::string& path, const char* key) const {
+    auto v = number(t, path, key);
+    if (!v) fail(path + "." + key, "is required");
+    return *v;
+  }
+  std::optional<std::string> string(const toml::table& t, const std::string& path, const char* key) const {
+    const toml::node* n = t.get(key);
+    if (!n) return std::nullopt;
+    if (auto s = n->as_string()) return s->get();
+    fail(path + "." + key, "must be a string");
+  }
+  std::string required_string(const toml::table& t, const std::string& path, const char* key) const {
+    auto v = string(t, path, key);
+    if (!v) fail(path + "." + key, "is required");
+    return *v;
+  }
+  std::optional<bool> boolean(const toml::table& t, const std::string& path, const char* key) const {
+    const toml::node* n = t.get(key);
+    if (!n) return std::nullopt;
+    if (auto b = n->as_boolean()) return b->get();
+    fail(path + "." + key, "must be true or false");
+  }
+  std::vector<double> numbers(const toml::table& t, const std::string& path, const char* key) const {
+    const toml::node* n = t.get(key);
+    if (!n) fail(path + "." + key, "is required");
+    const toml::array* a = n->as_array();
+    if (!a) fail(path + "." + key, "must be an array of numbers");
+    std::vector<double> out;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const toml::node& e = *a->get(i);
+      const std::string f = path + "." + key + "[" + std::to_string(i + 1) + "]";
+      if (auto v = e.as_integer()) out.push_back(static_cast<double>(v->get()));
+      else if (auto d = e.as_floating_point()) {
+        if (!std::isfinite(d->get())) fail(f, "must be finite");
+        out.push_back(d->get());
+      } else fail(f, "must be a number");
+    }
+    return out;
+  }
+  // Tables of an array-of-tables key, or a single table.
+  std::vector<const toml::table*> tables(const toml::table& t, const char* key) const {
+    std::vector<const toml::table*> out;
+    const toml::node* n = t.get(key);
+    if (!n) return out;
+    if (auto tb = n->as_table()) {
+      out.push_back(tb);
+      return out;
+    }
+    const toml::array* a = n->as_array();
+    if (!a) fail(key, "must be a table or an array of tables");
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      const toml::table* e = a->get(i)->as_table();
+      if (!e) fail(std::string(key) + "[" + std::to_string(i + 1) + "]", "must be a table");
+      out.push_back(e);
+    }
+    return out;
+  }
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+};
+
+int inertia_index(const Reader& r, const std::vector<Inertia>& in, const std::string& field, const std::string& name) {
+  for (std::size_t i = 0; i < in.size(); ++i)
+    if (in[i].name == name) return static_cast<int>(i);
+  r.fail(field, "names no inertia: '" + name + "'");
+}
+
+}  // namespace
+
+Scene parse_scene(std::string_view text, const std::string& source) {
+  Reader r(source);
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream where;
+    where << "line " << e.source().begin.line;
+    throw InputError(source, where.str(), std::string(e.description()));
+  }
+  r.only_keys(root, "", {"name", "reference", "inertia", "element", "excitation", "initial", "time"});
+
+  Scene sc;
+  sc.source = source;
+  sc.name = r.string(root, "", "name").value_or("");
+  sc.reference = r.string(root, "", "reference").value_or("");
+
+  std::vector<Inertia> inertias;
+  const auto itabs = r.tables(root, "inertia");
+  if (itabs.empty()) r.fail("inertia", "at least one [[inertia]] is required");
+  for (std::size_t i = 0; i < itabs.size(); ++i) {
+    const std::string path = "inertia[" + std::to_string(i + 1) + "]";
+    r.only_keys(*itabs[i], path, {"name", "J"});
+    inertias.push_back({r.required_string(*itabs[i], path, "name"), r.required_number(*itabs[i], path, "J")});
+  }
+
+  std::vector<Element> elements;
+  const auto etabs = r.tables(root, "element");
+  for (std::size_t i = 0; i < etabs.size(); ++i) {
+    const toml::table& t = *etabs[i];
+    const std::string path = "element[" + std::to_string(i + 1) + "]";
+    r.only_keys(t, path, {"name", "from", "to", "k", "c", "clearance", "damper_in_gap"});
+    Element el;
+    el.name = r.required_string(t, path, "name");
+    el.a = inertia_index(r, inertias, path + ".from", r.required_string(t, path, "from"));
+    const std::string to = r.required_string(t, path, "to");
+    el.b = to == "ground" ? kGround : inertia_index(r, inertias, path + ".to", to);
+    el.k_N_m_per_rad = r.required_number(t, path, "k");
+    el.c_N_m_s_per_rad = r.number(t, path, "c").value_or(0.0);
+    el.clearance_rad = r.number(t, path, "clearance").value_or(0.0);
+    el.damper_in_gap = r.boolean(t, path, "damper_in_gap").value_or(true);
+    elements.push_back(el);
+  }
+  sc.model = std::make_shared<const Model>(inertias, elements, source);
+  const int n = sc.model->n_inertias();
+
+  // time
+  if (const toml::node* tn = root.get("time")) {
+    const toml::table* t = tn->as_table();
+    if (!t) r.fail("time", "must be a table");
+    r.only_keys(*t, "time", {"t_begin", "t_end"});
+    sc.t_begin_s = r.number(*t, "time", "t_begin").value_or(0.0);
+    sc.t_end_s = r.number(*t, "time", "t_end").value_or(0.5);
+  }
+  if (!(sc.t_end_s > sc.t_begin_s)) r.fail("time.t_end", "must be greater than time.t_begin");
+
+  // excitation
+  std::vector<TorqueChannel> channels;
+  const auto xtabs = r.tables(root, "excitation");
+  for (std::size_t i = 0; i < xtabs.size(); ++i) {
+    const toml::table& t = *xtabs[i];
+    const std::string path = xtabs.size() == 1 && root.get("excitation")->is_table() ? "excitation"
+                                                                                       : "excitation[" + std::to_string(i + 1) + "]";
+    const std::string type = r.required_string(t, path, "type");
+    const int inertia = inertia_index(r, inertias, path + ".inertia", r.required_string(t, path, "inertia"));
+    if (type == "ramp") {
+      r.only_keys(t, path, {"type", "inertia", "Tm", "dTm", "ta", "tb"});
+      RampParameters rp{inertia, r.required_number(t, path, "Tm"), r.required_number(t, path, "dTm"),
+                        r.required_number(t, path, "ta"), r.required_number(t, path, "tb")};
+      if (rp.ta_s < 0.0) r.fail(path + ".ta", "must be >= 0");
+      if (rp.tb_s < rp.ta_s) r.fail(path + ".tb", "must be >= ta");
+      channels.push_back({inertia, {{rp.ta_s, rp.Tm_N_m}, {rp.tb_s, rp.Tm_N_m + rp.dTm_N_m}}});
+      if (xtabs.size() == 1) sc.ramp = rp;
+    } else if (type == "table") {
+      r.only_keys(t, path, {"type", "inertia", "t", "torque"});
+      const std::vector<double> ts = r.numbers(t, path, "t"), qs = r.numbers(t, path, "torque");
+      if (ts.empty()) r.fail(path + ".t", "needs at least one breakpoint");
+      if (ts.size() != qs.size()) r.fail(path + ".torque", "must have as many entries as t");
+      TorqueChannel ch{inertia, {}};
+      for (std::size_t k = 0; k < ts.size(); ++k) {
+        if (k > 0 && ts[k] < ts[k - 1]) r.fail(path + ".t[" + std::to_string(k + 1) + "]", "times must be non-decreasing");
+        ch.points.push_back({ts[k], qs[k]});
+      }
+      channels.push_back(ch);
+    } else {
+      r.fail(path + ".type", "must be \"ramp\" or \"table\", got \"" + type + "\"");
+    }
+  }
+  sc.excitation = Excitation(channels, n, source);
+
+  // initial state
+  sc.theta0_rad = Eigen::VectorXd::Zero(n);
+  sc.omega0_rad_s = Eigen::VectorXd::Zero(n);
+  if (const toml::node* in = root.get("initial")) {
+    const toml::table* t = in->as_table();
+    if (!t) r.fail("initial", "must be a table");
+    const std::string type = r.string(*t, "initial", "type").value_or("static");
+    if (type == "static") {
+      r.only_keys(*t, "initial", {"type"});
+      sc.static_initial = true;
+    } else if (type == "given") {
+      r.only_keys(*t, "initial", {"type", "theta", "omega"});
+      sc.static_initial = false;
+      const std::vector<double> th = r.numbers(*t, "initial", "theta");
+      if (static_cast<int>(th.size()) != n) r.fail("initial.theta", "must have one entry per inertia (" + std::to_string(n) + ")");
+      sc.theta0_rad = Eigen::Map<const Eigen::VectorXd>(th.data(), n);
+      if (t->get("omega")) {
+        const std::vector<double> om = r.numbers(*t, "initial", "omega");
+        if (static_cast<int>(om.size()) != n) r.fail("initial.omega", "must have one entry per inertia (" + std::to_string(n) + ")");
+        sc.omega0_rad_s = Eigen::Map<const Eigen::VectorXd>(om.data(), n);
+      }
+    } else {
+      r.fail("initial.type", "must be \"static\" or \"given\", got \"" + type + "\"");
+    }
+  }
+  if (sc.static_initial) (void)sc.initial_state();  // a static problem that cannot be solved is an input error
+  return sc;
+}
+
+InitialState Scene::initial_state() const {
+  if (static_initial) return static_initial_state(*model, excitation, t_begin_s, source);
+  return InitialState{theta0_rad, omega0_rad_s, std::nullopt};
+}
+
+Scene Scene::with_ramp(double Tm, double dTm) const {
+  if (!ramp) throw InputError(source, "excitation.type", "a ramp excitation is required to set Tm and dTm");
+  if (!std::isfinite(Tm)) throw InputError(source, "excitation.Tm", "must be finite");
+  if (!std::isfinite(dTm)) throw InputError(source, "excitation.dTm", "must be finite");
+  Scene s = *this;
+  s.ramp->Tm_N_m = Tm;
+  s.ramp->dTm_N_m = dTm;
+  s.excitation = Excitation::ramp(ramp->inertia, model->n_inertias(), Tm, dTm, ramp->ta_s, ramp->tb_s, source);
+  return s;
+}
+
+Scene load_scene(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "file", "cannot be opened");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_scene(ss.str(), path);
+}
+
+}  // namespace clunk

@@ -1,0 +1,52 @@
+// Scenes: one described case (model, excitation, initial state, time span), read from TOML.
+//
+// The format is documented in doc/scene-format.md; doc/scenes/paper.toml is the paper's scene and is
+// embedded verbatim as the default (paper_scene()). Every error is an InputError naming the file, the field
+// path and the reason; unknown keys are errors too (a misspelt key must not be silently ignored).
+#pragma once
+
+#include <Eigen/Dense>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "clunk/model/excitation.hpp"
+#include "clunk/model/initial_state.hpp"
+#include "clunk/model/model.hpp"
+
+namespace clunk {
+
+/// Parameters of the paper's ramp (eq 4), kept when the scene's excitation is a ramp so that a command
+/// can vary Tm and dTm (the map M of eq 8).
+struct RampParameters {
+  int inertia = 0;
+  double Tm_N_m = 0.0, dTm_N_m = 0.0, ta_s = 0.0, tb_s = 0.0;
+};
+
+struct Scene {
+  std::string source;  ///< file path, or "<paper scene>"
+  std::string name;
+  std::string reference;
+  std::shared_ptr<const Model> model;
+  Excitation excitation;
+  std::optional<RampParameters> ramp;
+  bool static_initial = true;           ///< eq 9-10; else theta0/omega0
+  Eigen::VectorXd theta0_rad, omega0_rad_s;
+  double t_begin_s = 0.0;
+  double t_end_s = 0.5;
+
+  /// The initial state this scene asks for (static twist at t_begin, or the given one).
+  InitialState initial_state() const;
+  /// A copy with the ramp's Tm and dTm replaced (InputError if the excitation is not a ramp).
+  Scene with_ramp(double Tm_N_m, double dTm_N_m) const;
+};
+
+Scene parse_scene(std::string_view toml_text, const std::string& source);
+Scene load_scene(const std::string& path);
+/// The embedded default: doc/scenes/paper.toml.
+Scene paper_scene();
+/// The TOML text of the embedded default.
+std::string_view paper_scene_text();
+
+}  // namespace clunk

@@ -1,0 +1,106 @@
+// The result of a simulation: the piecewise-exact trajectory as segments, and the events between them.
+//
+// A segment is one contact configuration under one affine piece of the excitation; its state is exactly
+// evaluable at any t in [t_begin, t_end] (no interpolation). At a segment boundary the displacement and
+// velocity are continuous; accelerations and element torques take the right limit (the later segment).
+#pragma once
+
+#include <Eigen/Dense>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "clunk/model/model.hpp"
+#include "clunk/solver/spectral_propagator.hpp"
+
+namespace clunk {
+
+/// A change of contact state of one clearance element. States: -1 contact on the negative side, 0 in the
+/// gap, +1 contact on the positive side.
+struct Event {
+  double t_s = 0.0;
+  int element = 0;
+  std::int8_t from = 0;
+  std::int8_t to = 0;
+};
+
+struct Segment {
+  double t_begin_s = 0.0;
+  double t_end_s = 0.0;
+  std::shared_ptr<const SpectralPropagator> propagator;
+  ModalCoeffs coeffs;
+  Eigen::VectorXd u0_N_m;    ///< external torque at t_begin (right limit)
+  Eigen::VectorXd u1_N_m_s;  ///< its slope on the segment
+};
+
+/// Dynamic state at one instant.
+struct State {
+  Eigen::VectorXd theta_rad;
+  Eigen::VectorXd omega_rad_s;
+  Eigen::VectorXd alpha_rad_s2;
+};
+
+/// Why and how a run ended, with its counters (in the manner of Ceres' Solver::Summary).
+struct SolverSummary {
+  std::string solver = "exact";
+  std::string termination = "reached end time";
+  std::size_t segments = 0;
+  std::size_t events = 0;
+  std::size_t configurations = 0;   ///< spectral decompositions computed (cache misses)
+  std::size_t evaluations = 0;      ///< exact state evaluations during event location
+  std::size_t root_iterations = 0;  ///< Brent iterations
+  std::size_t scan_intervals = 0;
+  double wall_time_s = 0.0;
+};
+
+class Solution {
+ public:
+  Solution(std::shared_ptr<const Model> model, std::vector<Segment> segments, std::vector<Event> events,
+           SolverSummary summary);
+
+  const Model& model() const { return *model_; }
+  const std::vector<Segment>& segments() const { return segments_; }
+  const std::vector<Event>& events() const { return events_; }
+  const SolverSummary& summary() const { return summary_; }
+  double t_begin() const { return segments_.front().t_begin_s; }
+  double t_end() const { return segments_.back().t_end_s; }
+
+  /// Index of the segment that holds t (the later one at a boundary). Throws std::out_of_range outside.
+  std::size_t segment_index(double t_s) const;
+  State state(double t_s) const;
+  const Configuration& configuration(double t_s) const;
+  /// External torque vector at t, N m.
+  Eigen::VectorXd torque(double t_s) const;
+  double twist(int element, double t_s) const;
+  double twist_rate(int element, double t_s) const;
+  /// Element torque (spring + damper, eq 14 for k23), N m.
+  double element_torque(int element, double t_s) const;
+
+ private:
+  std::shared_ptr<const Model> model_;
+  std::vector<Segment> segments_;
+  std::vector<Event> events_;
+  SolverSummary summary_;
+};
+
+/// Energy balance of a solution (J): work of the external torques, dissipation in the dampers, and the
+/// kinetic and potential energy at the start and end. Integrals by adaptive Gauss-Kronrod quadrature on
+/// each exact segment (relative accuracy ~1e-12).
+struct EnergyBalance {
+  double work_in_J = 0.0;
+  double dissipated_J = 0.0;
+  double kinetic_begin_J = 0.0, kinetic_end_J = 0.0;
+  double potential_begin_J = 0.0, potential_end_J = 0.0;
+  /// work_in - (delta kinetic + delta potential + dissipated)
+  double residual_J() const {
+    return work_in_J - (kinetic_end_J - kinetic_begin_J + potential_end_J - potential_begin_J + dissipated_J);
+  }
+};
+EnergyBalance energy_balance(const Solution& solution);
+
+/// Kinetic and potential energy of a state in a configuration (J).
+double kinetic_energy(const Model& model, const Eigen::VectorXd& omega_rad_s);
+double potential_energy(const Model& model, const Configuration& config, const Eigen::VectorXd& theta_rad);
+
+}  // namespace clunk

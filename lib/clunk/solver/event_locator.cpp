@@ -1,0 +1,139 @@
+#include "clunk/solver/event_locator.hpp"
+
+#include <gsl/gsl_errno.h>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+
+#include "clunk/errors.hpp"
+
+namespace clunk {
+
+double taylor_lower_bound(double w0, double d0, double w1, double d1, double M2, double h) {
+  const auto q0 = [&](double x) { return w0 + d0 * x - 0.5 * M2 * x * x; };
+  const auto q1 = [&](double x) { return w1 - d1 * (h - x) - 0.5 * M2 * (h - x) * (h - x); };
+  // q0 - q1 is affine in x, so the two bounds cross at most once; each is concave, so on each piece the
+  // larger one attains its minimum at an end of the piece.
+  const double D0 = q0(0.0) - q1(0.0), Dh = q0(h) - q1(h);
+  if ((D0 >= 0.0) == (Dh >= 0.0)) {
+    return D0 >= 0.0 ? std::min(q0(0.0), q0(h)) : std::min(q1(0.0), q1(h));
+  }
+  const double xs = h * D0 / (D0 - Dh);
+  const double left = D0 >= 0.0 ? std::min(q0(0.0), q0(xs)) : std::min(q1(0.0), q1(xs));
+  const double right = D0 >= 0.0 ? std::min(q1(xs), q1(h)) : std::min(q0(xs), q0(h));
+  return std::min(left, right);
+}
+
+EventLocator::EventLocator() {
+  static std::once_flag once;  // GSL's default handler aborts; clunk checks every return code instead.
+  std::call_once(once, [] { gsl_set_error_handler_off(); });
+  solver_ = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+  if (!solver_) throw NumericalError("cannot allocate GSL root solver");
+}
+
+EventLocator::~EventLocator() { gsl_root_fsolver_free(solver_); }
+
+void EventLocator::bind(const SpectralPropagator* prop, const ModalCoeffs* coeffs, double tol) {
+  prop_ = prop;
+  coeffs_ = coeffs;
+  tol_ = tol;
+}
+
+Sample EventLocator::sample(double tau) const {
+  ++evaluations_;
+  Sample s;
+  s.tau = tau;
+  prop_->evaluate(*coeffs_, tau, s.c, s.cdot);
+  prop_->second_derivative(*coeffs_, s.cdot, s.cddot);
+  return s;
+}
+
+namespace {
+struct BrentContext {
+  const EventLocator* loc;
+  const Witness* w;
+  const SpectralPropagator* prop;
+  const ModalCoeffs* coeffs;
+  bool derivative;
+};
+
+double brent_fn(double tau, void* params) {
+  const auto* ctx = static_cast<const BrentContext*>(params);
+  Eigen::VectorXcd c, cd;
+  ctx->prop->evaluate(*ctx->coeffs, tau, c, cd);
+  return ctx->derivative ? ctx->w->sigma * real_dot(ctx->w->p, cd)
+                         : ctx->w->sigma * real_dot(ctx->w->p, c) + ctx->w->kappa;
+}
+}  // namespace
+
+double EventLocator::brent(const Witness& w, double lo, double hi, bool derivative) {
+  BrentContext ctx{this, &w, prop_, coeffs_, derivative};
+  gsl_function F{&brent_fn, &ctx};
+  if (gsl_root_fsolver_set(solver_, &F, lo, hi) != GSL_SUCCESS)
+    throw NumericalError("Brent bracket does not straddle zero");
+  for (int it = 0; it < 200; ++it) {
+    ++root_iterations_;
+    ++evaluations_;
+    if (gsl_root_fsolver_iterate(solver_) != GSL_SUCCESS) throw NumericalError("Brent iteration failed");
+    lo = gsl_root_fsolver_x_lower(solver_);
+    hi = gsl_root_fsolver_x_upper(solver_);
+    if (gsl_root_test_interval(lo, hi, tol_, 0.0) == GSL_SUCCESS) break;
+  }
+  // The upper end is on the far side of the crossing (the bracket is kept), so the new state is entered.
+  return hi;
+}
+
+std::optional<double> EventLocator::find_first(const Witness& w, const Sample& a, const Sample& b, bool a_clamped) {
+  return recurse(w, a, b, a_clamped, 0);
+}
+
+std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, const Sample& b, bool a_clamped,
+                                            int depth) {
+  const double h = b.tau - a.tau;
+  const double wa = a_clamped ? std::max(0.0, value(w, a)) : value(w, a);
+  const double wb = value(w, b);
+  const double da = rate(w, a), db = rate(w, b);
+  double M2 = 0.0, M3 = 0.0;
+  prop_->derivative_bounds(w.p, *coeffs_, a.c, a.tau, h, M2, M3);
+
+  if (wb >= 0.0 && taylor_lower_bound(wa, da, wb, db, M2, h) > 0.0) return std::nullopt;
+
+  const double c2 = curvature(w, a) + curvature(w, b);
+  const bool concave = 0.5 * (c2 + M3 * h) <= 0.0;
+  const bool convex = 0.5 * (c2 - M3 * h) >= 0.0;
+  if (concave) {
+    if (wb >= 0.0) return std::nullopt;
+    double lo = a.tau;
+    if (a_clamped || wa <= 0.0) {
+      // Move the lower end off the start, into the part where w > 0 (before the unique root).
+      bool found = false;
+      for (int k = 1; k < 60 && !found; ++k) {
+        const double t = a.tau + std::ldexp(h, -k);
+        if (value(w, sample(t)) > 0.0) { lo = t; found = true; }
+      }
+      if (!found) return a.tau + tol_;
+    }
+    return brent(w, lo, b.tau, false);
+  }
+  if (convex && !a_clamped) {
+    if (da >= 0.0) return std::nullopt;
+    if (db <= 0.0) return wb < 0.0 ? std::optional<double>(brent(w, a.tau, b.tau, false)) : std::nullopt;
+    const double tm = brent(w, a.tau, b.tau, true);
+    const Sample m = sample(tm);
+    if (value(w, m) >= 0.0) return std::nullopt;
+    return brent(w, a.tau, tm, false);
+  }
+  if (convex && a_clamped && da >= 0.0) return std::nullopt;
+
+  if (depth >= 60 || h <= 1e-3 * tol_) {
+    if (wb < 0.0) return b.tau;
+    ++unresolved_;
+    return std::nullopt;
+  }
+  const Sample m = sample(a.tau + 0.5 * h);
+  if (auto r = recurse(w, a, m, a_clamped, depth + 1)) return r;
+  return recurse(w, m, b, false, depth + 1);
+}
+
+}  // namespace clunk

@@ -1,0 +1,81 @@
+// Certified location of clearance crossings within one segment.
+//
+// A witness is w(tau) = sigma * psi_e(tau) + kappa for one clearance element e, signed so that w >= 0 while
+// the current contact state holds (Drake-style witness with direction "positive then negative"). The event
+// is the first tau in (tau_a, tau_b] with w(tau) < 0 (eq 5: |psi| >= delta/2 is contact).
+//
+// Completeness argument. psi_e on a segment is an exact exponential polynomial, and the propagator gives
+// rigorous bounds M2 >= |w''| and M3 >= |w'''| on any interval. On [a, b]:
+//  1. If the two-sided Taylor lower bound max(w(a) + w'(a) x - M2 x^2/2, w(b) - w'(b)(h-x) - M2 (h-x)^2/2)
+//     is positive on the interval, w has no root there.
+//  2. Else, if w'' is certified of one sign ((w''(a) + w''(b) -+ M3 h)/2 bounds it), w is convex or concave
+//     and has at most two roots: concave -> a root iff w(b) < 0 (unique); convex -> if w' changes sign its
+//     minimum is located by Brent on w', and a root exists iff w(min) < 0. This decides double crossings
+//     inside one interval and grazing touches (w' = 0 at the touch) exactly.
+//  3. Else the interval is halved, left half first, so the first root is the one found.
+// Roots are refined with GSL's Brent bracketer to the event-time tolerance. The recursion stops at a depth
+// guard (interval below 1e-3 of the tolerance); a tangency that never certifies there is counted.
+#pragma once
+
+#include <gsl/gsl_roots.h>
+
+#include <Eigen/Dense>
+#include <optional>
+
+#include "clunk/solver/spectral_propagator.hpp"
+
+namespace clunk {
+
+struct Witness {
+  int element = 0;
+  double sigma = 1.0;  ///< +1 or -1
+  double kappa = 0.0;  ///< constant offset, rad
+  std::int8_t to = 0;  ///< state entered when the witness fires
+  Eigen::RowVectorXcd p;  ///< psi_e = Re(p c)
+};
+
+/// The exact state of a segment at one local time, in modal coordinates.
+struct Sample {
+  double tau = 0.0;
+  Eigen::VectorXcd c, cdot, cddot;
+};
+
+class EventLocator {
+ public:
+  EventLocator();
+  ~EventLocator();
+  EventLocator(const EventLocator&) = delete;
+  EventLocator& operator=(const EventLocator&) = delete;
+
+  /// Binds the segment (propagator and coefficients); tol_s is the event-time tolerance.
+  void bind(const SpectralPropagator* prop, const ModalCoeffs* coeffs, double tol_s);
+  Sample sample(double tau) const;
+  static double value(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.c) + w.kappa; }
+  static double rate(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.cdot); }
+  static double curvature(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.cddot); }
+
+  /// First root of w in (a.tau, b.tau]; requires w(a) >= 0 or `a_clamped` (w(a) within rounding of 0 and
+  /// increasing, as at the start of a segment that began at this witness's own event).
+  std::optional<double> find_first(const Witness& w, const Sample& a, const Sample& b, bool a_clamped);
+
+  std::size_t evaluations() const { return evaluations_; }
+  std::size_t root_iterations() const { return root_iterations_; }
+  std::size_t unresolved() const { return unresolved_; }
+
+ private:
+  std::optional<double> recurse(const Witness& w, const Sample& a, const Sample& b, bool a_clamped, int depth);
+  double brent(const Witness& w, double lo, double hi, bool derivative);
+
+  const SpectralPropagator* prop_ = nullptr;
+  const ModalCoeffs* coeffs_ = nullptr;
+  double tol_ = 1e-13;
+  gsl_root_fsolver* solver_ = nullptr;
+  mutable std::size_t evaluations_ = 0;
+  std::size_t root_iterations_ = 0;
+  std::size_t unresolved_ = 0;
+};
+
+/// Lower bound of w on [0, h] from values and slopes at both ends and |w''| <= M2.
+double taylor_lower_bound(double w0, double d0, double w1, double d1, double M2, double h);
+
+}  // namespace clunk

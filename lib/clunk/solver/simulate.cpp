@@ -1,0 +1,249 @@
+#include "clunk/solver/simulate.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+
+#include "clunk/errors.hpp"
+#include "clunk/model/state_space.hpp"
+
+namespace clunk {
+
+namespace {
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+}  // namespace
+
+bool SimulationOptions::IsValid(std::string* error) const {
+  auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (!std::isfinite(t_begin_s)) return fail("t_begin = " + num(t_begin_s) + ". Violated constraint: finite");
+  if (!std::isfinite(t_end_s) || !(t_end_s > t_begin_s))
+    return fail("t_end = " + num(t_end_s) + ". Violated constraint: finite and t_end > t_begin = " + num(t_begin_s));
+  if (!(event_time_tol_s > 0.0) || !(event_time_tol_s < 1e-3))
+    return fail("event_time_tol = " + num(event_time_tol_s) + ". Violated constraint: 0 < event_time_tol < 1e-3");
+  if (!(scan_step_s >= 0.0) || !std::isfinite(scan_step_s))
+    return fail("scan_step = " + num(scan_step_s) + ". Violated constraint: scan_step >= 0");
+  if (max_events == 0) return fail("max_events = 0. Violated constraint: max_events > 0");
+  if (max_events_per_instant < 1)
+    return fail("max_events_per_instant = " + std::to_string(max_events_per_instant) +
+                ". Violated constraint: max_events_per_instant >= 1");
+  return true;
+}
+
+Workspace::Workspace(const Model& model) : model_(&model), w0_(velocity_scale(model)) {}
+
+std::shared_ptr<const SpectralPropagator> Workspace::propagator(const Configuration& config) {
+  const std::uint64_t k = model_->key(config);
+  auto it = cache_.find(k);
+  if (it != cache_.end()) return it->second;
+  ++decompositions_;
+  auto p = std::make_shared<const SpectralPropagator>(*model_, config, w0_);
+  cache_.emplace(k, p);
+  return p;
+}
+
+namespace {
+
+std::vector<Witness> witnesses_for(const Model& model, const SpectralPropagator& prop) {
+  std::vector<Witness> out;
+  const int n = model.n_inertias();
+  for (int e : model.clearance_elements()) {
+    const Element& el = model.element(e);
+    Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(2 * n);
+    g(el.a) = 1.0;
+    if (el.b != kGround) g(el.b) = -1.0;
+    const Eigen::RowVectorXcd p = prop.functional(g);
+    const double half = 0.5 * el.clearance_rad;
+    switch (prop.config().state[static_cast<std::size_t>(e)]) {
+      case 1: out.push_back({e, 1.0, -half, 0, p}); break;    // psi - d/2 >= 0
+      case -1: out.push_back({e, -1.0, -half, 0, p}); break;  // -psi - d/2 >= 0
+      default:
+        out.push_back({e, -1.0, half, 1, p});   // d/2 - psi >= 0, leaves to +1
+        out.push_back({e, 1.0, half, -1, p});   // psi + d/2 >= 0, leaves to -1
+    }
+  }
+  return out;
+}
+
+enum class StartClass { safe, clamped, immediate };
+
+// Sign of a witness "just after" the segment start (see simulate.hpp): a witness within the event-time
+// tolerance of zero takes the sign of its first non-negligible derivative.
+StartClass classify_start(const Witness& w, const Sample& s, double tol) {
+  const double w0 = EventLocator::value(w, s);
+  const double d0 = EventLocator::rate(w, s);
+  const double d2 = EventLocator::curvature(w, s);
+  const double scale = std::abs(w.kappa) + std::abs(real_dot(w.p, s.c));
+  const double zero = tol * std::abs(d0) + tol * tol * std::abs(d2) + 64.0 * std::numeric_limits<double>::epsilon() * scale;
+  if (w0 > zero) return StartClass::safe;
+  if (w0 < -zero) return StartClass::immediate;
+  const double dir = std::abs(d0) > tol * std::abs(d2) ? d0 : d2;
+  return dir < 0.0 ? StartClass::immediate : StartClass::clamped;
+}
+
+Eigen::VectorXd to_scaled(const Eigen::VectorXd& x, double w0) {
+  Eigen::VectorXd s = x;
+  const Eigen::Index n = x.size() / 2;
+  s.tail(n) /= w0;
+  return s;
+}
+
+}  // namespace
+
+Solution simulate(const Model& model, const Excitation& excitation, const InitialState& initial,
+                  const SimulationOptions& options, Workspace* workspace) {
+  return simulate(std::make_shared<const Model>(model), excitation, initial, options, workspace);
+}
+
+Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& excitation, const InitialState& initial,
+                  const SimulationOptions& opt, Workspace* workspace) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const Model& model = *model_ptr;
+  std::string err;
+  if (!opt.IsValid(&err)) throw InputError("options", "simulation", err);
+  const int n = model.n_inertias();
+  if (initial.theta_rad.size() != n || initial.omega_rad_s.size() != n)
+    throw InputError("initial", "theta/omega", "must have one entry per inertia (" + std::to_string(n) + ")");
+  if (!initial.theta_rad.allFinite() || !initial.omega_rad_s.allFinite())
+    throw InputError("initial", "theta/omega", "must be finite");
+  if (excitation.n_inertias() != n) throw InputError("excitation", "inertia", "excitation built for another model");
+
+  std::unique_ptr<Workspace> own;
+  if (!workspace) {
+    own = std::make_unique<Workspace>(model);
+    workspace = own.get();
+  }
+  const std::size_t decomp0 = workspace->decompositions();
+  EventLocator& loc = workspace->locator();
+  const std::size_t eval0 = loc.evaluations(), iter0 = loc.root_iterations();
+  const double w0 = workspace->w0();
+  const double tol = opt.event_time_tol_s;
+  const Eigen::VectorXd Jinv = model.J().cwiseInverse();
+
+  std::vector<double> bps;
+  for (double b : excitation.breakpoints())
+    if (b > opt.t_begin_s && b < opt.t_end_s) bps.push_back(b);
+  std::size_t next_bp = 0;
+
+  Eigen::VectorXd x(2 * n);
+  x << initial.theta_rad, initial.omega_rad_s;
+  Configuration config = initial.config ? *initial.config : model.configuration_for(initial.theta_rad);
+  if (static_cast<int>(config.state.size()) != model.n_elements())
+    throw InputError("initial", "config", "must have one state per element");
+
+  std::vector<Segment> segments;
+  std::vector<Event> events;
+  SolverSummary summary;
+  double t = opt.t_begin_s;
+
+  while (true) {
+    // Start a segment at t, firing every witness that leaves its state at this very instant.
+    Segment seg;
+    std::vector<Witness> wits;
+    std::vector<StartClass> start;
+    Sample s0;
+    for (int k = 0;; ++k) {
+      seg.propagator = workspace->propagator(config);
+      const SpectralPropagator& p = *seg.propagator;
+      seg.t_begin_s = t;
+      excitation.affine_on(t, seg.u0_N_m, seg.u1_N_m_s);
+      seg.coeffs.c0 = p.project_state(to_scaled(x, w0));
+      seg.coeffs.b0 = p.project_accel(Jinv.cwiseProduct(seg.u0_N_m + p.offsets()));
+      seg.coeffs.b1 = p.project_accel(Jinv.cwiseProduct(seg.u1_N_m_s));
+      if (!seg.coeffs.c0.allFinite() || !seg.coeffs.b0.allFinite() || !seg.coeffs.b1.allFinite())
+        throw NumericalError("non-finite state or input at t = " + num(t));
+      wits = witnesses_for(model, p);
+      loc.bind(&p, &seg.coeffs, tol);
+      s0 = loc.sample(0.0);
+      start.assign(wits.size(), StartClass::safe);
+      bool any = false;
+      Configuration next = config;
+      for (std::size_t i = 0; i < wits.size(); ++i) {
+        start[i] = classify_start(wits[i], s0, tol);
+        if (start[i] != StartClass::immediate) continue;
+        const int e = wits[i].element;
+        if (next.state[static_cast<std::size_t>(e)] != config.state[static_cast<std::size_t>(e)]) continue;
+        next.state[static_cast<std::size_t>(e)] = wits[i].to;
+        events.push_back({t, e, config.state[static_cast<std::size_t>(e)], wits[i].to});
+        any = true;
+      }
+      if (!any) break;
+      config = next;
+      if (k + 1 >= opt.max_events_per_instant)
+        throw NumericalError("event storm: more than " + std::to_string(opt.max_events_per_instant) +
+                             " contact changes at t = " + num(t) + " s");
+      if (events.size() > opt.max_events)
+        throw NumericalError("event storm: more than " + std::to_string(opt.max_events) + " events before t = " + num(t));
+    }
+
+    const double t_stop = next_bp < bps.size() ? bps[next_bp] : opt.t_end_s;
+    const double tau_stop = t_stop - t;
+    const SpectralPropagator& p = *seg.propagator;
+    const double H = opt.scan_step_s > 0.0 ? opt.scan_step_s
+                     : p.max_rate() > 0.0 ? 0.5 * std::numbers::pi / p.max_rate()
+                                          : tau_stop;
+    Sample a = s0;
+    std::optional<double> first;
+    std::size_t first_w = 0;
+    bool at_start = true;
+    while (a.tau < tau_stop && !first) {
+      const double tb = std::min(a.tau + H, tau_stop);
+      const Sample b = loc.sample(tb);
+      ++summary.scan_intervals;
+      for (std::size_t i = 0; i < wits.size(); ++i) {
+        auto r = loc.find_first(wits[i], a, b, at_start && start[i] == StartClass::clamped);
+        if (r && (!first || *r < *first)) {
+          first = r;
+          first_w = i;
+        }
+      }
+      at_start = false;
+      a = b;
+    }
+
+    const double tau_end = first ? *first : tau_stop;
+    seg.t_end_s = t + tau_end;
+    {
+      Eigen::VectorXcd c, cd;
+      p.evaluate(seg.coeffs, tau_end, c, cd);
+      const Eigen::VectorXd xs = p.reconstruct(c);
+      x = xs;
+      x.tail(n) *= w0;
+      if (!x.allFinite()) throw NumericalError("non-finite state at t = " + num(seg.t_end_s));
+    }
+    segments.push_back(std::move(seg));
+    t = segments.back().t_end_s;
+    if (first) {
+      const Witness& w = wits[first_w];
+      const int e = w.element;
+      events.push_back({t, e, config.state[static_cast<std::size_t>(e)], w.to});
+      config.state[static_cast<std::size_t>(e)] = w.to;
+      if (events.size() > opt.max_events)
+        throw NumericalError("event storm: more than " + std::to_string(opt.max_events) + " events before t = " + num(t));
+    } else {
+      if (next_bp < bps.size()) ++next_bp;
+      else break;
+    }
+    if (t >= opt.t_end_s) break;
+  }
+
+  summary.segments = segments.size();
+  summary.events = events.size();
+  summary.configurations = workspace->decompositions() - decomp0;
+  summary.evaluations = loc.evaluations() - eval0;
+  summary.root_iterations = loc.root_iterations() - iter0;
+  summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return Solution(std::move(model_ptr), std::move(segments), std::move(events), std::move(summary));
+}
+
+}  // namespace clunk

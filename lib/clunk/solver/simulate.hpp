@@ -1,0 +1,69 @@
+// The exact event-driven solver: simulate(model, excitation, initial state, options) -> Solution.
+//
+// Within a contact configuration and one affine piece of the excitation the motion is the closed form of
+// SpectralPropagator; the solver only has to find where that closed form stops being valid. Segments end
+// at excitation breakpoints and at clearance crossings, which EventLocator finds with a certified scan (no
+// crossing missed, double crossings and grazing touches included) and GSL's Brent refinement. At a crossing
+// the contact state of that element switches; the state (theta, theta_dot) is carried over exactly.
+// Simultaneous crossings, and crossings that coincide with a breakpoint, are resolved at the start of the
+// next segment: every witness that is within the event-time tolerance of zero and heading out fires at the
+// same instant (repeatedly, up to max_events_per_instant, after which the run stops with an event-storm
+// error).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <unordered_map>
+
+#include "clunk/model/excitation.hpp"
+#include "clunk/model/initial_state.hpp"
+#include "clunk/model/model.hpp"
+#include "clunk/solution/solution.hpp"
+#include "clunk/solver/event_locator.hpp"
+#include "clunk/solver/spectral_propagator.hpp"
+
+namespace clunk {
+
+struct SimulationOptions {
+  double t_begin_s = 0.0;
+  double t_end_s = 0.5;
+  /// Width of the bracket at which a crossing time is accepted.
+  double event_time_tol_s = 1e-13;
+  /// Scan interval; 0 = a quarter period of the fastest mode of each configuration. Only speed depends
+  /// on it: the scan is certified for any interval.
+  double scan_step_s = 0.0;
+  std::size_t max_events = 1000000;
+  int max_events_per_instant = 16;
+
+  /// Ceres-style check; the message names the option, its value and the violated constraint.
+  bool IsValid(std::string* error) const;
+};
+
+/// Per-run (or per-thread) buffers: the cache of spectral decompositions per configuration and the root
+/// solver. A map of many runs over one model reuses one workspace per thread.
+class Workspace {
+ public:
+  explicit Workspace(const Model& model);
+  std::shared_ptr<const SpectralPropagator> propagator(const Configuration& config);
+  EventLocator& locator() { return locator_; }
+  double w0() const { return w0_; }
+  std::size_t decompositions() const { return decompositions_; }
+  const Model& model() const { return *model_; }
+
+ private:
+  const Model* model_;
+  double w0_;
+  std::unordered_map<std::uint64_t, std::shared_ptr<const SpectralPropagator>> cache_;
+  EventLocator locator_;
+  std::size_t decompositions_ = 0;
+};
+
+/// Runs the exact solver. Throws InputError for invalid options or initial state, NumericalError for an
+/// event storm, an ill-conditioned decomposition or a non-finite state. `workspace`, when given, must be
+/// built from the same model.
+Solution simulate(std::shared_ptr<const Model> model, const Excitation& excitation, const InitialState& initial,
+                  const SimulationOptions& options, Workspace* workspace = nullptr);
+Solution simulate(const Model& model, const Excitation& excitation, const InitialState& initial,
+                  const SimulationOptions& options, Workspace* workspace = nullptr);
+
+}  // namespace clunk

@@ -1,0 +1,35 @@
+// clunk: exact simulation of torsional systems with clearances, and the impulsive-source metrics.
+// Exit codes: 0 success, 2 bad input (scene, option, file), 3 numerical trouble, 1 anything else.
+#include <CLI/CLI.hpp>
+#include <iostream>
+#include <vector>
+
+#include "clunk/errors.hpp"
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"clunk: exact event-driven simulation of torsional systems with clearances"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "clunk 0.1.0");
+  std::vector<clunk::cli::Command> commands{clunk::cli::register_modes(app), clunk::cli::register_simulate(app)};
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  try {
+    for (auto& c : commands)
+      if (c.app->parsed()) return c.run();
+  } catch (const clunk::InputError& e) {
+    std::cerr << "clunk: " << e.what() << '\n';
+    return 2;
+  } catch (const clunk::NumericalError& e) {
+    std::cerr << "clunk: " << e.what() << '\n';
+    return 3;
+  } catch (const std::exception& e) {
+    std::cerr << "clunk: " << e.what() << '\n';
+    return 1;
+  }
+  return 1;
+}

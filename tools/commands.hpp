@@ -1,0 +1,24 @@
+// The clunk subcommands. Each registers its options on the CLI11 app and runs after parsing.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+
+#include "clunk/scene/scene.hpp"
+
+namespace clunk::cli {
+
+/// A parsed subcommand and the function that runs it (returns the exit code).
+struct Command {
+  CLI::App* app;
+  std::function<int()> run;
+};
+
+Command register_modes(CLI::App& app);
+Command register_simulate(CLI::App& app);
+
+/// The scene at `path`, or the embedded paper scene when `path` is empty.
+Scene load_scene_or_default(const std::string& path);
+
+}  // namespace clunk::cli

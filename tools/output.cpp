@@ -1,0 +1,127 @@
+#include "output.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "clunk/errors.hpp"
+
+namespace clunk::cli {
+
+void write_file_atomic(const std::string& path, const std::string& content, bool force) {
+  namespace fs = std::filesystem;
+  if (!force && fs::exists(path)) throw InputError(path, "output", "exists already (use --force to replace it)");
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path, "output", "cannot be written");
+    out << content;
+    out.flush();
+    if (!out) {
+      out.close();
+      std::remove(tmp.c_str());
+      throw InputError(path, "output", "write failed");
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw InputError(path, "output", "cannot be written: " + ec.message());
+  }
+}
+
+std::string state_name(int s) { return s > 0 ? "+1" : s < 0 ? "-1" : "0"; }
+
+nlohmann::json events_json(const Solution& sol) {
+  nlohmann::json ev = nlohmann::json::array();
+  for (const Event& e : sol.events())
+    ev.push_back({{"t", e.t_s}, {"element", sol.model().element(e.element).name}, {"from", e.from}, {"to", e.to}});
+  return ev;
+}
+
+nlohmann::json summary_json(const SolverSummary& s) {
+  return {{"solver", s.solver},
+          {"termination", s.termination},
+          {"segments", s.segments},
+          {"events", s.events},
+          {"configurations", s.configurations},
+          {"evaluations", s.evaluations},
+          {"root_iterations", s.root_iterations},
+          {"scan_intervals", s.scan_intervals},
+          {"wall_time_s", s.wall_time_s}};
+}
+
+nlohmann::json modes_json(const Model& model, const Configuration& config, const ModalAnalysis& m) {
+  nlohmann::json j;
+  j["configuration"] = model.describe(config);
+  j["inertias"] = nlohmann::json::array();
+  for (const Inertia& in : model.inertias()) j["inertias"].push_back(in.name);
+  j["undamped_hz"] = nlohmann::json::array();
+  j["undamped_shapes"] = nlohmann::json::array();
+  for (const UndampedMode& u : m.undamped) {
+    j["undamped_hz"].push_back(u.f_Hz);
+    j["undamped_shapes"].push_back(std::vector<double>(u.shape.data(), u.shape.data() + u.shape.size()));
+  }
+  j["damped"] = nlohmann::json::array();
+  for (const DampedMode& d : m.damped) {
+    std::vector<double> re, im;
+    for (Eigen::Index i = 0; i < d.shape.size(); ++i) {
+      re.push_back(d.shape(i).real());
+      im.push_back(d.shape(i).imag());
+    }
+    j["damped"].push_back({{"hz", d.f_n_Hz},
+                           {"damped_hz", d.f_d_Hz},
+                           {"zeta", d.zeta},
+                           {"oscillatory", d.oscillatory},
+                           {"lambda_re", d.lambda.real()},
+                           {"lambda_im", d.lambda.imag()},
+                           {"shape_re", re},
+                           {"shape_im", im}});
+  }
+  return j;
+}
+
+std::string solution_csv(const Solution& sol, double rate) {
+  const Model& m = sol.model();
+  std::ostringstream out;
+  out.precision(17);
+  out << "t_s";
+  for (const Inertia& in : m.inertias()) out << ",theta_" << in.name << "_rad";
+  for (const Inertia& in : m.inertias()) out << ",omega_" << in.name << "_rad_s";
+  for (const Inertia& in : m.inertias()) out << ",alpha_" << in.name << "_rad_s2";
+  for (const Element& el : m.elements()) out << ",psi_" << el.name << "_rad";
+  for (const Element& el : m.elements()) out << ",torque_" << el.name << "_N_m";
+  for (const Inertia& in : m.inertias()) out << ",Te_" << in.name << "_N_m";
+  out << '\n';
+  const double t0 = sol.t_begin(), t1 = sol.t_end();
+  std::vector<double> times;
+  for (long long k = 0;; ++k) {
+    const double t = t0 + static_cast<double>(k) / rate;
+    if (t > t1 * (1.0 + 1e-15)) break;
+    times.push_back(std::min(t, t1));
+  }
+  if (t1 - times.back() > 1e-12) times.push_back(t1);
+  for (const double t : times) {
+    const State s = sol.state(t);
+    const Configuration& c = sol.configuration(t);
+    const Eigen::VectorXd Te = sol.torque(t);
+    out << t;
+    for (Eigen::Index i = 0; i < s.theta_rad.size(); ++i) out << ',' << s.theta_rad(i);
+    for (Eigen::Index i = 0; i < s.omega_rad_s.size(); ++i) out << ',' << s.omega_rad_s(i);
+    for (Eigen::Index i = 0; i < s.alpha_rad_s2.size(); ++i) out << ',' << s.alpha_rad_s2(i);
+    for (int e = 0; e < m.n_elements(); ++e) out << ',' << m.twist(e, s.theta_rad);
+    for (int e = 0; e < m.n_elements(); ++e) {
+      const std::int8_t st = c.state[static_cast<std::size_t>(e)];
+      out << ',' << m.spring_torque(e, st, m.twist(e, s.theta_rad)) + m.damper_torque(e, st, m.twist(e, s.omega_rad_s));
+    }
+    for (Eigen::Index i = 0; i < Te.size(); ++i) out << ',' << Te(i);
+    out << '\n';
+  }
+  return out.str();
+}
+
+}  // namespace clunk::cli
