@@ -3,6 +3,12 @@ include(${doctest_DIR}/doctest.cmake)
 
 add_executable(clunk_tests
   main.cpp
+  test_modal.cpp
+  test_propagator.cpp
+  test_crossings.cpp
+  test_free_free.cpp
+  test_paper_scene.cpp
+  test_scene.cpp
 )
 target_link_libraries(clunk_tests PRIVATE clunk::clunk doctest::doctest)
 clunk_warnings(clunk_tests)

@@ -97,13 +97,13 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
   double M2 = 0.0, M3 = 0.0;
   prop_->derivative_bounds(w.p, *coeffs_, a.c, a.tau, h, M2, M3);
 
-  if (wb >= 0.0 && taylor_lower_bound(wa, da, wb, db, M2, h) > 0.0) return std::nullopt;
+  if (wb > 0.0 && taylor_lower_bound(wa, da, wb, db, M2, h) > 0.0) return std::nullopt;
 
   const double c2 = curvature(w, a) + curvature(w, b);
   const bool concave = 0.5 * (c2 + M3 * h) <= 0.0;
   const bool convex = 0.5 * (c2 - M3 * h) >= 0.0;
   if (concave) {
-    if (wb >= 0.0) return std::nullopt;
+    if (wb > 0.0) return std::nullopt;
     double lo = a.tau;
     if (a_clamped || wa <= 0.0) {
       // Move the lower end off the start, into the part where w > 0 (before the unique root).
@@ -118,16 +118,16 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
   }
   if (convex && !a_clamped) {
     if (da >= 0.0) return std::nullopt;
-    if (db <= 0.0) return wb < 0.0 ? std::optional<double>(brent(w, a.tau, b.tau, false)) : std::nullopt;
+    if (db <= 0.0) return wb <= 0.0 ? std::optional<double>(brent(w, a.tau, b.tau, false)) : std::nullopt;
     const double tm = brent(w, a.tau, b.tau, true);
     const Sample m = sample(tm);
-    if (value(w, m) >= 0.0) return std::nullopt;
+    if (value(w, m) > 0.0) return std::nullopt;
     return brent(w, a.tau, tm, false);
   }
   if (convex && a_clamped && da >= 0.0) return std::nullopt;
 
   if (depth >= 60 || h <= 1e-3 * tol_) {
-    if (wb < 0.0) return b.tau;
+    if (wb <= 0.0) return b.tau;
     ++unresolved_;
     return std::nullopt;
   }

@@ -2,15 +2,16 @@
 //
 // A witness is w(tau) = sigma * psi_e(tau) + kappa for one clearance element e, signed so that w >= 0 while
 // the current contact state holds (Drake-style witness with direction "positive then negative"). The event
-// is the first tau in (tau_a, tau_b] with w(tau) < 0 (eq 5: |psi| >= delta/2 is contact).
+// is the first tau in (tau_a, tau_b] with w(tau) <= 0 (eq 5: |psi| >= delta/2 is contact, so an exact
+// tangential touch of the boundary is a contact).
 //
 // Completeness argument. psi_e on a segment is an exact exponential polynomial, and the propagator gives
 // rigorous bounds M2 >= |w''| and M3 >= |w'''| on any interval. On [a, b]:
 //  1. If the two-sided Taylor lower bound max(w(a) + w'(a) x - M2 x^2/2, w(b) - w'(b)(h-x) - M2 (h-x)^2/2)
 //     is positive on the interval, w has no root there.
 //  2. Else, if w'' is certified of one sign ((w''(a) + w''(b) -+ M3 h)/2 bounds it), w is convex or concave
-//     and has at most two roots: concave -> a root iff w(b) < 0 (unique); convex -> if w' changes sign its
-//     minimum is located by Brent on w', and a root exists iff w(min) < 0. This decides double crossings
+//     and has at most two roots: concave -> a root iff w(b) <= 0 (unique); convex -> if w' changes sign its
+//     minimum is located by Brent on w', and a root exists iff w(min) <= 0. This decides double crossings
 //     inside one interval and grazing touches (w' = 0 at the touch) exactly.
 //  3. Else the interval is halved, left half first, so the first root is the one found.
 // Roots are refined with GSL's Brent bracketer to the event-time tolerance. The recursion stops at a depth
@@ -31,6 +32,7 @@ struct Witness {
   double sigma = 1.0;  ///< +1 or -1
   double kappa = 0.0;  ///< constant offset, rad
   std::int8_t to = 0;  ///< state entered when the witness fires
+  int boundary = 1;    ///< which boundary it watches: +1 for psi = +delta/2, -1 for psi = -delta/2
   Eigen::RowVectorXcd p;  ///< psi_e = Re(p c)
 };
 

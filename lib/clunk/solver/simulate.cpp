@@ -65,11 +65,11 @@ std::vector<Witness> witnesses_for(const Model& model, const SpectralPropagator&
     const Eigen::RowVectorXcd p = prop.functional(g);
     const double half = 0.5 * el.clearance_rad;
     switch (prop.config().state[static_cast<std::size_t>(e)]) {
-      case 1: out.push_back({e, 1.0, -half, 0, p}); break;    // psi - d/2 >= 0
-      case -1: out.push_back({e, -1.0, -half, 0, p}); break;  // -psi - d/2 >= 0
+      case 1: out.push_back({e, 1.0, -half, 0, 1, p}); break;    // psi - d/2 >= 0
+      case -1: out.push_back({e, -1.0, -half, 0, -1, p}); break;  // -psi - d/2 >= 0
       default:
-        out.push_back({e, -1.0, half, 1, p});   // d/2 - psi >= 0, leaves to +1
-        out.push_back({e, 1.0, half, -1, p});   // psi + d/2 >= 0, leaves to -1
+        out.push_back({e, -1.0, half, 1, 1, p});   // d/2 - psi >= 0, leaves to +1
+        out.push_back({e, 1.0, half, -1, -1, p});  // psi + d/2 >= 0, leaves to -1
     }
   }
   return out;
@@ -77,16 +77,21 @@ std::vector<Witness> witnesses_for(const Model& model, const SpectralPropagator&
 
 enum class StartClass { safe, clamped, immediate };
 
-// Sign of a witness "just after" the segment start (see simulate.hpp): a witness within the event-time
-// tolerance of zero takes the sign of its first non-negligible derivative.
-StartClass classify_start(const Witness& w, const Sample& s, double tol) {
+// Sign of a witness "just after" the segment start (see simulate.hpp). A witness within the event-time
+// tolerance (or rounding) of zero takes the sign of its first non-negligible derivative. A witness of the
+// boundary crossed at this very instant (`on_boundary`) is zero by construction, so only its direction
+// counts: rounding in the change of coordinates can never send the state back across (no ping-pong).
+StartClass classify_start(const Witness& w, const Sample& s, double tol, bool on_boundary) {
   const double w0 = EventLocator::value(w, s);
   const double d0 = EventLocator::rate(w, s);
   const double d2 = EventLocator::curvature(w, s);
-  const double scale = std::abs(w.kappa) + std::abs(real_dot(w.p, s.c));
+  // Magnitude of the terms whose sum is psi: the scale of its rounding error.
+  const double scale = std::abs(w.kappa) + w.p.cwiseAbs().cwiseProduct(s.c.cwiseAbs().transpose()).sum();
   const double zero = tol * std::abs(d0) + tol * tol * std::abs(d2) + 64.0 * std::numeric_limits<double>::epsilon() * scale;
-  if (w0 > zero) return StartClass::safe;
-  if (w0 < -zero) return StartClass::immediate;
+  if (!on_boundary) {
+    if (w0 > zero) return StartClass::safe;
+    if (w0 < -zero) return StartClass::immediate;
+  }
   const double dir = std::abs(d0) > tol * std::abs(d2) ? d0 : d2;
   return dir < 0.0 ? StartClass::immediate : StartClass::clamped;
 }
@@ -145,6 +150,11 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   std::vector<Event> events;
   SolverSummary summary;
   double t = opt.t_begin_s;
+  // (element, boundary side) pairs crossed at the current instant.
+  std::vector<std::pair<int, int>> crossed;
+  const auto on_boundary = [&](const Witness& w) {
+    return std::find(crossed.begin(), crossed.end(), std::make_pair(w.element, w.boundary)) != crossed.end();
+  };
 
   while (true) {
     // Start a segment at t, firing every witness that leaves its state at this very instant.
@@ -169,12 +179,13 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       bool any = false;
       Configuration next = config;
       for (std::size_t i = 0; i < wits.size(); ++i) {
-        start[i] = classify_start(wits[i], s0, tol);
+        start[i] = classify_start(wits[i], s0, tol, on_boundary(wits[i]));
         if (start[i] != StartClass::immediate) continue;
         const int e = wits[i].element;
         if (next.state[static_cast<std::size_t>(e)] != config.state[static_cast<std::size_t>(e)]) continue;
         next.state[static_cast<std::size_t>(e)] = wits[i].to;
         events.push_back({t, e, config.state[static_cast<std::size_t>(e)], wits[i].to});
+        crossed.emplace_back(e, wits[i].boundary);
         any = true;
       }
       if (!any) break;
@@ -186,6 +197,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
         throw NumericalError("event storm: more than " + std::to_string(opt.max_events) + " events before t = " + num(t));
     }
 
+    crossed.clear();
     const double t_stop = next_bp < bps.size() ? bps[next_bp] : opt.t_end_s;
     const double tau_stop = t_stop - t;
     const SpectralPropagator& p = *seg.propagator;
@@ -228,6 +240,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       const int e = w.element;
       events.push_back({t, e, config.state[static_cast<std::size_t>(e)], w.to});
       config.state[static_cast<std::size_t>(e)] = w.to;
+      crossed.emplace_back(e, w.boundary);
       if (events.size() > opt.max_events)
         throw NumericalError("event storm: more than " + std::to_string(opt.max_events) + " events before t = " + num(t));
     } else {

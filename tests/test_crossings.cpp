@@ -1,0 +1,135 @@
+// Clearance crossings against closed forms: free flight, contact half-periods, double crossings inside one
+// scan interval, grazing touches, coincident events.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "clunk/solver/simulate.hpp"
+#include "helpers.hpp"
+
+using namespace clunk;
+using test::given;
+using test::oscillator;
+using test::span;
+
+TEST_CASE("one-DOF oscillator with clearance: every crossing time in closed form to 1e-12 s") {
+  // Mass J on a contact spring k with clearance delta, undamped; starts mid-gap with speed v.
+  // Free flight over half the gap takes (delta/2)/v, a contact lasts pi/w, a full gap crossing delta/v.
+  const double J = 0.01, k = 4.0e4, delta = 2e-3, v = 0.7;
+  const double w = std::sqrt(k / J);
+  const auto m = oscillator(J, k, 0.0, delta);
+  for (double scan : {0.0, 1e-2, 1.0}) {
+    const Solution sol = simulate(m, Excitation({}, 1), given({0.0}, {v}), span(0.05, scan));
+    REQUIRE(sol.events().size() >= 10);
+    double t = 0.5 * delta / v;
+    std::int8_t side = 1;
+    for (std::size_t i = 0; i < 10; i += 2) {
+      CAPTURE(scan);
+      CAPTURE(i);
+      CHECK(std::abs(sol.events()[i].t_s - t) < 1e-12);
+      CHECK(sol.events()[i].to == side);
+      t += std::numbers::pi / w;
+      CHECK(std::abs(sol.events()[i + 1].t_s - t) < 1e-12);
+      CHECK(sol.events()[i + 1].to == 0);
+      t += delta / v;
+      side = static_cast<std::int8_t>(-side);
+    }
+  }
+}
+
+TEST_CASE("damped contact: exit after pi/w_d with the velocity reduced by exp(-zeta w pi / w_d)") {
+  const double J = 0.02, k = 5.0e4, c = 3.0, delta = 1e-3, v = 0.5;
+  const auto m = oscillator(J, k, c, delta, /*damper_in_gap=*/false);
+  const double w = std::sqrt(k / J), zeta = c / (2 * std::sqrt(k * J)), wd = w * std::sqrt(1 - zeta * zeta);
+  const Solution sol = simulate(m, Excitation({}, 1), given({0.0}, {v}), span(0.01));
+  REQUIRE(sol.events().size() >= 3);
+  const double t1 = 0.5 * delta / v, t2 = t1 + std::numbers::pi / wd;
+  CHECK(std::abs(sol.events()[0].t_s - t1) < 1e-12);
+  CHECK(std::abs(sol.events()[1].t_s - t2) < 1e-12);
+  const double v2 = -v * std::exp(-zeta * w * std::numbers::pi / wd);
+  CHECK(sol.state(t2).omega_rad_s(0) == doctest::Approx(v2).epsilon(1e-10));
+  // Undamped gap: crosses to -delta/2 in delta/|v2|.
+  CHECK(std::abs(sol.events()[2].t_s - (t2 + delta / std::abs(v2))) < 1e-11);
+}
+
+TEST_CASE("free flight under a constant torque: the crossing is the root of a quadratic") {
+  const double J = 0.05, k = 1e5, delta = 4e-3, v = -0.3, T = 2.0;  // decelerates, turns, reaches +delta/2
+  const auto m = oscillator(J, k, 0.0, delta);
+  const double a = T / J;
+  // psi(t) = v t + a t^2/2 = delta/2  ->  t = (-v + sqrt(v^2 + 2 a delta/2))/a
+  const double t1 = (-v + std::sqrt(v * v + a * delta)) / a;
+  const Solution sol = simulate(m, Excitation::constant(0, 1, T), given({0.0}, {v}), span(0.1));
+  REQUIRE(!sol.events().empty());
+  CHECK(std::abs(sol.events()[0].t_s - t1) < 1e-12);
+  CHECK(sol.events()[0].to == 1);
+}
+
+TEST_CASE("double crossing inside one scan interval is found; a near miss is not an impact") {
+  // Constant torque -1 on J = 1 from psi = 0 at speed v: the peak is v^2/2 against delta/2 = 0.5.
+  const double delta = 1.0, k = 1e4;
+  const auto m = oscillator(1.0, k, 0.0, delta);
+  const Excitation push = Excitation::constant(0, 1, -1.0);
+  for (double scan : {0.0, 0.5, 5.0}) {
+    CAPTURE(scan);
+    {  // overshoot by 2e-9 rad: in and out of contact within microseconds
+      const double v = std::sqrt(1.0 + 4e-9);
+      const Solution sol = simulate(m, push, given({0.0}, {v}), span(1.5, scan));
+      REQUIRE(sol.events().size() == 2);
+      const double t_in = v - std::sqrt(v * v - 1.0);  // root of v t - t^2/2 = 1/2
+      CHECK(std::abs(sol.events()[0].t_s - t_in) < 1e-12);
+      CHECK(sol.events()[0].to == 1);
+      CHECK(sol.events()[1].to == 0);
+      CHECK(sol.events()[1].t_s - sol.events()[0].t_s < 1e-3);
+    }
+    {  // falls short by 2e-9 rad: no event
+      const double v = std::sqrt(1.0 - 4e-9);
+      const Solution sol = simulate(m, push, given({0.0}, {v}), span(1.5, scan));
+      CHECK(sol.events().empty());
+    }
+  }
+}
+
+TEST_CASE("grazing touch: psi reaches delta/2 tangentially and leaves at once") {
+  // psi = t - t^2/2 peaks at exactly 1/2 = delta/2 at t = 1 (exact in binary arithmetic).
+  const auto m = oscillator(1.0, 1e4, 0.0, 1.0);
+  for (double scan : {0.0, 0.3, 5.0}) {
+    CAPTURE(scan);
+    const Solution sol = simulate(m, Excitation::constant(0, 1, -1.0), given({0.0}, {1.0}), span(2.0, scan));
+    REQUIRE(sol.events().size() == 2);
+    CHECK(sol.events()[0].to == 1);
+    CHECK(sol.events()[1].to == 0);
+    CHECK(std::abs(sol.events()[0].t_s - 1.0) < 1e-6);  // a double root: located to ~sqrt(eps) in value
+    CHECK(sol.events()[1].t_s - sol.events()[0].t_s <= 1e-9);
+    CHECK(sol.state(2.0).theta_rad(0) == doctest::Approx(0.0).epsilon(1e-9));  // 2 - 4/2
+  }
+}
+
+TEST_CASE("two clearances switching at the same instant") {
+  // Two identical independent bodies, each with a clearance to ground, identical motion.
+  const Model m({{"a", 0.01}, {"b", 0.01}},
+                {{"ka", 0, kGround, 4e4, 0.0, 2e-3}, {"kb", 1, kGround, 4e4, 0.0, 2e-3}});
+  const Solution sol = simulate(m, Excitation({}, 2), given({0.0, 0.0}, {0.7, 0.7}), span(0.02));
+  REQUIRE(sol.events().size() >= 8);
+  for (std::size_t i = 0; i + 1 < 8; i += 2) {
+    CHECK(sol.events()[i].t_s == sol.events()[i + 1].t_s);
+    CHECK(sol.events()[i].element != sol.events()[i + 1].element);
+    CHECK(sol.events()[i].to == sol.events()[i + 1].to);
+  }
+  CHECK(std::abs(sol.events()[0].t_s - 1e-3 / 0.7) < 1e-12);
+}
+
+TEST_CASE("a crossing that coincides with an excitation breakpoint") {
+  // Free flight at v reaches delta/2 at t1 = 0.5e-3/0.5 = 1e-3 s exactly where a torque step begins.
+  const double J = 0.01, k = 4e4, delta = 1e-3, v = 0.5, t1 = 1e-3;
+  const auto m = oscillator(J, k, 0.0, delta);
+  const Excitation kick({TorqueChannel{0, {{t1, 0.0}, {t1, 3.0}}}}, 1);
+  const Solution sol = simulate(m, kick, given({0.0}, {v}), span(0.02));
+  REQUIRE(!sol.events().empty());
+  CHECK(std::abs(sol.events()[0].t_s - t1) < 1e-12);
+  CHECK(sol.events()[0].to == 1);
+  // In contact under constant torque T: psi - d/2 = (T/k)(1 - cos w s) + (v/w) sin w s.
+  const double w = std::sqrt(k / J), s = 2e-4;
+  const double expect = 0.5 * delta + (3.0 / k) * (1 - std::cos(w * s)) + (v / w) * std::sin(w * s);
+  CHECK(sol.state(t1 + s).theta_rad(0) == doctest::Approx(expect).epsilon(1e-11));
+}

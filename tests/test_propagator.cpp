@@ -1,0 +1,129 @@
+// The spectral propagator against an independent method: the matrix exponential of the augmented
+// (Van Loan) system, by Eigen's scaling-and-squaring Pade (unsupported/MatrixFunctions).
+#include <doctest/doctest.h>
+
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "clunk/model/state_space.hpp"
+#include "clunk/solver/spectral_propagator.hpp"
+#include "helpers.hpp"
+
+using namespace clunk;
+
+namespace {
+
+// x(tau) for x' = A x + b0 + b1 tau, by expm of [[A, b1, b0], [0, 0, 1], [0, 0, 0]].
+Eigen::VectorXd van_loan(const Eigen::MatrixXd& A, const Eigen::VectorXd& b0, const Eigen::VectorXd& b1,
+                         const Eigen::VectorXd& x0, double tau) {
+  const Eigen::Index n = A.rows();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + 2, n + 2);
+  M.topLeftCorner(n, n) = A;
+  M.col(n).head(n) = b1;
+  M.col(n + 1).head(n) = b0;
+  M(n, n + 1) = 1.0;
+  Eigen::VectorXd y0 = Eigen::VectorXd::Zero(n + 2);
+  y0.head(n) = x0;
+  y0(n + 1) = 1.0;
+  const Eigen::MatrixXd E = (M * tau).exp();
+  return (E * y0).head(n);
+}
+
+void check_configuration(const Model& m, const Configuration& config, const Eigen::VectorXd& torque,
+                         const Eigen::VectorXd& slope, const Eigen::VectorXd& x0_phys) {
+  const double w0 = velocity_scale(m);
+  const SpectralPropagator p(m, config, w0);
+  const int n = m.n_inertias();
+  const Eigen::VectorXd Jinv = m.J().cwiseInverse();
+  Eigen::VectorXd x0 = x0_phys;
+  x0.tail(n) /= w0;
+  ModalCoeffs k{p.project_state(x0), p.project_accel(Jinv.cwiseProduct(torque + m.offsets(config))),
+                p.project_accel(Jinv.cwiseProduct(slope))};
+  Eigen::VectorXd b0 = Eigen::VectorXd::Zero(2 * n), b1 = Eigen::VectorXd::Zero(2 * n);
+  b0.tail(n) = Jinv.cwiseProduct(torque + m.offsets(config)) / w0;
+  b1.tail(n) = Jinv.cwiseProduct(slope) / w0;
+  const Eigen::MatrixXd A = state_matrix(m, config, w0);
+  for (double tau : {0.0, 1e-6, 3e-4, 4e-3, 0.03}) {
+    Eigen::VectorXcd c, cd;
+    p.evaluate(k, tau, c, cd);
+    const Eigen::VectorXd x = p.reconstruct(c);
+    const Eigen::VectorXd ref = van_loan(A, b0, b1, x0, tau);
+    CAPTURE(tau);
+    CAPTURE(m.describe(config));
+    CHECK((x - ref).norm() <= 1e-10 * (ref.norm() + x0.norm()));
+    // The derivative is the right-hand side of the ODE at that state.
+    const Eigen::VectorXd xdot = p.reconstruct(cd);
+    const Eigen::VectorXd rhs = A * ref + b0 + tau * b1;
+    CHECK((xdot - rhs).norm() <= 1e-9 * (rhs.norm() + 1.0));
+  }
+}
+
+}  // namespace
+
+TEST_CASE("propagator = Van Loan exponential in every contact state of the paper model") {
+  const Scene sc = paper_scene();
+  const Model& m = *sc.model;
+  Eigen::VectorXd x0(10);
+  x0 << 0.013, 0.011, 0.0104, 0.0098, 0.0093, 1.2, -0.4, 2.5, 0.3, -0.8;
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(5), s = Eigen::VectorXd::Zero(5);
+  u(0) = 60.0;
+  s(0) = -1600.0;
+  for (int st : {1, 0, -1}) {
+    Configuration c = m.all_contact();
+    c.state[1] = static_cast<std::int8_t>(st);
+    check_configuration(m, c, u, s, x0);
+  }
+}
+
+TEST_CASE("propagator handles the defective free-free case (no damper across the open gap)") {
+  // J1-J2 floating with no damper acting across k23's gap: a Jordan block of the zero eigenvalue.
+  Scene sc = paper_scene();
+  std::vector<Element> els = sc.model->elements();
+  els[1].damper_in_gap = false;
+  const Model m(sc.model->inertias(), els);
+  Configuration c = m.all_contact();
+  c.state[1] = 0;
+  const SpectralPropagator p(m, c, velocity_scale(m));
+  CHECK(p.n_rigid() == 1);
+  CHECK(p.n_free() == 1);
+  Eigen::VectorXd x0(10);
+  x0 << 0.0, 0.001, -0.0002, 0.0, 0.0, 3.0, 2.0, -1.0, 0.5, 0.0;
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(5), s = Eigen::VectorXd::Zero(5);
+  u(0) = -40.0;
+  s(0) = 900.0;
+  check_configuration(m, c, u, s, x0);
+}
+
+TEST_CASE("propagator: two floating groups, one damped to ground and one not") {
+  // a-b joined by a spring, floating with no damper to anything; c tied to ground only by a damper.
+  const Model m({{"a", 0.1}, {"b", 0.2}, {"c", 0.05}},
+                {{"kab", 0, 1, 5000.0, 0.4, 0.0}, {"cc", 2, kGround, 0.0, 0.7, 0.0}});
+  const SpectralPropagator p(m, m.all_contact(), velocity_scale(m));
+  CHECK(p.n_rigid() == 2);  // {a, b} and {c} have no spring to ground
+  CHECK(p.n_free() == 1);   // {a, b} has no damper to ground either
+  Eigen::VectorXd x0(6);
+  x0 << 0.1, -0.2, 0.3, 1.0, 2.0, -3.0;
+  Eigen::VectorXd u(3), s(3);
+  u << 1.0, -2.0, 0.5;
+  s << 10.0, 0.0, -4.0;
+  check_configuration(m, m.all_contact(), u, s, x0);
+}
+
+TEST_CASE("phi functions are accurate through the series/closed-form switch") {
+  for (double r : {1e-12, 1e-6, 0.3, 0.999999, 1.000001, 4.0}) {
+    for (std::complex<double> dir : {std::complex<double>(1, 0), std::complex<double>(-0.6, 0.8), std::complex<double>(0, -1)}) {
+      const std::complex<double> z = r * dir;
+      std::complex<double> ez, p1, p2;
+      phi12(z, ez, p1, p2);
+      // phi1 = 1 + z phi2 is an identity of the definitions; the reference uses long double series.
+      std::complex<long double> s1 = 0, s2 = 0, term = 1;
+      const std::complex<long double> zl(z.real(), z.imag());
+      for (int k = 0; k < 60; ++k) {
+        s1 += term;
+        s2 += term / static_cast<long double>(k + 2);
+        term = term * zl / static_cast<long double>(k + 2);
+      }
+      CHECK(std::abs(p1 - std::complex<double>(static_cast<double>(s1.real()), static_cast<double>(s1.imag()))) <= 2e-15 * std::abs(p1) + 1e-300);
+      CHECK(std::abs(p2 - std::complex<double>(static_cast<double>(s2.real()), static_cast<double>(s2.imag()))) <= 5e-15 * std::abs(p2) + 1e-300);
+    }
+  }
+}
