@@ -108,22 +108,35 @@ TEST_CASE("propagator: two floating groups, one damped to ground and one not") {
   check_configuration(m, m.all_contact(), u, s, x0);
 }
 
-TEST_CASE("phi functions are accurate through the series/closed-form switch") {
-  for (double r : {1e-12, 1e-6, 0.3, 0.999999, 1.000001, 4.0}) {
-    for (std::complex<double> dir : {std::complex<double>(1, 0), std::complex<double>(-0.6, 0.8), std::complex<double>(0, -1)}) {
+TEST_CASE("e^z - 1 and phi2 are accurate near 0 and through the series/closed-form switch") {
+  for (double r : {1e-12, 1e-6, 0.3, 0.499999, 0.500001, 4.0, 30.0}) {
+    for (std::complex<double> dir : {std::complex<double>(1, 0), std::complex<double>(-0.6, 0.8), std::complex<double>(0, -1),
+                                     std::complex<double>(-1, 0)}) {
       const std::complex<double> z = r * dir;
-      std::complex<double> ez, p1, p2;
-      phi12(z, ez, p1, p2);
-      // phi1 = 1 + z phi2 is an identity of the definitions; the reference uses long double series.
-      std::complex<long double> s1 = 0, s2 = 0, term = 1;
+      std::complex<double> ez, em1;
+      exp_expm1(z, ez, em1);
+      const std::complex<double> p2 = phi2(z, em1);
+      // Reference in long double: the power series where it cannot cancel (|z| < 1), exp beyond.
       const std::complex<long double> zl(z.real(), z.imag());
-      for (int k = 0; k < 60; ++k) {
-        s1 += term;
-        s2 += term / static_cast<long double>(k + 2);
-        term = term * zl / static_cast<long double>(k + 2);
+      const std::complex<long double> ezl = std::exp(zl);
+      std::complex<long double> e1 = ezl - 1.0L, p2l = (ezl - 1.0L - zl) / (zl * zl);
+      if (r < 1.0) {
+        std::complex<long double> s1 = 0, s2 = 0, term = 1;
+        for (int k = 0; k < 40; ++k) {
+          s1 += term;
+          s2 += term / static_cast<long double>(k + 2);
+          term = term * zl / static_cast<long double>(k + 2);
+        }
+        e1 = zl * s1;
+        p2l = s2;
       }
-      CHECK(std::abs(p1 - std::complex<double>(static_cast<double>(s1.real()), static_cast<double>(s1.imag()))) <= 2e-15 * std::abs(p1) + 1e-300);
-      CHECK(std::abs(p2 - std::complex<double>(static_cast<double>(s2.real()), static_cast<double>(s2.imag()))) <= 5e-15 * std::abs(p2) + 1e-300);
+      const std::complex<double> ref_em1(static_cast<double>(e1.real()), static_cast<double>(e1.imag()));
+      const std::complex<double> ref_ez(static_cast<double>(ezl.real()), static_cast<double>(ezl.imag()));
+      const std::complex<double> ref_p2(static_cast<double>(p2l.real()), static_cast<double>(p2l.imag()));
+      CAPTURE(z);
+      CHECK(std::abs(em1 - ref_em1) <= 4e-16 * std::abs(ref_em1));
+      CHECK(std::abs(ez - ref_ez) <= 4e-16 * std::abs(ref_ez));
+      CHECK(std::abs(p2 - ref_p2) <= 1e-14 * std::abs(ref_p2));
     }
   }
 }

@@ -85,6 +85,7 @@ double EventLocator::brent(const Witness& w, double lo, double hi, bool derivati
 }
 
 std::optional<double> EventLocator::find_first(const Witness& w, const Sample& a, const Sample& b, bool a_clamped) {
+  excluded_at_once_ = false;
   return recurse(w, a, b, a_clamped, 0);
 }
 
@@ -95,9 +96,12 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
   const double wb = value(w, b);
   const double da = rate(w, a), db = rate(w, b);
   double M2 = 0.0, M3 = 0.0;
-  prop_->derivative_bounds(w.p, *coeffs_, a.c, a.tau, h, M2, M3);
+  prop_->derivative_bounds(w.p, *coeffs_, a.cddot, h, M2, M3);
 
-  if (wb > 0.0 && taylor_lower_bound(wa, da, wb, db, M2, h) > 0.0) return std::nullopt;
+  if (wb > 0.0 && taylor_lower_bound(wa, da, wb, db, M2, h) > 0.0) {
+    excluded_at_once_ = depth == 0;
+    return std::nullopt;
+  }
 
   const double c2 = curvature(w, a) + curvature(w, b);
   const bool concave = 0.5 * (c2 + M3 * h) <= 0.0;

@@ -63,6 +63,8 @@ class EventLocator {
   std::size_t evaluations() const { return evaluations_; }
   std::size_t root_iterations() const { return root_iterations_; }
   std::size_t unresolved() const { return unresolved_; }
+  /// Whether the last find_first excluded a root on the whole interval at once (no subdivision).
+  bool last_excluded_at_once() const { return excluded_at_once_; }
 
  private:
   std::optional<double> recurse(const Witness& w, const Sample& a, const Sample& b, bool a_clamped, int depth);
@@ -75,6 +77,7 @@ class EventLocator {
   mutable std::size_t evaluations_ = 0;
   std::size_t root_iterations_ = 0;
   std::size_t unresolved_ = 0;
+  bool excluded_at_once_ = false;
 };
 
 /// Lower bound of w on [0, h] from values and slopes at both ends and |w''| <= M2.

@@ -201,9 +201,13 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     const double t_stop = next_bp < bps.size() ? bps[next_bp] : opt.t_end_s;
     const double tau_stop = t_stop - t;
     const SpectralPropagator& p = *seg.propagator;
-    const double H = opt.scan_step_s > 0.0 ? opt.scan_step_s
-                     : p.max_rate() > 0.0 ? 0.5 * std::numbers::pi / p.max_rate()
-                                          : tau_stop;
+    // Scan interval: a quarter period of the fastest mode, doubled (up to 16 times) while whole intervals
+    // are certified root-free at once. Only the cost depends on it; the scan is certified for any length.
+    const double H0 = opt.scan_step_s > 0.0 ? opt.scan_step_s
+                      : p.max_rate() > 0.0 ? 0.5 * std::numbers::pi / p.max_rate()
+                                           : tau_stop;
+    const double Hmax = opt.scan_step_s > 0.0 ? opt.scan_step_s : 16.0 * H0;
+    double H = H0;
     Sample a = s0;
     std::optional<double> first;
     std::size_t first_w = 0;
@@ -212,13 +216,16 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       const double tb = std::min(a.tau + H, tau_stop);
       const Sample b = loc.sample(tb);
       ++summary.scan_intervals;
+      bool all_at_once = true;
       for (std::size_t i = 0; i < wits.size(); ++i) {
         auto r = loc.find_first(wits[i], a, b, at_start && start[i] == StartClass::clamped);
+        all_at_once = all_at_once && loc.last_excluded_at_once();
         if (r && (!first || *r < *first)) {
           first = r;
           first_w = i;
         }
       }
+      H = all_at_once ? std::min(2.0 * H, Hmax) : std::max(0.5 * H, H0);
       at_start = false;
       a = b;
     }

@@ -41,23 +41,27 @@ Eigen::MatrixXd floating_groups(int n, Components& comp) {
 
 }  // namespace
 
-void phi12(cd z, cd& ez, cd& p1, cd& p2) {
-  ez = std::exp(z);
-  if (std::abs(z) < 1.0) {
-    // phi1 = sum z^k/(k+1)!, phi2 = sum z^k/(k+2)!; 1/19! < 1e-17.
-    cd term = 1.0, s1 = 0.0, s2 = 0.0;  // term = z^k / (k+1)!
-    for (int k = 0; k < 18; ++k) {
-      s1 += term;
-      const cd t2 = term / static_cast<double>(k + 2);  // z^k/(k+2)!
-      s2 += t2;
-      term = t2 * z;
-    }
-    p1 = s1;
-    p2 = s2;
-  } else {
-    p1 = (ez - 1.0) / z;
-    p2 = (ez - 1.0 - z) / (z * z);
+void exp_expm1(cd z, cd& ez, cd& em1) {
+  // e^z - 1 = (e^x - 1) cos y - 2 sin^2(y/2) + i e^x sin y: no cancellation for any z; one sincos of y/2.
+  const double x = z.real(), y = z.imag();
+  double sh = 0.0, ch = 1.0;
+  if (y != 0.0) {
+    sh = std::sin(0.5 * y);
+    ch = std::cos(0.5 * y);
   }
+  const double ex = std::exp(x), sy = 2.0 * sh * ch, cy = 1.0 - 2.0 * sh * sh;
+  ez = cd(ex * cy, ex * sy);
+  em1 = cd(std::expm1(x) * cy - 2.0 * sh * sh, ex * sy);
+}
+
+cd phi2(cd z, cd em1) {
+  if (std::norm(z) < 0.25) {
+    cd s2 = 1.0;  // phi2 = (1/2)(1 + z/3 (1 + z/4 (...))); truncation below 0.5^16/18! < 1e-20
+    for (int i = 17; i >= 3; --i) s2 = 1.0 + z * s2 / static_cast<double>(i);
+    return 0.5 * s2;
+  }
+  const cd inv = std::conj(z) / std::norm(z);
+  return (em1 - z) * inv * inv;
 }
 
 SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& config, double w0)
@@ -114,6 +118,23 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
     lambda_ = es.eigenvalues();
     modal_basis = Q.cast<cd>() * es.eigenvectors();
   }
+  // Conjugate pairs (EigenSolver lists them adjacent): make the second column exactly the conjugate of the
+  // first, so that the coordinates of a real state come in exact conjugate pairs.
+  pair_.assign(static_cast<std::size_t>(nm), 0);
+  for (int k = 0; k + 1 < nm; ++k) {
+    if (lambda_(k).imag() != 0.0 && lambda_(k + 1) == std::conj(lambda_(k)) && pair_[static_cast<std::size_t>(k)] == 0) {
+      pair_[static_cast<std::size_t>(k)] = 1;
+      pair_[static_cast<std::size_t>(k + 1)] = 2;
+      modal_basis.col(k + 1) = modal_basis.col(k).conjugate();
+    }
+  }
+  for (int k = 0; k < nm; ++k)
+    if (pair_[static_cast<std::size_t>(k)] == 0) {
+      if (lambda_(k).imag() != 0.0) throw NumericalError("unpaired complex eigenvalue in configuration " + model.describe(config));
+      modal_basis.col(k) = modal_basis.col(k).real().cast<cd>();
+    }
+  inv_lambda_ = lambda_.cwiseInverse();
+  abs_lambda_ = lambda_.cwiseAbs();
 
   T_.resize(n_, n_);
   T_.setZero();
@@ -122,6 +143,13 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
   T_.rightCols(nm) = modal_basis;
   Eigen::FullPivLU<Eigen::MatrixXcd> lu(T_);
   Tinv_ = lu.inverse();
+  // Rows of T^-1 inherit the structure of the columns of T: real for real columns, conjugate in pairs.
+  for (int j = 0; j < m; ++j) Tinv_.row(j) = Tinv_.row(j).real().cast<cd>();
+  for (int k = 0; k < nm; ++k) {
+    const std::int8_t kind = pair_[static_cast<std::size_t>(k)];
+    if (kind == 0) Tinv_.row(m + k) = Tinv_.row(m + k).real().cast<cd>();
+    if (kind == 2) Tinv_.row(m + k) = Tinv_.row(m + k - 1).conjugate();
+  }
   const auto norm1 = [](const Eigen::MatrixXcd& M) { return M.cwiseAbs().colwise().sum().maxCoeff(); };
   condition_ = norm1(T_) * norm1(Tinv_);
   if (!std::isfinite(condition_) || condition_ > 1e11)
@@ -165,9 +193,19 @@ void SpectralPropagator::evaluate(const ModalCoeffs& k, double tau, Eigen::Vecto
   const int m = mr_ + ms_;
   c.resize(n_);
   for (int j = m; j < n_; ++j) {
-    cd ez, p1, p2;
-    phi12(lambda_(j - m) * tau, ez, p1, p2);
-    c(j) = ez * k.c0(j) + tau * p1 * k.b0(j) + tau * tau * p2 * k.b1(j);
+    const int q = j - m;
+    const std::int8_t kind = pair_[static_cast<std::size_t>(q)];
+    if (kind == 2) {
+      c(j) = std::conj(c(j - 1));
+      continue;
+    }
+    // xi = e^z xi0 + (e^z - 1)/l b0 + tau^2 phi2(z) b1, z = l tau (l != 0 in the modal part).
+    const cd z = lambda_(q) * tau;
+    cd ez, em1;
+    exp_expm1(z, ez, em1);
+    cd v = ez * k.c0(j) + em1 * inv_lambda_(q) * k.b0(j);
+    if (k.b1(j) != 0.0) v += tau * tau * phi2(z, em1) * k.b1(j);
+    c(j) = v;
   }
   const double t2 = 0.5 * tau * tau, t3 = tau * tau * tau / 6.0;
   for (int j = mr_; j < m; ++j) c(j) = k.c0(j) + tau * k.b0(j) + t2 * k.b1(j);
@@ -198,34 +236,28 @@ Eigen::VectorXd SpectralPropagator::reconstruct(const Eigen::VectorXcd& c) const
 Eigen::RowVectorXcd SpectralPropagator::functional(const Eigen::RowVectorXd& g) const { return g.cast<cd>() * T_; }
 
 void SpectralPropagator::derivative_bounds(const Eigen::RowVectorXcd& p, const ModalCoeffs& k,
-                                           const Eigen::VectorXcd& c, double tau0, double h, double& M2,
-                                           double& M3) const {
+                                           const Eigen::VectorXcd& cddot, double h, double& M2, double& M3) const {
+  // Modal coordinates: differentiating xi' = l xi + b0 + b1 tau twice gives (xi'')' = l xi'', so
+  // xi''(tau0 + s) = e^{l s} xi''(tau0): |xi''| <= e^{max(0, Re l) h} |xi''(tau0)| on the interval and
+  // |xi^(3)| <= |l| times that. Tight: a mode at rest under a constant load contributes nothing.
   const int m = mr_ + ms_;
   M2 = 0.0;
   M3 = 0.0;
   for (int j = m; j < n_; ++j) {
-    const double pj = std::abs(p(j));
+    const double pj = std::sqrt(std::norm(p(j)));
     if (pj == 0.0) continue;
-    const cd l = lambda_(j - m);
-    const double al = std::abs(l);
-    const double bb = std::abs(k.b0(j) + tau0 * k.b1(j));  // |beta(tau0)|
-    const double b1 = std::abs(k.b1(j));
-    const double growth = std::exp(std::max(0.0, l.real()) * h);
-    const double bxi = growth * (std::abs(c(j)) + bb * h + 0.5 * b1 * h * h);  // >= |xi| on the interval
-    const double bbeta = bb + b1 * h;                                          // >= |beta| on the interval
-    M2 += pj * (al * al * bxi + al * bbeta + b1);
-    M3 += pj * (al * al * al * bxi + al * al * bbeta + al * b1);
+    const double re = lambda_(j - m).real();
+    const double a2 = (re > 0.0 ? std::exp(re * h) : 1.0) * std::sqrt(std::norm(cddot(j)));
+    M2 += pj * a2;
+    M3 += pj * abs_lambda_(j - m) * a2;
   }
+  // Rigid chains: a_s'' = b1_s (constant); a_r'' = N a_s' + b1_r grows by N b1_s per unit time.
   for (int i = 0; i < mr_; ++i) {
     const double pi = std::abs(p(i));
     if (pi == 0.0) continue;
-    double d2 = std::abs(k.b1(i)), d3 = 0.0;
-    for (int j = 0; j < ms_; ++j) {
-      const double nij = std::abs(N_(i, j));
-      d2 += nij * (std::abs(k.b0(mr_ + j) + tau0 * k.b1(mr_ + j)) + std::abs(k.b1(mr_ + j)) * h);
-      d3 += nij * std::abs(k.b1(mr_ + j));
-    }
-    M2 += pi * d2;
+    double d3 = 0.0;
+    for (int j = 0; j < ms_; ++j) d3 += std::abs(N_(i, j)) * std::abs(k.b1(mr_ + j));
+    M2 += pi * (std::abs(cddot(i)) + d3 * h);
     M3 += pi * d3;
   }
   for (int j = mr_; j < m; ++j) M2 += std::abs(p(j)) * std::abs(k.b1(j));

@@ -16,7 +16,7 @@
 //
 // Both null-space bases are known combinatorially (graph components), so the zero eigenvalue is never
 // computed numerically. Each coordinate then has a closed form for the affine input beta(tau) = b0 + b1 tau:
-//   xi_k(tau) = e^{l tau} xi_k0 + tau phi1(l tau) b0_k + tau^2 phi2(l tau) b1_k       (phi: exponential
+//   xi_k(tau) = e^{l tau} xi_k0 + (e^{l tau} - 1)/l b0_k + tau^2 phi2(l tau) b1_k   (phi2: exponential
 //   a_s(tau)  = a_s0 + tau b0_s + tau^2/2 b1_s                                           integrals, stable
 //   a_r(tau)  = a_r0 + tau (b0_r + N a_s0) + tau^2/2 (b1_r + N b0_s) + tau^3/6 N b1_s     near 0)
 // with N = w0 R^T S the coupling of the Jordan chains. Every value at any tau is exact to rounding error
@@ -25,6 +25,7 @@
 
 #include <Eigen/Dense>
 #include <complex>
+#include <vector>
 
 #include "clunk/model/model.hpp"
 
@@ -75,9 +76,9 @@ class SpectralPropagator {
   Eigen::RowVectorXcd functional(const Eigen::RowVectorXd& g) const;
 
   /// Rigorous bounds M2 >= |d^2/dtau^2 Re(p c)| and M3 >= |d^3/dtau^3 Re(p c)| on [tau0, tau0 + h], given
-  /// c at tau0. Used to certify that a witness has no root, or is convex or concave, on an interval.
-  void derivative_bounds(const Eigen::RowVectorXcd& p, const ModalCoeffs& k, const Eigen::VectorXcd& c_tau0,
-                         double tau0_s, double h_s, double& M2, double& M3) const;
+  /// c'' at tau0. Used to certify that a witness has no root, or is convex or concave, on an interval.
+  void derivative_bounds(const Eigen::RowVectorXcd& p, const ModalCoeffs& k, const Eigen::VectorXcd& cddot_tau0,
+                         double h_s, double& M2, double& M3) const;
 
  private:
   int n_ = 0, mr_ = 0, ms_ = 0;
@@ -85,6 +86,11 @@ class SpectralPropagator {
   Configuration config_;
   Eigen::VectorXd offsets_;
   Eigen::VectorXcd lambda_;
+  Eigen::VectorXcd inv_lambda_;
+  Eigen::VectorXd abs_lambda_;
+  /// Per modal coordinate: 0 real eigenvalue, 1 first of a conjugate pair, 2 its conjugate (c = conj of
+  /// the previous coordinate for every real state, so it is not evaluated separately).
+  std::vector<std::int8_t> pair_;
   Eigen::MatrixXd N_;        ///< m_r x m_s chain coupling
   Eigen::MatrixXcd T_, Tinv_;
   double max_rate_ = 0.0;
@@ -94,7 +100,9 @@ class SpectralPropagator {
 /// Re(p c) for a row p from SpectralPropagator::functional and coordinates c.
 inline double real_dot(const Eigen::RowVectorXcd& p, const Eigen::VectorXcd& c) { return (p * c).value().real(); }
 
-/// phi1(z) = (e^z - 1)/z and phi2(z) = (e^z - 1 - z)/z^2, accurate for every z (series near 0).
-void phi12(std::complex<double> z, std::complex<double>& ez, std::complex<double>& phi1, std::complex<double>& phi2);
+/// e^z and e^z - 1, both to full relative accuracy for every z (no cancellation near 0).
+void exp_expm1(std::complex<double> z, std::complex<double>& ez, std::complex<double>& em1);
+/// phi2(z) = (e^z - 1 - z)/z^2 given em1 = e^z - 1: series for |z| < 1/2, closed form beyond.
+std::complex<double> phi2(std::complex<double> z, std::complex<double> em1);
 
 }  // namespace clunk
