@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Command-line behaviour: exit codes, one-line errors naming file/field/reason, no half-written output.
+# Usage: cli_test.sh CLUNK_BINARY SOURCE_DIR
+set -u
+clunk=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+check() {  # check NAME EXPECTED_RC EXPECTED_STDERR_SUBSTRING -- command...
+  local name=$1 want=$2 msg=$3
+  shift 4
+  "$@" >"$tmp/out" 2>"$tmp/err"
+  local rc=$?
+  if [ "$rc" -ne "$want" ]; then echo "FAIL $name: exit $rc, expected $want"; cat "$tmp/err"; fail=1; return; fi
+  if [ -n "$msg" ] && ! grep -qF -- "$msg" "$tmp/err"; then echo "FAIL $name: stderr lacks '$msg'"; cat "$tmp/err"; fail=1; return; fi
+  if [ "$want" -ne 0 ] && [ "$(wc -l <"$tmp/err")" -ne 1 ]; then echo "FAIL $name: error is not one line"; cat "$tmp/err"; fail=1; return; fi
+  echo "ok   $name"
+}
+
+check modes-json 0 "" -- "$clunk" modes --json
+grep -q '"undamped_hz"' "$tmp/out" || { echo "FAIL modes-json: no undamped_hz"; fail=1; }
+check simulate-json 0 "" -- "$clunk" simulate --json
+grep -q '"element": "k23"' "$tmp/out" || { echo "FAIL simulate-json: no k23 event"; fail=1; }
+check shipped-scene 0 "" -- "$clunk" simulate --scene "$src/doc/scenes/paper.toml" --json
+check csv 0 "" -- "$clunk" simulate --t-end 0.1 --csv "$tmp/a.csv" --rate 1000
+[ "$(wc -l <"$tmp/a.csv")" -eq 102 ] || { echo "FAIL csv: expected header + 101 rows"; fail=1; }
+head -1 "$tmp/a.csv" | grep -q '^t_s,theta_J1_rad,' || { echo "FAIL csv: header"; fail=1; }
+check csv-no-overwrite 2 "exists already" -- "$clunk" simulate --t-end 0.1 --csv "$tmp/a.csv"
+check csv-force 0 "" -- "$clunk" simulate --t-end 0.1 --csv "$tmp/a.csv" --force
+
+sed 's/^k = 323000.0/k = -5.0/' "$src/doc/scenes/paper.toml" >"$tmp/bad.toml"
+check bad-k 2 "bad.toml: element.k23.k: must be finite and >= 0, got -5" -- "$clunk" simulate --scene "$tmp/bad.toml" --csv "$tmp/b.csv"
+[ ! -e "$tmp/b.csv" ] || { echo "FAIL bad-k: output file left behind"; fail=1; }
+ls "$tmp" | grep -q '\.tmp\.' && { echo "FAIL: temporary file left behind"; fail=1; }
+printf '[[inertia]]\nname = "A"\nJ = 1\n[time]\nt_end = "x"\n' >"$tmp/bad2.toml"
+check bad-type 2 "bad2.toml: time.t_end: must be a number" -- "$clunk" simulate --scene "$tmp/bad2.toml"
+check bad-open 2 "names no element" -- "$clunk" modes --open k99
+check bad-tend 2 "t_end" -- "$clunk" simulate --t-end -1
+check bad-option 2 "" -- "$clunk" simulate --no-such-option
+exit $fail
