@@ -15,9 +15,14 @@ add_library(clunk
   clunk/solver/event_locator.cpp
   clunk/solver/simulate.cpp
   clunk/solution/solution.cpp
+  clunk/metrics/signals.cpp
+  clunk/metrics/impacts.cpp
+  clunk/metrics/impulse_metrics.cpp
+  clunk/maps/excitation_map.cpp
 )
 add_library(clunk::clunk ALIAS clunk)
 target_include_directories(clunk PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_compile_features(clunk PUBLIC cxx_std_20)
-target_link_libraries(clunk PUBLIC Eigen3::Eigen GSL::gsl PRIVATE tomlplusplus::tomlplusplus)
+find_package(Threads REQUIRED)
+target_link_libraries(clunk PUBLIC Eigen3::Eigen GSL::gsl Threads::Threads PRIVATE tomlplusplus::tomlplusplus)
 clunk_warnings(clunk)

@@ -94,12 +94,14 @@ class Model {
   /// Potential energy stored in element e in state s at twist psi (J).
   double spring_energy(int e, std::int8_t s, double psi_rad) const;
 
+  /// Whether the spring / damper of element e acts in state s.
+  bool spring_active(int e, std::int8_t s) const;
+  bool damper_active(int e, std::int8_t s) const;
+
   /// Human-readable name of a configuration, e.g. "k23=+1 k45=0"; "linear" when there is no clearance.
   std::string describe(const Configuration& config) const;
 
  private:
-  bool damper_active(int e, std::int8_t s) const;
-  bool spring_active(int e, std::int8_t s) const;
 
   std::vector<Inertia> inertias_;
   std::vector<Element> elements_;

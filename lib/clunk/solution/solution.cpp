@@ -23,8 +23,15 @@ std::size_t Solution::segment_index(double t) const {
   return static_cast<std::size_t>(it - segments_.begin()) - 1;
 }
 
-State Solution::state(double t) const {
-  const Segment& s = segments_[segment_index(t)];
+std::size_t Solution::segment_index_left(double t) const {
+  if (!(t >= t_begin() && t <= t_end())) throw std::out_of_range("time outside the solution");
+  const auto it = std::lower_bound(segments_.begin(), segments_.end(), t,
+                                   [](const Segment& s, double v) { return s.t_end_s < v; });
+  return std::min(static_cast<std::size_t>(it - segments_.begin()), segments_.size() - 1);
+}
+
+State Solution::state_in(std::size_t index, double t) const {
+  const Segment& s = segments_[index];
   const SpectralPropagator& p = *s.propagator;
   Eigen::VectorXcd c, cd;
   p.evaluate(s.coeffs, t - s.t_begin_s, c, cd);
@@ -36,6 +43,23 @@ State Solution::state(double t) const {
     throw NumericalError("non-finite state at t = " + std::to_string(t));
   return st;
 }
+
+State Solution::state(double t) const { return state_in(segment_index(t), t); }
+
+State Solution::state_left(double t) const { return state_in(segment_index_left(t), t); }
+
+Eigen::VectorXd Solution::jerk_in(std::size_t index, double t) const {
+  const Segment& s = segments_[index];
+  const SpectralPropagator& p = *s.propagator;
+  // theta_dot = w0 x~_v, so theta_dddot = w0 (x~'')_v.
+  Eigen::VectorXcd c, cd, cdd;
+  p.evaluate(s.coeffs, t - s.t_begin_s, c, cd);
+  p.second_derivative(s.coeffs, cd, cdd);
+  const int n = p.n_state() / 2;
+  return p.w0() * p.reconstruct(cdd).tail(n);
+}
+
+Eigen::VectorXd Solution::jerk(double t) const { return jerk_in(segment_index(t), t); }
 
 const Configuration& Solution::configuration(double t) const { return segments_[segment_index(t)].propagator->config(); }
 

@@ -68,7 +68,17 @@ class Solution {
 
   /// Index of the segment that holds t (the later one at a boundary). Throws std::out_of_range outside.
   std::size_t segment_index(double t_s) const;
+  /// Index of the segment that ends at or after t (the earlier one at a boundary).
+  std::size_t segment_index_left(double t_s) const;
   State state(double t_s) const;
+  /// Left limit at t (accelerations of the segment that ends at t: e.g. the in-gap values just before an
+  /// impact, eq 12).
+  State state_left(double t_s) const;
+  /// State of segment `index` at t (t may be any time; the segment's closed form is used).
+  State state_in(std::size_t index, double t_s) const;
+  /// Angular jerk d(theta_ddot)/dt of every inertia (right limit), rad/s^3.
+  Eigen::VectorXd jerk(double t_s) const;
+  Eigen::VectorXd jerk_in(std::size_t index, double t_s) const;
   const Configuration& configuration(double t_s) const;
   /// External torque vector at t, N m.
   Eigen::VectorXd torque(double t_s) const;

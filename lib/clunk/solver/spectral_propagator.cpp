@@ -1,5 +1,6 @@
 #include "clunk/solver/spectral_propagator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <vector>
@@ -229,6 +230,15 @@ void SpectralPropagator::second_derivative(const ModalCoeffs& k, const Eigen::Ve
     for (int j = 0; j < ms_; ++j) v += N_(i, j) * cdot(mr_ + j);
     cddot(i) = v;
   }
+}
+
+double SpectralPropagator::oscillatory_rate(int n) const {
+  std::vector<double> rates;
+  for (int q = 0; q < n_modal(); ++q)
+    if (pair_[static_cast<std::size_t>(q)] == 1) rates.push_back(abs_lambda_(q));
+  if (rates.empty()) return max_rate_;
+  std::sort(rates.begin(), rates.end());
+  return rates[static_cast<std::size_t>(std::clamp(n, 1, static_cast<int>(rates.size())) - 1)];
 }
 
 Eigen::VectorXd SpectralPropagator::reconstruct(const Eigen::VectorXcd& c) const { return (T_ * c).real(); }

@@ -70,6 +70,9 @@ class SpectralPropagator {
   void derivative(const ModalCoeffs& k, double tau_s, const Eigen::VectorXcd& c, Eigen::VectorXcd& cdot) const;
   /// c''(tau) from c'(tau).
   void second_derivative(const ModalCoeffs& k, const Eigen::VectorXcd& cdot, Eigen::VectorXcd& cddot) const;
+  /// |lambda| of the n-th slowest oscillatory mode (a conjugate pair counts once), n >= 1; the largest
+  /// |lambda| if there are fewer.
+  double oscillatory_rate(int n) const;
   /// x~ = Re(T c).
   Eigen::VectorXd reconstruct(const Eigen::VectorXcd& c) const;
   /// The row p with g . x~ = Re(p c) for a real functional g on the balanced state.

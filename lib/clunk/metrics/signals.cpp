@@ -1,0 +1,159 @@
+#include "clunk/metrics/signals.hpp"
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_integration.h>
+#include <gsl/gsl_roots.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numbers>
+
+#include "clunk/errors.hpp"
+
+namespace clunk {
+
+double quantity_value(const Solution& sol, const Quantity& q, std::size_t seg, double t) {
+  const Model& m = sol.model();
+  const State s = sol.state_in(seg, t);
+  switch (q.kind) {
+    case Quantity::Kind::omega: return s.omega_rad_s(q.index);
+    case Quantity::Kind::alpha: return s.alpha_rad_s2(q.index);
+    case Quantity::Kind::twist: return m.twist(q.index, s.theta_rad);
+    case Quantity::Kind::element_torque: {
+      const std::int8_t st = sol.segments()[seg].propagator->config().state[static_cast<std::size_t>(q.index)];
+      return m.spring_torque(q.index, st, m.twist(q.index, s.theta_rad)) +
+             m.damper_torque(q.index, st, m.twist(q.index, s.omega_rad_s));
+    }
+  }
+  return 0.0;
+}
+
+double quantity_rate(const Solution& sol, const Quantity& q, std::size_t seg, double t) {
+  const Model& m = sol.model();
+  switch (q.kind) {
+    case Quantity::Kind::omega: return sol.state_in(seg, t).alpha_rad_s2(q.index);
+    case Quantity::Kind::alpha: return sol.jerk_in(seg, t)(q.index);
+    case Quantity::Kind::twist: return m.twist(q.index, sol.state_in(seg, t).omega_rad_s);
+    case Quantity::Kind::element_torque: {
+      const State s = sol.state_in(seg, t);
+      const std::int8_t st = sol.segments()[seg].propagator->config().state[static_cast<std::size_t>(q.index)];
+      const Element& el = m.element(q.index);
+      double r = 0.0;
+      if (m.spring_active(q.index, st)) r += el.k_N_m_per_rad * m.twist(q.index, s.omega_rad_s);
+      if (m.damper_active(q.index, st)) r += el.c_N_m_s_per_rad * m.twist(q.index, s.alpha_rad_s2);
+      return r;
+    }
+  }
+  return 0.0;
+}
+
+namespace {
+struct FnContext {
+  const std::function<double(double)>* f;
+};
+double call(double x, void* p) { return (*static_cast<FnContext*>(p)->f)(x); }
+int sgn(double v) { return v > 0.0 ? 1 : v < 0.0 ? -1 : 0; }
+}  // namespace
+
+double brent_root(const std::function<double(double)>& f, double lo, double hi, double tol) {
+  gsl_set_error_handler_off();
+  const double flo = f(lo), fhi = f(hi);
+  if (flo == 0.0) return lo;
+  if (fhi == 0.0) return hi;
+  if (sgn(flo) == sgn(fhi)) throw NumericalError("root bracket does not straddle zero");
+  std::unique_ptr<gsl_root_fsolver, void (*)(gsl_root_fsolver*)> s(gsl_root_fsolver_alloc(gsl_root_fsolver_brent),
+                                                                   gsl_root_fsolver_free);
+  FnContext ctx{&f};
+  gsl_function F{&call, &ctx};
+  if (gsl_root_fsolver_set(s.get(), &F, lo, hi) != GSL_SUCCESS) throw NumericalError("Brent set-up failed");
+  for (int it = 0; it < 200; ++it) {
+    if (gsl_root_fsolver_iterate(s.get()) != GSL_SUCCESS) throw NumericalError("Brent iteration failed");
+    lo = gsl_root_fsolver_x_lower(s.get());
+    hi = gsl_root_fsolver_x_upper(s.get());
+    if (gsl_root_test_interval(lo, hi, tol, 0.0) == GSL_SUCCESS) break;
+  }
+  return gsl_root_fsolver_root(s.get());
+}
+
+std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0, double t1, int from_sign,
+                                     int* found_sign) {
+  t1 = std::min(t1, sol.t_end());
+  if (!(t1 > t0)) return std::nullopt;
+  std::size_t seg = sol.segment_index(t0);
+  int prev = 0;  // sign of the derivative at the end of the previous piece (0 = none yet)
+  const auto matches = [&](int a, int b) { return a != 0 && b == -a && (from_sign == 0 || a == from_sign); };
+  for (; seg < sol.segments().size(); ++seg) {
+    const Segment& sg = sol.segments()[seg];
+    const double a = std::max(t0, sg.t_begin_s), b = std::min(t1, sg.t_end_s);
+    if (a > t1) break;
+    if (!(b > a)) continue;
+    const double rate = sg.propagator->max_rate();
+    const double h = rate > 0.0 ? (2.0 * std::numbers::pi / rate) / 32.0 : b - a;
+    double ta = a;
+    double da = quantity_rate(sol, q, seg, ta);
+    if (prev != 0 && matches(prev, sgn(da)) && ta > t0) {
+      if (found_sign) *found_sign = prev;
+      return ta;  // a kink at the segment boundary
+    }
+    while (ta < b) {
+      const double tb = std::min(ta + h, b);
+      const double db = quantity_rate(sol, q, seg, tb);
+      if (matches(sgn(da), sgn(db))) {
+        const int before = sgn(da);
+        const double r = brent_root([&](double t) { return quantity_rate(sol, q, seg, t); }, ta, tb);
+        if (found_sign) *found_sign = before;
+        return r;
+      }
+      if (sgn(db) != 0) prev = sgn(db);
+      else if (sgn(da) != 0) prev = sgn(da);
+      ta = tb;
+      da = db;
+    }
+  }
+  return std::nullopt;
+}
+
+namespace {
+struct IntegrandContext {
+  const std::function<double(std::size_t, double)>* g;
+  std::size_t seg;
+};
+double integrand(double t, void* p) {
+  auto* c = static_cast<IntegrandContext*>(p);
+  return (*c->g)(c->seg, t);
+}
+}  // namespace
+
+double integrate_on_segments(const Solution& sol, const std::function<double(std::size_t, double)>& g, double t0,
+                             double t1, const std::vector<double>& breaks, double epsrel) {
+  gsl_set_error_handler_off();
+  t1 = std::min(t1, sol.t_end());
+  if (!(t1 > t0)) return 0.0;
+  std::unique_ptr<gsl_integration_workspace, void (*)(gsl_integration_workspace*)> ws(
+      gsl_integration_workspace_alloc(1000), gsl_integration_workspace_free);
+  double total = 0.0;
+  for (std::size_t seg = sol.segment_index(t0); seg < sol.segments().size(); ++seg) {
+    const Segment& sg = sol.segments()[seg];
+    const double a = std::max(t0, sg.t_begin_s), b = std::min(t1, sg.t_end_s);
+    if (a >= t1) break;
+    if (!(b > a)) continue;
+    std::vector<double> cuts{a};
+    for (double x : breaks)
+      if (x > a && x < b) cuts.push_back(x);
+    cuts.push_back(b);
+    std::sort(cuts.begin(), cuts.end());
+    for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+      IntegrandContext ctx{&g, seg};
+      gsl_function F{&integrand, &ctx};
+      double r = 0.0, err = 0.0;
+      const int st = gsl_integration_qag(&F, cuts[i], cuts[i + 1], 0.0, epsrel, 1000, GSL_INTEG_GAUSS61, ws.get(), &r, &err);
+      if (st != GSL_SUCCESS && st != GSL_EROUND)
+        throw NumericalError(std::string("quadrature failed: ") + gsl_strerror(st));
+      total += r;
+    }
+  }
+  return total;
+}
+
+}  // namespace clunk

@@ -1,0 +1,39 @@
+// Scalar quantities of an exact solution, their derivatives, and the search for their extrema and
+// integrals. Everything here evaluates the exact segments: peaks are roots of the exact derivative
+// (Brent-refined), integrals are adaptive Gauss-Kronrod quadrature on each segment.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "clunk/solution/solution.hpp"
+
+namespace clunk {
+
+struct Quantity {
+  enum class Kind { omega, alpha, twist, element_torque };
+  Kind kind = Kind::alpha;
+  int index = 0;  ///< inertia (omega, alpha) or element (twist, element_torque)
+};
+
+/// Value and time derivative of a quantity on segment `seg` at t (the segment's closed form).
+double quantity_value(const Solution& sol, const Quantity& q, std::size_t seg, double t_s);
+double quantity_rate(const Solution& sol, const Quantity& q, std::size_t seg, double t_s);
+
+/// First t in (t0, t1] where the derivative of q changes sign from `from_sign` to -from_sign (+1: a
+/// maximum, -1: a minimum, 0: either). Each segment is scanned at 1/32 of its fastest period and a sign
+/// change refined by Brent to 1e-13 s; a sign change across a segment boundary is an extremum at the
+/// boundary. The returned sign (of the derivative before the extremum) is in *found_sign if given.
+std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0_s, double t1_s, int from_sign,
+                                     int* found_sign = nullptr);
+
+/// Root of f on [lo, hi] (f(lo), f(hi) of opposite signs or zero) by GSL's Brent to tol_s.
+double brent_root(const std::function<double(double)>& f, double lo, double hi, double tol_s = 1e-13);
+
+/// Integral of g(t) over [t0, t1] by adaptive Gauss-Kronrod (GSL qag, 61 points) on every segment piece
+/// and at the extra break times given; relative accuracy epsrel.
+double integrate_on_segments(const Solution& sol, const std::function<double(std::size_t, double)>& g, double t0_s,
+                             double t1_s, const std::vector<double>& breaks, double epsrel = 1e-12);
+
+}  // namespace clunk
