@@ -9,6 +9,7 @@ add_executable(clunk_tests
   test_free_free.cpp
   test_paper_scene.cpp
   test_scene.cpp
+  test_metrics.cpp
 )
 target_link_libraries(clunk_tests PRIVATE clunk::clunk doctest::doctest)
 clunk_warnings(clunk_tests)

@@ -38,4 +38,18 @@ check bad-type 2 "bad2.toml: time.t_end: must be a number" -- "$clunk" simulate 
 check bad-open 2 "names no element" -- "$clunk" modes --open k99
 check bad-tend 2 "t_end" -- "$clunk" simulate --t-end -1
 check bad-option 2 "" -- "$clunk" simulate --no-such-option
+check map-json 0 "" -- "$clunk" map --tm 60 --ratios 1,1.2 --json
+grep -q '"Q1": "D(m)"' "$tmp/out" || { echo "FAIL map-json: no Q1"; fail=1; }
+grep -q '"Q7star"' "$tmp/out" || { echo "FAIL map-json: no Q7star"; fail=1; }
+check map-out 0 "" -- "$clunk" map --tm 60,80 --ratios 1,1.2 --out "$tmp/map" --threads 2
+for f in map.json q1.csv metrics.csv deviations.csv fig9_d.png fig9_d.svg fig10_e.png; do
+  [ -s "$tmp/map/$f" ] || { echo "FAIL map-out: $f missing"; fail=1; }
+done
+ls -a "$tmp/map" | grep -q staging && { echo "FAIL map-out: staging left behind"; fail=1; }
+check map-zero-tm 2 "--tm/--ratios: map.Tm[2]: must be finite and non-zero" -- "$clunk" map --tm 40,0 --out "$tmp/map2"
+[ -z "$(ls -A "$tmp/map2" 2>/dev/null)" ] || { echo "FAIL map-zero-tm: output left behind"; fail=1; }
+check map-window 2 "tw2" -- "$clunk" map --tm 40 --ratios 1 --tw2 -0.001
+check map-element 2 "names no element" -- "$clunk" map --element k99
+check map-no-overwrite 2 "exists already" -- "$clunk" map --tm 60,80 --ratios 1,1.2 --out "$tmp/map" --no-plots
+check map-one-column 0 "" -- "$clunk" map --tm 60,80 --ratios 1 --out "$tmp/map3"
 exit $fail

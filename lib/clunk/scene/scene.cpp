@@ -116,7 +116,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
     where << "line " << e.source().begin.line;
     throw InputError(source, where.str(), std::string(e.description()));
   }
-  r.only_keys(root, "", {"name", "reference", "inertia", "element", "excitation", "initial", "time"});
+  r.only_keys(root, "", {"name", "reference", "inertia", "element", "excitation", "initial", "time", "metrics", "map"});
 
   Scene sc;
   sc.source = source;
@@ -220,6 +220,37 @@ Scene parse_scene(std::string_view text, const std::string& source) {
     } else {
       r.fail("initial.type", "must be \"static\" or \"given\", got \"" + type + "\"");
     }
+  }
+  if (const toml::node* mn = root.get("metrics")) {
+    const toml::table* t = mn->as_table();
+    if (!t) r.fail("metrics", "must be a table");
+    r.only_keys(*t, "metrics", {"element", "body", "tw1", "tw2", "min_depth"});
+    if (auto e = r.string(*t, "metrics", "element")) {
+      auto idx = sc.model->find_element(*e);
+      if (!idx) r.fail("metrics.element", "names no element: '" + *e + "'");
+      if (!sc.model->element(*idx).has_clearance()) r.fail("metrics.element", "'" + *e + "' has no clearance");
+      sc.metrics.element = *idx;
+    }
+    if (auto b = r.string(*t, "metrics", "body")) sc.metrics.body = inertia_index(r, inertias, "metrics.body", *b);
+    sc.metrics.tw1_s = r.number(*t, "metrics", "tw1").value_or(0.002);
+    sc.metrics.tw2_s = r.number(*t, "metrics", "tw2").value_or(0.002);
+    sc.metrics.min_depth_fraction = r.number(*t, "metrics", "min_depth").value_or(0.0);
+    if (!(sc.metrics.tw1_s > 0.0)) r.fail("metrics.tw1", "must be > 0");
+    if (!(sc.metrics.tw2_s > 0.0)) r.fail("metrics.tw2", "must be > 0");
+    if (!(sc.metrics.min_depth_fraction >= 0.0 && sc.metrics.min_depth_fraction <= 1.0))
+      r.fail("metrics.min_depth", "must be within [0, 1]");
+  }
+  if (const toml::node* mp = root.get("map")) {
+    const toml::table* t = mp->as_table();
+    if (!t) r.fail("map", "must be a table");
+    r.only_keys(*t, "map", {"Tm", "ratio"});
+    sc.map_Tm_N_m = r.numbers(*t, "map", "Tm");
+    sc.map_ratios = r.numbers(*t, "map", "ratio");
+    for (std::size_t j = 0; j < sc.map_Tm_N_m.size(); ++j)
+      if (sc.map_Tm_N_m[j] == 0.0) r.fail("map.Tm[" + std::to_string(j + 1) + "]", "must be non-zero");
+    if (sc.map_Tm_N_m.empty()) r.fail("map.Tm", "needs at least one value");
+    if (sc.map_ratios.empty()) r.fail("map.ratio", "needs at least one value");
+    if (sc.map_Tm_N_m.size() * sc.map_ratios.size() > 10000) r.fail("map", "too large (at most 10000 cases)");
   }
   if (sc.static_initial) (void)sc.initial_state();  // a static problem that cannot be solved is an input error
   return sc;

@@ -24,6 +24,14 @@ struct RampParameters {
   double Tm_N_m = 0.0, dTm_N_m = 0.0, ta_s = 0.0, tb_s = 0.0;
 };
 
+/// What the metrics look at (scene table [metrics]); indices into the model.
+struct MetricSettings {
+  std::optional<int> element;  ///< clearance element; default: the first one
+  std::optional<int> body;     ///< body of interest; default: the element's `to` inertia (J3 for k23)
+  double tw1_s = 0.002, tw2_s = 0.002;
+  double min_depth_fraction = 0.0;  ///< significance for labelling secondary impacts e and h
+};
+
 struct Scene {
   std::string source;  ///< file path, or "<paper scene>"
   std::string name;
@@ -35,6 +43,9 @@ struct Scene {
   Eigen::VectorXd theta0_rad, omega0_rad_s;
   double t_begin_s = 0.0;
   double t_end_s = 0.5;
+  MetricSettings metrics;
+  /// Excitation map grid (scene table [map]); empty: the paper's eq 8.
+  std::vector<double> map_Tm_N_m, map_ratios;
 
   /// The initial state this scene asks for (static twist at t_begin, or the given one).
   InitialState initial_state() const;

@@ -1,0 +1,18 @@
+set terminal pngcairo size 1400,1100 font 'DejaVu Sans,10'
+set output 'fig10_h.png'
+set datafile missing 'NaN'
+set multiplot layout 3,2 title 'Fig. 10: normalised metrics at point h against dTm/Tm'
+set xlabel 'dTm/Tm'
+set ylabel 'Q^'
+set key outside right
+set title 'Tm = 40 N m'
+plot 'map_h.dat' every :::0::0 using 2:3 with points pt 3 title 'Q2', 'map_h.dat' every :::0::0 using 2:4 with points pt 2 title 'Q3', 'map_h.dat' every :::0::0 using 2:5 with linespoints title 'Q4', 'map_h.dat' every :::0::0 using 2:6 with linespoints title 'Q5', 'map_h.dat' every :::0::0 using 2:7 with linespoints title 'Q6', 'map_h.dat' every :::0::0 using 2:8 with linespoints title 'Q7', 'map_h.dat' every :::0::0 using 2:9 with linespoints dt 2 title 'Q7*'
+set title 'Tm = 60 N m'
+plot 'map_h.dat' every :::1::1 using 2:3 with points pt 3 title 'Q2', 'map_h.dat' every :::1::1 using 2:4 with points pt 2 title 'Q3', 'map_h.dat' every :::1::1 using 2:5 with linespoints title 'Q4', 'map_h.dat' every :::1::1 using 2:6 with linespoints title 'Q5', 'map_h.dat' every :::1::1 using 2:7 with linespoints title 'Q6', 'map_h.dat' every :::1::1 using 2:8 with linespoints title 'Q7', 'map_h.dat' every :::1::1 using 2:9 with linespoints dt 2 title 'Q7*'
+set title 'Tm = 80 N m'
+plot 'map_h.dat' every :::2::2 using 2:3 with points pt 3 title 'Q2', 'map_h.dat' every :::2::2 using 2:4 with points pt 2 title 'Q3', 'map_h.dat' every :::2::2 using 2:5 with linespoints title 'Q4', 'map_h.dat' every :::2::2 using 2:6 with linespoints title 'Q5', 'map_h.dat' every :::2::2 using 2:7 with linespoints title 'Q6', 'map_h.dat' every :::2::2 using 2:8 with linespoints title 'Q7', 'map_h.dat' every :::2::2 using 2:9 with linespoints dt 2 title 'Q7*'
+set title 'Tm = 100 N m'
+plot 'map_h.dat' every :::3::3 using 2:3 with points pt 3 title 'Q2', 'map_h.dat' every :::3::3 using 2:4 with points pt 2 title 'Q3', 'map_h.dat' every :::3::3 using 2:5 with linespoints title 'Q4', 'map_h.dat' every :::3::3 using 2:6 with linespoints title 'Q5', 'map_h.dat' every :::3::3 using 2:7 with linespoints title 'Q6', 'map_h.dat' every :::3::3 using 2:8 with linespoints title 'Q7', 'map_h.dat' every :::3::3 using 2:9 with linespoints dt 2 title 'Q7*'
+set title 'Tm = 120 N m'
+plot 'map_h.dat' every :::4::4 using 2:3 with points pt 3 title 'Q2', 'map_h.dat' every :::4::4 using 2:4 with points pt 2 title 'Q3', 'map_h.dat' every :::4::4 using 2:5 with linespoints title 'Q4', 'map_h.dat' every :::4::4 using 2:6 with linespoints title 'Q5', 'map_h.dat' every :::4::4 using 2:7 with linespoints title 'Q6', 'map_h.dat' every :::4::4 using 2:8 with linespoints title 'Q7', 'map_h.dat' every :::4::4 using 2:9 with linespoints dt 2 title 'Q7*'
+unset multiplot

@@ -1,0 +1,207 @@
+// Impulsive-source metrics against closed forms, and the paper's map results (Q1 pattern, Table 4).
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "clunk/errors.hpp"
+#include "clunk/maps/excitation_map.hpp"
+#include "clunk/metrics/impacts.hpp"
+#include "clunk/metrics/impulse_metrics.hpp"
+#include "helpers.hpp"
+
+using namespace clunk;
+using test::given;
+using test::span;
+
+TEST_CASE("Q7 window (eq 17): w = 1 on [tp, tp + tw1), 0.1 at tp + tw1 + tw2") {
+  const Window w{0.002, 0.003};
+  CHECK(w.weight(-1e-9) == 0.0);
+  CHECK(w.weight(0.0) == 1.0);
+  CHECK(w.weight(0.0019) == 1.0);
+  CHECK(w.weight(0.002) == doctest::Approx(1.0).epsilon(1e-15));
+  CHECK(w.weight(0.005) == doctest::Approx(0.1).epsilon(1e-14));
+  CHECK(w.xi_per_s() < 0.0);
+  std::string err;
+  CHECK(!Window{0.0, 0.002}.IsValid(&err));
+  CHECK(err == "tw1 = 0. Violated constraint: tw1 > 0");
+}
+
+TEST_CASE("Q7 quadrature on an exact solution against the closed form of the windowed integral") {
+  // Linear undamped oscillator theta = A cos(w t): theta'' = -A w^2 cos(w t).
+  const double J = 0.01, k = 4e4, A = 1e-3, w = std::sqrt(k / J);
+  const auto m = test::oscillator(J, k, 0.0, 0.0);
+  const Solution sol = simulate(m, Excitation({}, 1), given({A}, {0.0}), span(0.02));
+  const Window win{0.002, 0.002};
+  const double tp = 0.001;
+  const double q7 = windowed_mean_square(sol, [&](std::size_t s, double t) { return sol.state_in(s, t).alpha_rad_s2(0); }, tp, win);
+  // (A w^2)^2 / T [ int_tp^{tp+tw1} cos^2 + int_{tp+tw1}^{tp+T} cos^2(w t) e^{2 xi (t - tp - tw1)} ]
+  // with cos^2 = (1 + cos 2wt)/2 and int e^{a t} cos(b t) = e^{a t}(a cos bt + b sin bt)/(a^2 + b^2).
+  const double T = win.tw1_s + win.tw2_s, xi = win.xi_per_s(), t1 = tp + win.tw1_s, t2 = tp + T;
+  const auto F = [&](double a, double b, double t) { return std::exp(a * t) * (a * std::cos(b * t) + b * std::sin(b * t)) / (a * a + b * b); };
+  const double part1 = 0.5 * (t1 - tp) + (std::sin(2 * w * t1) - std::sin(2 * w * tp)) / (4 * w);
+  const double a = 2 * xi, shift = std::exp(-a * t1);
+  const double part2 = 0.5 * shift * ((std::exp(a * t2) - std::exp(a * t1)) / a + F(a, 2 * w, t2) - F(a, 2 * w, t1));
+  const double expect = std::pow(A * w * w, 2) * (part1 + part2) / T;
+  CHECK(q7 == doctest::Approx(expect).epsilon(1e-9));
+}
+
+TEST_CASE("metrics at a one-DOF impact: Q2, Q4, Q5 and Q7 in closed form") {
+  // Body J on a contact spring to ground (element from J to ground, so J is the element's 'a' side);
+  // free flight at v into the +delta/2 boundary: in contact theta - delta/2 = (v/w) sin(w s).
+  const double J = 0.01, k = 4e4, v = 0.6, delta = 0.05, w = std::sqrt(k / J);
+  const auto m = test::oscillator(J, k, 0.0, delta);
+  const Solution sol = simulate(m, Excitation({}, 1), given({0.0}, {v}), span(0.06));
+  ImpactOptions io;
+  io.element = 0;
+  const ImpactAnalysis a = analyse_impacts(sol, io);
+  REQUIRE(!a.impacts.empty());
+  const Impact& im = a.impacts.front();
+  CHECK(im.kind == ImpactKind::primary);  // the run started in the gap: the first exit counts as primary
+  CHECK(im.side == 1);
+  MetricOptions mo;
+  mo.element = 0;
+  mo.body = 0;
+  const double t_exit = im.t_s + std::numbers::pi / w;
+  const ImpactMetrics r = impact_metrics(sol, im, contact_end(sol, im, 0), mo);
+  CHECK(r.Q2 == doctest::Approx(0.5 * J * v * v).epsilon(1e-12));
+  CHECK(std::abs(r.Q3) < 1e-9);
+  // Q4: the contact pushes J back (sense -1) until theta'' returns to 0 exactly at the exit (theta_dot = -v).
+  CHECK(r.t_peak_Q4_s == doctest::Approx(t_exit).epsilon(1e-12));
+  CHECK(r.Q4 == doctest::Approx(-2 * v).epsilon(1e-9));
+  // Q5: T = k (theta - delta/2) peaks at a quarter period: k v / w.
+  CHECK(!r.interrupted_Q5);
+  CHECK(r.t_peak_Q5_s == doctest::Approx(im.t_s + 0.5 * std::numbers::pi / w).epsilon(1e-12));
+  CHECK(r.Q5 == doctest::Approx(k * v / w).epsilon(1e-9));
+  // Q7: theta'' = -v w sin(w s) for s < pi/w (< tw1), then 0 in free flight: Q7 = v^2 w pi / (2 T).
+  REQUIRE(std::numbers::pi / w < mo.window.tw1_s);
+  const double T = mo.window.tw1_s + mo.window.tw2_s;
+  CHECK(r.Q7 == doctest::Approx(v * v * w * std::numbers::pi / (2 * T)).epsilon(1e-9));
+  CHECK(r.Q7star == doctest::Approx(std::sqrt(r.Q7)).epsilon(1e-15));
+}
+
+TEST_CASE("Q3 is the in-gap relative acceleration just before impact") {
+  const double J = 0.02, T0 = 0.8;
+  const auto m = test::oscillator(J, 1e4, 0.0, 0.01);
+  const Solution sol = simulate(m, Excitation::constant(0, 1, T0), given({0.0}, {0.0}), span(0.3));
+  ImpactOptions io;
+  io.element = 0;
+  const ImpactAnalysis a = analyse_impacts(sol, io);
+  REQUIRE(!a.impacts.empty());
+  MetricOptions mo;
+  mo.element = 0;
+  mo.body = 0;
+  const ImpactMetrics r = impact_metrics(sol, a.impacts.front(), contact_end(sol, a.impacts.front(), 0), mo);
+  CHECK(r.Q3 == doctest::Approx(T0 / J).epsilon(1e-12));
+  // Free flight from rest: the impact is at sqrt(2 (delta/2) J / T0).
+  CHECK(a.impacts.front().t_s == doctest::Approx(std::sqrt(2 * 0.005 * J / T0)).epsilon(1e-12));
+}
+
+TEST_CASE("Q1 rule of Table 3") {
+  CHECK(q1_class(0, 0) == "0");
+  CHECK(q1_class(1, 0) == "S(1)");
+  CHECK(q1_class(0, 1) == "S(1)");
+  CHECK(q1_class(1, 1) == "S(m)");
+  CHECK(q1_class(0, 3) == "S(m)");
+  CHECK(q1_class(2, 0) == "D(1)");
+  CHECK(q1_class(3, 0) == "D(m)");  // a double-sided impact followed by a single-sided one
+  CHECK(q1_class(2, 1) == "D(m)");
+  CHECK(q1_class(4, 0) == "D(m)");
+}
+
+namespace {
+const MapResult& paper_map() {
+  static const MapResult r = [] {
+    MapOptions o;
+    o.simulation.t_end_s = 0.5;
+    o.threads = 2;
+    return run_map(paper_scene(), paper_map_grid(), o);
+  }();
+  return r;
+}
+}  // namespace
+
+TEST_CASE("the paper's map: Q1 is D(1) for every M(j,1) and D(m) elsewhere (Section 5.1)") {
+  const MapResult& r = paper_map();
+  REQUIRE(r.cases.size() == 45);
+  for (const MapCase& c : r.cases) {
+    CAPTURE(c.j);
+    CAPTURE(c.k);
+    CHECK(c.impacts.Q1 == (c.k == 1 ? "D(1)" : "D(m)"));
+    CHECK(c.impacts.d.has_value());
+    CHECK(c.impacts.g.has_value());
+  }
+  // M(1,1) as the paper describes it (Fig. 8): d, then g after crossing back, and a secondary h.
+  const MapCase& c11 = r.cases[0];
+  CHECK(c11.impacts.primaries == 2);
+  CHECK(c11.impacts.h.has_value());
+}
+
+TEST_CASE("the paper's map: Table 4 (a) and (c), mean deviations at the primary impacts d and g") {
+  const MapResult& r = paper_map();
+  const auto& d = r.deviations.at("d").value;
+  // Paper Table 4(a).
+  CHECK(d.at("Q5/Q4") == doctest::Approx(1.05).epsilon(0.015));
+  CHECK(d.at("Q6/Q4") == doctest::Approx(1.06).epsilon(0.015));
+  CHECK(d.at("Q6/Q5") == doctest::Approx(1.01).epsilon(0.015));
+  CHECK(d.at("Q7/Q4") == doctest::Approx(0.70).epsilon(0.015));
+  CHECK(d.at("Q7/Q5") == doctest::Approx(0.67).epsilon(0.015));
+  CHECK(d.at("Q7/Q6") == doctest::Approx(0.67).epsilon(0.015));
+  CHECK(d.at("Q7*/Q4") == doctest::Approx(1.06).epsilon(0.015));
+  CHECK(d.at("Q7*/Q5") == doctest::Approx(1.01).epsilon(0.015));
+  CHECK(d.at("Q7*/Q6") == doctest::Approx(1.00).epsilon(0.015));
+  // Paper Table 4(c); its Q7*/Q4 = 1.07 is not asserted (see doc/paper.md: it is inconsistent with its
+  // own Q7*/Q5 = 0.98 and Q5/Q4 = 1.05).
+  const auto& g = r.deviations.at("g").value;
+  CHECK(g.at("Q5/Q4") == doctest::Approx(1.05).epsilon(0.015));
+  CHECK(g.at("Q6/Q4") == doctest::Approx(1.02).epsilon(0.015));
+  CHECK(g.at("Q6/Q5") == doctest::Approx(0.98).epsilon(0.015));
+  CHECK(g.at("Q7/Q4") == doctest::Approx(0.59).epsilon(0.015));
+  CHECK(g.at("Q7/Q5") == doctest::Approx(0.57).epsilon(0.015));
+  CHECK(g.at("Q7/Q6") == doctest::Approx(0.57).epsilon(0.015));
+  CHECK(g.at("Q7*/Q5") == doctest::Approx(0.98).epsilon(0.015));
+  CHECK(g.at("Q7*/Q6") == doctest::Approx(1.00).epsilon(0.015));
+}
+
+TEST_CASE("sample case M(3,5): the secondary impact e has the larger response (Section 6)") {
+  const MapCase& c = paper_map().cases[2 * 9 + 4];
+  const ImpactMetrics& d = c.metrics.at("d");
+  const ImpactMetrics& e = c.metrics.at("e");
+  // "for M3,5, (Qq)e > (Qq)d (q = 4, 5 and 6) and (Q7)e > (Q7)d", while (Q2)d > (Q2)e.
+  CHECK(std::abs(e.Q4) > std::abs(d.Q4));
+  CHECK(std::abs(e.Q5) > std::abs(d.Q5));
+  CHECK(e.Q6 > d.Q6);
+  CHECK(e.Q7 > d.Q7);
+  CHECK(d.Q2 > e.Q2);
+}
+
+TEST_CASE("map output is identical whatever the thread count") {
+  MapOptions o;
+  o.simulation.t_end_s = 0.3;
+  const MapGrid grid{{50.0, 110.0}, {0.8, 1.0, 1.35}};
+  o.threads = 1;
+  const MapResult a = run_map(paper_scene(), grid, o);
+  o.threads = 2;
+  const MapResult b = run_map(paper_scene(), grid, o);
+  REQUIRE(a.cases.size() == b.cases.size());
+  for (std::size_t i = 0; i < a.cases.size(); ++i) {
+    CHECK(a.cases[i].impacts.Q1 == b.cases[i].impacts.Q1);
+    REQUIRE(a.cases[i].impacts.impacts.size() == b.cases[i].impacts.impacts.size());
+    for (std::size_t j = 0; j < a.cases[i].impacts.impacts.size(); ++j)
+      CHECK(a.cases[i].impacts.impacts[j].t_s == b.cases[i].impacts.impacts[j].t_s);
+    for (const auto& [p, m] : a.cases[i].metrics) {
+      CHECK(m.Q4 == b.cases[i].metrics.at(p).Q4);
+      CHECK(m.Q7 == b.cases[i].metrics.at(p).Q7);
+    }
+  }
+}
+
+TEST_CASE("bad map input is refused") {
+  const Scene sc = paper_scene();
+  MapOptions o;
+  CHECK_THROWS_WITH_AS(run_map(sc, MapGrid{{40.0, 0.0}, {1.0}}, o), "<paper scene>: map.Tm[2]: must be finite and non-zero", InputError);
+  CHECK_THROWS_AS(run_map(sc, MapGrid{{40.0}, {std::nan("")}}, o), InputError);
+  CHECK_THROWS_AS(run_map(sc, MapGrid{std::vector<double>(200, 1.0), std::vector<double>(60, 1.0)}, o), InputError);
+  o.metrics.window.tw2_s = -1.0;
+  CHECK_THROWS_AS(run_map(sc, MapGrid{{40.0}, {1.0}}, o), InputError);
+}
