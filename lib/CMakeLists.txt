@@ -14,11 +14,14 @@ add_library(clunk
   clunk/solver/spectral_propagator.cpp
   clunk/solver/event_locator.cpp
   clunk/solver/simulate.cpp
+  clunk/solver/bdf.cpp
   clunk/solution/solution.cpp
+  clunk/solution/compare.cpp
   clunk/metrics/signals.cpp
   clunk/metrics/impacts.cpp
   clunk/metrics/impulse_metrics.cpp
   clunk/maps/excitation_map.cpp
+  clunk/studies/convergence.cpp
 )
 add_library(clunk::clunk ALIAS clunk)
 target_include_directories(clunk PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)

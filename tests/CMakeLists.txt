@@ -10,6 +10,7 @@ add_executable(clunk_tests
   test_paper_scene.cpp
   test_scene.cpp
   test_metrics.cpp
+  test_bdf.cpp
 )
 target_link_libraries(clunk_tests PRIVATE clunk::clunk doctest::doctest)
 clunk_warnings(clunk_tests)

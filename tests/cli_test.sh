@@ -52,4 +52,10 @@ check map-window 2 "tw2" -- "$clunk" map --tm 40 --ratios 1 --tw2 -0.001
 check map-element 2 "names no element" -- "$clunk" map --element k99
 check map-no-overwrite 2 "exists already" -- "$clunk" map --tm 60,80 --ratios 1,1.2 --out "$tmp/map" --no-plots
 check map-one-column 0 "" -- "$clunk" map --tm 60,80 --ratios 1 --out "$tmp/map3"
+check compare 0 "" -- "$clunk" simulate --compare --t-end 0.15 --json
+grep -q '"spurious"' "$tmp/out" || { echo "FAIL compare: no event comparison"; fail=1; }
+check bdf 0 "" -- "$clunk" simulate --solver bdf --events located --rtol 1e-6 --t-end 0.1 --json --csv "$tmp/bdf.csv"
+grep -q '"rhs_evaluations"' "$tmp/out" || { echo "FAIL bdf: no statistics"; fail=1; }
+check bdf-bad-rtol 2 "rtol = -1" -- "$clunk" simulate --solver bdf --rtol -1
+check bdf-bad-mode 2 "" -- "$clunk" simulate --solver bdf --events sometimes
 exit $fail

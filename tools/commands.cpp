@@ -1,12 +1,16 @@
 #include "commands.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include "clunk/errors.hpp"
 #include "clunk/model/modal.hpp"
+#include "clunk/solution/compare.hpp"
+#include "clunk/solver/bdf.hpp"
 #include "clunk/solver/simulate.hpp"
+#include "clunk/studies/convergence.hpp"
 #include "output.hpp"
 
 namespace clunk::cli {
@@ -66,7 +70,67 @@ struct SimulateArgs {
   std::string csv;
   double rate = 10000.0;
   bool force = false;
+  std::string solver = "exact";
+  std::string events = "step-over";
+  double rtol = 1e-3;
+  std::optional<double> atol;
+  double hmax = 4e-5;
+  bool compare = false;
 };
+
+BdfOptions bdf_options(const SimulateArgs& a) {
+  BdfOptions b;
+  b.rtol = a.rtol;
+  b.atol = a.atol.value_or(-1.0);
+  b.hmax_s = a.hmax;
+  b.events = a.events == "located" ? BdfEvents::located : BdfEvents::step_over;
+  std::string err;
+  if (!b.IsValid(&err)) throw InputError("--rtol/--atol/--hmax", "bdf", err);
+  return b;
+}
+
+nlohmann::json bdf_stats_json(const BdfSolution& s) {
+  const BdfStatistics& st = s.statistics();
+  return {{"solver", s.summary().solver}, {"steps", st.steps}, {"rhs_evaluations", st.rhs_evaluations},
+          {"jacobian_evaluations", st.jacobian_evaluations}, {"rejected_steps", st.rejected_steps},
+          {"restarts", st.restarts}, {"wall_time_s", s.summary().wall_time_s}};
+}
+
+int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOptions& opt) {
+  const Solution ex = simulate(sc.model, sc.excitation, sc.initial_state(), opt);
+  const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, bdf_options(a));
+  const EventComparison c = compare_events(ex.events(), bd.events());
+  double dtheta = 0.0, domega = 0.0;
+  const int n = sc.model->n_inertias();
+  for (double t = sc.t_begin_s; t <= sc.t_end_s; t += 1.0 / a.rate) {
+    const State se = ex.state(t), sb = bd.state(t);
+    dtheta = std::max(dtheta, (se.theta_rad - sb.theta_rad).cwiseAbs().maxCoeff());
+    domega = std::max(domega, (se.omega_rad_s - sb.omega_rad_s).cwiseAbs().maxCoeff());
+  }
+  (void)n;
+  if (a.json) {
+    nlohmann::json j{{"scene", sc.source},
+                     {"exact", summary_json(ex.summary())},
+                     {"bdf", bdf_stats_json(bd)},
+                     {"events", {{"exact", c.reference}, {"bdf", c.other}, {"matched", c.matched}, {"missing", c.missing},
+                                 {"spurious", c.spurious}, {"max_time_error_s", c.max_time_error_s}}},
+                     {"max_theta_error_rad", dtheta},
+                     {"max_omega_error_rad_s", domega},
+                     {"grid_rate_hz", a.rate}};
+    std::cout << j.dump(2) << '\n';
+    return 0;
+  }
+  std::printf("clunk simulate --compare: scene %s, %g <= t <= %g s\n", sc.name.c_str(), sc.t_begin_s, sc.t_end_s);
+  std::printf("exact: %zu events, %.3f ms\n", ex.events().size(), 1e3 * ex.summary().wall_time_s);
+  std::printf("%s (rtol %g, atol %g, hmax %g s): %zu events, %zu steps, %zu rhs, %zu jacobians, %zu rejected, %.3f ms\n",
+              bd.summary().solver.c_str(), a.rtol, bdf_options(a).atol_value(), a.hmax, bd.events().size(),
+              bd.statistics().steps, bd.statistics().rhs_evaluations, bd.statistics().jacobian_evaluations,
+              bd.statistics().rejected_steps, 1e3 * bd.summary().wall_time_s);
+  std::printf("events: %zu matched, %zu missing, %zu spurious; worst time error %.3e s\n", c.matched, c.missing,
+              c.spurious, c.max_time_error_s);
+  std::printf("max state error on a %g Hz grid: theta %.3e rad, theta_dot %.3e rad/s\n", a.rate, dtheta, domega);
+  return 0;
+}
 
 int run_simulate(const SimulateArgs& a) {
   Scene sc = load_scene_or_default(a.scene);
@@ -81,6 +145,29 @@ int run_simulate(const SimulateArgs& a) {
   SimulationOptions opt;
   opt.t_begin_s = sc.t_begin_s;
   opt.t_end_s = sc.t_end_s;
+  if (a.compare) return run_compare(sc, a, opt);
+  if (a.solver == "bdf") {
+    const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, bdf_options(a));
+    const Model& m = *sc.model;
+    if (!a.csv.empty())
+      write_file_atomic(a.csv,
+                        states_csv(m, sc.t_begin_s, sc.t_end_s, a.rate, [&](double t) { return bd.state(t); },
+                                   [&](double, const State& s) { return m.configuration_for(s.theta_rad); },
+                                   [&](double t) { return sc.excitation.torque(t); }),
+                        a.force);
+    nlohmann::json j{{"scene", sc.source}, {"events", events_json(m, bd.events())}, {"summary", bdf_stats_json(bd)}};
+    if (a.json) {
+      std::cout << j.dump(2) << '\n';
+    } else {
+      std::printf("%s: %zu events, %zu steps, %zu rhs, %zu jacobians, %zu rejected, %.3f ms\n", bd.summary().solver.c_str(),
+                  bd.events().size(), bd.statistics().steps, bd.statistics().rhs_evaluations,
+                  bd.statistics().jacobian_evaluations, bd.statistics().rejected_steps, 1e3 * bd.summary().wall_time_s);
+      for (const Event& e : bd.events())
+        std::printf("%22.15f  %-8s %s -> %s\n", e.t_s, m.element(e.element).name.c_str(), state_name(e.from).c_str(),
+                    state_name(e.to).c_str());
+    }
+    return 0;
+  }
   const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), opt);
   if (!a.csv.empty()) write_file_atomic(a.csv, solution_csv(sol, a.rate), a.force);
   if (a.json) {
@@ -89,7 +176,7 @@ int run_simulate(const SimulateArgs& a) {
     j["t_begin"] = sc.t_begin_s;
     j["t_end"] = sc.t_end_s;
     if (sc.ramp) j["excitation"] = {{"Tm", sc.ramp->Tm_N_m}, {"dTm", sc.ramp->dTm_N_m}, {"ta", sc.ramp->ta_s}, {"tb", sc.ramp->tb_s}};
-    j["events"] = events_json(sol);
+    j["events"] = events_json(sol.model(), sol.events());
     j["summary"] = summary_json(sol.summary());
     std::cout << j.dump(2) << '\n';
     return 0;
@@ -109,7 +196,67 @@ int run_simulate(const SimulateArgs& a) {
   return 0;
 }
 
+struct ConvergeArgs {
+  std::string scene;
+  bool json = false;
+  double Tm = 120.0, ratio = 1.4;
+};
+
+int run_converge(const ConvergeArgs& a) {
+  const Scene sc = load_scene_or_default(a.scene);
+  if (!sc.ramp) throw InputError(sc.source, "excitation.type", "the convergence study needs a ramp excitation");
+  const ConvergenceResult r = run_convergence(sc, a.Tm, -a.ratio * a.Tm);
+  const auto rows_json = [](const ConvergenceStudy& st, const std::vector<double>& paper) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (std::size_t i = 0; i < st.rows.size(); ++i) {
+      const ConvergenceRow& w = st.rows[i];
+      rows.push_back({{"case", i + 1}, {"rtol", w.rtol}, {"atol", w.atol}, {"hmax", w.hmax_s}, {"peak", w.peak_rad_s2},
+                      {"gamma_percent", w.gamma_percent}, {"true_error_percent", w.true_error_percent},
+                      {"paper_peak", i < paper.size() ? nlohmann::json(paper[i]) : nlohmann::json(nullptr)},
+                      {"steps", w.steps}, {"wall_time_s", w.wall_time_s}});
+    }
+    return nlohmann::json{{"name", st.name}, {"rows", rows}};
+  };
+  if (a.json) {
+    nlohmann::json j{{"Tm", r.Tm_N_m}, {"dTm", r.dTm_N_m}, {"exact_peak", r.exact_peak_rad_s2},
+                     {"exact_peak_time", r.exact_peak_time_s}, {"exact_t_d", r.exact_t_d_s},
+                     {"study1", rows_json(r.study1, kPaperTable1)}, {"study2", rows_json(r.study2, kPaperTable2)}};
+    std::cout << j.dump(2) << '\n';
+    return 0;
+  }
+  std::printf("clunk converge: Tm = %g N m, dTm = %g N m; first primary impact (exact) at %.9f s\n", r.Tm_N_m, r.dTm_N_m, r.exact_t_d_s);
+  std::printf("exact minimum peak of theta_ddot after it: %.4f rad/s^2 at t = %.9f s\n", r.exact_peak_rad_s2, r.exact_peak_time_s);
+  const auto table = [](const ConvergenceStudy& st, const std::vector<double>& paper, bool by_hmax) {
+    std::printf("\n%s\n%4s %10s %12s %12s %10s %12s %10s %8s\n", st.name.c_str(), "s", by_hmax ? "hmax (s)" : "rtol",
+                "paper", "clunk BDF", "Gamma %", "true err %", "steps", "ms");
+    for (std::size_t i = 0; i < st.rows.size(); ++i) {
+      const ConvergenceRow& w = st.rows[i];
+      std::printf("%4zu %10.3g %12.0f %12.2f %10.3f %12.3f %10zu %8.1f\n", i + 1, by_hmax ? w.hmax_s : w.rtol,
+                  i < paper.size() ? paper[i] : 0.0, w.peak_rad_s2, w.gamma_percent, w.true_error_percent, w.steps,
+                  1e3 * w.wall_time_s);
+    }
+  };
+  table(r.study1, kPaperTable1, false);
+  table(r.study2, kPaperTable2, true);
+  std::printf("\nthe paper's values against the exact one: Table 1 %+.2f%% ... %+.2f%%, Table 2 %+.2f%% ... %+.2f%%\n",
+              100.0 * (*std::min_element(kPaperTable1.begin(), kPaperTable1.end()) / r.exact_peak_rad_s2 - 1.0),
+              100.0 * (*std::max_element(kPaperTable1.begin(), kPaperTable1.end()) / r.exact_peak_rad_s2 - 1.0),
+              100.0 * (*std::min_element(kPaperTable2.begin(), kPaperTable2.end()) / r.exact_peak_rad_s2 - 1.0),
+              100.0 * (*std::max_element(kPaperTable2.begin(), kPaperTable2.end()) / r.exact_peak_rad_s2 - 1.0));
+  return 0;
+}
+
 }  // namespace
+
+Command register_converge(CLI::App& app) {
+  auto a = std::make_shared<ConvergeArgs>();
+  CLI::App* sub = app.add_subcommand("converge", "The convergence studies of Tables 1-2, with the exact value as the truth");
+  sub->add_option("--scene", a->scene, "Scene file (TOML); default: the embedded paper scene")->check(CLI::ExistingFile);
+  sub->add_option("--tm", a->Tm, "Tm (N m), default 120 (M5,9)");
+  sub->add_option("--ratio", a->ratio, "dTm = -ratio Tm, default 1.4 (the text's value)");
+  sub->add_flag("--json", a->json, "Print JSON");
+  return {sub, [a] { return run_converge(*a); }};
+}
 
 Command register_modes(CLI::App& app) {
   auto args = std::make_shared<ModesArgs>();
@@ -131,6 +278,14 @@ Command register_simulate(CLI::App& app) {
   sub->add_option("--csv", args->csv, "Write sampled time histories to this CSV file");
   sub->add_option("--rate", args->rate, "CSV sample rate (Hz)")->check(CLI::PositiveNumber);
   sub->add_flag("--force", args->force, "Replace an existing output file");
+  sub->add_option("--solver", args->solver, "exact (default) or bdf (GSL msbdf cross-check)")
+      ->check(CLI::IsMember({"exact", "bdf"}));
+  sub->add_option("--events", args->events, "BDF event mode: step-over (the paper's ODE15S usage) or located")
+      ->check(CLI::IsMember({"step-over", "located"}));
+  sub->add_option("--rtol", args->rtol, "BDF relative tolerance (default 1e-3)");
+  sub->add_option("--atol", args->atol, "BDF absolute tolerance (default rtol/1000)");
+  sub->add_option("--hmax", args->hmax, "BDF maximum step (s, default 4e-5)");
+  sub->add_flag("--compare", args->compare, "Run the exact solver and the BDF and report their differences");
   return {sub, [args] { return run_simulate(*args); }};
 }
 

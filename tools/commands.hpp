@@ -18,6 +18,7 @@ struct Command {
 Command register_modes(CLI::App& app);
 Command register_simulate(CLI::App& app);
 Command register_map(CLI::App& app);
+Command register_converge(CLI::App& app);
 
 /// The scene at `path`, or the embedded paper scene when `path` is empty.
 Scene load_scene_or_default(const std::string& path);

@@ -36,10 +36,10 @@ void write_file_atomic(const std::string& path, const std::string& content, bool
 
 std::string state_name(int s) { return s > 0 ? "+1" : s < 0 ? "-1" : "0"; }
 
-nlohmann::json events_json(const Solution& sol) {
+nlohmann::json events_json(const Model& model, const std::vector<Event>& events) {
   nlohmann::json ev = nlohmann::json::array();
-  for (const Event& e : sol.events())
-    ev.push_back({{"t", e.t_s}, {"element", sol.model().element(e.element).name}, {"from", e.from}, {"to", e.to}});
+  for (const Event& e : events)
+    ev.push_back({{"t", e.t_s}, {"element", model.element(e.element).name}, {"from", e.from}, {"to", e.to}});
   return ev;
 }
 
@@ -86,7 +86,14 @@ nlohmann::json modes_json(const Model& model, const Configuration& config, const
 }
 
 std::string solution_csv(const Solution& sol, double rate) {
-  const Model& m = sol.model();
+  return states_csv(
+      sol.model(), sol.t_begin(), sol.t_end(), rate, [&](double t) { return sol.state(t); },
+      [&](double t, const State&) { return sol.configuration(t); }, [&](double t) { return sol.torque(t); });
+}
+
+std::string states_csv(const Model& m, double t0, double t1, double rate, const std::function<State(double)>& state,
+                       const std::function<Configuration(double, const State&)>& config,
+                       const std::function<Eigen::VectorXd(double)>& torque) {
   std::ostringstream out;
   out.precision(17);
   out << "t_s";
@@ -97,7 +104,6 @@ std::string solution_csv(const Solution& sol, double rate) {
   for (const Element& el : m.elements()) out << ",torque_" << el.name << "_N_m";
   for (const Inertia& in : m.inertias()) out << ",Te_" << in.name << "_N_m";
   out << '\n';
-  const double t0 = sol.t_begin(), t1 = sol.t_end();
   std::vector<double> times;
   for (long long k = 0;; ++k) {
     const double t = t0 + static_cast<double>(k) / rate;
@@ -106,9 +112,9 @@ std::string solution_csv(const Solution& sol, double rate) {
   }
   if (t1 - times.back() > 1e-12) times.push_back(t1);
   for (const double t : times) {
-    const State s = sol.state(t);
-    const Configuration& c = sol.configuration(t);
-    const Eigen::VectorXd Te = sol.torque(t);
+    const State s = state(t);
+    const Configuration c = config(t, s);
+    const Eigen::VectorXd Te = torque(t);
     out << t;
     for (Eigen::Index i = 0; i < s.theta_rad.size(); ++i) out << ',' << s.theta_rad(i);
     for (Eigen::Index i = 0; i < s.omega_rad_s.size(); ++i) out << ',' << s.omega_rad_s(i);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <functional>
 #include <string>
 
 #include "clunk/model/modal.hpp"
@@ -15,12 +16,16 @@ namespace clunk::cli {
 void write_file_atomic(const std::string& path, const std::string& content, bool force);
 
 std::string state_name(int s);
-nlohmann::json events_json(const Solution& sol);
+nlohmann::json events_json(const Model& model, const std::vector<Event>& events);
 nlohmann::json summary_json(const SolverSummary& s);
 nlohmann::json modes_json(const Model& model, const Configuration& config, const ModalAnalysis& m);
 
 /// Samples a solution at `rate_Hz` (and at its end): theta, theta_dot, theta_ddot of every inertia, psi and
 /// torque of every element and the external torque, with a header naming columns and units.
 std::string solution_csv(const Solution& sol, double rate_Hz);
+/// The same columns from any state function (used for the BDF's interpolated output).
+std::string states_csv(const Model& m, double t0_s, double t1_s, double rate_Hz, const std::function<State(double)>& state,
+                       const std::function<Configuration(double, const State&)>& config,
+                       const std::function<Eigen::VectorXd(double)>& torque);
 
 }  // namespace clunk::cli

@@ -1,0 +1,34 @@
+#include "clunk/solution/compare.hpp"
+
+#include <cmath>
+
+namespace clunk {
+
+EventComparison compare_events(const std::vector<Event>& ref, const std::vector<Event>& other, double window) {
+  EventComparison c;
+  c.reference = ref.size();
+  c.other = other.size();
+  std::vector<bool> used(other.size(), false);
+  std::size_t start = 0;
+  for (const Event& r : ref) {
+    bool found = false;
+    for (std::size_t j = start; j < other.size(); ++j) {
+      if (used[j]) continue;
+      if (other[j].t_s > r.t_s + window) break;
+      if (other[j].element == r.element && other[j].from == r.from && other[j].to == r.to &&
+          std::abs(other[j].t_s - r.t_s) <= window) {
+        used[j] = true;
+        ++c.matched;
+        c.max_time_error_s = std::max(c.max_time_error_s, std::abs(other[j].t_s - r.t_s));
+        found = true;
+        while (start < other.size() && used[start]) ++start;
+        break;
+      }
+    }
+    if (!found) ++c.missing;
+  }
+  c.spurious = c.other - c.matched;
+  return c;
+}
+
+}  // namespace clunk

@@ -1,0 +1,72 @@
+// Cross-check backend: GSL's variable-order BDF (gsl_odeiv2_step_msbdf) with the analytic Jacobian, the
+// counterpart of MATLAB's ODE15S that the paper used (Section 3.4).
+//
+// Two event modes:
+//  - step_over: the paper's usage. The right-hand side is eq 1 with the clearance state taken from psi at
+//    every evaluation (a discontinuous right-hand side); only hmax keeps the solver near the corners.
+//    Events are read from sign changes between accepted steps (time by linear interpolation of psi).
+//  - located:   the right-hand side uses the current contact state (smooth); after each step the witnesses
+//    of the exact solver are checked, a crossing is located on the cubic Hermite interpolant of the step
+//    (Brent), the integration is redone from the step start exactly to the crossing, the state switches and
+//    the multistep history restarts. A crossing that comes and goes within one step is not seen.
+// The exact solver is the reference: tests and `clunk simulate --compare` measure this one against it.
+#pragma once
+
+#include <Eigen/Dense>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "clunk/model/excitation.hpp"
+#include "clunk/model/initial_state.hpp"
+#include "clunk/model/model.hpp"
+#include "clunk/solution/solution.hpp"
+
+namespace clunk {
+
+enum class BdfEvents { step_over, located };
+
+struct BdfOptions {
+  double rtol = 1e-3;
+  double atol = -1.0;      ///< < 0: rtol / 1000, as the paper
+  double hmax_s = 4e-5;    ///< the paper's Delta t_max
+  BdfEvents events = BdfEvents::step_over;
+  std::size_t max_steps = 50'000'000;
+  double atol_value() const { return atol < 0.0 ? rtol / 1000.0 : atol; }
+  bool IsValid(std::string* error) const;
+};
+
+struct BdfStatistics {
+  std::size_t steps = 0, rhs_evaluations = 0, jacobian_evaluations = 0, rejected_steps = 0, restarts = 0;
+};
+
+/// Accepted steps (t, x = [theta; theta_dot], x' and contact state) and the events read from them.
+class BdfSolution {
+ public:
+  BdfSolution(std::shared_ptr<const Model> model, std::vector<double> t, std::vector<Eigen::VectorXd> x,
+              std::vector<Eigen::VectorXd> xdot, std::vector<Event> events, BdfStatistics stats, SolverSummary summary);
+  const Model& model() const { return *model_; }
+  const std::vector<double>& times() const { return t_; }
+  const std::vector<Eigen::VectorXd>& states() const { return x_; }
+  /// x' at each step point (theta_dot; theta_ddot) from the right-hand side there.
+  const std::vector<Eigen::VectorXd>& rates() const { return xdot_; }
+  const std::vector<Event>& events() const { return events_; }
+  const BdfStatistics& statistics() const { return stats_; }
+  const SolverSummary& summary() const { return summary_; }
+  /// theta, theta_dot by cubic Hermite interpolation between steps; theta_ddot linear between step values.
+  State state(double t_s) const;
+
+ private:
+  std::shared_ptr<const Model> model_;
+  std::vector<double> t_;
+  std::vector<Eigen::VectorXd> x_, xdot_;
+  std::vector<Event> events_;
+  BdfStatistics stats_;
+  SolverSummary summary_;
+};
+
+/// Runs the BDF. Throws InputError for invalid options, NumericalError if GSL fails or the step limit is hit.
+BdfSolution simulate_bdf(std::shared_ptr<const Model> model, const Excitation& excitation, const InitialState& initial,
+                         double t_begin_s, double t_end_s, const BdfOptions& options);
+
+}  // namespace clunk
