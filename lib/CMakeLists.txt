@@ -22,6 +22,7 @@ add_library(clunk
   clunk/metrics/impulse_metrics.cpp
   clunk/maps/excitation_map.cpp
   clunk/studies/convergence.cpp
+  clunk/studies/stability.cpp
 )
 add_library(clunk::clunk ALIAS clunk)
 target_include_directories(clunk PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)

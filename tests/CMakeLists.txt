@@ -11,6 +11,7 @@ add_executable(clunk_tests
   test_scene.cpp
   test_metrics.cpp
   test_bdf.cpp
+  test_stability.cpp
 )
 target_link_libraries(clunk_tests PRIVATE clunk::clunk doctest::doctest)
 clunk_warnings(clunk_tests)

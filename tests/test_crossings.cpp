@@ -65,7 +65,7 @@ TEST_CASE("free flight under a constant torque: the crossing is the root of a qu
   CHECK(sol.events()[0].to == 1);
 }
 
-TEST_CASE("double crossing inside one scan interval is found; a near miss is not an impact") {
+TEST_CASE("double crossing inside one scan interval is found, and a near miss is not an impact") {
   // Constant torque -1 on J = 1 from psi = 0 at speed v: the peak is v^2/2 against delta/2 = 0.5.
   const double delta = 1.0, k = 1e4;
   const auto m = oscillator(1.0, k, 0.0, delta);

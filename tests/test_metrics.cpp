@@ -14,7 +14,7 @@ using namespace clunk;
 using test::given;
 using test::span;
 
-TEST_CASE("Q7 window (eq 17): w = 1 on [tp, tp + tw1), 0.1 at tp + tw1 + tw2") {
+TEST_CASE("Q7 window (eq 17): weight 1 up to tp + tw1, 0.1 at tp + tw1 + tw2") {
   const Window w{0.002, 0.003};
   CHECK(w.weight(-1e-9) == 0.0);
   CHECK(w.weight(0.0) == 1.0);

@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "clunk 0.1.0");
   std::vector<clunk::cli::Command> commands{clunk::cli::register_modes(app), clunk::cli::register_simulate(app),
-                                           clunk::cli::register_map(app), clunk::cli::register_converge(app)};
+                                           clunk::cli::register_map(app), clunk::cli::register_converge(app),
+                                           clunk::cli::register_stability(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

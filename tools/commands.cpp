@@ -11,6 +11,7 @@
 #include "clunk/solver/bdf.hpp"
 #include "clunk/solver/simulate.hpp"
 #include "clunk/studies/convergence.hpp"
+#include "clunk/studies/stability.hpp"
 #include "output.hpp"
 
 namespace clunk::cli {
@@ -246,7 +247,41 @@ int run_converge(const ConvergeArgs& a) {
   return 0;
 }
 
+int run_stability(bool json) {
+  const std::vector<StabilityOutcome> rows = run_stability_matrix();
+  if (json) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const StabilityOutcome& r : rows)
+      j.push_back({{"scene", r.scene}, {"method", r.method}, {"failed", r.failed}, {"events", r.events},
+                   {"missing", r.missing}, {"spurious", r.spurious}, {"worst_event_error_s", r.worst_event_error_s},
+                   {"max_theta_error_rad", r.max_theta_error_rad}, {"energy_residual_rel", r.energy_residual_rel},
+                   {"wall_time_s", r.wall_time_s}, {"verdict", r.verdict}});
+    std::cout << j.dump(2) << '\n';
+    return 0;
+  }
+  std::printf("| scene | method | events | missed | spurious | worst event error (s) | max theta error (rad) | time (ms) | outcome |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  for (const StabilityOutcome& r : rows) {
+    if (r.method == "exact")
+      std::printf("| %s | exact | %zu | | | | | %.2f | reference; energy residual %.1e |\n", r.scene.c_str(), r.events,
+                  1e3 * r.wall_time_s, r.energy_residual_rel);
+    else if (r.failed)
+      std::printf("| %s | %s | | | | | | | %s |\n", r.scene.c_str(), r.method.c_str(), r.verdict.c_str());
+    else
+      std::printf("| %s | %s | %zu | %zu | %zu | %.1e | %.1e | %.2f | %s |\n", r.scene.c_str(), r.method.c_str(), r.events,
+                  r.missing, r.spurious, r.worst_event_error_s, r.max_theta_error_rad, 1e3 * r.wall_time_s, r.verdict.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
+
+Command register_stability(CLI::App& app) {
+  auto json = std::make_shared<bool>(false);
+  CLI::App* sub = app.add_subcommand("stability", "The stability matrix: hard scenes run by every method");
+  sub->add_flag("--json", *json, "Print JSON");
+  return {sub, [json] { return run_stability(*json); }};
+}
 
 Command register_converge(CLI::App& app) {
   auto a = std::make_shared<ConvergeArgs>();

@@ -170,7 +170,14 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
   max_rate_ = nm > 0 ? lambda_.cwiseAbs().maxCoeff() : 0.0;
 }
 
-Eigen::VectorXcd SpectralPropagator::project_state(const Eigen::VectorXd& x) const { return Tinv_ * x.cast<cd>(); }
+Eigen::VectorXcd SpectralPropagator::project_state(const Eigen::VectorXd& x) const {
+  // One step of iterative refinement: the plain product's error is ~cond(T) eps, and it would be paid at
+  // every contact switch (an energy drift growing with the number of events); refined, it is ~eps.
+  const Eigen::VectorXcd xc = x.cast<cd>();
+  Eigen::VectorXcd c = Tinv_ * xc;
+  c += Tinv_ * (xc - T_ * c);
+  return c;
+}
 
 Eigen::VectorXcd SpectralPropagator::project_accel(const Eigen::VectorXd& accel) const {
   const int n = n_ / 2;

@@ -1,0 +1,125 @@
+#include "clunk/studies/stability.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "clunk/errors.hpp"
+#include "clunk/scene/scene.hpp"
+#include "clunk/solution/compare.hpp"
+#include "clunk/solver/bdf.hpp"
+#include "clunk/solver/simulate.hpp"
+
+namespace clunk {
+namespace {
+
+Eigen::VectorXd vec(std::initializer_list<double> v) {
+  Eigen::VectorXd out(static_cast<Eigen::Index>(v.size()));
+  Eigen::Index i = 0;
+  for (double x : v) out(i++) = x;
+  return out;
+}
+
+StabilityScene paper_variant(const std::string& name, const std::string& what, double k23_factor, double delta,
+                             double c_factor, double t_end) {
+  const Scene sc = paper_scene();
+  std::vector<Element> els = sc.model->elements();
+  els[1].k_N_m_per_rad *= k23_factor;
+  els[1].clearance_rad = delta;
+  for (Element& e : els) e.c_N_m_s_per_rad *= c_factor;
+  auto m = std::make_shared<const Model>(sc.model->inertias(), els);
+  return {name, what, m, sc.excitation, static_initial_state(*m, sc.excitation, 0.0), t_end};
+}
+
+}  // namespace
+
+std::vector<StabilityScene> stability_scenes() {
+  std::vector<StabilityScene> s;
+  s.push_back(paper_variant("paper", "the paper's scene M3,5 (reference case)", 1.0, 1e-3, 1.0, 0.5));
+  s.push_back(paper_variant("stiff-contact", "k23 x 1000 (mesh mode ~ 30 kHz)", 1e3, 1e-3, 1.0, 0.3));
+  s.push_back(paper_variant("soft-contact", "k23 / 1000", 1e-3, 1e-3, 1.0, 0.5));
+  s.push_back(paper_variant("tiny-clearance", "delta23 = 1e-7 rad", 1.0, 1e-7, 1.0, 0.5));
+  s.push_back(paper_variant("no-clearance", "delta23 = 0 (linear)", 1.0, 0.0, 1.0, 0.5));
+  s.push_back(paper_variant("low-damping", "every damper / 100: a long rattle of rapid impacts", 1.0, 1e-3, 0.01, 0.5));
+  s.push_back(paper_variant("long-run", "the paper's scene over 10 s (energy drift)", 1.0, 1e-3, 1.0, 10.0));
+  {
+    auto m = std::make_shared<const Model>(std::vector<Inertia>{{"J1", 1.0}},
+                                           std::vector<Element>{{"k1", 0, kGround, 1e4, 0.0, 1.0, true}});
+    s.push_back({"grazing", "psi reaches delta/2 tangentially (touch at t = 1 s)", m, Excitation::constant(0, 1, -1.0),
+                 InitialState{vec({0.0}), vec({1.0}), std::nullopt}, 2.0});
+    s.push_back({"near-grazing", "peak 2e-9 rad short of delta/2: no impact", m, Excitation::constant(0, 1, -1.0),
+                 InitialState{vec({0.0}), vec({std::sqrt(1.0 - 4e-9)}), std::nullopt}, 2.0});
+    s.push_back({"shallow-impact", "peak 2e-9 rad beyond delta/2: one brief contact", m, Excitation::constant(0, 1, -1.0),
+                 InitialState{vec({0.0}), vec({std::sqrt(1.0 + 4e-9)}), std::nullopt}, 2.0});
+  }
+  {
+    auto m = std::make_shared<const Model>(
+        std::vector<Inertia>{{"J1", 0.2}, {"J2", 0.05}, {"J3", 0.008}},
+        std::vector<Element>{{"k12", 0, 1, 7180.0, 0.15, 0.0}, {"k23", 1, 2, 3.23e5, 0.1, 1.0, false}, {"k3", 2, kGround, 1e4, 1.0, 0.0}});
+    s.push_back({"free-free", "J1-J2 accelerating freely in a wide gap under a ramp", m,
+                 Excitation({TorqueChannel{0, {{0.0, 2.0}, {0.2, 8.0}}}}, 3), InitialState{vec({0, 0, 0}), vec({0, 0, 0}), std::nullopt}, 0.2});
+  }
+  {
+    auto m = std::make_shared<const Model>(std::vector<Inertia>{{"J1", 0.01}},
+                                           std::vector<Element>{{"k1", 0, kGround, 4e4, 0.0, 1e-3, true}});
+    s.push_back({"corner-crossing", "a torque step exactly at the crossing time", m,
+                 Excitation({TorqueChannel{0, {{1e-3, 0.0}, {1e-3, 3.0}}}}, 1), InitialState{vec({0.0}), vec({0.5}), std::nullopt}, 0.02});
+  }
+  {
+    auto m = std::make_shared<const Model>(std::vector<Inertia>{{"a", 0.01}, {"b", 0.01}},
+                                           std::vector<Element>{{"ka", 0, kGround, 4e4, 0.0, 2e-3}, {"kb", 1, kGround, 4e4, 0.0, 2e-3}});
+    s.push_back({"simultaneous", "two clearances switching at the same instant", m, Excitation({}, 2),
+                 InitialState{vec({0, 0}), vec({0.7, 0.7}), std::nullopt}, 0.02});
+  }
+  return s;
+}
+
+std::vector<StabilityOutcome> run_stability_matrix(std::size_t max_bdf_steps) {
+  std::vector<StabilityOutcome> out;
+  for (const StabilityScene& sc : stability_scenes()) {
+    SimulationOptions o;
+    o.t_end_s = sc.t_end_s;
+    const Solution ex = simulate(sc.model, sc.excitation, sc.initial, o);
+    StabilityOutcome e;
+    e.scene = sc.name;
+    e.method = "exact";
+    e.events = ex.events().size();
+    e.wall_time_s = ex.summary().wall_time_s;
+    const EnergyBalance b = energy_balance(ex);
+    const double scale = std::max({std::abs(b.work_in_J), b.dissipated_J, b.kinetic_begin_J + b.potential_begin_J, 1e-300});
+    e.energy_residual_rel = std::abs(b.residual_J()) / scale;
+    e.verdict = "reference";
+    out.push_back(e);
+    for (BdfEvents mode : {BdfEvents::step_over, BdfEvents::located}) {
+      StabilityOutcome r;
+      r.scene = sc.name;
+      r.method = mode == BdfEvents::step_over ? "bdf step-over" : "bdf located";
+      BdfOptions bo;
+      bo.events = mode;
+      bo.max_steps = max_bdf_steps;
+      try {
+        const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial, 0.0, sc.t_end_s, bo);
+        const EventComparison c = compare_events(ex.events(), bd.events());
+        r.events = c.other;
+        r.missing = c.missing;
+        r.spurious = c.spurious;
+        r.worst_event_error_s = c.max_time_error_s;
+        for (double t = 0.0; t <= sc.t_end_s; t += 1e-4)
+          r.max_theta_error_rad = std::max(r.max_theta_error_rad, (ex.state(t).theta_rad - bd.state(t).theta_rad).cwiseAbs().maxCoeff());
+        r.wall_time_s = bd.summary().wall_time_s;
+        char buf[160];
+        if (c.missing || c.spurious) std::snprintf(buf, sizeof buf, "%zu missed, %zu spurious impacts", c.missing, c.spurious);
+        else if (c.max_time_error_s > 1e-5) std::snprintf(buf, sizeof buf, "event times off by up to %.1e s", c.max_time_error_s);
+        else std::snprintf(buf, sizeof buf, "ok (events within %.1e s)", c.max_time_error_s);
+        r.verdict = buf;
+      } catch (const std::exception& ex2) {
+        r.failed = true;
+        r.failure = ex2.what();
+        r.verdict = std::string("failed: ") + ex2.what();
+      }
+      out.push_back(r);
+    }
+  }
+  return out;
+}
+
+}  // namespace clunk

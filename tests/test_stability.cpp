@@ -1,0 +1,103 @@
+// The stability matrix's scenes: the exact solver's result asserted in each (conservation law for all,
+// closed forms where they exist, a tight BDF where they do not).
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "clunk/solution/compare.hpp"
+#include "clunk/solver/bdf.hpp"
+#include "clunk/studies/stability.hpp"
+#include "helpers.hpp"
+
+using namespace clunk;
+
+namespace {
+const StabilityScene& scene(const std::string& name) {
+  static const std::vector<StabilityScene> all = stability_scenes();
+  for (const StabilityScene& s : all)
+    if (s.name == name) return s;
+  throw std::runtime_error("no scene " + name);
+}
+Solution run(const StabilityScene& s) {
+  SimulationOptions o;
+  o.t_end_s = s.t_end_s;
+  return simulate(s.model, s.excitation, s.initial, o);
+}
+}  // namespace
+
+TEST_CASE("every stability scene: the exact solution conserves energy to 1e-9, or to its backward-error bound") {
+  // A decomposition with condition number kappa reproduces the ODE up to a residual ~ eps kappa |A| |x|, so
+  // the energy balance can drift by ~ eps kappa |lambda|_max T relative. Where that bound exceeds 1e-9 (the
+  // near-defective gap states of 'low-damping' and the 30 kHz 'stiff-contact', kappa ~ 1e6-1e7) it is the
+  // tolerance; everywhere else the balance must hold to 1e-9.
+  int strict = 0;
+  for (const StabilityScene& s : stability_scenes()) {
+    CAPTURE(s.name);
+    const Solution sol = run(s);
+    const EnergyBalance b = energy_balance(sol);
+    const double scale = std::max({std::abs(b.work_in_J), b.dissipated_J, b.kinetic_begin_J + b.potential_begin_J});
+    double kappa = 1.0, rate = 0.0;
+    for (const Segment& sg : sol.segments()) {
+      kappa = std::max(kappa, sg.propagator->condition());
+      rate = std::max(rate, sg.propagator->max_rate());
+    }
+    const double bound = std::numeric_limits<double>::epsilon() * kappa * rate * (sol.t_end() - sol.t_begin());
+    strict += bound <= 1e-9 ? 1 : 0;
+    CHECK(std::abs(b.residual_J()) <= std::max(1e-9, bound) * scale);
+  }
+  CHECK(strict >= 6);
+}
+
+TEST_CASE("stability scenes with closed forms") {
+  CHECK(run(scene("near-grazing")).events().empty());
+  const Solution g = run(scene("grazing"));
+  REQUIRE(g.events().size() == 2);
+  CHECK(std::abs(g.events()[0].t_s - 1.0) < 1e-6);
+  CHECK(run(scene("shallow-impact")).events().size() == 2);
+  CHECK(run(scene("no-clearance")).events().empty());
+  const Solution c = run(scene("corner-crossing"));
+  REQUIRE(!c.events().empty());
+  CHECK(std::abs(c.events()[0].t_s - 1e-3) < 1e-12);
+  const Solution sim = run(scene("simultaneous"));
+  REQUIRE(sim.events().size() >= 2);
+  CHECK(sim.events()[0].t_s == sim.events()[1].t_s);
+  // Free-free: the mass-weighted angle of J1-J2 follows the ramp's double integral.
+  const Solution ff = run(scene("free-free"));
+  CHECK(ff.events().empty());
+  const State s = ff.state(0.2);
+  const double mean = (0.2 * s.theta_rad(0) + 0.05 * s.theta_rad(1)) / 0.25;
+  CHECK(mean == doctest::Approx((2.0 * 0.04 / 2 + 30.0 * 0.008 / 6) / 0.25).epsilon(1e-12));
+}
+
+TEST_CASE("tiny clearance: the exact solver resolves delta = 1e-7 rad and stays O(delta) from the linear system") {
+  const Solution tiny = run(scene("tiny-clearance"));
+  const Solution lin = run(scene("no-clearance"));
+  CHECK(tiny.events().size() >= 2);
+  // At an event psi is within tol_t |psi_dot| (1e-13 s x < 1 rad/s) of the boundary, plus the rounding of
+  // theta ~ 1e-2 rad through a basis of condition ~1e5 (~2e-13): 1e-12, i.e. 1e-5 of this clearance.
+  for (const Event& e : tiny.events()) CHECK(std::abs(std::abs(tiny.twist(1, e.t_s)) - 0.5e-7) < 1e-12);
+  double worst = 0.0;
+  for (double t = 0.0; t <= 0.5; t += 1e-3) worst = std::max(worst, (tiny.state(t).theta_rad - lin.state(t).theta_rad).cwiseAbs().maxCoeff());
+  CHECK(worst < 1e-6);
+}
+
+TEST_CASE("stiff and soft contact: a tight BDF with located events finds the same event sequence") {
+  // The stiff-contact rattle (4401 contact changes in 0.3 s) amplifies any difference, so the comparison
+  // covers its first 0.1 s (about 200 changes); the soft one is compared over the whole run.
+  for (const auto& [name, t_end] : {std::pair<const char*, double>{"stiff-contact", 0.1}, {"soft-contact", 0.5}}) {
+    CAPTURE(name);
+    StabilityScene s = scene(name);
+    s.t_end_s = t_end;
+    const Solution ex = run(s);
+    BdfOptions b;
+    b.rtol = 1e-10;
+    b.hmax_s = 1e-5;
+    b.events = BdfEvents::located;
+    const BdfSolution bd = simulate_bdf(s.model, s.excitation, s.initial, 0.0, s.t_end_s, b);
+    const EventComparison c = compare_events(ex.events(), bd.events());
+    CHECK(c.reference > 5);
+    CHECK(c.same_sequence());
+    CHECK(c.max_time_error_s < 1e-7);
+  }
+}
