@@ -1,6 +1,7 @@
 #include "clunk/metrics/impulse_metrics.hpp"
 
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "clunk/metrics/signals.hpp"
@@ -91,8 +92,18 @@ ImpactMetrics impact_metrics(const Solution& sol, const Impact& im, double t_con
     r.interrupted_Q6 = true;
   }
 
+  std::size_t cached = static_cast<std::size_t>(-1);
+  std::optional<SegmentScalar> accel;
   r.Q7 = windowed_mean_square(
-      sol, [&](std::size_t seg, double t) { return sol.state_in(seg, t).alpha_rad_s2(opt.body); }, tp, opt.window);
+      sol,
+      [&](std::size_t seg, double t) {
+        if (seg != cached) {
+          accel.emplace(sol, alpha, seg, false);
+          cached = seg;
+        }
+        return (*accel)(t);
+      },
+      tp, opt.window);
   r.Q7star = std::sqrt(r.Q7);
   return r;
 }

@@ -48,6 +48,58 @@ double quantity_rate(const Solution& sol, const Quantity& q, std::size_t seg, do
   return 0.0;
 }
 
+SegmentScalar::SegmentScalar(const Solution& sol, const Quantity& q, std::size_t seg, bool derivative)
+    : seg_(&sol.segments()[seg]) {
+  const SpectralPropagator& p = *seg_->propagator;
+  const Model& m = sol.model();
+  const int n = m.n_inertias();
+  // Functionals on the balanced state x~ = [theta; theta_dot / w0]: g.x~, g.x~', g.x~''.
+  Eigen::RowVectorXd g0 = Eigen::RowVectorXd::Zero(2 * n), g1 = g0, g2 = g0;
+  // Order k of the time derivative of x~ that the quantity's value uses: omega -> x~ (velocity part),
+  // alpha -> x~', twist -> x~, torque -> x~ and x~'. `derivative` adds one.
+  const int shift = derivative ? 1 : 0;
+  const auto put = [&](int order, int index, double v) {
+    Eigen::RowVectorXd& g = order == 0 ? g0 : order == 1 ? g1 : g2;
+    g(index) += v;
+  };
+  const auto twist_rows = [&](int e, int order, double scale) {
+    const Element& el = m.element(e);
+    put(order, el.a, scale);
+    if (el.b != kGround) put(order, el.b, -scale);
+  };
+  switch (q.kind) {
+    case Quantity::Kind::omega: put(shift, n + q.index, p.w0()); break;
+    case Quantity::Kind::alpha: put(1 + shift, n + q.index, p.w0()); break;
+    case Quantity::Kind::twist: twist_rows(q.index, shift, 1.0); break;
+    case Quantity::Kind::element_torque: {
+      const std::int8_t st = p.config().state[static_cast<std::size_t>(q.index)];
+      const Element& el = m.element(q.index);
+      if (m.spring_active(q.index, st)) {
+        twist_rows(q.index, shift, el.k_N_m_per_rad);
+        if (!derivative && el.has_clearance()) constant_ = -0.5 * st * el.k_N_m_per_rad * el.clearance_rad;
+      }
+      if (m.damper_active(q.index, st)) twist_rows(q.index, 1 + shift, el.c_N_m_s_per_rad);
+      break;
+    }
+  }
+  if (shift + 1 > 2 && q.kind == Quantity::Kind::alpha) throw std::logic_error("third derivative not available");
+  r0_ = p.functional(g0);
+  r1_ = p.functional(g1);
+  r2_ = p.functional(g2);
+  need2_ = g2.cwiseAbs().maxCoeff() > 0.0;
+}
+
+double SegmentScalar::operator()(double t) const {
+  const SpectralPropagator& p = *seg_->propagator;
+  p.evaluate(seg_->coeffs, t - seg_->t_begin_s, c_, cd_);
+  double v = real_dot(r0_, c_) + real_dot(r1_, cd_) + constant_;
+  if (need2_) {
+    p.second_derivative(seg_->coeffs, cd_, cdd_);
+    v += real_dot(r2_, cdd_);
+  }
+  return v;
+}
+
 namespace {
 struct FnContext {
   const std::function<double(double)>* f;
@@ -90,18 +142,19 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
     if (!(b > a)) continue;
     const double rate = sg.propagator->max_rate();
     const double h = rate > 0.0 ? (2.0 * std::numbers::pi / rate) / 32.0 : b - a;
+    const SegmentScalar deriv(sol, q, seg, true);
     double ta = a;
-    double da = quantity_rate(sol, q, seg, ta);
+    double da = deriv(ta);
     if (prev != 0 && matches(prev, sgn(da)) && ta > t0) {
       if (found_sign) *found_sign = prev;
       return ta;  // a kink at the segment boundary
     }
     while (ta < b) {
       const double tb = std::min(ta + h, b);
-      const double db = quantity_rate(sol, q, seg, tb);
+      const double db = deriv(tb);
       if (matches(sgn(da), sgn(db))) {
         const int before = sgn(da);
-        const double r = brent_root([&](double t) { return quantity_rate(sol, q, seg, t); }, ta, tb);
+        const double r = brent_root([&](double t) { return deriv(t); }, ta, tb);
         if (found_sign) *found_sign = before;
         return r;
       }

@@ -17,6 +17,21 @@ struct Quantity {
   int index = 0;  ///< inertia (omega, alpha) or element (twist, element_torque)
 };
 
+/// A quantity (or its time derivative) on one segment as rows on the modal coordinates:
+/// value(t) = Re(r0 c(t) + r1 c'(t) + r2 c''(t)) + constant. O(n) per evaluation, no allocation.
+class SegmentScalar {
+ public:
+  SegmentScalar(const Solution& sol, const Quantity& q, std::size_t seg, bool derivative);
+  double operator()(double t_s) const;
+
+ private:
+  const Segment* seg_;
+  Eigen::RowVectorXcd r0_, r1_, r2_;
+  double constant_ = 0.0;
+  bool need2_ = false;
+  mutable Eigen::VectorXcd c_, cd_, cdd_;
+};
+
 /// Value and time derivative of a quantity on segment `seg` at t (the segment's closed form).
 double quantity_value(const Solution& sol, const Quantity& q, std::size_t seg, double t_s);
 double quantity_rate(const Solution& sol, const Quantity& q, std::size_t seg, double t_s);
