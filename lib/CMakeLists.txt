@@ -20,9 +20,11 @@ add_library(clunk
   clunk/metrics/signals.cpp
   clunk/metrics/impacts.cpp
   clunk/metrics/impulse_metrics.cpp
+  clunk/metrics/sampled_signal.cpp
   clunk/maps/excitation_map.cpp
   clunk/studies/convergence.cpp
   clunk/studies/stability.cpp
+  clunk/studies/controlled_impact.cpp
 )
 add_library(clunk::clunk ALIAS clunk)
 target_include_directories(clunk PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)

@@ -12,9 +12,11 @@ add_executable(clunk_tests
   test_metrics.cpp
   test_bdf.cpp
   test_stability.cpp
+  test_studies.cpp
 )
 target_link_libraries(clunk_tests PRIVATE clunk::clunk doctest::doctest)
 clunk_warnings(clunk_tests)
+target_compile_definitions(clunk_tests PRIVATE CLUNK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doctest_discover_tests(clunk_tests)
 
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})

@@ -58,4 +58,22 @@ check bdf 0 "" -- "$clunk" simulate --solver bdf --events located --rtol 1e-6 --
 grep -q '"rhs_evaluations"' "$tmp/out" || { echo "FAIL bdf: no statistics"; fail=1; }
 check bdf-bad-rtol 2 "rtol = -1" -- "$clunk" simulate --solver bdf --rtol -1
 check bdf-bad-mode 2 "" -- "$clunk" simulate --solver bdf --events sometimes
+check phase 0 "psi_hat_e" -- sh -c "'$clunk' phase --out '$tmp/ph' >&2"
+[ -s "$tmp/ph/phase.png" ] && [ -s "$tmp/ph/phase_points.csv" ] || { echo "FAIL phase: outputs"; fail=1; }
+check phase-window 2 "window" -- "$clunk" phase --out "$tmp/ph2" --t0 0.2 --t1 0.1
+check controlled 0 "" -- "$clunk" controlled --cases 3e-4:0,0:-1.414 --json
+grep -q '"gamma_deg"' "$tmp/out" || { echo "FAIL controlled: json"; fail=1; }
+check controlled-bad 2 "inside the clearance" -- "$clunk" controlled --cases 0.001:0
+check signal-csv 0 "" -- "$clunk" simulate --t-end 0.2 --csv "$tmp/sig.csv" --rate 50000
+check signal 0 "" -- "$clunk" signal "$tmp/sig.csv" --column alpha_J3_rad_s2 --json
+grep -q '"Q7star"' "$tmp/out" || { echo "FAIL signal: json"; fail=1; }
+check signal-given 0 "" -- "$clunk" signal "$tmp/sig.csv" --column alpha_J3_rad_s2 --impacts 0.0789014,0.0829642
+check signal-column 2 "no column 'nope'" -- "$clunk" signal "$tmp/sig.csv" --column nope
+printf 't_s,a\n0,1\n0.2,2\n0.1,3\n' >"$tmp/bad.csv"
+check signal-order 2 "row 4: time must increase" -- "$clunk" signal "$tmp/bad.csv" --column a
+check paper 0 "" -- "$clunk" paper --out "$tmp/paper"
+for f in report.md fig3.png fig4.png fig9_d.png fig10_e.png fig12.png fig13.png fig15.png fig16.png map.json; do
+  [ -s "$tmp/paper/$f" ] || { echo "FAIL paper: $f missing"; fail=1; }
+done
+grep -q "D(1)" "$tmp/paper/report.md" || { echo "FAIL paper: no Q1 table"; fail=1; }
 exit $fail

@@ -13,7 +13,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "clunk 0.1.0");
   std::vector<clunk::cli::Command> commands{clunk::cli::register_modes(app), clunk::cli::register_simulate(app),
                                            clunk::cli::register_map(app), clunk::cli::register_converge(app),
-                                           clunk::cli::register_stability(app)};
+                                           clunk::cli::register_stability(app),
+                                           clunk::cli::register_controlled(app), clunk::cli::register_phase(app),
+                                           clunk::cli::register_signal(app), clunk::cli::register_paper(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,6 +1,7 @@
 // clunk map: the excitation map M (eq 8), Q1, Q2-Q7 at d, e, g, h, Table 4, and Figs. 9-10.
 #include <chrono>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -77,36 +78,46 @@ nlohmann::json map_json(const Scene& sc, const MapResult& r, const MapOptions& o
   return j;
 }
 
-void print_text(const Scene& sc, const MapResult& r, const MapOptions& o, double wall) {
-  std::printf("clunk map: scene %s, %zu cases, element %s, body %s, min depth %g of delta\n", sc.name.c_str(),
+void appendf(std::string& out, const char* fmt, ...) {
+  char buf[512];
+  va_list args;
+  va_start(args, fmt);
+  std::vsnprintf(buf, sizeof buf, fmt, args);
+  va_end(args);
+  out += buf;
+}
+
+std::string text_of(const Scene& sc, const MapResult& r, const MapOptions& o) {
+  std::string out;
+  appendf(out, "clunk map: scene %s, %zu cases, element %s, body %s, min depth %g of delta\n", sc.name.c_str(),
               r.cases.size(), sc.model->element(o.impacts.element).name.c_str(),
               sc.model->inertias()[static_cast<std::size_t>(o.metrics.body)].name.c_str(), o.impacts.min_depth_fraction);
-  std::printf("\nQ1 (rows Tm, columns -dTm/Tm)\n%8s", "Tm");
-  for (double k : r.grid.ratios) std::printf("%8.3f", k);
-  std::printf("\n");
+  appendf(out, "\nQ1 (rows Tm, columns -dTm/Tm)\n%8s", "Tm");
+  for (double k : r.grid.ratios) appendf(out, "%8.3f", k);
+  appendf(out, "\n");
   const std::size_t nk = r.grid.ratios.size();
   for (std::size_t j = 0; j < r.grid.Tm_N_m.size(); ++j) {
-    std::printf("%8g", r.grid.Tm_N_m[j]);
-    for (std::size_t k = 0; k < nk; ++k) std::printf("%8s", r.cases[j * nk + k].impacts.Q1.c_str());
-    std::printf("\n");
+    appendf(out, "%8g", r.grid.Tm_N_m[j]);
+    for (std::size_t k = 0; k < nk; ++k) appendf(out, "%8s", r.cases[j * nk + k].impacts.Q1.c_str());
+    appendf(out, "\n");
   }
   const char* cols[] = {"Q4", "Q5", "Q6", "Q7"};
   const char* rows[] = {"Q5", "Q6", "Q7", "Q7*"};
   for (const auto& [p, t] : r.deviations) {
-    std::printf("\nTable 4 mean deviations, point %s (%d cases)\n%6s", p.c_str(), t.cases, "");
-    for (const char* c : cols) std::printf("%8s", c);
-    std::printf("\n");
+    appendf(out, "\nTable 4 mean deviations, point %s (%d cases)\n%6s", p.c_str(), t.cases, "");
+    for (const char* c : cols) appendf(out, "%8s", c);
+    appendf(out, "\n");
     for (int i = 0; i < 4; ++i) {
-      std::printf("%6s", rows[i]);
+      appendf(out, "%6s", rows[i]);
       for (int q = 0; q < 4; ++q) {
         auto it = t.value.find(std::string(rows[i]) + "/" + cols[q]);
-        if (it == t.value.end()) std::printf("%8s", "");
-        else std::printf("%8.3f", it->second);
+        if (it == t.value.end()) appendf(out, "%8s", "");
+        else appendf(out, "%8.3f", it->second);
       }
-      std::printf("\n");
+      appendf(out, "\n");
     }
   }
-  std::printf("\n%zu simulations and metrics in %.1f ms\n", r.cases.size(), 1e3 * wall);
+  return out;
 }
 
 // Figs. 9-10 data and scripts for one point.
@@ -166,8 +177,9 @@ void add_figures(OutputDir& out, const MapResult& r, const std::string& p, bool 
   }
 }
 
-void write_outputs(const std::string& dir, bool force, bool plots, const Scene& sc, const MapResult& r, const MapOptions& o) {
-  OutputDir out(dir, force);
+}  // namespace
+
+void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots) {
   out.add("map.json", map_json(sc, r, o).dump(1) + "\n");
   std::ostringstream q1, cases, dev;
   q1 << "j,k,Tm_N_m,dTm_N_m,Q1,primaries,secondaries,single_sided\n";
@@ -191,6 +203,15 @@ void write_outputs(const std::string& dir, bool force, bool plots, const Scene& 
   out.add("metrics.csv", cases.str());
   out.add("deviations.csv", dev.str());
   for (const char* p : kMapPoints) add_figures(out, r, p, plots);
+}
+
+std::string map_text(const Scene& sc, const MapResult& r, const MapOptions& o) { return text_of(sc, r, o); }
+
+namespace {
+
+void write_outputs(const std::string& dir, bool force, bool plots, const Scene& sc, const MapResult& r, const MapOptions& o) {
+  OutputDir out(dir, force);
+  add_map_outputs(out, sc, r, o, plots);
   out.commit();
 }
 
@@ -236,7 +257,7 @@ int run_map_command(const MapArgs& a) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!a.out.empty()) write_outputs(a.out, a.force, !a.no_plots, sc, r, o);
   if (a.json) std::cout << map_json(sc, r, o).dump(2) << '\n';
-  else print_text(sc, r, o, wall);
+  else std::printf("%s\n%zu simulations and metrics in %.1f ms\n", text_of(sc, r, o).c_str(), r.cases.size(), 1e3 * wall);
   if (!a.out.empty() && !a.json) std::printf("wrote %s/{map.json,q1.csv,metrics.csv,deviations.csv,fig9_*,fig10_*}\n", a.out.c_str());
   return 0;
 }

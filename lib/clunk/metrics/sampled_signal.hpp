@@ -1,0 +1,46 @@
+// Metrics on sampled (measured or simulated) signals (paper Section 5.2, Fig. 11).
+//
+// A signal is a table of (t, v) with strictly increasing, possibly non-uniform times. At an impact instant
+// t_p the windowed mean square (eq 17-18) is integrated by the trapezoidal rule over the samples of (v w)^2,
+// with the linearly interpolated signal inserted at t_p, t_p + tw1 and t_p + tw1 + tw2 (second order in the
+// sample spacing). Also reported: the peak-to-peak value within the step window [t_p, t_p + tw1] (a Q6-style
+// measure) and the rise from t_p to the signal's first extremum after it (Q4/Q5-style).
+//
+// Automatic impact detection: an impact is the first sample at which |v| exceeds `threshold` (default 0.3)
+// times max |v| over the record, at least tw1 + tw2 after the previous detected impact (one window's
+// hold-off, so the ringing of one impact is not counted again). The detected instant lags the true contact
+// by the rise time to the threshold.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "clunk/metrics/impulse_metrics.hpp"
+
+namespace clunk {
+
+struct SampledSignal {
+  std::vector<double> t_s;
+  std::vector<double> value;
+  std::string name;
+};
+
+/// Reads two columns (by header name) of a CSV file with a header line. Throws InputError naming the file,
+/// the row and the reason (missing column, a value that is not a finite number, time not increasing).
+SampledSignal read_signal_csv(const std::string& path, const std::string& time_column, const std::string& value_column);
+
+struct SampledMetrics {
+  double t_p_s = 0.0;
+  double Q7 = 0.0, Q7star = 0.0;
+  double peak_to_peak = 0.0;  ///< within [t_p, t_p + tw1]
+  double rise = 0.0;          ///< v(first extremum after t_p) - v(t_p)
+  std::size_t samples = 0;    ///< samples inside the window
+};
+
+/// Metrics at t_p. Throws InputError if the window leaves the record or holds fewer than 8 samples.
+SampledMetrics sampled_metrics(const SampledSignal& s, double t_p_s, const Window& w, const std::string& source = "signal");
+
+/// Impact instants by the threshold rule above.
+std::vector<double> detect_impacts(const SampledSignal& s, const Window& w, double threshold = 0.3);
+
+}  // namespace clunk

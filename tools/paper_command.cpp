@@ -1,0 +1,265 @@
+// clunk paper: the whole study of the paper on the embedded default, as one Markdown report with figures,
+// every table beside the paper's own values.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+
+#include "clunk/errors.hpp"
+#include "clunk/maps/excitation_map.hpp"
+#include "clunk/metrics/impacts.hpp"
+#include "clunk/metrics/impulse_metrics.hpp"
+#include "clunk/model/modal.hpp"
+#include "clunk/solver/simulate.hpp"
+#include "clunk/studies/controlled_impact.hpp"
+#include "clunk/studies/convergence.hpp"
+#include "commands.hpp"
+#include "output_dir.hpp"
+#include "studies_output.hpp"
+
+namespace clunk::cli {
+
+void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots);
+std::string map_text(const Scene& sc, const MapResult& r, const MapOptions& o);
+
+namespace {
+
+struct PaperArgs {
+  std::string out = "clunk-paper";
+  bool force = false;
+  int threads = 2;
+};
+
+class Progress {
+ public:
+  void step(const std::string& what) {
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    std::printf("[%6.2f s] %s\n", t, what.c_str());
+    std::fflush(stdout);
+  }
+
+ private:
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+};
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+Solution run(const Scene& sc) {
+  SimulationOptions o;
+  o.t_begin_s = sc.t_begin_s;
+  o.t_end_s = sc.t_end_s;
+  return simulate(sc.model, sc.excitation, sc.initial_state(), o);
+}
+
+std::string modal_section(const Scene& sc) {
+  std::ostringstream r;
+  const ModalAnalysis m = analyse_modes(*sc.model, sc.model->all_contact());
+  const double paper_f[] = {10, 50, 250, 1000, 1250}, paper_z[] = {6, 3, 2.5, 2, 2};
+  r << "## Modal analysis (Section 2.3)\n\nAll clearances in contact (`clunk modes`).\n\n"
+    << "| mode | paper f (Hz) | clunk undamped f (Hz) | paper zeta (%) | clunk zeta (%) | clunk damped f_d (Hz) |\n|---|---|---|---|---|---|\n";
+  for (std::size_t i = 0; i < m.undamped.size() && i < 5; ++i)
+    r << "| " << i + 1 << " | " << paper_f[i] << " | " << fmt("%.4f", m.undamped[i].f_Hz) << " | " << paper_z[i] << " | "
+      << fmt("%.3f", 100 * m.damped[i].zeta) << " | " << fmt("%.4f", m.damped[i].f_d_Hz) << " |\n";
+  r << "\nThe frequencies are the paper's targets; the damping ratios are what Fig. 2's printed coefficients give "
+       "(the paper states the ratios it tuned to, which those coefficients do not reproduce).\n\n";
+  return r.str();
+}
+
+}  // namespace
+
+int run_paper(const PaperArgs& a) {
+  Progress progress;
+  const Scene sc = paper_scene();
+  const Model& m = *sc.model;
+  OutputDir out(a.out, a.force);
+  std::ostringstream rep;
+  rep << "# clunk: the paper reproduced\n\nCrowther & Singh, *Quantification of clearance-induced impulsive sources in a "
+         "torsional system*, recomputed with clunk's exact solver on the embedded scene (`clunk paper`). Paper values are "
+         "beside clunk's; doc/paper.md discusses every difference.\n\n";
+
+  progress.step("modal analysis");
+  rep << modal_section(sc);
+
+  progress.step("sample simulation M3,5 (Figs. 3, 4, 6)");
+  const Solution s35 = run(sc);
+  const ImpactAnalysis i35 = analyse_impacts(s35, ImpactOptions{});
+  const auto state35 = [&](double t) { return s35.state(t); };
+  const auto p1 = [&](const State& s, double) { return std::vector<double>{m.twist(1, s.theta_rad)}; };
+  add_time_plot(out, "fig3", "Fig. 3: M3,5, Tm = 80 N m, dTm = -Tm", state35, 0.0, 0.5, 20000,
+                {{"theta (rad)", {"theta1", "theta2", "theta3", "theta4", "theta5"},
+                  [](const State& s, double) { return std::vector<double>(s.theta_rad.data(), s.theta_rad.data() + 5); }},
+                 {"psi23 (rad)", {"psi23"}, p1},
+                 {"theta3_dot (rad/s)", {"omega3"}, [](const State& s, double) { return std::vector<double>{s.omega_rad_s(2)}; }},
+                 {"theta3_ddot (rad/s^2)", {"alpha3"}, [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }}});
+  add_time_plot(out, "fig4", "Fig. 4: M3,5 for 0.07 < t < 0.14 s", state35, 0.07, 0.14, 14000,
+                {{"psi23 (rad)", {"psi23"}, p1},
+                 {"theta3_dot (rad/s)", {"omega3"}, [](const State& s, double) { return std::vector<double>{s.omega_rad_s(2)}; }},
+                 {"theta3_ddot (rad/s^2)", {"alpha3"}, [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }}});
+  add_time_plot(out, "fig6", "Fig. 6: interfacial torque T23", [&](double t) { return s35.state(t); }, 0.0, 0.5, 20000,
+                {{"T23 (N m)", {"T23"}, [&](const State&, double t) { return std::vector<double>{s35.element_torque(1, t)}; }}});
+  rep << "## Sample simulation M3,5 (Section 3.3)\n\n![Fig. 3](fig3.png)\n\n![Fig. 4](fig4.png)\n\n![Fig. 6](fig6.png)\n\n"
+      << "| point | paper (read from the figures) | clunk t (s) |\n|---|---|---|\n";
+  const auto label_t = [&](const ImpactAnalysis& an, const std::string& l) {
+    const Impact* im = an.at(l);
+    return im ? fmt("%.9f", im->t_s) : std::string("-");
+  };
+  rep << "| c first gap entry | ~0.075 | " << (i35.t_c_s ? fmt("%.9f", *i35.t_c_s) : "-") << " |\n"
+      << "| d primary impact | ~0.079 | " << label_t(i35, "d") << " |\n| e secondary impact | ~0.083 | " << label_t(i35, "e")
+      << " |\n| f gap entry | ~0.125 | " << (i35.t_f_s ? fmt("%.9f", *i35.t_f_s) : "-") << " |\n| g primary impact | ~0.13 | "
+      << label_t(i35, "g") << " |\n| h secondary impact | ~0.133 | " << label_t(i35, "h") << " |\n\n"
+      << s35.events().size() << " contact changes in 0.5 s: the rattle of Fig. 3.\n\n";
+
+  progress.step("convergence studies (Tables 1-2), BDF runs");
+  const ConvergenceResult cv = run_convergence(sc);
+  rep << "## Convergence studies (Section 3.4, Tables 1-2)\n\nM5,9 (dTm = -1.4 Tm). Exact minimum peak of theta3_ddot after "
+         "the first primary impact: **" << fmt("%.3f", cv.exact_peak_rad_s2) << " rad/s^2** at t = " << fmt("%.9f", cv.exact_peak_time_s)
+      << " s.\n\n";
+  const auto conv_table = [&](const ConvergenceStudy& st, const std::vector<double>& paper, bool hmax) {
+    rep << "**" << st.name << "**\n\n| s | " << (hmax ? "hmax (s)" : "rtol") << " | paper | paper vs exact | clunk BDF | Gamma (%) | clunk BDF vs exact |\n|---|---|---|---|---|---|---|\n";
+    for (std::size_t i = 0; i < st.rows.size(); ++i)
+      rep << "| " << i + 1 << " | " << fmt("%.3g", hmax ? st.rows[i].hmax_s : st.rows[i].rtol) << " | " << paper[i] << " | "
+          << fmt("%+.2f %%", 100 * (paper[i] / cv.exact_peak_rad_s2 - 1)) << " | " << fmt("%.2f", st.rows[i].peak_rad_s2) << " | "
+          << fmt("%+.3f", st.rows[i].gamma_percent) << " | " << fmt("%+.3f %%", st.rows[i].true_error_percent) << " |\n";
+    rep << "\n";
+  };
+  conv_table(cv.study1, kPaperTable1, false);
+  conv_table(cv.study2, kPaperTable2, true);
+
+  progress.step("excitation map M: 45 exact simulations with every metric (Q1, Table 4, Figs. 9-10)");
+  MapOptions mo;
+  mo.simulation.t_end_s = sc.t_end_s;
+  mo.threads = a.threads;
+  const MapResult map = run_map(sc, paper_map_grid(), mo);
+  add_map_outputs(out, sc, map, mo, true);
+  MapOptions mo1 = mo;
+  mo1.impacts.min_depth_fraction = 0.01;
+  const MapResult map1 = run_map(sc, paper_map_grid(), mo1);
+  rep << "## Excitation map (Section 5.1): Q1 and Table 4\n\nPaper: D(1) for every M(j,1), D(m) elsewhere; Table 4(a) d: "
+         "1.05, 1.06, 1.01, 0.70, 0.67, 0.67, 1.06, 1.01, 1; (c) g: 1.05, 1.02, 0.98, 0.59, 0.57, 0.57, 1.07, 0.98, 1; "
+         "(b) e: 0.97, 0.83, 0.85, 0.51, 0.56, 0.56, 0.85, 0.88, 0.92; (d) h: 1.13, 0.94, 0.97, 0.54, 0.62, 0.57, 0.99, 1.1, 1.07 "
+         "(rows Q5/Q4, Q6/Q4, Q6/Q5, Q7/Q4, Q7/Q5, Q7/Q6, Q7*/Q4, Q7*/Q5, Q7*/Q6).\n\nclunk, every rebound labelled:\n\n```\n"
+      << map_text(sc, map, mo) << "```\n\nclunk, secondary impacts e and h labelled only if at least 1 % of delta deep:\n\n```\n"
+      << map_text(sc, map1, mo1) << "```\n\nFig. 9 (surfaces): ![d](fig9_d.png) ![e](fig9_e.png)\n\nFig. 10 (lines): "
+      << "![d](fig10_d.png) ![e](fig10_e.png)\n\n(also fig9_g, fig9_h, fig10_g, fig10_h; data in map.json, metrics.csv)\n\n";
+
+  progress.step("two clearances (Section 5.3, Fig. 12)");
+  const Scene two = parse_scene(R"(
+[[inertia]]
+name = "J1"
+J = 0.2
+[[inertia]]
+name = "J2"
+J = 0.05
+[[inertia]]
+name = "J3"
+J = 0.008
+[[inertia]]
+name = "J4"
+J = 0.0158
+[[inertia]]
+name = "J5"
+J = 0.05
+[[element]]
+name = "k12"
+from = "J1"
+to = "J2"
+k = 7180.0
+c = 0.15
+[[element]]
+name = "k23"
+from = "J2"
+to = "J3"
+k = 323000.0
+c = 0.1
+clearance = 0.001
+[[element]]
+name = "k34"
+from = "J3"
+to = "J4"
+k = 102000.0
+c = 2.2
+[[element]]
+name = "k45"
+from = "J4"
+to = "J5"
+k = 450000.0
+c = 3.5
+clearance = 0.005
+[[element]]
+name = "k5"
+from = "J5"
+to = "ground"
+k = 1400.0
+c = 2.95
+[excitation]
+type = "ramp"
+inertia = "J1"
+Tm = 120.0
+dTm = -168.0
+ta = 0.025
+tb = 0.075
+)", "<two clearances>");
+  const Solution s2 = run(two);
+  add_time_plot(out, "fig12", "Fig. 12: two clearances, Tm = 120 N m, dTm = -1.4 Tm", [&](double t) { return s2.state(t); }, 0.06, 0.2,
+                20000,
+                {{"psi45 (rad)", {"psi45"}, [&](const State& s, double) { return std::vector<double>{two.model->twist(3, s.theta_rad)}; }},
+                 {"theta3_ddot (rad/s^2)", {"alpha3"}, [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }},
+                 {"theta4_ddot (rad/s^2)", {"alpha4"}, [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(3)}; }}});
+  rep << "## Two clearances (Section 5.3)\n\n![Fig. 12](fig12.png)\n\nPaper: k23 primary 0.06978 s, secondaries 0.0727 and "
+         "0.07642 s; k45 primary 0.07293 s, secondaries 0.07739 and 0.08062 s.\n\n| element | t (s) | kind | gap depth (fraction of delta) |\n|---|---|---|---|\n";
+  double last_t = 0.0;
+  for (int e : {1, 3}) {
+    ImpactOptions io;
+    io.element = e;
+    const ImpactAnalysis an = analyse_impacts(s2, io);
+    for (const Impact& im : an.impacts)
+      if (im.t_s < 0.085) {
+        rep << "| " << two.model->element(e).name << " | " << fmt("%.5f", im.t_s) << " | " << to_string(im.kind) << " | "
+            << fmt("%.4f", im.depth_fraction) << " |\n";
+        last_t = std::max(last_t, im.t_s);
+      }
+  }
+  ImpactOptions io23;
+  const ImpactAnalysis a23 = analyse_impacts(s2, io23);
+  const double td = a23.impacts.front().t_s;
+  const Window wide{last_t - td + 0.002, 0.002};  // one window holding every impulse after d
+  const auto q7 = [&](int body) {
+    return windowed_mean_square(s2, [&](std::size_t seg, double t) { return s2.state_in(seg, t).alpha_rad_s2(body); }, td, wide);
+  };
+  rep << "\nOne window from d (t = " << fmt("%.5f", td) << " s) with tw1 = " << fmt("%.4f", wide.tw1_s)
+      << " s (through the last impulse plus 2 ms) and tw2 = 0.002 s combines all the impulses after d: Q7(theta3_ddot) = "
+      << fmt("%.4g", q7(2)) << ", Q7(theta4_ddot) = " << fmt("%.4g", q7(3)) << " rad^2/s^4.\n\n";
+
+  progress.step("phase plane (Fig. 13)");
+  const std::string pts = add_phase_plane(out, s35, 1, 0.07, 0.14, "fig13");
+  rep << "## Phase plane (Section 6, Fig. 13)\n\n![Fig. 13](fig13.png)\n\n```\n" << pts
+      << "```\n\nAs the paper finds, |psi_hat| after the secondary impact e exceeds that after the primary d.\n\n";
+
+  progress.step("controlled impacts (Table 5, Figs. 15-16)");
+  ControlledOptions co;
+  const auto ctl = run_controlled_impacts(sc, table5_cases(), co);
+  add_controlled_figures(out, sc, ctl, co);
+  rep << "## Controlled impacts (Section 6, Table 5)\n\nThe paper's psi_hat is measured from the far boundary: it equals clunk's "
+         "psi_hat - delta/2.\n\n" << controlled_table(ctl, 0.0005) << "\n![Fig. 15](fig15.png)\n\n![Fig. 16](fig16.png)\n";
+  out.add("report.md", rep.str());
+  progress.step("writing " + a.out + "/report.md and figures");
+  out.commit();
+  progress.step("done");
+  return 0;
+}
+
+Command register_paper(CLI::App& app) {
+  auto a = std::make_shared<PaperArgs>();
+  CLI::App* sub = app.add_subcommand("paper", "Reproduce the whole paper on the embedded scene: report.md with every table and figure");
+  sub->add_option("--out", a->out, "Output directory (default clunk-paper)");
+  sub->add_option("--threads", a->threads, "Threads for the map (default 2)")->check(CLI::Range(1, 256));
+  sub->add_flag("--force", a->force, "Replace existing output files");
+  return {sub, [a] { return run_paper(*a); }};
+}
+
+}  // namespace clunk::cli
