@@ -36,6 +36,14 @@ inline SimulationOptions span(double t_end, double scan_step = 0.0) {
   return o;
 }
 
+/// Runs a scene over its own time span.
+inline Solution run_scene(const Scene& sc) {
+  SimulationOptions o;
+  o.t_begin_s = sc.t_begin_s;
+  o.t_end_s = sc.t_end_s;
+  return simulate(sc.model, sc.excitation, sc.initial_state(), o);
+}
+
 /// The paper scene with a different clearance at k23 (0 = linear).
 inline Scene paper_with_delta23(double delta) {
   Scene sc = paper_scene();

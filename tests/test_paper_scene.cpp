@@ -9,15 +9,6 @@
 
 using namespace clunk;
 
-namespace {
-SimulationOptions paper_options(const Scene& sc) {
-  SimulationOptions o;
-  o.t_begin_s = sc.t_begin_s;
-  o.t_end_s = sc.t_end_s;
-  return o;
-}
-}  // namespace
-
 TEST_CASE("static initial twist (eq 9-10) is an equilibrium in contact") {
   const Scene sc = paper_scene();
   const Model& m = *sc.model;
@@ -32,13 +23,13 @@ TEST_CASE("static initial twist (eq 9-10) is an equilibrium in contact") {
   const Eigen::VectorXd r = sc.excitation.torque(0.0) + m.offsets(*init.config) - m.stiffness(*init.config) * init.theta_rad;
   CHECK(r.cwiseAbs().maxCoeff() < 1e-9);
   // Stationary until the ramp starts at ta = 0.025 s.
-  const Solution sol = simulate(sc.model, sc.excitation, init, paper_options(sc));
+  const Solution sol = test::run_scene(sc);
   CHECK((sol.state(0.02).theta_rad - init.theta_rad).cwiseAbs().maxCoeff() < 1e-13);
 }
 
 TEST_CASE("sample simulation M3,5: points c, d, e of Section 3.3 and the rattle of Fig. 3") {
   const Scene sc = paper_scene();
-  const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), paper_options(sc));
+  const Solution sol = test::run_scene(sc);
   const auto& ev = sol.events();
   REQUIRE(ev.size() >= 4);
   // c: first entry into the gap from the positive side, near the end of the ramp (tb = 0.075 s).
@@ -68,7 +59,7 @@ TEST_CASE("sample simulation M3,5: points c, d, e of Section 3.3 and the rattle 
 
 TEST_CASE("energy balance over a run with many impacts: work in = kinetic + potential + dissipated") {
   const Scene sc = paper_scene();
-  const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), paper_options(sc));
+  const Solution sol = test::run_scene(sc);
   REQUIRE(sol.events().size() > 40);
   const EnergyBalance b = energy_balance(sol);
   const double scale = std::max({std::abs(b.work_in_J), b.dissipated_J, b.potential_begin_J});
@@ -80,12 +71,12 @@ TEST_CASE("energy balance over a run with many impacts: work in = kinetic + pote
 
 TEST_CASE("delta -> 0 reproduces the linear system, with an error linear in delta") {
   const Scene lin = test::paper_with_delta23(0.0);
-  const Solution ref = simulate(lin.model, lin.excitation, lin.initial_state(), paper_options(lin));
+  const Solution ref = test::run_scene(lin);
   CHECK(ref.events().empty());
   std::vector<double> ratio;
   for (double delta : {1e-5, 1e-6, 1e-7, 1e-8}) {
     const Scene sc = test::paper_with_delta23(delta);
-    const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), paper_options(sc));
+    const Solution sol = test::run_scene(sc);
     CHECK(!sol.events().empty());
     double worst = 0.0;
     for (double t = 0.0; t <= 0.5; t += 1e-3)

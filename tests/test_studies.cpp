@@ -17,12 +17,6 @@
 using namespace clunk;
 
 namespace {
-Solution paper_run(const Scene& sc) {
-  SimulationOptions o;
-  o.t_begin_s = sc.t_begin_s;
-  o.t_end_s = sc.t_end_s;
-  return simulate(sc.model, sc.excitation, sc.initial_state(), o);
-}
 SampledSignal sampled_alpha3(const Solution& sol, double rate) {
   SampledSignal s;
   for (double t = sol.t_begin(); t <= sol.t_end(); t += 1.0 / rate) {
@@ -34,7 +28,7 @@ SampledSignal sampled_alpha3(const Solution& sol, double rate) {
 }  // namespace
 
 TEST_CASE("Q7 on a sampled signal converges to the exact-solution Q7 at second order in the sample spacing") {
-  const Solution sol = paper_run(paper_scene());
+  const Solution sol = test::run_scene(paper_scene());
   const ImpactAnalysis a = analyse_impacts(sol, ImpactOptions{});
   const Impact& d = a.impacts[*a.d];
   MetricOptions mo;
@@ -50,7 +44,7 @@ TEST_CASE("Q7 on a sampled signal converges to the exact-solution Q7 at second o
 }
 
 TEST_CASE("automatic impact detection finds the primary impacts of the sample simulation") {
-  const Solution sol = paper_run(paper_scene());
+  const Solution sol = test::run_scene(paper_scene());
   const ImpactAnalysis a = analyse_impacts(sol, ImpactOptions{});
   const std::vector<double> tp = detect_impacts(sampled_alpha3(sol, 50e3), Window{});
   REQUIRE(!tp.empty());
@@ -98,7 +92,7 @@ TEST_CASE("controlled impacts (Table 5): eq 20, gamma and psi_hat against the pa
 
 TEST_CASE("two clearances (Section 5.3): the paper's impact times for k23 and k45") {
   const Scene sc = load_scene(std::string(CLUNK_SOURCE_DIR) + "/doc/scenes/two-clearances.toml");
-  const Solution sol = paper_run(sc);
+  const Solution sol = test::run_scene(sc);
   ImpactOptions io;
   io.element = 1;
   const ImpactAnalysis k23 = analyse_impacts(sol, io);
@@ -131,7 +125,7 @@ TEST_CASE("three clearances: exact solver against a tight BDF, and the energy ba
   els[3].clearance_rad = 0.005;  // k45
   sc.model = std::make_shared<const Model>(sc.model->inertias(), els);
   sc.t_end_s = 0.2;
-  const Solution ex = paper_run(sc);
+  const Solution ex = test::run_scene(sc);
   int elements_with_events[5] = {0, 0, 0, 0, 0};
   for (const Event& e : ex.events()) elements_with_events[e.element] = 1;
   CHECK(elements_with_events[0] + elements_with_events[1] + elements_with_events[3] == 3);

@@ -7,6 +7,7 @@
 #include <memory>
 #include <sstream>
 
+#include "clunk/util/number_text.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/maps/excitation_map.hpp"
 #include "commands.hpp"
@@ -24,13 +25,7 @@ struct MapArgs {
   std::optional<double> tw1, tw2, min_depth;
 };
 
-std::string num(double v) {
-  if (std::isnan(v)) return "NaN";
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
+std::string num(double v) { return std::isnan(v) ? std::string("NaN") : number_text(v); }
 
 nlohmann::json metrics_json(const ImpactMetrics& m) {
   return {{"Q2", m.Q2},         {"Q3", m.Q3},         {"Q4", m.Q4},           {"Q5", m.Q5},

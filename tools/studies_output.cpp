@@ -1,3 +1,4 @@
+#include "clunk/util/number_text.hpp"
 #include "studies_output.hpp"
 
 #include <cmath>
@@ -9,12 +10,6 @@
 
 namespace clunk::cli {
 namespace {
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(12);
-  s << v;
-  return s.str();
-}
 // Table 5 of the paper: psi_hat (rad), gamma and gamma* (deg).
 const double kPaperPsiHat[] = {-1.219e-3, -1.204e-3, -1.189e-3, -1.175e-3, -1.162e-3, -1.149e-3,
                                -1.138e-3, -1.128e-3, -1.119e-3, -1.110e-3, -1.103e-3};
@@ -37,9 +32,9 @@ void add_time_plot(OutputDir& out, const std::string& name, const std::string& t
   for (int i = 0; i <= n; ++i) {
     const double t = t0 + (t1 - t0) * i / n;
     const State s = state(t);
-    d << num(t);
+    d << number_text(t);
     for (const Panel& p : panels)
-      for (double v : p.values(s, t)) d << ',' << num(v);
+      for (double v : p.values(s, t)) d << ',' << number_text(v);
     d << '\n';
   }
   out.add(name + ".csv", d.str());
@@ -84,9 +79,9 @@ std::string controlled_table(const std::vector<ControlledResult>& rows, double h
     std::snprintf(buf, sizeof buf, "| %zu | %.3e | %.3f | %.0f | %.0f | %.5f | %.4e | %.4e%s | %.4f%s | %.1f%s |\n", i + 1,
                   r.input.alpha_rad, r.input.beta_rad_s, r.psi_ddot0_rad_s2, r.Te_N_m, r.impact_velocity_rad_s,
                   r.psi_hat_rad, r.psi_hat_rad - half,
-                  paper ? (" [" + num(kPaperPsiHat[i]) + "]").c_str() : "", r.gamma_deg,
-                  paper ? (" [" + num(kPaperGamma[i]) + "]").c_str() : "", r.gamma_star_deg,
-                  paper ? (" [" + num(kPaperGammaStar[i]) + "]").c_str() : "");
+                  paper ? (" [" + number_text(kPaperPsiHat[i]) + "]").c_str() : "", r.gamma_deg,
+                  paper ? (" [" + number_text(kPaperGamma[i]) + "]").c_str() : "", r.gamma_star_deg,
+                  paper ? (" [" + number_text(kPaperGammaStar[i]) + "]").c_str() : "");
     o << buf;
   }
   return o.str();
@@ -99,10 +94,10 @@ void add_controlled_figures(OutputDir& out, const Scene& scene, const std::vecto
   traj << "# case t_s psi_rad psi_dot_rad_s (blocks separated by two blank lines)\n";
   pts << "case,psi_ddot0_rad_s2,psi_hat_rad,gamma_deg,gamma_star_deg,impact_velocity_rad_s\n";
   for (std::size_t i = 0; i < rows.size(); ++i) {
-    for (const auto& p : rows[i].trajectory) traj << i + 1 << ' ' << num(p[0]) << ' ' << num(p[1]) << ' ' << num(p[2]) << '\n';
+    for (const auto& p : rows[i].trajectory) traj << i + 1 << ' ' << number_text(p[0]) << ' ' << number_text(p[1]) << ' ' << number_text(p[2]) << '\n';
     traj << "\n\n";
-    pts << i + 1 << ',' << num(rows[i].psi_ddot0_rad_s2) << ',' << num(rows[i].psi_hat_rad) << ',' << num(rows[i].gamma_deg)
-        << ',' << num(rows[i].gamma_star_deg) << ',' << num(rows[i].impact_velocity_rad_s) << '\n';
+    pts << i + 1 << ',' << number_text(rows[i].psi_ddot0_rad_s2) << ',' << number_text(rows[i].psi_hat_rad) << ',' << number_text(rows[i].gamma_deg)
+        << ',' << number_text(rows[i].gamma_star_deg) << ',' << number_text(rows[i].impact_velocity_rad_s) << '\n';
   }
   out.add("controlled_trajectories.dat", traj.str());
   out.add("controlled.csv", pts.str());
@@ -135,7 +130,7 @@ std::string add_phase_plane(OutputDir& out, const Solution& sol, int element, do
   for (int i = 0; i <= n; ++i) {
     const double t = t0 + (t1 - t0) * i / n;
     const State s = sol.state(t);
-    d << num(t) << ',' << num(m.twist(element, s.theta_rad)) << ',' << num(m.twist(element, s.omega_rad_s)) << '\n';
+    d << number_text(t) << ',' << number_text(m.twist(element, s.theta_rad)) << ',' << number_text(m.twist(element, s.omega_rad_s)) << '\n';
   }
   out.add(prefix + ".csv", d.str());
   ImpactOptions io;
@@ -146,7 +141,7 @@ std::string add_phase_plane(OutputDir& out, const Solution& sol, int element, do
   const auto point = [&](const std::string& l, double t) {
     const State s = sol.state_left(t);
     const double psi = m.twist(element, s.theta_rad), psid = m.twist(element, s.omega_rad_s);
-    p << l << ',' << num(t) << ',' << num(psi) << ',' << num(psid) << '\n';
+    p << l << ',' << number_text(t) << ',' << number_text(psi) << ',' << number_text(psid) << '\n';
     char buf[200];
     std::snprintf(buf, sizeof buf, "%-8s t = %.6f s  psi = %+.4e rad  psi_dot = %+.4f rad/s\n", l.c_str(), t, psi, psid);
     summary << buf;

@@ -1,3 +1,4 @@
+#include "clunk/util/number_text.hpp"
 #include "clunk/model/model.hpp"
 
 #include <cmath>
@@ -9,16 +10,9 @@
 namespace clunk {
 namespace {
 
-std::string fmt_value(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
-
 void require_finite_nonneg(const std::string& source, const std::string& field, double v) {
   if (!std::isfinite(v) || v < 0.0)
-    throw InputError(source, field, "must be finite and >= 0, got " + fmt_value(v));
+    throw InputError(source, field, "must be finite and >= 0, got " + number_text(v));
 }
 
 }  // namespace
@@ -35,7 +29,7 @@ Model::Model(std::vector<Inertia> inertias, std::vector<Element> elements, const
     if (in.name == "ground") throw InputError(source, field + ".name", "'ground' is reserved");
     if (!names.insert(in.name).second) throw InputError(source, field + ".name", "duplicate name '" + in.name + "'");
     if (!std::isfinite(in.J_kg_m2) || in.J_kg_m2 <= 0.0)
-      throw InputError(source, field + ".J", "must be finite and > 0, got " + fmt_value(in.J_kg_m2));
+      throw InputError(source, field + ".J", "must be finite and > 0, got " + number_text(in.J_kg_m2));
     J_(i) = in.J_kg_m2;
   }
   std::set<std::string> enames;

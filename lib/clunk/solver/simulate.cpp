@@ -1,3 +1,4 @@
+#include "clunk/util/number_text.hpp"
 #include "clunk/solver/simulate.hpp"
 
 #include <algorithm>
@@ -12,27 +13,18 @@
 
 namespace clunk {
 
-namespace {
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
-}  // namespace
-
 bool SimulationOptions::IsValid(std::string* error) const {
   auto fail = [&](const std::string& m) {
     if (error) *error = m;
     return false;
   };
-  if (!std::isfinite(t_begin_s)) return fail("t_begin = " + num(t_begin_s) + ". Violated constraint: finite");
+  if (!std::isfinite(t_begin_s)) return fail("t_begin = " + number_text(t_begin_s) + ". Violated constraint: finite");
   if (!std::isfinite(t_end_s) || !(t_end_s > t_begin_s))
-    return fail("t_end = " + num(t_end_s) + ". Violated constraint: finite and t_end > t_begin = " + num(t_begin_s));
+    return fail("t_end = " + number_text(t_end_s) + ". Violated constraint: finite and t_end > t_begin = " + number_text(t_begin_s));
   if (!(event_time_tol_s > 0.0) || !(event_time_tol_s < 1e-3))
-    return fail("event_time_tol = " + num(event_time_tol_s) + ". Violated constraint: 0 < event_time_tol < 1e-3");
+    return fail("event_time_tol = " + number_text(event_time_tol_s) + ". Violated constraint: 0 < event_time_tol < 1e-3");
   if (!(scan_step_s >= 0.0) || !std::isfinite(scan_step_s))
-    return fail("scan_step = " + num(scan_step_s) + ". Violated constraint: scan_step >= 0");
+    return fail("scan_step = " + number_text(scan_step_s) + ". Violated constraint: scan_step >= 0");
   if (max_events == 0) return fail("max_events = 0. Violated constraint: max_events > 0");
   if (max_events_per_instant < 1)
     return fail("max_events_per_instant = " + std::to_string(max_events_per_instant) +
@@ -171,7 +163,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       seg.coeffs.b0 = p.project_accel(Jinv.cwiseProduct(seg.u0_N_m + p.offsets()));
       seg.coeffs.b1 = p.project_accel(Jinv.cwiseProduct(seg.u1_N_m_s));
       if (!seg.coeffs.c0.allFinite() || !seg.coeffs.b0.allFinite() || !seg.coeffs.b1.allFinite())
-        throw NumericalError("non-finite state or input at t = " + num(t));
+        throw NumericalError("non-finite state or input at t = " + number_text(t));
       wits = witnesses_for(model, p);
       loc.bind(&p, &seg.coeffs, tol);
       s0 = loc.sample(0.0);
@@ -192,9 +184,9 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       config = next;
       if (k + 1 >= opt.max_events_per_instant)
         throw NumericalError("event storm: more than " + std::to_string(opt.max_events_per_instant) +
-                             " contact changes at t = " + num(t) + " s");
+                             " contact changes at t = " + number_text(t) + " s");
       if (events.size() > opt.max_events)
-        throw NumericalError("event storm: more than " + std::to_string(opt.max_events) + " events before t = " + num(t));
+        throw NumericalError("event storm: more than " + std::to_string(opt.max_events) + " events before t = " + number_text(t));
     }
 
     crossed.clear();
@@ -238,7 +230,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       const Eigen::VectorXd xs = p.reconstruct(c);
       x = xs;
       x.tail(n) *= w0;
-      if (!x.allFinite()) throw NumericalError("non-finite state at t = " + num(seg.t_end_s));
+      if (!x.allFinite()) throw NumericalError("non-finite state at t = " + number_text(seg.t_end_s));
     }
     segments.push_back(std::move(seg));
     t = segments.back().t_end_s;
@@ -249,7 +241,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       config.state[static_cast<std::size_t>(e)] = w.to;
       crossed.emplace_back(e, w.boundary);
       if (events.size() > opt.max_events)
-        throw NumericalError("event storm: more than " + std::to_string(opt.max_events) + " events before t = " + num(t));
+        throw NumericalError("event storm: more than " + std::to_string(opt.max_events) + " events before t = " + number_text(t));
     } else {
       if (next_bp < bps.size()) ++next_bp;
       else break;
