@@ -76,4 +76,9 @@ for f in report.md fig3.png fig4.png fig9_d.png fig10_e.png fig12.png fig13.png 
   [ -s "$tmp/paper/$f" ] || { echo "FAIL paper: $f missing"; fail=1; }
 done
 grep -q "D(1)" "$tmp/paper/report.md" || { echo "FAIL paper: no Q1 table"; fail=1; }
+two="$src/doc/scenes/two-clearances.toml"
+check two-map 0 "" -- "$clunk" map --scene "$two" --element k45 --body J4 --tm 100,120 --ratios 1.2,1.4 --json
+grep -q '"element": "k45"' "$tmp/out" || { echo "FAIL two-map: element"; fail=1; }
+check two-phase 0 "" -- "$clunk" phase --scene "$two" --element k45 --t0 0.06 --t1 0.1 --out "$tmp/ph45"
+check two-modes 0 "" -- "$clunk" modes --scene "$two" --open k23 --open k45 --json
 exit $fail

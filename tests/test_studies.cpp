@@ -43,6 +43,24 @@ TEST_CASE("Q7 on a sampled signal converges to the exact-solution Q7 at second o
   CHECK(err[0] / err[1] > 3.0);
 }
 
+TEST_CASE("Q7 on a non-uniformly sampled signal agrees with the exact value to the sampling's accuracy") {
+  const Solution sol = test::run_scene(paper_scene());
+  const ImpactAnalysis a = analyse_impacts(sol, ImpactOptions{});
+  const Impact& d = a.impacts[*a.d];
+  MetricOptions mo;
+  const double exact = impact_metrics(sol, d, contact_end(sol, d, 1), mo).Q7;
+  // Spacings alternating 5 and 15 microseconds (mean 10 us, i.e. 100 kHz on average).
+  SampledSignal s;
+  double t = 0.07;
+  for (int i = 0; t < 0.09; ++i) {
+    s.t_s.push_back(t);
+    s.value.push_back(sol.state(t).alpha_rad_s2(2));
+    t += i % 2 ? 15e-6 : 5e-6;
+  }
+  const SampledMetrics m = sampled_metrics(s, d.t_s, mo.window);
+  CHECK(std::abs(m.Q7 / exact - 1.0) < 5e-3);
+}
+
 TEST_CASE("automatic impact detection finds the primary impacts of the sample simulation") {
   const Solution sol = test::run_scene(paper_scene());
   const ImpactAnalysis a = analyse_impacts(sol, ImpactOptions{});
