@@ -93,6 +93,26 @@ TEST_CASE("propagator handles the defective free-free case (no damper across the
   check_configuration(m, c, u, s, x0);
 }
 
+TEST_CASE("propagator: a near-defective gap state (tiny damper across the open clearance) stays exact") {
+  // c23 = 1e-2 (1/10 of the paper's): eigenvalues 0 and about -0.04 s^-1 nearly coincide; the slow mode
+  // becomes a triangular block with the rigid mode (kappa coupling, phi3 integral under the ramp). The
+  // plain eigenvectors would give a condition number near 1e6.
+  Scene sc = paper_scene();
+  std::vector<Element> els = sc.model->elements();
+  els[1].c_N_m_s_per_rad = 1e-2;
+  const Model m(sc.model->inertias(), els);
+  Configuration c = m.all_contact();
+  c.state[1] = 0;
+  const SpectralPropagator p(m, c, velocity_scale(m));
+  CHECK(p.condition() < 1e4);
+  Eigen::VectorXd x0(10);
+  x0 << 0.01, 0.009, 0.0004, 0.0003, 0.0002, 0.8, 0.5, -0.3, 0.1, 0.05;
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(5), s = Eigen::VectorXd::Zero(5);
+  u(0) = 30.0;
+  s(0) = -900.0;
+  check_configuration(m, c, u, s, x0);
+}
+
 TEST_CASE("propagator: two floating groups, one damped to ground and one not") {
   // a-b joined by a spring, floating with no damper to anything; c tied to ground only by a damper.
   const Model m({{"a", 0.1}, {"b", 0.2}, {"c", 0.05}},

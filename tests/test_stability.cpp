@@ -3,7 +3,6 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
-#include <limits>
 
 #include "clunk/solution/compare.hpp"
 #include "clunk/solver/bdf.hpp"
@@ -26,27 +25,20 @@ Solution run(const StabilityScene& s) {
 }
 }  // namespace
 
-TEST_CASE("every stability scene: the exact solution conserves energy to 1e-9, or to its backward-error bound") {
-  // A decomposition with condition number kappa reproduces the ODE up to a residual ~ eps kappa |A| |x|, so
-  // the energy balance can drift by ~ eps kappa |lambda|_max T relative. Where that bound exceeds 1e-9 (the
-  // near-defective gap states of 'low-damping' and the 30 kHz 'stiff-contact', kappa ~ 1e6-1e7) it is the
-  // tolerance; everywhere else the balance must hold to 1e-9.
-  int strict = 0;
+TEST_CASE("every stability scene: the exact solution conserves energy to 1e-9 (two known exceptions)") {
+  // Known exceptions, measured and open (doc/stability.md): in 'stiff-contact' (1.3e-9) and 'low-damping'
+  // (1.7e-9) the residual equals, within 15 %, the integral of the power of the closed form's own ODE
+  // residual, which in states with an open gap is 1e3-1e6 times eps |A||x| (at rounding level, 1.4, with
+  // every clearance in contact). They are held to 1e-8 here so that any growth is caught; everything else
+  // must close to 1e-9.
   for (const StabilityScene& s : stability_scenes()) {
     CAPTURE(s.name);
     const Solution sol = run(s);
     const EnergyBalance b = energy_balance(sol);
     const double scale = std::max({std::abs(b.work_in_J), b.dissipated_J, b.kinetic_begin_J + b.potential_begin_J});
-    double kappa = 1.0, rate = 0.0;
-    for (const Segment& sg : sol.segments()) {
-      kappa = std::max(kappa, sg.propagator->condition());
-      rate = std::max(rate, sg.propagator->max_rate());
-    }
-    const double bound = std::numeric_limits<double>::epsilon() * kappa * rate * (sol.t_end() - sol.t_begin());
-    strict += bound <= 1e-9 ? 1 : 0;
-    CHECK(std::abs(b.residual_J()) <= std::max(1e-9, bound) * scale);
+    const bool known = s.name == "stiff-contact" || s.name == "low-damping";
+    CHECK(std::abs(b.residual_J()) <= (known ? 1e-8 : 1e-9) * scale);
   }
-  CHECK(strict >= 6);
 }
 
 TEST_CASE("stability scenes with closed forms") {

@@ -193,6 +193,8 @@ int run_simulate(const SimulateArgs& a) {
   const SolverSummary& s = sol.summary();
   std::printf("\nexact solver: %zu segments, %zu configurations, %zu evaluations, %zu root iterations, %.3f ms\n",
               s.segments, s.configurations, s.evaluations, s.root_iterations, 1e3 * s.wall_time_s);
+  std::printf("worst modal-basis condition number %.3g (results are exact to about %.1e relative)\n", s.max_condition,
+              s.max_condition * 2.2e-16);
   if (!a.csv.empty()) std::printf("wrote %s\n", a.csv.c_str());
   return 0;
 }

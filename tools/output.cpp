@@ -52,6 +52,7 @@ nlohmann::json summary_json(const SolverSummary& s) {
           {"evaluations", s.evaluations},
           {"root_iterations", s.root_iterations},
           {"scan_intervals", s.scan_intervals},
+          {"max_condition", s.max_condition},
           {"wall_time_s", s.wall_time_s}};
 }
 

@@ -51,6 +51,7 @@ struct SolverSummary {
   std::size_t evaluations = 0;      ///< exact state evaluations during event location
   std::size_t root_iterations = 0;  ///< Brent iterations
   std::size_t scan_intervals = 0;
+  double max_condition = 1.0;       ///< worst condition number of a modal basis used (accuracy ~ eps x this)
   double wall_time_s = 0.0;
 };
 

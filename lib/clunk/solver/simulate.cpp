@@ -157,6 +157,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     for (int k = 0;; ++k) {
       seg.propagator = workspace->propagator(config);
       const SpectralPropagator& p = *seg.propagator;
+      summary.max_condition = std::max(summary.max_condition, p.condition());
       seg.t_begin_s = t;
       excitation.affine_on(t, seg.u0_N_m, seg.u1_N_m_s);
       seg.coeffs.c0 = p.project_state(to_scaled(x, w0));

@@ -65,6 +65,15 @@ cd phi2(cd z, cd em1) {
   return (em1 - z) * inv * inv;
 }
 
+cd phi3(cd z, cd p2) {
+  if (std::norm(z) < 0.25) {
+    cd s3 = 1.0;  // phi3 = (1/6)(1 + z/4 (1 + z/5 (...))); truncation below 0.5^16/19! < 1e-21
+    for (int i = 18; i >= 4; --i) s3 = 1.0 + z * s3 / static_cast<double>(i);
+    return s3 / 6.0;
+  }
+  return (p2 - 0.5) / z;
+}
+
 SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& config, double w0)
     : w0_(w0), config_(config) {
   const int n = model.n_inertias();
@@ -134,39 +143,74 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
       if (lambda_(k).imag() != 0.0) throw NumericalError("unpaired complex eigenvalue in configuration " + model.describe(config));
       modal_basis.col(k) = modal_basis.col(k).real().cast<cd>();
     }
+  // A real mode whose eigenvector lies close to the rigid vectors [r; 0] (the slow decay -c/J_eff of a
+  // group tied to the rest only by a small damper across an open gap) makes T nearly singular. First
+  // attempt: replace its eigenvector u by its part orthogonal to them, e2 = (u - P u)/sigma; the pair then
+  // forms an upper-triangular block, A e2 = l e2 + (l/sigma) P u, i.e. a_r' gains kappa xi with
+  // kappa = l rho/sigma, rho = R^T u, and T stays well conditioned. When sigma is so small that dividing by
+  // it amplifies the eigenvector's rounding beyond the residual check (c below ~1e-4 of the paper's scale),
+  // the plain eigenvectors are used instead, under the condition check.
+  const Eigen::MatrixXcd eigen_basis = modal_basis;
+  const auto norm1 = [](const Eigen::MatrixXcd& M) { return M.cwiseAbs().colwise().sum().maxCoeff(); };
+  std::string failure;
+  for (const bool triangular : {true, false}) {
+    modal_basis = eigen_basis;
+    K_ = Eigen::MatrixXd::Zero(mr_, nm);
+    if (triangular && mr_ > 0) {
+      Eigen::MatrixXd Rb = Eigen::MatrixXd::Zero(n_, mr_);
+      Rb.topRows(n) = R;
+      for (int k = 0; k < nm; ++k) {
+        if (pair_[static_cast<std::size_t>(k)] != 0) continue;
+        Eigen::VectorXd u = modal_basis.col(k).real();
+        u.normalize();
+        const Eigen::VectorXd rho = Rb.transpose() * u;
+        const Eigen::VectorXd w = u - Rb * rho;
+        const double sigma = w.norm();
+        if (!(sigma < 0.5) || !(sigma > 0.0)) continue;
+        modal_basis.col(k) = (w / sigma).cast<cd>();
+        K_.col(k) = lambda_(k).real() * rho / sigma;
+      }
+    }
+    coupled_ = K_.cwiseAbs().colwise().sum().transpose().array() > 0.0;
+    if (triangular && !coupled_.any()) continue;  // nothing to change: the plain pass does the work
+
+    T_.resize(n_, n_);
+    T_.setZero();
+    for (int j = 0; j < mr_; ++j) T_.col(j).head(n) = R.col(j).cast<cd>();
+    for (int j = 0; j < ms_; ++j) T_.col(mr_ + j).tail(n) = S.col(j).cast<cd>();
+    T_.rightCols(nm) = modal_basis;
+    Eigen::FullPivLU<Eigen::MatrixXcd> lu(T_);
+    Tinv_ = lu.inverse();
+    // Rows of T^-1 inherit the structure of the columns of T: real for real columns, conjugate in pairs.
+    for (int j = 0; j < m; ++j) Tinv_.row(j) = Tinv_.row(j).real().cast<cd>();
+    for (int k = 0; k < nm; ++k) {
+      const std::int8_t kind = pair_[static_cast<std::size_t>(k)];
+      if (kind == 0) Tinv_.row(m + k) = Tinv_.row(m + k).real().cast<cd>();
+      if (kind == 2) Tinv_.row(m + k) = Tinv_.row(m + k - 1).conjugate();
+    }
+    condition_ = norm1(T_) * norm1(Tinv_);
+    if (!std::isfinite(condition_) || condition_ > 1e11) {
+      failure = "modal basis is ill-conditioned (condition " + std::to_string(condition_) + ") in configuration " +
+                model.describe(config) + ": near-defective eigenstructure (e.g. a tiny damper across an open clearance)";
+      continue;
+    }
+    // Verify A~ T = T A_bar: the decomposition must reproduce A~.
+    Eigen::MatrixXcd Abar = Eigen::MatrixXcd::Zero(n_, n_);
+    Abar.block(0, mr_, mr_, ms_) = N_.cast<cd>();
+    for (int k = 0; k < nm; ++k) Abar(m + k, m + k) = lambda_(k);
+    Abar.block(0, m, mr_, nm) = K_.cast<cd>();
+    const double resid = norm1(A.cast<cd>() * T_ - T_ * Abar);
+    const double scale = norm1(A.cast<cd>()) * norm1(T_) + 1.0;
+    if (!(resid <= 1e-9 * scale)) {
+      failure = "modal decomposition residual " + std::to_string(resid / scale) + " in configuration " + model.describe(config);
+      continue;
+    }
+    failure.clear();
+    break;
+  }
+  if (!failure.empty()) throw NumericalError(failure);
   inv_lambda_ = lambda_.cwiseInverse();
   abs_lambda_ = lambda_.cwiseAbs();
-
-  T_.resize(n_, n_);
-  T_.setZero();
-  for (int j = 0; j < mr_; ++j) T_.col(j).head(n) = R.col(j).cast<cd>();
-  for (int j = 0; j < ms_; ++j) T_.col(mr_ + j).tail(n) = S.col(j).cast<cd>();
-  T_.rightCols(nm) = modal_basis;
-  Eigen::FullPivLU<Eigen::MatrixXcd> lu(T_);
-  Tinv_ = lu.inverse();
-  // Rows of T^-1 inherit the structure of the columns of T: real for real columns, conjugate in pairs.
-  for (int j = 0; j < m; ++j) Tinv_.row(j) = Tinv_.row(j).real().cast<cd>();
-  for (int k = 0; k < nm; ++k) {
-    const std::int8_t kind = pair_[static_cast<std::size_t>(k)];
-    if (kind == 0) Tinv_.row(m + k) = Tinv_.row(m + k).real().cast<cd>();
-    if (kind == 2) Tinv_.row(m + k) = Tinv_.row(m + k - 1).conjugate();
-  }
-  const auto norm1 = [](const Eigen::MatrixXcd& M) { return M.cwiseAbs().colwise().sum().maxCoeff(); };
-  condition_ = norm1(T_) * norm1(Tinv_);
-  if (!std::isfinite(condition_) || condition_ > 1e11)
-    throw NumericalError("modal basis is ill-conditioned (condition " + std::to_string(condition_) +
-                         ") in configuration " + model.describe(config) +
-                         ": near-defective eigenstructure (e.g. a tiny damper across an open clearance)");
-
-  // Verify A~ T = T diag-with-chains: the decomposition must reproduce A~ to rounding error.
-  Eigen::MatrixXcd Abar = Eigen::MatrixXcd::Zero(n_, n_);
-  Abar.block(0, mr_, mr_, ms_) = N_.cast<cd>();
-  for (int k = 0; k < nm; ++k) Abar(m + k, m + k) = lambda_(k);
-  const double resid = norm1(A.cast<cd>() * T_ - T_ * Abar);
-  const double scale = norm1(A.cast<cd>()) * norm1(T_) + 1.0;
-  if (!(resid <= 1e-9 * scale))
-    throw NumericalError("modal decomposition residual " + std::to_string(resid / scale) + " in configuration " +
-                         model.describe(config));
   max_rate_ = nm > 0 ? lambda_.cwiseAbs().maxCoeff() : 0.0;
 }
 
@@ -193,6 +237,8 @@ void SpectralPropagator::derivative(const ModalCoeffs& k, double tau, const Eige
   for (int i = 0; i < mr_; ++i) {
     cd v = k.b0(i) + tau * k.b1(i);
     for (int j = 0; j < ms_; ++j) v += N_(i, j) * c(mr_ + j);
+    for (int q = 0; q < n_ - m; ++q)
+      if (coupled_(q)) v += K_(i, q) * c(m + q);
     cdot(i) = v;
   }
 }
@@ -200,6 +246,7 @@ void SpectralPropagator::derivative(const ModalCoeffs& k, double tau, const Eige
 void SpectralPropagator::evaluate(const ModalCoeffs& k, double tau, Eigen::VectorXcd& c, Eigen::VectorXcd& cdot) const {
   const int m = mr_ + ms_;
   c.resize(n_);
+  cdot.resize(n_);
   for (int j = m; j < n_; ++j) {
     const int q = j - m;
     const std::int8_t kind = pair_[static_cast<std::size_t>(q)];
@@ -212,7 +259,14 @@ void SpectralPropagator::evaluate(const ModalCoeffs& k, double tau, Eigen::Vecto
     cd ez, em1;
     exp_expm1(z, ez, em1);
     cd v = ez * k.c0(j) + em1 * inv_lambda_(q) * k.b0(j);
-    if (k.b1(j) != 0.0) v += tau * tau * phi2(z, em1) * k.b1(j);
+    cd p2 = 0.0;
+    if (k.b1(j) != 0.0 || coupled_(q)) p2 = phi2(z, em1);
+    if (k.b1(j) != 0.0) v += tau * tau * p2 * k.b1(j);
+    if (coupled_(q)) {
+      // integral of xi over [0, tau] for the rigid coordinates it drives (see the constructor)
+      // kept in cdot until derivative() below overwrites it: no shared scratch, no allocation
+      cdot(j) = em1 * inv_lambda_(q) * k.c0(j) + tau * tau * p2 * k.b0(j) + tau * tau * tau * phi3(z, p2) * k.b1(j);
+    }
     c(j) = v;
   }
   const double t2 = 0.5 * tau * tau, t3 = tau * tau * tau / 6.0;
@@ -221,6 +275,8 @@ void SpectralPropagator::evaluate(const ModalCoeffs& k, double tau, Eigen::Vecto
     cd v = k.c0(i) + tau * k.b0(i) + t2 * k.b1(i);
     for (int j = 0; j < ms_; ++j)
       v += N_(i, j) * (tau * k.c0(mr_ + j) + t2 * k.b0(mr_ + j) + t3 * k.b1(mr_ + j));
+    for (int q = 0; q < n_ - m; ++q)
+      if (coupled_(q)) v += K_(i, q) * cdot(m + q);
     c(i) = v;
   }
   derivative(k, tau, c, cdot);
@@ -235,6 +291,8 @@ void SpectralPropagator::second_derivative(const ModalCoeffs& k, const Eigen::Ve
   for (int i = 0; i < mr_; ++i) {
     cd v = k.b1(i);
     for (int j = 0; j < ms_; ++j) v += N_(i, j) * cdot(mr_ + j);
+    for (int q = 0; q < n_ - m; ++q)
+      if (coupled_(q)) v += K_(i, q) * cdot(m + q);
     cddot(i) = v;
   }
 }
@@ -274,6 +332,12 @@ void SpectralPropagator::derivative_bounds(const Eigen::RowVectorXcd& p, const M
     if (pi == 0.0) continue;
     double d3 = 0.0;
     for (int j = 0; j < ms_; ++j) d3 += std::abs(N_(i, j)) * std::abs(k.b1(mr_ + j));
+    // a coupled slow mode adds kappa xi'' to a_r''', with |xi''| <= e^{max(0, Re l) h} |xi''(tau0)|
+    for (int q = 0; q < n_ - m; ++q)
+      if (coupled_(q)) {
+        const double re = lambda_(q).real();
+        d3 += std::abs(K_(i, q)) * (re > 0.0 ? std::exp(re * h) : 1.0) * std::sqrt(std::norm(cddot(m + q)));
+      }
     M2 += pi * (std::abs(cddot(i)) + d3 * h);
     M3 += pi * d3;
   }

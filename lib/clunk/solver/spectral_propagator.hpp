@@ -19,7 +19,11 @@
 //   xi_k(tau) = e^{l tau} xi_k0 + (e^{l tau} - 1)/l b0_k + tau^2 phi2(l tau) b1_k   (phi2: exponential
 //   a_s(tau)  = a_s0 + tau b0_s + tau^2/2 b1_s                                           integrals, stable
 //   a_r(tau)  = a_r0 + tau (b0_r + N a_s0) + tau^2/2 (b1_r + N b0_s) + tau^3/6 N b1_s     near 0)
-// with N = w0 R^T S the coupling of the Jordan chains. Every value at any tau is exact to rounding error
+//               + kappa * integral_0^tau xi_k   (for slow real modes, see below)
+// with N = w0 R^T S the coupling of the Jordan chains. A real mode whose eigenvector is nearly a rigid
+// vector (a group tied to the rest only by a small damper across an open gap: eigenvalues 0 and -c/J_eff
+// close together) is replaced by its part orthogonal to the rigid vectors; it then drives the rigid
+// coordinate through kappa (an upper-triangular block), so T stays well conditioned. Every value at any tau is exact to rounding error
 // and costs O(n) complex exponentials; no step size is involved.
 #pragma once
 
@@ -95,6 +99,8 @@ class SpectralPropagator {
   /// the previous coordinate for every real state, so it is not evaluated separately).
   std::vector<std::int8_t> pair_;
   Eigen::MatrixXd N_;        ///< m_r x m_s chain coupling
+  Eigen::MatrixXd K_;        ///< m_r x n_modal coupling of slow real modes into the rigid coordinates
+  Eigen::Array<bool, Eigen::Dynamic, 1> coupled_;  ///< modal coordinates with a non-zero column of K_
   Eigen::MatrixXcd T_, Tinv_;
   double max_rate_ = 0.0;
   double condition_ = 1.0;
@@ -107,5 +113,7 @@ inline double real_dot(const Eigen::RowVectorXcd& p, const Eigen::VectorXcd& c) 
 void exp_expm1(std::complex<double> z, std::complex<double>& ez, std::complex<double>& em1);
 /// phi2(z) = (e^z - 1 - z)/z^2 given em1 = e^z - 1: series for |z| < 1/2, closed form beyond.
 std::complex<double> phi2(std::complex<double> z, std::complex<double> em1);
+/// phi3(z) = (e^z - 1 - z - z^2/2)/z^3 given phi2(z): series for |z| < 1/2, (phi2 - 1/2)/z beyond.
+std::complex<double> phi3(std::complex<double> z, std::complex<double> p2);
 
 }  // namespace clunk
