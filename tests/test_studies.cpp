@@ -25,18 +25,25 @@ SampledSignal sampled_alpha3(const Solution& sol, double rate) {
   }
   return s;
 }
+// The first primary impact d of the sample simulation and its exact Q7 (default window).
+struct PointD {
+  double t_s, exact;
+};
+PointD exact_at_d(const Solution& sol) {
+  const ImpactAnalysis a = analyse_impacts(sol, ImpactOptions{});
+  const Impact& d = a.impacts[*a.d];
+  return {d.t_s, impact_metrics(sol, d, contact_end(sol, d, 1), MetricOptions{}).Q7};
+}
 }  // namespace
 
 TEST_CASE("Q7 on a sampled signal converges to the exact-solution Q7 at second order in the sample spacing") {
   const Solution sol = test::run_scene(paper_scene());
-  const ImpactAnalysis a = analyse_impacts(sol, ImpactOptions{});
-  const Impact& d = a.impacts[*a.d];
-  MetricOptions mo;
-  const double exact = impact_metrics(sol, d, contact_end(sol, d, 1), mo).Q7;
+  const PointD d = exact_at_d(sol);
+  const MetricOptions mo;
   std::vector<double> err;
   for (double rate : {25e3, 50e3, 100e3}) {
     const SampledMetrics m = sampled_metrics(sampled_alpha3(sol, rate), d.t_s, mo.window);
-    err.push_back(std::abs(m.Q7 / exact - 1.0));
+    err.push_back(std::abs(m.Q7 / d.exact - 1.0));
   }
   CHECK(err[2] < 2e-3);
   CHECK(err[1] / err[2] > 3.0);  // about 4 per halving of the spacing
@@ -45,10 +52,8 @@ TEST_CASE("Q7 on a sampled signal converges to the exact-solution Q7 at second o
 
 TEST_CASE("Q7 on a non-uniformly sampled signal agrees with the exact value to the sampling's accuracy") {
   const Solution sol = test::run_scene(paper_scene());
-  const ImpactAnalysis a = analyse_impacts(sol, ImpactOptions{});
-  const Impact& d = a.impacts[*a.d];
-  MetricOptions mo;
-  const double exact = impact_metrics(sol, d, contact_end(sol, d, 1), mo).Q7;
+  const PointD d = exact_at_d(sol);
+  const MetricOptions mo;
   // Spacings alternating 5 and 15 microseconds (mean 10 us, i.e. 100 kHz on average).
   SampledSignal s;
   double t = 0.07;
@@ -58,7 +63,7 @@ TEST_CASE("Q7 on a non-uniformly sampled signal agrees with the exact value to t
     t += i % 2 ? 15e-6 : 5e-6;
   }
   const SampledMetrics m = sampled_metrics(s, d.t_s, mo.window);
-  CHECK(std::abs(m.Q7 / exact - 1.0) < 5e-3);
+  CHECK(std::abs(m.Q7 / d.exact - 1.0) < 5e-3);
 }
 
 TEST_CASE("automatic impact detection finds the primary impacts of the sample simulation") {
