@@ -94,17 +94,17 @@ TEST_CASE("propagator handles the defective free-free case (no damper across the
 }
 
 TEST_CASE("propagator: a near-defective gap state (tiny damper across the open clearance) stays exact") {
-  // c23 = 1e-2 (1/10 of the paper's): eigenvalues 0 and about -0.04 s^-1 nearly coincide; the slow mode
-  // becomes a triangular block with the rigid mode (kappa coupling, phi3 integral under the ramp). The
-  // plain eigenvectors would give a condition number near 1e6.
+  // c23 = 1e-6 (1e-5 of the paper's): eigenvalues 0 and about -4e-6 s^-1 nearly coincide; the slow mode
+  // becomes a refined triangular block with the rigid mode (kappa coupling, phi3 integral under the ramp).
+  // The plain eigenvectors would give a condition number near 1e10.
   Scene sc = paper_scene();
   std::vector<Element> els = sc.model->elements();
-  els[1].c_N_m_s_per_rad = 1e-2;
+  els[1].c_N_m_s_per_rad = 1e-6;
   const Model m(sc.model->inertias(), els);
   Configuration c = m.all_contact();
   c.state[1] = 0;
   const SpectralPropagator p(m, c, velocity_scale(m));
-  CHECK(p.condition() < 1e4);
+  CHECK(p.condition() < 1e3);
   Eigen::VectorXd x0(10);
   x0 << 0.01, 0.009, 0.0004, 0.0003, 0.0002, 0.8, 0.5, -0.3, 0.1, 0.05;
   Eigen::VectorXd u = Eigen::VectorXd::Zero(5), s = Eigen::VectorXd::Zero(5);

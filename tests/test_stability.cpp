@@ -25,19 +25,13 @@ Solution run(const StabilityScene& s) {
 }
 }  // namespace
 
-TEST_CASE("every stability scene: the exact solution conserves energy to 1e-9 (two known exceptions)") {
-  // Known exceptions, measured and open (doc/stability.md): in 'stiff-contact' (1.3e-9) and 'low-damping'
-  // (1.7e-9) the residual equals, within 15 %, the integral of the power of the closed form's own ODE
-  // residual, which in states with an open gap is 1e3-1e6 times eps |A||x| (at rounding level, 1.4, with
-  // every clearance in contact). They are held to 1e-8 here so that any growth is caught; everything else
-  // must close to 1e-9.
+TEST_CASE("every stability scene: the exact solution conserves energy to 1e-9") {
   for (const StabilityScene& s : stability_scenes()) {
     CAPTURE(s.name);
     const Solution sol = run(s);
     const EnergyBalance b = energy_balance(sol);
     const double scale = std::max({std::abs(b.work_in_J), b.dissipated_J, b.kinetic_begin_J + b.potential_begin_J});
-    const bool known = s.name == "stiff-contact" || s.name == "low-damping";
-    CHECK(std::abs(b.residual_J()) <= (known ? 1e-8 : 1e-9) * scale);
+    CHECK(std::abs(b.residual_J()) <= 1e-9 * scale);
   }
 }
 

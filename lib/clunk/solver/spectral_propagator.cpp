@@ -167,8 +167,33 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
         const Eigen::VectorXd w = u - Rb * rho;
         const double sigma = w.norm();
         if (!(sigma < 0.5) || !(sigma > 0.0)) continue;
-        modal_basis.col(k) = (w / sigma).cast<cd>();
-        K_.col(k) = lambda_(k).real() * rho / sigma;
+        // e2 = w/sigma inherits u's rounding divided by sigma; Newton refinement of the block itself,
+        //   A e2 = l e2 + Rb kappa,  Rb^T e2 = 0,  |e2| = 1,
+        // on the bordered system for (d, dkappa, dl) brings it back to rounding level.
+        Eigen::VectorXd e2 = w / sigma, kappa = lambda_(k).real() * rho / sigma;
+        double l = lambda_(k).real();
+        for (int it = 0; it < 3; ++it) {
+          const Eigen::VectorXd res = A * e2 - l * e2 - Rb * kappa;
+          Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n_ + mr_ + 1, n_ + mr_ + 1);
+          B.topLeftCorner(n_, n_) = A - l * Eigen::MatrixXd::Identity(n_, n_);
+          B.block(0, n_, n_, mr_) = -Rb;
+          B.block(0, n_ + mr_, n_, 1) = -e2;
+          B.block(n_, 0, mr_, n_) = Rb.transpose();
+          B.block(n_ + mr_, 0, 1, n_) = e2.transpose();
+          Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n_ + mr_ + 1);
+          rhs.head(n_) = -res;
+          const Eigen::VectorXd d = B.fullPivLu().solve(rhs);
+          if (!d.allFinite()) break;
+          e2 += d.head(n_);
+          kappa += d.segment(n_, mr_);
+          l += d(n_ + mr_);
+          const double nu = e2.norm();
+          e2 /= nu;
+          kappa /= nu;
+        }
+        lambda_(k) = l;
+        modal_basis.col(k) = e2.cast<cd>();
+        K_.col(k) = kappa;
       }
     }
     coupled_ = K_.cwiseAbs().colwise().sum().transpose().array() > 0.0;
