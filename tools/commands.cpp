@@ -18,6 +18,18 @@ namespace clunk::cli {
 
 Scene load_scene_or_default(const std::string& path) { return path.empty() ? paper_scene() : load_scene(path); }
 
+int clearance_element(const Scene& sc, const std::string& name) {
+  const Model& m = *sc.model;
+  if (!name.empty()) {
+    auto e = m.find_element(name);
+    if (!e) throw InputError("--element", name, "names no element of the scene");
+    if (!m.element(*e).has_clearance()) throw InputError("--element", name, "has no clearance");
+    return *e;
+  }
+  if (m.clearance_elements().empty()) throw InputError(sc.source, "element", "the scene has no clearance element");
+  return sc.metrics.element.value_or(m.clearance_elements().front());
+}
+
 namespace {
 
 struct ModesArgs {

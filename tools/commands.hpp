@@ -28,4 +28,8 @@ Command register_paper(CLI::App& app);
 /// The scene at `path`, or the embedded paper scene when `path` is empty.
 Scene load_scene_or_default(const std::string& path);
 
+/// The clearance element named on the command line, else the scene's [metrics] element, else the first
+/// clearance element. Throws InputError naming the option.
+int clearance_element(const Scene& scene, const std::string& name);
+
 }  // namespace clunk::cli

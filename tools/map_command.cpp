@@ -213,15 +213,8 @@ void write_outputs(const std::string& dir, bool force, bool plots, const Scene& 
 int run_map_command(const MapArgs& a) {
   const Scene sc = load_scene_or_default(a.scene);
   const Model& m = *sc.model;
-  if (m.clearance_elements().empty()) throw InputError(sc.source, "element", "the scene has no clearance element");
   MapOptions o;
-  o.impacts.element = sc.metrics.element.value_or(m.clearance_elements().front());
-  if (!a.element.empty()) {
-    auto e = m.find_element(a.element);
-    if (!e) throw InputError("--element", a.element, "names no element of the scene");
-    if (!m.element(*e).has_clearance()) throw InputError("--element", a.element, "has no clearance");
-    o.impacts.element = *e;
-  }
+  o.impacts.element = clearance_element(sc, a.element);
   const Element& el = m.element(o.impacts.element);
   o.metrics.element = o.impacts.element;
   o.metrics.body = sc.metrics.body.value_or(el.b == kGround ? el.a : el.b);

@@ -18,17 +18,6 @@
 namespace clunk::cli {
 namespace {
 
-int element_or_first(const Scene& sc, const std::string& name) {
-  const Model& m = *sc.model;
-  if (!name.empty()) {
-    auto e = m.find_element(name);
-    if (!e) throw InputError("--element", name, "names no element of the scene");
-    if (!m.element(*e).has_clearance()) throw InputError("--element", name, "has no clearance");
-    return *e;
-  }
-  if (m.clearance_elements().empty()) throw InputError(sc.source, "element", "the scene has no clearance element");
-  return sc.metrics.element.value_or(m.clearance_elements().front());
-}
 
 struct ControlledArgs {
   std::string scene, out, element, cases;
@@ -59,7 +48,7 @@ std::vector<ControlledCase> parse_cases(const std::string& text) {
 int run_controlled(const ControlledArgs& a) {
   const Scene sc = load_scene_or_default(a.scene);
   ControlledOptions o;
-  o.element = element_or_first(sc, a.element);
+  o.element = clearance_element(sc, a.element);
   o.impact_velocity_rad_s = a.velocity;
   const auto cases = a.cases.empty() ? table5_cases() : parse_cases(a.cases);
   const auto rows = run_controlled_impacts(sc, cases, o);
@@ -90,7 +79,7 @@ int run_phase(const PhaseArgs& a) {
     if (!sc.ramp) throw InputError(sc.source, "excitation.type", "--tm/--dtm need a ramp excitation");
     sc = sc.with_ramp(a.Tm.value_or(sc.ramp->Tm_N_m), a.dTm.value_or(sc.ramp->dTm_N_m));
   }
-  const int e = element_or_first(sc, a.element);
+  const int e = clearance_element(sc, a.element);
   if (!(a.t1 > a.t0) || a.t0 < sc.t_begin_s || a.t1 > sc.t_end_s)
     throw InputError("--t0/--t1", "window", "must satisfy t_begin <= t0 < t1 <= t_end of the scene");
   if (a.out.empty()) throw InputError("--out", "out", "is required (the phase plane is written as CSV and figures)");
