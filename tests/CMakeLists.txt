@@ -13,6 +13,7 @@ add_executable(clunk_tests
   test_bdf.cpp
   test_stability.cpp
   test_studies.cpp
+  test_robustness.cpp
 )
 target_link_libraries(clunk_tests PRIVATE clunk::clunk doctest::doctest)
 clunk_warnings(clunk_tests)

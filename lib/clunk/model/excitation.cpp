@@ -86,9 +86,24 @@ std::vector<double> Excitation::breakpoints() const {
   return t;
 }
 
-void Excitation::affine_on(double t0, Eigen::VectorXd& u0, Eigen::VectorXd& u1) const {
-  u0 = torque(t0);
-  u1 = slope(t0);
+void Excitation::affine_on_piece(double piece_start, double t, Eigen::VectorXd& u0, Eigen::VectorXd& u1) const {
+  u0 = Eigen::VectorXd::Zero(n_);
+  u1 = Eigen::VectorXd::Zero(n_);
+  for (const TorqueChannel& ch : channels_) {
+    const auto& p = ch.points;
+    const std::size_t k = upper(p, piece_start);  // the piece [k-1, k] starts at or before piece_start
+    if (k == 0) {
+      u0(ch.inertia) += p.front().torque_N_m;
+    } else if (k == p.size()) {
+      u0(ch.inertia) += p.back().torque_N_m;
+    } else {
+      const Breakpoint& l = p[k - 1];
+      const Breakpoint& r = p[k];
+      const double slope = (r.torque_N_m - l.torque_N_m) / (r.t_s - l.t_s);
+      u0(ch.inertia) += l.torque_N_m + slope * (t - l.t_s);
+      u1(ch.inertia) += slope;
+    }
+  }
 }
 
 }  // namespace clunk

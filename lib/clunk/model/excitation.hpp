@@ -43,8 +43,11 @@ class Excitation {
   Eigen::VectorXd slope(double t_s) const;
   /// Every breakpoint time, sorted and unique.
   std::vector<double> breakpoints() const;
-  /// Work rate and energy need the torque on a segment: value at t0 (right limit) and slope on (t0, t1).
-  void affine_on(double t0_s, Eigen::VectorXd& u0, Eigen::VectorXd& u1) const;
+  /// The affine piece of every channel that holds just after breakpoint time `piece_start_s` (any time
+  /// before the first breakpoint selects the constant lead-in), evaluated at t_s: u0 = its value at t_s (N m),
+  /// u1 = its slope (N m/s). The piece is chosen by the exact breakpoint value, never by re-evaluating at a
+  /// rounded time, so a segment that starts an ulp before or after its breakpoint still gets the right piece.
+  void affine_on_piece(double piece_start_s, double t_s, Eigen::VectorXd& u0, Eigen::VectorXd& u1) const;
 
  private:
   std::vector<TorqueChannel> channels_;

@@ -174,4 +174,10 @@ std::string Model::describe(const Configuration& config) const {
   return out;
 }
 
+double Model::max_resolvable_angle_rad() const {
+  double d = 1.0;
+  for (int e : clearance_elements_) d = std::min(d, elements_[static_cast<std::size_t>(e)].clearance_rad);
+  return 1e-6 * d / std::numeric_limits<double>::epsilon();
+}
+
 }  // namespace clunk

@@ -24,6 +24,9 @@
 
 namespace clunk {
 
+/// Largest |t| (s) of a run: beyond it double precision cannot resolve event times to 1e-10 s.
+inline constexpr double kMaxAbsTime_s = 1e6;
+
 inline constexpr int kGround = -1;
 
 struct Inertia {
@@ -61,6 +64,10 @@ class Model {
   const Element& element(int e) const { return elements_[static_cast<std::size_t>(e)]; }
   /// Indices of the elements that have a clearance, in element order.
   const std::vector<int>& clearance_elements() const { return clearance_elements_; }
+  /// The largest angle (rad) at which a twist still resolves a millionth of the smallest clearance (of 1 rad
+  /// without clearances): |theta| eps <= 1e-6 delta_min. Beyond it a run is meaningless: the scene refuses
+  /// such initial angles, and the solver stops with a NumericalError if the motion reaches them.
+  double max_resolvable_angle_rad() const;
 
   std::optional<int> find_inertia(const std::string& name) const;
   std::optional<int> find_element(const std::string& name) const;

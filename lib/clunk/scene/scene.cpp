@@ -7,6 +7,7 @@
 #include <toml++/toml.h>
 
 #include "clunk/errors.hpp"
+#include "clunk/util/number_text.hpp"
 
 namespace clunk {
 namespace {
@@ -160,6 +161,10 @@ Scene parse_scene(std::string_view text, const std::string& source) {
     sc.t_begin_s = r.number(*t, "time", "t_begin").value_or(0.0);
     sc.t_end_s = r.number(*t, "time", "t_end").value_or(0.5);
   }
+  for (const auto& [key, v] : {std::pair{"time.t_begin", sc.t_begin_s}, std::pair{"time.t_end", sc.t_end_s}})
+    if (!(std::abs(v) <= kMaxAbsTime_s))
+      r.fail(key, "must be within +-" + number_text(kMaxAbsTime_s) +
+                      " s (beyond it double precision cannot resolve event times to 1e-10 s), got " + number_text(v));
   if (!(sc.t_end_s > sc.t_begin_s)) r.fail("time.t_end", "must be greater than time.t_begin");
 
   // excitation
@@ -252,7 +257,18 @@ Scene parse_scene(std::string_view text, const std::string& source) {
     if (sc.map_ratios.empty()) r.fail("map.ratio", "needs at least one value");
     if (sc.map_Tm_N_m.size() * sc.map_ratios.size() > 10000) r.fail("map", "too large (at most 10000 cases)");
   }
-  if (sc.static_initial) (void)sc.initial_state();  // a static problem that cannot be solved is an input error
+  // A static problem that cannot be solved is an input error, and so are angles that cannot resolve the
+  // clearances (Model::max_resolvable_angle_rad), whether given or the static twist of huge torques.
+  const InitialState x0 = sc.initial_state();
+  const double max_angle = sc.model->max_resolvable_angle_rad();
+  const double th = x0.theta_rad.cwiseAbs().maxCoeff(), om = x0.omega_rad_s.cwiseAbs().maxCoeff();
+  const std::string beyond = " rad, beyond " + number_text(max_angle) +
+                             " rad, where double precision can no longer resolve the smallest clearance";
+  if (!(th <= max_angle))
+    r.fail(sc.static_initial ? "initial.type" : "initial.theta",
+           (sc.static_initial ? "the static initial state (eq 9-10) reaches " : "reaches ") + number_text(th) + beyond);
+  if (!(th + om * (sc.t_end_s - sc.t_begin_s) <= max_angle))
+    r.fail("initial.omega", "turns the model by |omega| (t_end - t_begin) to " + number_text(th + om * (sc.t_end_s - sc.t_begin_s)) + beyond);
   return sc;
 }
 

@@ -84,19 +84,24 @@ double EventLocator::brent(const Witness& w, double lo, double hi, bool derivati
   return hi;
 }
 
-std::optional<double> EventLocator::find_first(const Witness& w, const Sample& a, const Sample& b, bool a_clamped) {
+std::optional<double> EventLocator::find_first(const Witness& w, const Sample& a, const Sample& b) {
   excluded_at_once_ = false;
-  return recurse(w, a, b, a_clamped, 0);
+  subdivisions_left_ = max_subdivisions;
+  return recurse(w, a, b, 0);
 }
 
-std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, const Sample& b, bool a_clamped,
-                                            int depth) {
+std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, const Sample& b, int depth) {
   const double h = b.tau - a.tau;
-  const double wa = a_clamped ? std::max(0.0, value(w, a)) : value(w, a);
-  const double wb = value(w, b);
+  const double wa = value(w, a), wb = value(w, b);
   const double da = rate(w, a), db = rate(w, b);
   double M2 = 0.0, M3 = 0.0;
   prop_->derivative_bounds(w.p, *coeffs_, a.cddot, h, M2, M3);
+  if (!std::isfinite(wa) || !std::isfinite(wb) || !std::isfinite(da) || !std::isfinite(db) || !std::isfinite(M2) ||
+      !std::isfinite(M3))
+    throw NumericalError("event search: the witness or its derivative bounds are not finite (overflow)");
+  if (--subdivisions_left_ < 0)
+    throw NumericalError("event search: no certificate after " + std::to_string(max_subdivisions) +
+                         " intervals (the witness stays within rounding of its boundary)");
 
   if (wb > 0.0 && taylor_lower_bound(wa, da, wb, db, M2, h) > 0.0) {
     excluded_at_once_ = depth == 0;
@@ -106,21 +111,8 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
   const double c2 = curvature(w, a) + curvature(w, b);
   const bool concave = 0.5 * (c2 + M3 * h) <= 0.0;
   const bool convex = 0.5 * (c2 - M3 * h) >= 0.0;
-  if (concave) {
-    if (wb > 0.0) return std::nullopt;
-    double lo = a.tau;
-    if (a_clamped || wa <= 0.0) {
-      // Move the lower end off the start, into the part where w > 0 (before the unique root).
-      bool found = false;
-      for (int k = 1; k < 60 && !found; ++k) {
-        const double t = a.tau + std::ldexp(h, -k);
-        if (value(w, sample(t)) > 0.0) { lo = t; found = true; }
-      }
-      if (!found) return a.tau + tol_;
-    }
-    return brent(w, lo, b.tau, false);
-  }
-  if (convex && !a_clamped) {
+  if (concave) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, a.tau, b.tau, false));
+  if (convex) {
     if (da >= 0.0) return std::nullopt;
     if (db <= 0.0) return wb <= 0.0 ? std::optional<double>(brent(w, a.tau, b.tau, false)) : std::nullopt;
     const double tm = brent(w, a.tau, b.tau, true);
@@ -128,7 +120,6 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
     if (value(w, m) > 0.0) return std::nullopt;
     return brent(w, a.tau, tm, false);
   }
-  if (convex && a_clamped && da >= 0.0) return std::nullopt;
 
   if (depth >= 60 || h <= 1e-3 * tol_) {
     if (wb <= 0.0) return b.tau;
@@ -136,8 +127,8 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
     return std::nullopt;
   }
   const Sample m = sample(a.tau + 0.5 * h);
-  if (auto r = recurse(w, a, m, a_clamped, depth + 1)) return r;
-  return recurse(w, m, b, false, depth + 1);
+  if (auto r = recurse(w, a, m, depth + 1)) return r;
+  return recurse(w, m, b, depth + 1);
 }
 
 }  // namespace clunk

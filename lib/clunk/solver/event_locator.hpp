@@ -15,7 +15,9 @@
 //     inside one interval and grazing touches (w' = 0 at the touch) exactly.
 //  3. Else the interval is halved, left half first, so the first root is the one found.
 // Roots are refined with GSL's Brent bracketer to the event-time tolerance. The recursion stops at a depth
-// guard (interval below 1e-3 of the tolerance); a tangency that never certifies there is counted.
+// guard (interval below 1e-3 of the tolerance); a tangency that never certifies there is counted. Bounds
+// that overflow, or a search that would need more than max_subdivisions intervals, are numerical trouble
+// (NumericalError), never an endless bisection.
 #pragma once
 
 #include <gsl/gsl_roots.h>
@@ -56,9 +58,13 @@ class EventLocator {
   static double rate(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.cdot); }
   static double curvature(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.cddot); }
 
-  /// First root of w in (a.tau, b.tau]; requires w(a) >= 0 or `a_clamped` (w(a) within rounding of 0 and
-  /// increasing, as at the start of a segment that began at this witness's own event).
-  std::optional<double> find_first(const Witness& w, const Sample& a, const Sample& b, bool a_clamped);
+  /// First root of w in (a.tau, b.tau]; requires w(a) > 0 (the solver shifts a witness that starts on its
+  /// boundary by its rounding scale, see simulate.hpp). Throws NumericalError if the derivative bounds are
+  /// not finite or the search would need more than `max_subdivisions` intervals (it can then never certify).
+  std::optional<double> find_first(const Witness& w, const Sample& a, const Sample& b);
+
+  /// Interval budget of one find_first: a tangency costs about 2 x 60 intervals, a certified interval 1.
+  static constexpr int max_subdivisions = 20000;
 
   std::size_t evaluations() const { return evaluations_; }
   std::size_t root_iterations() const { return root_iterations_; }
@@ -67,7 +73,7 @@ class EventLocator {
   bool last_excluded_at_once() const { return excluded_at_once_; }
 
  private:
-  std::optional<double> recurse(const Witness& w, const Sample& a, const Sample& b, bool a_clamped, int depth);
+  std::optional<double> recurse(const Witness& w, const Sample& a, const Sample& b, int depth);
   double brent(const Witness& w, double lo, double hi, bool derivative);
 
   const SpectralPropagator* prop_ = nullptr;
@@ -78,6 +84,7 @@ class EventLocator {
   std::size_t root_iterations_ = 0;
   std::size_t unresolved_ = 0;
   bool excluded_at_once_ = false;
+  int subdivisions_left_ = 0;
 };
 
 /// Lower bound of w on [0, h] from values and slopes at both ends and |w''| <= M2.

@@ -18,14 +18,19 @@ bool SimulationOptions::IsValid(std::string* error) const {
     if (error) *error = m;
     return false;
   };
-  if (!std::isfinite(t_begin_s)) return fail("t_begin = " + number_text(t_begin_s) + ". Violated constraint: finite");
-  if (!std::isfinite(t_end_s) || !(t_end_s > t_begin_s))
-    return fail("t_end = " + number_text(t_end_s) + ". Violated constraint: finite and t_end > t_begin = " + number_text(t_begin_s));
+  const std::string range = " (beyond it double precision cannot resolve event times to 1e-10 s)";
+  if (!(std::abs(t_begin_s) <= kMaxAbsTime_s))
+    return fail("t_begin = " + number_text(t_begin_s) + ". Violated constraint: |t_begin| <= " + number_text(kMaxAbsTime_s) + range);
+  if (!(std::abs(t_end_s) <= kMaxAbsTime_s))
+    return fail("t_end = " + number_text(t_end_s) + ". Violated constraint: |t_end| <= " + number_text(kMaxAbsTime_s) + range);
+  if (!(t_end_s > t_begin_s))
+    return fail("t_end = " + number_text(t_end_s) + ". Violated constraint: t_end > t_begin = " + number_text(t_begin_s));
   if (!(event_time_tol_s > 0.0) || !(event_time_tol_s < 1e-3))
     return fail("event_time_tol = " + number_text(event_time_tol_s) + ". Violated constraint: 0 < event_time_tol < 1e-3");
   if (!(scan_step_s >= 0.0) || !std::isfinite(scan_step_s))
     return fail("scan_step = " + number_text(scan_step_s) + ". Violated constraint: scan_step >= 0");
   if (max_events == 0) return fail("max_events = 0. Violated constraint: max_events > 0");
+  if (max_scan_intervals == 0) return fail("max_scan_intervals = 0. Violated constraint: max_scan_intervals > 0");
   if (max_events_per_instant < 1)
     return fail("max_events_per_instant = " + std::to_string(max_events_per_instant) +
                 ". Violated constraint: max_events_per_instant >= 1");
@@ -69,23 +74,35 @@ std::vector<Witness> witnesses_for(const Model& model, const SpectralPropagator&
 
 enum class StartClass { safe, clamped, immediate };
 
+// Rounding scale of Re(p v): the magnitude of the terms of the sum, times a safety factor.
+double rounding_scale(const Eigen::RowVectorXcd& p, const Eigen::VectorXcd& v) {
+  return 64.0 * std::numeric_limits<double>::epsilon() * p.cwiseAbs().cwiseProduct(v.cwiseAbs().transpose()).sum();
+}
+
 // Sign of a witness "just after" the segment start (see simulate.hpp). A witness within the event-time
-// tolerance (or rounding) of zero takes the sign of its first non-negligible derivative. A witness of the
-// boundary crossed at this very instant (`on_boundary`) is zero by construction, so only its direction
-// counts: rounding in the change of coordinates can never send the state back across (no ping-pong).
-StartClass classify_start(const Witness& w, const Sample& s, double tol, bool on_boundary) {
+// tolerance (or rounding) of zero is on its boundary and takes the sign of its first derivative that is not
+// rounding noise; a witness of the boundary crossed at this very instant (`on_boundary`) is zero by
+// construction, so only its direction counts (no ping-pong). A witness that holds on its boundary (heading
+// in, or resting with every derivative zero) is shifted by its rounding scale for this segment.
+// `rate` bounds |lambda| of the configuration: a derivative's rounding is at most rate times its value's.
+StartClass classify_start(Witness& w, const Sample& s, double tol, double rate, bool on_boundary) {
   const double w0 = EventLocator::value(w, s);
   const double d0 = EventLocator::rate(w, s);
   const double d2 = EventLocator::curvature(w, s);
-  // Magnitude of the terms whose sum is psi: the scale of its rounding error.
-  const double scale = std::abs(w.kappa) + w.p.cwiseAbs().cwiseProduct(s.c.cwiseAbs().transpose()).sum();
-  const double zero = tol * std::abs(d0) + tol * tol * std::abs(d2) + 64.0 * std::numeric_limits<double>::epsilon() * scale;
+  const double r0 = 64.0 * std::numeric_limits<double>::epsilon() * std::abs(w.kappa) + rounding_scale(w.p, s.c);
+  const double r1 = rounding_scale(w.p, s.cdot) + rate * r0;
+  const double r2 = rounding_scale(w.p, s.cddot) + rate * r1;
+  const double zero = tol * std::abs(d0) + tol * tol * std::abs(d2) + r0;
   if (!on_boundary) {
     if (w0 > zero) return StartClass::safe;
     if (w0 < -zero) return StartClass::immediate;
   }
-  const double dir = std::abs(d0) > tol * std::abs(d2) ? d0 : d2;
-  return dir < 0.0 ? StartClass::immediate : StartClass::clamped;
+  double dir = 0.0;
+  if (std::abs(d0) > r1 && std::abs(d0) > tol * std::abs(d2)) dir = d0;
+  else if (std::abs(d2) > r2) dir = d2;
+  if (dir < 0.0) return StartClass::immediate;
+  w.kappa += r0 + std::max(0.0, -w0);
+  return StartClass::clamped;
 }
 
 Eigen::VectorXd to_scaled(const Eigen::VectorXd& x, double w0) {
@@ -114,6 +131,14 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   if (!initial.theta_rad.allFinite() || !initial.omega_rad_s.allFinite())
     throw InputError("initial", "theta/omega", "must be finite");
   if (excitation.n_inertias() != n) throw InputError("excitation", "inertia", "excitation built for another model");
+  // Angles so large that a twist cannot resolve the smallest clearance make the problem meaningless.
+  const double max_angle = model.max_resolvable_angle_rad();
+  const double reach = initial.theta_rad.cwiseAbs().maxCoeff() +
+                       initial.omega_rad_s.cwiseAbs().maxCoeff() * (opt.t_end_s - opt.t_begin_s);
+  if (!(reach <= max_angle))
+    throw InputError("initial", "theta/omega",
+                     "|theta| + |omega| (t_end - t_begin) reaches " + number_text(reach) + " rad, beyond " +
+                         number_text(max_angle) + " rad, where double precision can no longer resolve the clearance");
 
   std::unique_ptr<Workspace> own;
   if (!workspace) {
@@ -148,7 +173,12 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     return std::find(crossed.begin(), crossed.end(), std::make_pair(w.element, w.boundary)) != crossed.end();
   };
 
+  std::size_t scan_budget = opt.max_scan_intervals;
   while (true) {
+    // The excitation piece of this segment is the one after the last breakpoint at or before t (t lands on
+    // breakpoints exactly, so this comparison is exact).
+    while (next_bp < bps.size() && bps[next_bp] <= t) ++next_bp;
+    const double piece_start = next_bp > 0 ? bps[next_bp - 1] : opt.t_begin_s;
     // Start a segment at t, firing every witness that leaves its state at this very instant.
     Segment seg;
     std::vector<Witness> wits;
@@ -159,7 +189,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       const SpectralPropagator& p = *seg.propagator;
       summary.max_condition = std::max(summary.max_condition, p.condition());
       seg.t_begin_s = t;
-      excitation.affine_on(t, seg.u0_N_m, seg.u1_N_m_s);
+      excitation.affine_on_piece(piece_start, t, seg.u0_N_m, seg.u1_N_m_s);
       seg.coeffs.c0 = p.project_state(to_scaled(x, w0));
       seg.coeffs.b0 = p.project_accel(Jinv.cwiseProduct(seg.u0_N_m + p.offsets()));
       seg.coeffs.b1 = p.project_accel(Jinv.cwiseProduct(seg.u1_N_m_s));
@@ -172,7 +202,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       bool any = false;
       Configuration next = config;
       for (std::size_t i = 0; i < wits.size(); ++i) {
-        start[i] = classify_start(wits[i], s0, tol, on_boundary(wits[i]));
+        start[i] = classify_start(wits[i], s0, tol, p.max_rate(), on_boundary(wits[i]));
         if (start[i] != StartClass::immediate) continue;
         const int e = wits[i].element;
         if (next.state[static_cast<std::size_t>(e)] != config.state[static_cast<std::size_t>(e)]) continue;
@@ -200,18 +230,30 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
                       : p.max_rate() > 0.0 ? 0.5 * std::numbers::pi / p.max_rate()
                                            : tau_stop;
     const double Hmax = opt.scan_step_s > 0.0 ? opt.scan_step_s : 16.0 * H0;
+    // Fail before spending the work: even at the largest interval this segment would exceed the cap.
+    if (tau_stop / Hmax > static_cast<double>(scan_budget))
+      throw NumericalError("scan limit: " + number_text(t_stop - t) + " s at scan intervals of " + number_text(Hmax) +
+                           " s (fastest mode " + number_text(p.max_rate() / (2.0 * std::numbers::pi)) +
+                           " Hz) would need more than the " + std::to_string(opt.max_scan_intervals) +
+                           " scan intervals allowed (max_scan_intervals)");
     double H = H0;
     Sample a = s0;
     std::optional<double> first;
     std::size_t first_w = 0;
-    bool at_start = true;
     while (a.tau < tau_stop && !first) {
       const double tb = std::min(a.tau + H, tau_stop);
+      if (!(tb > a.tau))
+        throw NumericalError("scan cannot advance at t = " + number_text(t + a.tau) + " s (interval " + number_text(H) +
+                             " s is below the time resolution)");
+      if (scan_budget == 0)
+        throw NumericalError("scan limit: more than " + std::to_string(opt.max_scan_intervals) +
+                             " scan intervals (max_scan_intervals) before t = " + number_text(t + a.tau) + " s");
+      --scan_budget;
       const Sample b = loc.sample(tb);
       ++summary.scan_intervals;
       bool all_at_once = true;
       for (std::size_t i = 0; i < wits.size(); ++i) {
-        auto r = loc.find_first(wits[i], a, b, at_start && start[i] == StartClass::clamped);
+        auto r = loc.find_first(wits[i], a, b);
         all_at_once = all_at_once && loc.last_excluded_at_once();
         if (r && (!first || *r < *first)) {
           first = r;
@@ -219,12 +261,12 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
         }
       }
       H = all_at_once ? std::min(2.0 * H, Hmax) : std::max(0.5 * H, H0);
-      at_start = false;
       a = b;
     }
 
     const double tau_end = first ? *first : tau_stop;
-    seg.t_end_s = t + tau_end;
+    // A segment that reaches its breakpoint ends on it exactly (t + (t_stop - t) may round below it).
+    seg.t_end_s = first ? std::min(t + tau_end, t_stop) : t_stop;
     {
       Eigen::VectorXcd c, cd;
       p.evaluate(seg.coeffs, tau_end, c, cd);
@@ -232,6 +274,10 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       x = xs;
       x.tail(n) *= w0;
       if (!x.allFinite()) throw NumericalError("non-finite state at t = " + number_text(seg.t_end_s));
+      if (!(x.head(n).cwiseAbs().maxCoeff() <= max_angle))
+        throw NumericalError("angles reach " + number_text(x.head(n).cwiseAbs().maxCoeff()) + " rad at t = " +
+                             number_text(seg.t_end_s) + " s, beyond " + number_text(max_angle) +
+                             " rad, where double precision can no longer resolve the clearance");
     }
     segments.push_back(std::move(seg));
     t = segments.back().t_end_s;
@@ -243,9 +289,6 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       crossed.emplace_back(e, w.boundary);
       if (events.size() > opt.max_events)
         throw NumericalError("event storm: more than " + std::to_string(opt.max_events) + " events before t = " + number_text(t));
-    } else {
-      if (next_bp < bps.size()) ++next_bp;
-      else break;
     }
     if (t >= opt.t_end_s) break;
   }

@@ -8,7 +8,12 @@
 // Simultaneous crossings, and crossings that coincide with a breakpoint, are resolved at the start of the
 // next segment: every witness that is within the event-time tolerance of zero and heading out fires at the
 // same instant (repeatedly, up to max_events_per_instant, after which the run stops with an event-storm
-// error).
+// error). A witness that is on its boundary at a segment start (to the event-time tolerance) is decided by
+// its first derivative that is not rounding noise: heading out, it fires; heading in or resting (every
+// derivative zero, e.g. at rest on a boundary with no load), the state holds, and that witness is shifted by
+// its own rounding scale for the segment so that noise about the boundary never reads as a crossing.
+// Segments end exactly at excitation breakpoints, and each segment's torque is the affine piece chosen by
+// the breakpoint it starts from (not by re-evaluating the excitation at a rounded time).
 #pragma once
 
 #include <memory>
@@ -34,6 +39,10 @@ struct SimulationOptions {
   double scan_step_s = 0.0;
   std::size_t max_events = 1000000;
   int max_events_per_instant = 16;
+  /// Work cap: scan intervals in the whole run. A run that would need more stops at once with a
+  /// NumericalError that names the fastest mode (a very stiff or very light model, or a very long span),
+  /// before it spends the work; the estimate assumes the largest certified scan interval.
+  std::size_t max_scan_intervals = 20000000;
 
   /// Ceres-style check; the message names the option, its value and the violated constraint.
   bool IsValid(std::string* error) const;

@@ -1,0 +1,157 @@
+// Regression tests of issue 8's solver items: breakpoints that round, rest on a boundary, runs that must
+// end (scan and search caps, overflow), each against a closed form or an exact expected error.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <string>
+
+#include "clunk/errors.hpp"
+#include "clunk/model/modal.hpp"
+#include "helpers.hpp"
+
+using namespace clunk;
+using namespace clunk::test;
+
+namespace {
+
+// One inertia J = 1 kg m^2 in a clearance delta = 0.01 rad (k = 100, c = 0) to ground, at rest in the gap
+// centre: while the gap is open theta'' = T(t) exactly, so the first contact time has a closed form.
+constexpr double kDelta = 0.01;
+constexpr double kTa = 0.00719935, kTb = 0.079414;  // t_a + (t_b - t_a) rounds one ulp below t_b
+
+Solution run_free_gap(const Excitation& ex, double t_end = 0.3) {
+  return simulate(oscillator(1.0, 100.0, 0.0, kDelta), ex, given({0.0}, {0.0}), span(t_end));
+}
+
+std::string numerical_message(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const NumericalError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("a breakpoint that t + (t_stop - t) rounds below is still honoured (table jump)") {
+  REQUIRE(kTa + (kTb - kTa) < kTb);  // the premise: the naive segment end misses the breakpoint
+  // Torque 0 until t_b, then a jump to 1 N m: theta = (t - t_b)^2 / 2 reaches delta/2 at t_b + 0.1 s.
+  const Excitation ex({TorqueChannel{0, {{0.0, 0.0}, {kTa, 0.0}, {kTb, 0.0}, {kTb, 1.0}}}}, 1);
+  const Solution s = run_free_gap(ex);
+  REQUIRE(s.events().size() == 1);
+  CHECK(s.events()[0].t_s == doctest::Approx(kTb + std::sqrt(2.0 * 0.5 * kDelta)).epsilon(1e-12));
+  CHECK(s.events()[0].to == 1);
+}
+
+TEST_CASE("a ramp whose end rounds below tb stops rising at tb") {
+  // T = (t - ta)/(tb - ta) on [ta, tb], 1 after: theta(tb) = D^2/6, omega(tb) = D/2 with D = tb - ta, then
+  // theta = theta_b + omega_b s + s^2/2 = delta/2.
+  const Excitation ex = Excitation::ramp(0, 1, 0.0, 1.0, kTa, kTb);
+  const double D = kTb - kTa, thb = D * D / 6.0, wb = D / 2.0;
+  const double s_hit = -wb + std::sqrt(wb * wb - 2.0 * (thb - 0.5 * kDelta));
+  const Solution s = run_free_gap(ex);
+  REQUIRE(s.events().size() == 1);
+  CHECK(s.events()[0].t_s == doctest::Approx(kTb + s_hit).epsilon(1e-12));
+  CHECK(kTb + s_hit == doctest::Approx(0.14110964).epsilon(1e-8));
+}
+
+TEST_CASE("at rest exactly on a contact boundary with no load: no event") {
+  for (double c : {0.0, 0.5, 3.0})
+    for (double side : {1.0, -1.0}) {
+      CAPTURE(c);
+      CAPTURE(side);
+      const auto m = oscillator(1.0, 100.0, c, kDelta);
+      const Solution s = simulate(m, Excitation::constant(0, 1, 0.0), given({side * 0.5 * kDelta}, {0.0}), span(0.3));
+      CHECK(s.events().empty());
+      CHECK(s.state(0.3).theta_rad(0) == doctest::Approx(side * 0.5 * kDelta).epsilon(1e-12));
+    }
+  // Two bodies, the clearance between them at its boundary, nothing loaded: the equilibrium holds (this
+  // gave a spurious contact loss at 0.0998 s).
+  const auto two = std::make_shared<const Model>(
+      std::vector<Inertia>{{"J1", 1.0}, {"J2", 0.5}},
+      std::vector<Element>{{"k1", 0, kGround, 100.0, 0.1, 0.0, true}, {"gap", 0, 1, 1000.0, 0.2, 0.001, true}});
+  for (double side : {1.0, -1.0}) {
+    const Solution s = simulate(two, Excitation::constant(0, 2, 0.0), given({0.0, -side * 0.0005}, {0.0, 0.0}), span(0.3));
+    CHECK(s.events().empty());
+  }
+}
+
+TEST_CASE("on a boundary, a load that pulls away opens the contact at once; one that pushes keeps it") {
+  const auto m = oscillator(1.0, 100.0, 0.5, kDelta);
+  // At psi = +delta/2 in contact, T = -1 pulls into the gap: the contact ends at t = 0.
+  const Solution away = simulate(m, Excitation::constant(0, 1, -1.0), given({0.5 * kDelta}, {0.0}), span(0.05));
+  REQUIRE(!away.events().empty());
+  CHECK(away.events()[0].t_s == 0.0);
+  CHECK(away.events()[0].to == 0);
+  // T = +1 pushes into the contact: it stays (static deflection 1/100 rad into the spring, no event).
+  const Solution push = simulate(m, Excitation::constant(0, 1, 1.0), given({0.5 * kDelta}, {0.0}), span(0.05));
+  CHECK(push.events().empty());
+}
+
+TEST_CASE("every run ends: a scan that would exceed the cap is refused before the work") {
+  // J = 1e-18 on a linear k = 100: a 1.6 GHz mode; 0.5 s would need 2e8 scan intervals even at 16 times
+  // the quarter period, above the default cap of 2e7.
+  const auto light = oscillator(1e-18, 100.0, 0.0, 0.0);
+  const std::string msg = numerical_message([&] {
+    simulate(light, Excitation::constant(0, 1, 0.0), given({0.001}, {0.0}), span(0.5));
+  });
+  CHECK(msg.find("scan limit") != std::string::npos);
+  CHECK(msg.find("max_scan_intervals") != std::string::npos);
+  // The cap is configurable: a smaller one refuses the paper scene's 0.5 s, a larger one runs it.
+  const Scene sc = paper_scene();
+  SimulationOptions o = span(0.5);
+  o.max_scan_intervals = 100;
+  CHECK(numerical_message([&] { simulate(sc.model, sc.excitation, sc.initial_state(), o); }).find("scan limit") !=
+        std::string::npos);
+  o.max_scan_intervals = 100000;
+  CHECK(simulate(sc.model, sc.excitation, sc.initial_state(), o).events().size() == 94);
+}
+
+TEST_CASE("times beyond the resolvable range are refused with the reason") {
+  SimulationOptions o = span(1e9);
+  std::string err;
+  CHECK_FALSE(o.IsValid(&err));
+  CHECK(err.find("t_end = 1000000000. Violated constraint: |t_end| <= 1000000") != std::string::npos);
+  o.t_end_s = 1.7e308;
+  o.t_begin_s = -1.7e308;
+  CHECK_FALSE(o.IsValid(&err));
+  CHECK(err.find("t_begin") != std::string::npos);
+  o = span(0.5);
+  o.max_scan_intervals = 0;
+  CHECK_FALSE(o.IsValid(&err));
+}
+
+TEST_CASE("overflowing magnitudes are numerical trouble, never an endless search") {
+  // A given velocity of 1e300 rad/s: the angles leave the range in which the clearance can be resolved.
+  const auto m = oscillator(1.0, 100.0, 0.0, kDelta);
+  CHECK_THROWS_AS(simulate(m, Excitation::constant(0, 1, 0.0), given({0.0}, {1e300}), span(0.3)), InputError);
+  CHECK_THROWS_AS(simulate(m, Excitation::constant(0, 1, 0.0), given({1e300}, {0.0}), span(0.3)), InputError);
+  // A torque of 1e300 N m: accelerations overflow the derivative bounds.
+  CHECK_THROWS_AS(simulate(m, Excitation::constant(0, 1, 1e300), given({0.0}, {0.0}), span(0.3)), NumericalError);
+}
+
+TEST_CASE("a scene with meaningless magnitudes is refused with the file, the field and the reason") {
+  const std::string base = std::string(paper_scene_text());
+  const auto message = [&](const std::string& from, const std::string& to) {
+    std::string text = base;
+    const std::size_t at = text.find(from);
+    REQUIRE(at != std::string::npos);
+    text.replace(at, from.size(), to);
+    try {
+      (void)parse_scene(text, "s.toml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  CHECK(message("t_end = 0.5", "t_end = 1e9") ==
+        "s.toml: time.t_end: must be within +-1000000 s (beyond it double precision cannot resolve event times to "
+        "1e-10 s), got 1000000000");
+  CHECK(message("Tm = 80.0", "Tm = 1e300").rfind("s.toml: initial.type: the static initial state (eq 9-10) reaches ", 0) == 0);
+  CHECK(message("type = \"static\"", "type = \"given\"\ntheta = [0, 0, 0, 0, 0]\nomega = [1e300, 0, 0, 0, 0]")
+            .rfind("s.toml: initial.omega: turns the model by |omega| (t_end - t_begin) to 5.0000000000000003e+299 rad", 0) == 0);
+  // The limit itself: delta = 0.001 rad gives 1e-9 / 2^-52 = 4503599.6 rad; just inside is accepted.
+  CHECK(paper_scene().model->max_resolvable_angle_rad() == doctest::Approx(1e-9 / std::ldexp(1.0, -52)));
+  CHECK(message("type = \"static\"", "type = \"given\"\ntheta = [4.5e6, 4.5e6, 4.5e6, 4.5e6, 4.5e6]").empty());
+}
