@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "clunk/errors.hpp"
@@ -154,4 +155,38 @@ TEST_CASE("a scene with meaningless magnitudes is refused with the file, the fie
   // The limit itself: delta = 0.001 rad gives 1e-9 / 2^-52 = 4503599.6 rad; just inside is accepted.
   CHECK(paper_scene().model->max_resolvable_angle_rad() == doctest::Approx(1e-9 / std::ldexp(1.0, -52)));
   CHECK(message("type = \"static\"", "type = \"given\"\ntheta = [4.5e6, 4.5e6, 4.5e6, 4.5e6, 4.5e6]").empty());
+}
+
+TEST_CASE("modes with a nearly massless inertia: the slow modes resolved, none reported as rigid") {
+  // J3 = 1e-12 makes J3 a massless node: k23 and k34 act in series, so the undamped modes 1-4 are those of
+  // the 4-inertia chain J1-J2-J4-J5 with k_eff = (1/k23 + 1/k34)^-1, to O(J3/J) (a well-scaled problem).
+  const Scene sc = paper_scene();
+  std::vector<Inertia> in = sc.model->inertias();
+  in[2].J_kg_m2 = 1e-12;
+  const Model light(in, sc.model->elements());
+  const ModalAnalysis m = analyse_modes(light, light.all_contact());
+  const auto& el = sc.model->elements();
+  const double keff = 1.0 / (1.0 / el[1].k_N_m_per_rad + 1.0 / el[2].k_N_m_per_rad);
+  const Model chain({in[0], in[1], in[3], in[4]},
+                    {{"k12", 0, 1, el[0].k_N_m_per_rad, 0.0, 0.0, true}, {"keff", 1, 2, keff, 0.0, 0.0, true},
+                     {"k45", 2, 3, el[3].k_N_m_per_rad, 0.0, 0.0, true}, {"k5", 3, kGround, el[4].k_N_m_per_rad, 0.0, 0.0, true}});
+  const ModalAnalysis ref = analyse_modes(chain, chain.all_contact());
+  REQUIRE(m.undamped.size() == 5);
+  for (int r = 0; r < 4; ++r) {
+    CAPTURE(r);
+    CHECK(m.undamped[static_cast<std::size_t>(r)].f_Hz == doctest::Approx(ref.undamped[static_cast<std::size_t>(r)].f_Hz).epsilon(1e-8));
+  }
+  // The fast mode: J3 between k23 and k34 with the rest nearly fixed, f = sqrt((k23 + k34)/J3)/2pi.
+  CHECK(m.undamped[4].f_Hz == doctest::Approx(std::sqrt((el[1].k_N_m_per_rad + el[2].k_N_m_per_rad) / 1e-12) / (2.0 * std::numbers::pi)).epsilon(1e-6));
+  // Damped: no zero eigenvalue in a grounded model; the slowest pair near the undamped mode 1.
+  CHECK(m.damped[0].oscillatory);
+  CHECK(m.damped[0].f_n_Hz > 9.0);
+}
+
+TEST_CASE("modes whose scales are too far apart for double precision are numerical trouble") {
+  const Scene sc = paper_scene();
+  std::vector<Inertia> in = sc.model->inertias();
+  in[2].J_kg_m2 = 1e-300;
+  const Model absurd(in, sc.model->elements());
+  CHECK_THROWS_AS(analyse_modes(absurd, absurd.all_contact()), NumericalError);
 }

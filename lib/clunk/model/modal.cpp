@@ -2,10 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
+#include <numeric>
+#include <optional>
 
 #include "clunk/errors.hpp"
 #include "clunk/model/state_space.hpp"
+#include "clunk/util/number_text.hpp"
 
 namespace clunk {
 namespace {
@@ -26,28 +30,64 @@ ModalAnalysis analyse_modes(const Model& model, const Configuration& config) {
 
   const Eigen::MatrixXd K = model.stiffness(config);
   const Eigen::MatrixXd Jm = model.J().asDiagonal();
+  // Rigid modes are known combinatorially (groups that no engaged spring ties to ground): the mr smallest
+  // eigenvalues are exactly zero, never decided by a threshold.
+  const Eigen::MatrixXd R = floating_groups(model, config, false);
+  const int mr = static_cast<int>(R.cols());
+  const int mz = mr + static_cast<int>(floating_groups(model, config, true).cols());
+  const double eps = std::numeric_limits<double>::epsilon();
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> ges(K, Jm);
   if (ges.info() != Eigen::Success) throw NumericalError("undamped eigenproblem (eq 2) did not converge");
-  const double scale = std::max(1.0, ges.eigenvalues().cwiseAbs().maxCoeff());
+  const Eigen::VectorXd w2s = ges.eigenvalues();
+  const double w2max = std::max(0.0, w2s(n - 1));
+  // (K, J) resolves w^2 to about eps w2max: a slow mode of a model with very different scales (a tiny
+  // inertia) would drown. Without rigid modes the inverse problem (J, K) resolves 1/w^2 to eps / w2min,
+  // so each elastic mode comes from the problem that resolves it (split at the geometric mean).
+  std::optional<Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd>> inv;
+  double split = 0.0;
+  if (mr == 0 && n > 1) {
+    inv.emplace(Jm, K);
+    if (inv->info() != Eigen::Success) throw NumericalError("inverse undamped eigenproblem did not converge");
+    split = std::sqrt(w2max / inv->eigenvalues()(n - 1));
+  }
   for (int r = 0; r < n; ++r) {
-    double w2 = ges.eigenvalues()(r);
-    if (std::abs(w2) <= 1e-12 * scale) w2 = 0.0;
-    if (w2 < 0.0) throw NumericalError("negative eigenvalue of the stiffness problem");
+    double w2 = r < mr ? 0.0 : w2s(r);
+    Eigen::VectorXd shape = r < mr ? Eigen::VectorXd(R.col(r)) : Eigen::VectorXd(ges.eigenvectors().col(r));
+    const bool from_inverse = r >= mr && inv && w2 < split;
+    if (from_inverse) {
+      w2 = 1.0 / inv->eigenvalues()(n - 1 - r);
+      shape = inv->eigenvectors().col(n - 1 - r);
+    }
+    if (r >= mr && !(from_inverse ? std::isfinite(w2) && w2 > 0.0 : w2 > 64.0 * eps * w2max))
+      throw NumericalError("undamped mode " + std::to_string(r + 1) + " (w^2 = " + number_text(w2) +
+                           " 1/s^2) is below the rounding level of the eigenproblem (" + number_text(64.0 * eps * w2max) +
+                           "): the model's scales are too far apart");
     const double w = std::sqrt(w2);
-    out.undamped.push_back({w, w / two_pi, normalise_shape(Eigen::VectorXd(ges.eigenvectors().col(r)))});
+    out.undamped.push_back({w, w / two_pi, normalise_shape(shape)});
   }
 
   const double w0 = velocity_scale(model);
   Eigen::EigenSolver<Eigen::MatrixXd> es(state_matrix(model, config, w0));
   if (es.info() != Eigen::Success) throw NumericalError("damped eigenproblem (eq 3) did not converge");
   const double lscale = std::max(1.0, es.eigenvalues().cwiseAbs().maxCoeff());
+  // The mz smallest eigenvalues are the zero ones (rigid displacements and free-free velocity chains).
+  std::vector<int> order(static_cast<std::size_t>(2 * n));
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(es.eigenvalues()(a)) < std::abs(es.eigenvalues()(b)); });
   std::vector<DampedMode> pairs, reals;
-  for (int k = 0; k < 2 * n; ++k) {
+  for (int q = 0; q < 2 * n; ++q) {
+    const int k = order[static_cast<std::size_t>(q)];
     std::complex<double> l = es.eigenvalues()(k);
-    const bool complex_pair = std::abs(l.imag()) > 1e-12 * lscale;
+    const bool zero = q < mz;
+    if (zero && !(std::abs(l) <= 1e-6 * lscale))
+      throw NumericalError("damped eigenproblem: a rigid-body eigenvalue came out as " + number_text(std::abs(l)) + " 1/s");
+    if (!zero && !(std::abs(l) > 64.0 * eps * lscale))
+      throw NumericalError("damped mode with |lambda| = " + number_text(std::abs(l)) +
+                           " 1/s is below the rounding level of the eigenproblem (" + number_text(64.0 * eps * lscale) +
+                           "): the model's scales are too far apart");
+    const bool complex_pair = !zero && std::abs(l.imag()) > 1e-12 * lscale;
     if (complex_pair && l.imag() < 0.0) continue;
-    if (!complex_pair) l = {l.real(), 0.0};
-    if (std::abs(l) <= 1e-12 * lscale) l = 0.0;
+    if (!complex_pair) l = {zero ? 0.0 : l.real(), 0.0};
     DampedMode m;
     m.lambda = l;
     m.f_n_Hz = std::abs(l) / two_pi;

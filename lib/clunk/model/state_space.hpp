@@ -18,6 +18,11 @@ namespace clunk {
 /// A~ for a configuration (w0 = 1 gives the unscaled A of eq 3).
 Eigen::MatrixXd state_matrix(const Model& model, const Configuration& config, double w0_rad_s = 1.0);
 
+/// Indicator vectors (unit norm, one column each) of the groups of inertias that no engaged spring ties to
+/// ground (`with_dampers`: that no engaged spring nor active damper ties to ground). Known combinatorially,
+/// so the zero eigenvalues of a configuration are never decided by a numerical threshold.
+Eigen::MatrixXd floating_groups(const Model& model, const Configuration& config, bool with_dampers);
+
 /// A velocity scale for the balanced state: sqrt(max_i sum_e k_e / J_i) over the linearised model, or 1.
 double velocity_scale(const Model& model);
 
