@@ -1,11 +1,12 @@
 // clunk: exact simulation of torsional systems with clearances, and the impulsive-source metrics.
-// Exit codes: 0 success, 2 bad input (scene, option, file), 3 numerical trouble, 1 anything else.
+// Exit codes: 0 success, 2 bad input (scene, option, file), 3 numerical or output (I/O) trouble, 1 anything else.
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <vector>
 
 #include "clunk/errors.hpp"
 #include "commands.hpp"
+#include "safe_file.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"clunk: exact event-driven simulation of torsional systems with clearances"};
@@ -30,6 +31,9 @@ int main(int argc, char** argv) {
     std::cerr << "clunk: " << e.what() << '\n';
     return 2;
   } catch (const clunk::NumericalError& e) {
+    std::cerr << "clunk: " << e.what() << '\n';
+    return 3;
+  } catch (const clunk::cli::OutputError& e) {  // writing a result failed
     std::cerr << "clunk: " << e.what() << '\n';
     return 3;
   } catch (const std::exception& e) {

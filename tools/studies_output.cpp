@@ -40,14 +40,15 @@ void add_time_plot(OutputDir& out, const std::string& name, const std::string& t
   out.add(name + ".csv", d.str());
   for (const std::string ext : {"png", "svg"}) {
     std::ostringstream g;
-    g << gnuplot_terminal(ext, 1100, 260 * static_cast<int>(panels.size()) + 60) << "set output '" << name << "." << ext
-      << "'\nset datafile separator ','\nset multiplot layout " << panels.size() << ",1 title '" << title
-      << "'\nset grid\nset key outside right\n";
+    g << gnuplot_terminal(ext, 1100, 260 * static_cast<int>(panels.size()) + 60) << "set output " << gnuplot_string(name + "." + ext)
+      << "\nset datafile separator ','\nset multiplot layout " << panels.size() << ",1 title " << gnuplot_string(title)
+      << "\nset grid\nset key outside right\n";
     int col = 2;
     for (std::size_t k = 0; k < panels.size(); ++k) {
-      g << "set ylabel '" << panels[k].ylabel << "'\n" << (k + 1 == panels.size() ? "set xlabel 't (s)'\n" : "unset xlabel\n") << "plot ";
+      g << "set ylabel " << gnuplot_string(panels[k].ylabel) << "\n" << (k + 1 == panels.size() ? "set xlabel 't (s)'\n" : "unset xlabel\n") << "plot ";
       for (std::size_t c = 0; c < panels[k].curves.size(); ++c, ++col)
-        g << (c ? ", " : "") << "'" << name << ".csv' every ::1 using 1:" << col << " with lines title '" << panels[k].curves[c] << "'";
+        g << (c ? ", " : "") << gnuplot_string(name + ".csv") << " every ::1 using 1:" << col << " with lines title "
+          << gnuplot_string(panels[k].curves[c]);
       g << '\n';
     }
     g << "unset multiplot\n";
@@ -145,7 +146,7 @@ std::string add_phase_plane(OutputDir& out, const Solution& sol, int element, do
     char buf[200];
     std::snprintf(buf, sizeof buf, "%-8s t = %.6f s  psi = %+.4e rad  psi_dot = %+.4f rad/s\n", l.c_str(), t, psi, psid);
     summary << buf;
-    if (t >= t0 && t <= t1) labels << "set label '" << l << "' at " << psi << "," << psid << " point pt 7 offset 0.5,0.5\n";
+    if (t >= t0 && t <= t1) labels << "set label " << gnuplot_string(l) << " at " << psi << "," << psid << " point pt 7 offset 0.5,0.5\n";
   };
   if (a.t_c_s) point("c", *a.t_c_s);
   for (const Impact& im : a.impacts) {
@@ -158,11 +159,12 @@ std::string add_phase_plane(OutputDir& out, const Solution& sol, int element, do
   out.add(prefix + "_points.csv", p.str());
   for (const std::string ext : {"png", "svg"}) {
     std::ostringstream g;
-    g << gnuplot_terminal(ext, 1000, 750) << "set output '" << prefix << "." << ext << "'\nset datafile separator ','\n"
-      << "set title 'Fig. 13: relative phase plane of " << m.element(element).name << " for " << t0 << " < t < " << t1
-      << " s'\nset xlabel 'psi (rad)'\nset ylabel 'psi_dot (rad/s)'\nset grid\n"
+    std::ostringstream title;
+    title << "Fig. 13: relative phase plane of " << m.element(element).name << " for " << t0 << " < t < " << t1 << " s";
+    g << gnuplot_terminal(ext, 1000, 750) << "set output " << gnuplot_string(prefix + "." + ext) << "\nset datafile separator ','\n"
+      << "set title " << gnuplot_string(title.str()) << "\nset xlabel 'psi (rad)'\nset ylabel 'psi_dot (rad/s)'\nset grid\n"
       << "set object 1 rect from " << -half << ", graph 0 to " << half << ", graph 1 fc rgb '#eeeeee' behind\n"
-      << labels.str() << "plot '" << prefix << ".csv' every ::1 using 2:3 with lines lc rgb '#1f77b4' notitle\n";
+      << labels.str() << "plot " << gnuplot_string(prefix + ".csv") << " every ::1 using 2:3 with lines lc rgb '#1f77b4' notitle\n";
     out.add(prefix + "_" + ext + ".gp", g.str());
     out.gnuplot(prefix + "_" + ext + ".gp", {prefix + "." + ext});
   }

@@ -1,0 +1,184 @@
+#include "safe_file.hpp"
+
+#include <atomic>
+#include <cerrno>
+#include <climits>
+#include <cstring>
+#include <fcntl.h>
+#include <mutex>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <utility>
+
+#include "clunk/errors.hpp"
+
+namespace clunk::cli {
+namespace {
+
+constexpr int kCreateFlags = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
+
+std::string errno_text() { return std::strerror(errno); }
+
+// The signal-cleanup registry. This is the one justified exception to the project's rule of no global
+// mutable state: a signal handler receives nothing but the signal number and may make only
+// async-signal-safe calls, so the paths it removes must sit in fixed static storage, registered when each
+// file or directory is created. Each slot is published by a lock-free atomic state (written after the path,
+// read before it), which a handler may read.
+constexpr int kSlots = 1024;
+enum SlotState : int { kFree = 0, kClaimed = 1, kFile = 2, kDirectory = 3 };
+struct Slot {
+  std::atomic<int> state{kFree};
+  char path[PATH_MAX];
+};
+static_assert(std::atomic<int>::is_always_lock_free);
+Slot g_slots[kSlots];
+
+extern "C" void clean_up_and_reraise(int sig) {
+  for (Slot& s : g_slots)
+    if (s.state.load(std::memory_order_acquire) == kFile) ::unlink(s.path);
+  for (Slot& s : g_slots)
+    if (s.state.load(std::memory_order_acquire) == kDirectory) ::rmdir(s.path);
+  ::raise(sig);  // SA_RESETHAND restored the default action and SA_NODEFER lets it act at once
+}
+
+void install_handlers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    for (const int sig : {SIGINT, SIGTERM}) {
+      struct sigaction old {};
+      if (::sigaction(sig, nullptr, &old) != 0 || old.sa_handler == SIG_IGN) continue;  // ignored (nohup): keep
+      struct sigaction sa {};
+      sa.sa_handler = clean_up_and_reraise;
+      sigemptyset(&sa.sa_mask);
+      sa.sa_flags = SA_RESETHAND | SA_NODEFER;
+      ::sigaction(sig, &sa, nullptr);
+    }
+  });
+}
+
+void write_all(int fd, std::string_view data, const std::string& shown) {
+  while (!data.empty()) {
+    const ssize_t n = ::write(fd, data.data(), data.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) throw OutputError(shown, "write failed: " + (n < 0 ? errno_text() : std::string("no progress")));
+    data.remove_prefix(static_cast<std::size_t>(n));
+  }
+}
+
+// What a non-regular file is, for a message; nullptr for a regular file.
+const char* special_kind(mode_t mode) {
+  if (S_ISREG(mode)) return nullptr;
+  if (S_ISLNK(mode)) return "a symbolic link";
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISSOCK(mode)) return "a socket";
+  if (S_ISCHR(mode) || S_ISBLK(mode)) return "a device";
+  return "not a regular file";
+}
+
+}  // namespace
+
+void check_output_target(const std::string& path, bool force) {
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT) return;
+    throw InputError(path, "output", "cannot be examined: " + errno_text());
+  }
+  const char* kind = special_kind(st.st_mode);
+  if (kind) throw InputError(path, "output", std::string("is ") + kind + ", which clunk never replaces (not even with --force)");
+  if (!force) throw InputError(path, "output", "exists already (use --force to replace it)");
+}
+
+void write_new_file(const std::string& path, std::string_view content, const std::string& shown) {
+  const int fd = ::open(path.c_str(), kCreateFlags, 0666);
+  if (fd < 0) throw OutputError(shown, "cannot be created: " + errno_text());
+  try {
+    write_all(fd, content, shown);
+  } catch (...) {
+    ::close(fd);
+    ::unlink(path.c_str());
+    throw;
+  }
+  if (::close(fd) != 0) {
+    const std::string why = errno_text();
+    ::unlink(path.c_str());
+    throw OutputError(shown, "close failed: " + why);
+  }
+}
+
+SignalCleanup::SignalCleanup(const std::string& path, bool directory) {
+  if (path.size() >= PATH_MAX) throw OutputError(path, "path too long");
+  install_handlers();
+  for (int i = 0; i < kSlots; ++i) {
+    int expected = kFree;
+    if (!g_slots[i].state.compare_exchange_strong(expected, kClaimed)) continue;
+    std::memcpy(g_slots[i].path, path.c_str(), path.size() + 1);
+    g_slots[i].state.store(directory ? kDirectory : kFile, std::memory_order_release);
+    slot_ = i;
+    return;
+  }
+  throw OutputError(path, "too many files staged at once");
+}
+
+SignalCleanup::~SignalCleanup() {
+  if (slot_ >= 0) g_slots[slot_].state.store(kFree, std::memory_order_release);
+}
+
+SignalCleanup& SignalCleanup::operator=(SignalCleanup&& o) noexcept {
+  if (this != &o) {
+    if (slot_ >= 0) g_slots[slot_].state.store(kFree, std::memory_order_release);
+    slot_ = std::exchange(o.slot_, -1);
+  }
+  return *this;
+}
+
+void forget_signal_cleanup() noexcept {
+  for (Slot& s : g_slots) s.state.store(kFree, std::memory_order_relaxed);
+}
+
+SignalBlock::SignalBlock() {
+  sigset_t block;
+  sigemptyset(&block);
+  sigaddset(&block, SIGINT);
+  sigaddset(&block, SIGTERM);
+  ::pthread_sigmask(SIG_BLOCK, &block, &old_);
+}
+
+SignalBlock::~SignalBlock() { ::pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
+
+AtomicFile::AtomicFile(std::string path, bool force) : path_(std::move(path)), force_(force) {
+  check_output_target(path_, force_);
+  const std::string base = path_ + ".tmp." + std::to_string(::getpid());
+  for (int n = 0; n < 100 && fd_ < 0; ++n) {  // a name taken already (even by a planted link) is skipped
+    tmp_ = n == 0 ? base : base + "." + std::to_string(n);
+    SignalBlock block;  // the temporary exists only while registered for cleanup
+    fd_ = ::open(tmp_.c_str(), kCreateFlags, 0666);
+    if (fd_ < 0 && errno != EEXIST) throw InputError(path_, "output", "cannot be written: " + errno_text());
+    if (fd_ < 0) continue;
+    try {
+      cleanup_ = SignalCleanup(tmp_, false);
+    } catch (...) {
+      ::close(std::exchange(fd_, -1));
+      ::unlink(tmp_.c_str());
+      throw;
+    }
+  }
+  if (fd_ < 0) throw InputError(path_, "output", "cannot create a temporary file beside it");
+}
+
+AtomicFile::~AtomicFile() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!tmp_.empty()) ::unlink(tmp_.c_str());
+}
+
+void AtomicFile::write(std::string_view data) { write_all(fd_, data, path_); }
+
+void AtomicFile::commit() {
+  if (::close(std::exchange(fd_, -1)) != 0) throw OutputError(path_, "close failed: " + errno_text());
+  check_output_target(path_, force_);  // again: the target may have changed while we wrote
+  if (::rename(tmp_.c_str(), path_.c_str()) != 0) throw OutputError(path_, "cannot be renamed into place: " + errno_text());
+  tmp_.clear();
+  cleanup_ = SignalCleanup();
+}
+
+}  // namespace clunk::cli

@@ -1,0 +1,85 @@
+// Output files written safely: every target is checked before anything is replaced, temporaries are
+// created exclusively (never through a planted link), every write and close is checked, and whatever is
+// half written is removed on an error and on SIGINT or SIGTERM.
+#pragma once
+
+#include <signal.h>
+
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+namespace clunk::cli {
+
+/// Input/output trouble while writing a result (a failed write, close or rename): exit code 3.
+class OutputError : public std::runtime_error {
+ public:
+  OutputError(const std::string& path, const std::string& reason) : std::runtime_error(path + ": output: " + reason) {}
+};
+
+/// Throws InputError unless `path` may be written: it does not exist, or it is a regular file and `force`
+/// is set. A symbolic link, directory, FIFO, device or socket is never replaced, with or without `force`.
+void check_output_target(const std::string& path, bool force);
+
+/// Creates `path` exclusively (O_EXCL | O_NOFOLLOW) and writes `content`, checking every write and the
+/// close. Throws OutputError naming `shown` (and removes the file) on failure.
+void write_new_file(const std::string& path, std::string_view content, const std::string& shown);
+
+/// Registers a path that is removed (unlink, or rmdir for a directory) if SIGINT or SIGTERM ends the
+/// process while the registration lives. Register only paths this process created.
+class SignalCleanup {
+ public:
+  SignalCleanup() = default;
+  SignalCleanup(const std::string& path, bool directory);
+  ~SignalCleanup();
+  SignalCleanup(SignalCleanup&& o) noexcept : slot_(o.slot_) { o.slot_ = -1; }
+  SignalCleanup& operator=(SignalCleanup&& o) noexcept;
+  SignalCleanup(const SignalCleanup&) = delete;
+  SignalCleanup& operator=(const SignalCleanup&) = delete;
+
+ private:
+  int slot_ = -1;
+};
+
+/// Drops every registration without removing anything: for a forked child before exec (async-signal-safe).
+void forget_signal_cleanup() noexcept;
+
+/// Blocks SIGINT and SIGTERM in this thread while it lives, so that creating a file and registering it
+/// for cleanup happen together.
+class SignalBlock {
+ public:
+  SignalBlock();
+  ~SignalBlock();
+  SignalBlock(const SignalBlock&) = delete;
+  SignalBlock& operator=(const SignalBlock&) = delete;
+  /// In a child forked inside the block: restores the mask the parent had (async-signal-safe).
+  void restore_in_child() const noexcept { ::sigprocmask(SIG_SETMASK, &old_, nullptr); }
+
+ private:
+  sigset_t old_;
+};
+
+/// One output file written through a temporary beside it and renamed into place by commit(): the target
+/// is checked first (check_output_target), the temporary is created exclusively, and a failure before or
+/// during commit() leaves the target as it was and no temporary.
+class AtomicFile {
+ public:
+  AtomicFile(std::string path, bool force);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  /// Appends `data`; throws OutputError on failure.
+  void write(std::string_view data);
+  /// Closes the temporary (checked) and renames it onto the target.
+  void commit();
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_, tmp_;
+  bool force_;
+  int fd_ = -1;
+  SignalCleanup cleanup_;
+};
+
+}  // namespace clunk::cli
