@@ -163,11 +163,9 @@ int run_simulate(const SimulateArgs& a) {
     const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, bdf_options(a));
     const Model& m = *sc.model;
     if (!a.csv.empty())
-      write_file_atomic(a.csv,
-                        states_csv(m, sc.t_begin_s, sc.t_end_s, a.rate, [&](double t) { return bd.state(t); },
-                                   [&](double, const State& s) { return m.configuration_for(s.theta_rad); },
-                                   [&](double t) { return sc.excitation.torque(t); }),
-                        a.force);
+      write_states_csv(a.csv, a.force, m, sc.t_begin_s, sc.t_end_s, a.rate, [&](double t) { return bd.state(t); },
+                       [&](double, const State& s) { return m.configuration_for(s.theta_rad); },
+                       [&](double t) { return sc.excitation.torque(t); });
     nlohmann::json j{{"scene", sc.source}, {"events", events_json(m, bd.events())}, {"summary", bdf_stats_json(bd)}};
     if (a.json) {
       std::cout << j.dump(2) << '\n';
@@ -182,7 +180,7 @@ int run_simulate(const SimulateArgs& a) {
     return 0;
   }
   const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), opt);
-  if (!a.csv.empty()) write_file_atomic(a.csv, solution_csv(sol, a.rate), a.force);
+  if (!a.csv.empty()) write_solution_csv(a.csv, a.force, sol, a.rate);
   if (a.json) {
     nlohmann::json j;
     j["scene"] = sc.source;

@@ -1,38 +1,14 @@
 #include "output.hpp"
 
+#include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <sstream>
-#include <unistd.h>
 
 #include "clunk/errors.hpp"
+#include "clunk/util/number_text.hpp"
+#include "safe_file.hpp"
 
 namespace clunk::cli {
-
-void write_file_atomic(const std::string& path, const std::string& content, bool force) {
-  namespace fs = std::filesystem;
-  if (!force && fs::exists(path)) throw InputError(path, "output", "exists already (use --force to replace it)");
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path, "output", "cannot be written");
-    out << content;
-    out.flush();
-    if (!out) {
-      out.close();
-      std::remove(tmp.c_str());
-      throw InputError(path, "output", "write failed");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw InputError(path, "output", "cannot be written: " + ec.message());
-  }
-}
 
 std::string state_name(int s) { return s > 0 ? "+1" : s < 0 ? "-1" : "0"; }
 
@@ -86,17 +62,51 @@ nlohmann::json modes_json(const Model& model, const Configuration& config, const
   return j;
 }
 
-std::string solution_csv(const Solution& sol, double rate) {
-  return states_csv(
-      sol.model(), sol.t_begin(), sol.t_end(), rate, [&](double t) { return sol.state(t); },
+std::vector<double> sample_times(double t0, double t1, double rate) {
+  if (!(std::isfinite(t0) && std::isfinite(t1) && t0 <= t1))
+    throw InputError("time", "t_begin/t_end", "must be finite with t_begin <= t_end");
+  if (!(std::isfinite(rate) && rate > 0.0)) throw InputError("--rate", "rate", "must be a finite positive number");
+  if (!((t1 - t0) * rate < kMaxSamples))
+    throw InputError("--rate", "rate", "gives more than " + number_text(kMaxSamples) + " samples over [" + number_text(t0) +
+                                           ", " + number_text(t1) + "] s");
+  const double limit = t1 * (t1 >= 0.0 ? 1.0 + 1e-15 : 1.0 - 1e-15);  // the last grid point may round past t1
+  std::vector<double> times{t0};
+  for (long long k = 1;; ++k) {
+    const double t = t0 + static_cast<double>(k) / rate;
+    if (t > limit) break;
+    const double sample = std::min(t, t1);
+    if (sample > times.back()) {
+      times.push_back(sample);
+    } else if (times.back() == t1) {
+      break;
+    } else {
+      throw InputError("--rate", "rate", "1/rate = " + number_text(1.0 / rate) + " s is below the resolution of time at t = " +
+                                             number_text(t) + " s");
+    }
+  }
+  if (t1 - times.back() > 1e-12) times.push_back(t1);
+  return times;
+}
+
+void write_solution_csv(const std::string& path, bool force, const Solution& sol, double rate) {
+  write_states_csv(
+      path, force, sol.model(), sol.t_begin(), sol.t_end(), rate, [&](double t) { return sol.state(t); },
       [&](double t, const State&) { return sol.configuration(t); }, [&](double t) { return sol.torque(t); });
 }
 
-std::string states_csv(const Model& m, double t0, double t1, double rate, const std::function<State(double)>& state,
-                       const std::function<Configuration(double, const State&)>& config,
-                       const std::function<Eigen::VectorXd(double)>& torque) {
-  std::ostringstream out;
+void write_states_csv(const std::string& path, bool force, const Model& m, double t0, double t1, double rate,
+                      const std::function<State(double)>& state,
+                      const std::function<Configuration(double, const State&)>& config,
+                      const std::function<Eigen::VectorXd(double)>& torque) {
+  const std::vector<double> times = sample_times(t0, t1, rate);
+  AtomicFile file(path, force);
+  std::ostringstream out;  // rows are formatted here and handed to the file in chunks of about 64 KiB
   out.precision(17);
+  const auto flush = [&] {
+    if (!out) throw OutputError(path, "formatting failed");
+    file.write(out.str());
+    out.str("");
+  };
   out << "t_s";
   for (const Inertia& in : m.inertias()) out << ",theta_" << in.name << "_rad";
   for (const Inertia& in : m.inertias()) out << ",omega_" << in.name << "_rad_s";
@@ -105,13 +115,6 @@ std::string states_csv(const Model& m, double t0, double t1, double rate, const 
   for (const Element& el : m.elements()) out << ",torque_" << el.name << "_N_m";
   for (const Inertia& in : m.inertias()) out << ",Te_" << in.name << "_N_m";
   out << '\n';
-  std::vector<double> times;
-  for (long long k = 0;; ++k) {
-    const double t = t0 + static_cast<double>(k) / rate;
-    if (t > t1 * (1.0 + 1e-15)) break;
-    times.push_back(std::min(t, t1));
-  }
-  if (t1 - times.back() > 1e-12) times.push_back(t1);
   for (const double t : times) {
     const State s = state(t);
     const Configuration c = config(t, s);
@@ -127,8 +130,10 @@ std::string states_csv(const Model& m, double t0, double t1, double rate, const 
     }
     for (Eigen::Index i = 0; i < Te.size(); ++i) out << ',' << Te(i);
     out << '\n';
+    if (out.tellp() > std::streamoff{1} << 16) flush();
   }
-  return out.str();
+  flush();
+  file.commit();
 }
 
 }  // namespace clunk::cli

@@ -1,9 +1,10 @@
-// Output helpers for the command-line tool: atomic files, JSON and CSV of solutions.
+// Output helpers for the command-line tool: JSON and CSV of solutions.
 #pragma once
 
 #include <nlohmann/json.hpp>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "clunk/model/modal.hpp"
 #include "clunk/scene/scene.hpp"
@@ -11,21 +12,28 @@
 
 namespace clunk::cli {
 
-/// Writes `content` to `path` through a temporary file and a rename, so that no half-written file is
-/// ever left behind. Refuses to replace an existing file unless `force`. Throws InputError.
-void write_file_atomic(const std::string& path, const std::string& content, bool force);
-
 std::string state_name(int s);
 nlohmann::json events_json(const Model& model, const std::vector<Event>& events);
 nlohmann::json summary_json(const SolverSummary& s);
 nlohmann::json modes_json(const Model& model, const Configuration& config, const ModalAnalysis& m);
 
-/// Samples a solution at `rate_Hz` (and at its end): theta, theta_dot, theta_ddot of every inertia, psi and
-/// torque of every element and the external torque, with a header naming columns and units.
-std::string solution_csv(const Solution& sol, double rate_Hz);
+/// The sample times of a CSV: t0, t0 + 1/rate, t0 + 2/rate, ... up to t1, then t1 itself if the grid missed
+/// it. Never empty and strictly increasing. Throws InputError if t0 > t1 or either is not finite, if the
+/// rate is not finite and positive, if there would be more than kMaxSamples, or if 1/rate is below the
+/// resolution of a double at these times (so the list could never end).
+std::vector<double> sample_times(double t0_s, double t1_s, double rate_Hz);
+inline constexpr double kMaxSamples = 1e7;
+
+/// Writes a solution sampled at `rate_Hz` (and at its end) to `path`: theta, theta_dot, theta_ddot of every
+/// inertia, psi and torque of every element and the external torque, with a header naming columns and
+/// units. Rows are streamed to a temporary beside `path` that is renamed into place only when every write
+/// and the close succeeded (AtomicFile); throws InputError for a bad target or rate, OutputError for I/O
+/// trouble, and leaves no file then.
+void write_solution_csv(const std::string& path, bool force, const Solution& sol, double rate_Hz);
 /// The same columns from any state function (used for the BDF's interpolated output).
-std::string states_csv(const Model& m, double t0_s, double t1_s, double rate_Hz, const std::function<State(double)>& state,
-                       const std::function<Configuration(double, const State&)>& config,
-                       const std::function<Eigen::VectorXd(double)>& torque);
+void write_states_csv(const std::string& path, bool force, const Model& m, double t0_s, double t1_s, double rate_Hz,
+                      const std::function<State(double)>& state,
+                      const std::function<Configuration(double, const State&)>& config,
+                      const std::function<Eigen::VectorXd(double)>& torque);
 
 }  // namespace clunk::cli
