@@ -81,4 +81,67 @@ check two-map 0 "" -- "$clunk" map --scene "$two" --element k45 --body J4 --tm 1
 grep -q '"element": "k45"' "$tmp/out" || { echo "FAIL two-map: element"; fail=1; }
 check two-phase 0 "" -- "$clunk" phase --scene "$two" --element k45 --t0 0.06 --t1 0.1 --out "$tmp/ph45"
 check two-modes 0 "" -- "$clunk" modes --scene "$two" --open k23 --open k45 --json
+# Sample times (issue 8 item 7): an interval of one ulp gives one row, never an empty list or a crash.
+sed 's/^t_end = 0.5$/t_begin = -1.0000000000000002\nt_end = -1.0/' "$src/doc/scenes/paper.toml" >"$tmp/ulp.toml"
+check csv-one-ulp 0 "" -- "$clunk" simulate --scene "$tmp/ulp.toml" --csv "$tmp/ulp.csv"
+[ "$(wc -l <"$tmp/ulp.csv")" -eq 2 ] || { echo "FAIL csv-one-ulp: expected header + 1 row"; fail=1; }
+sed 's/^t_end = 0.5$/t_begin = 1e12\nt_end = 1000000000000.001/' "$src/doc/scenes/paper.toml" >"$tmp/late.toml"
+check csv-below-resolution 2 "--rate: rate: 1/rate = 9.9999999999999995e-07 s is below the resolution of time at t = 1000000000000 s" -- \
+  "$clunk" simulate --scene "$tmp/late.toml" --csv "$tmp/late.csv" --rate 1e6
+[ ! -e "$tmp/late.csv" ] || { echo "FAIL csv-below-resolution: output file left behind"; fail=1; }
+check csv-too-many 2 "--rate: rate: gives more than 10000000 samples over [0, 0.10000000000000001] s" -- \
+  "$clunk" simulate --t-end 0.1 --csv "$tmp/many.csv" --rate 1e9
+[ ! -e "$tmp/many.csv" ] || { echo "FAIL csv-too-many: output file left behind"; fail=1; }
+
+# A failed write (here: the file-size limit) is exit 3 with no file, not a truncated file and exit 0.
+check csv-write-fails 3 "big.csv: output: write failed: File too large" -- \
+  bash -c "trap '' XFSZ; ulimit -f 64; exec '$clunk' simulate --csv '$tmp/big.csv' --rate 100000"
+[ ! -e "$tmp/big.csv" ] || { echo "FAIL csv-write-fails: output file left behind"; fail=1; }
+
+# Targets: a link or a special file is never written through or replaced, not even with --force.
+ln -s "$tmp/victim" "$tmp/link.csv"
+check csv-symlink 2 "link.csv: output: is a symbolic link, which clunk never replaces (not even with --force)" -- \
+  "$clunk" simulate --t-end 0.1 --csv "$tmp/link.csv" --force
+[ -L "$tmp/link.csv" ] && [ ! -e "$tmp/victim" ] || { echo "FAIL csv-symlink: link followed or replaced"; fail=1; }
+mkfifo "$tmp/fifo.csv"
+check csv-fifo 2 "fifo.csv: output: is a FIFO, which clunk never replaces" -- "$clunk" simulate --t-end 0.1 --csv "$tmp/fifo.csv" --force
+[ -p "$tmp/fifo.csv" ] || { echo "FAIL csv-fifo: FIFO replaced"; fail=1; }
+mkdir "$tmp/dir.csv"
+check csv-directory 2 "dir.csv: output: is a directory" -- "$clunk" simulate --t-end 0.1 --csv "$tmp/dir.csv" --force
+mkdir -p "$tmp/mapd/q1.csv"
+check map-directory-target 2 "mapd/q1.csv: output: is a directory" -- "$clunk" map --tm 60 --ratios 1 --out "$tmp/mapd" --no-plots --force
+[ "$(ls -A "$tmp/mapd")" = "q1.csv" ] || { echo "FAIL map-directory-target: partial output"; ls -A "$tmp/mapd"; fail=1; }
+ls "$tmp" | grep -q '\.tmp\.' && { echo "FAIL: temporary file left behind"; fail=1; }
+
+# Scene strings and paths are data, never commands (issue 8 item 4): gnuplot and the shell get nothing to run.
+evil_scene() {  # evil_scene FILE NAME_LINE: the paper scene with the clearance element k23 renamed
+  LINE="$2" awk '/^name = "k23"/ {print ENVIRON["LINE"]; next} {print}' "$src/doc/scenes/paper.toml" >"$1"
+}
+evil_scene "$tmp/evil1.toml" "name = \"k23'; system(\\\"touch $tmp/PWNED\\\") ; '\""
+evil_scene "$tmp/evil2.toml" "name = \"k23\`touch $tmp/PWNED3\`\\nsystem(\\\"touch $tmp/PWNED4\\\")\\n\""
+grep -qF "k23'; system(\\\"touch" "$tmp/evil1.toml" && grep -qF 'PWNED3`\n' "$tmp/evil2.toml" || { echo "FAIL evil scenes not made"; fail=1; }
+check injection-quote 0 "" -- "$clunk" phase --scene "$tmp/evil1.toml" --out "$tmp/evil1"
+check injection-backquote 0 "" -- "$clunk" phase --scene "$tmp/evil2.toml" --out "$tmp/evil2"
+evil_out="$tmp/o'\$(touch $tmp/PWNED2)'\`touch $tmp/PWNED5\`q"
+check injection-out 0 "" -- "$clunk" phase --out "$evil_out"
+[ -s "$tmp/evil1/phase.png" ] && [ -s "$tmp/evil2/phase.svg" ] && [ -s "$evil_out/phase.png" ] || { echo "FAIL injection: no figures"; fail=1; }
+grep -qF "set title 'Fig. 13: relative phase plane of k23''; system(\"touch" "$tmp/evil1/phase_png.gp" || { echo "FAIL injection: quote not doubled"; fail=1; }
+grep -qF "set title 'Fig. 13: relative phase plane of k23?touch $tmp/PWNED3??system(\"touch $tmp/PWNED4\")? for" "$tmp/evil2/phase_svg.gp" || { echo "FAIL injection: backquote or newline kept"; fail=1; }
+pwned() { find "$tmp" \( -name PWNED -o -name 'PWNED[0-9]' \); }
+[ -z "$(pwned)" ] || { echo "FAIL injection: a command ran"; pwned; fail=1; }
+check no-gnuplot 2 "--out: gnuplot: gnuplot is not installed" -- env PATH="$tmp/nowhere" "$clunk" phase --out "$tmp/ng"
+
+# SIGTERM (and SIGINT where this shell may send it) while gnuplot runs: the process dies of the signal
+# and leaves no staging directory. The stand-in gnuplot signals its parent, clunk itself.
+mkdir "$tmp/bin"
+for sig in TERM INT; do
+  if [ "$sig" = INT ] && (( 0x$(awk '/^SigIgn/ {print $2}' /proc/$$/status) & 2 )); then echo "skip signal-INT: SIGINT is ignored here"; continue; fi
+  printf '#!/bin/sh\nkill -%s "$PPID"\nexit 1\n' "$sig" >"$tmp/bin/gnuplot"
+  chmod +x "$tmp/bin/gnuplot"
+  rc=$(PATH="$tmp/bin:$PATH" sh -c '"$0" phase --out "$1" >/dev/null 2>&1; echo $?' "$clunk" "$tmp/sig$sig" 2>/dev/null)
+  want=$((128 + $(kill -l "$sig")))
+  if [ "$rc" -ne "$want" ]; then echo "FAIL signal-$sig: exit $rc, expected $want"; fail=1
+  elif [ -n "$(ls -A "$tmp/sig$sig")" ]; then echo "FAIL signal-$sig: left $(ls -A "$tmp/sig$sig")"; fail=1
+  else echo "ok   signal-$sig"; fi
+done
 exit $fail
