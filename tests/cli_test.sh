@@ -112,6 +112,11 @@ mkdir -p "$tmp/mapd/q1.csv"
 check map-directory-target 2 "mapd/q1.csv: output: is a directory" -- "$clunk" map --tm 60 --ratios 1 --out "$tmp/mapd" --no-plots --force
 [ "$(ls -A "$tmp/mapd")" = "q1.csv" ] || { echo "FAIL map-directory-target: partial output"; ls -A "$tmp/mapd"; fail=1; }
 ls "$tmp" | grep -q '\.tmp\.' && { echo "FAIL: temporary file left behind"; fail=1; }
+# A link planted at the temporary's name (exec keeps the pid, so $$ is clunk's) is neither followed nor reused.
+check csv-planted-temp 0 "" -- bash -c "ln -s '$tmp/victim2' '$tmp/p.csv.tmp.'\$\$ && exec '$clunk' simulate --t-end 0.1 --csv '$tmp/p.csv'"
+[ ! -e "$tmp/victim2" ] && [ -f "$tmp/p.csv" ] && [ ! -L "$tmp/p.csv" ] && [ -L "$(echo "$tmp"/p.csv.tmp.*)" ] ||
+  { echo "FAIL csv-planted-temp: link followed or moved"; ls -l "$tmp" | grep p.csv; fail=1; }
+rm -f "$tmp"/p.csv.tmp.*
 
 # Scene strings and paths are data, never commands (issue 8 item 4): gnuplot and the shell get nothing to run.
 evil_scene() {  # evil_scene FILE NAME_LINE: the paper scene with the clearance element k23 renamed
