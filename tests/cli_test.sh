@@ -85,9 +85,10 @@ check two-modes 0 "" -- "$clunk" modes --scene "$two" --open k23 --open k45 --js
 sed 's/^t_end = 0.5$/t_begin = -1.0000000000000002\nt_end = -1.0/' "$src/doc/scenes/paper.toml" >"$tmp/ulp.toml"
 check csv-one-ulp 0 "" -- "$clunk" simulate --scene "$tmp/ulp.toml" --csv "$tmp/ulp.csv"
 [ "$(wc -l <"$tmp/ulp.csv")" -eq 2 ] || { echo "FAIL csv-one-ulp: expected header + 1 row"; fail=1; }
-sed 's/^t_end = 0.5$/t_begin = 1e12\nt_end = 1000000000000.001/' "$src/doc/scenes/paper.toml" >"$tmp/late.toml"
-check csv-below-resolution 2 "--rate: rate: 1/rate = 9.9999999999999995e-07 s is below the resolution of time at t = 1000000000000 s" -- \
-  "$clunk" simulate --scene "$tmp/late.toml" --csv "$tmp/late.csv" --rate 1e6
+# The scene refuses |t| > 1e6 s; within it, a sample interval below ulp(t) (1.16e-10 s at 1e6 s) is refused.
+sed 's/^t_end = 0.5$/t_begin = 999999.99999\nt_end = 1000000.0/' "$src/doc/scenes/paper.toml" >"$tmp/late.toml"
+check csv-below-resolution 2 "--rate: rate: 1/rate = 9.9999999999999994e-12 s is below the resolution of time at t = 999999.99999000004 s" -- \
+  "$clunk" simulate --scene "$tmp/late.toml" --csv "$tmp/late.csv" --rate 1e11
 [ ! -e "$tmp/late.csv" ] || { echo "FAIL csv-below-resolution: output file left behind"; fail=1; }
 check csv-too-many 2 "--rate: rate: gives more than 10000000 samples over [0, 0.10000000000000001] s" -- \
   "$clunk" simulate --t-end 0.1 --csv "$tmp/many.csv" --rate 1e9
