@@ -3,11 +3,15 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <functional>
+#include <random>
 #include <numbers>
 #include <string>
 
 #include "clunk/errors.hpp"
 #include "clunk/model/modal.hpp"
+#include "clunk/solution/compare.hpp"
+#include "clunk/solver/bdf.hpp"
 #include "helpers.hpp"
 
 using namespace clunk;
@@ -189,4 +193,59 @@ TEST_CASE("modes whose scales are too far apart for double precision are numeric
   in[2].J_kg_m2 = 1e-300;
   const Model absurd(in, sc.model->elements());
   CHECK_THROWS_AS(analyse_modes(absurd, absurd.all_contact()), NumericalError);
+}
+
+TEST_CASE("random scenes with awkward breakpoints: the exact solver agrees with a tight located BDF") {
+  // Independent method: GSL's BDF steps the ODE, evaluates the torque at its own times and locates each
+  // crossing on its dense output; it shares no code with the closed form or its event search. Breakpoints
+  // are drawn at arbitrary (non-representable) times, jumps included, so a lost breakpoint shows as a
+  // wrong event (the defect of issue 8 moved events by 1-39 ms).
+  std::mt19937_64 rng(20261214);
+  const auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  const auto label = [](const char* prefix, int i) {  // (not "J" + to_string: a GCC 12 -Wrestrict false positive)
+    std::string s = prefix;
+    s += std::to_string(i);
+    return s;
+  };
+  int compared = 0, events_total = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    CAPTURE(trial);
+    const int n = 1 + trial % 3;
+    std::vector<Inertia> in;
+    std::vector<Element> el;
+    for (int i = 0; i < n; ++i) in.push_back({label("J", i + 1), uni(0.05, 0.5)});
+    for (int i = 0; i < n; ++i) {
+      const bool gap = i == 0 || uni(0.0, 1.0) < 0.4;
+      el.push_back({label("k", i + 1), i, i + 1 < n ? i + 1 : kGround, uni(200.0, 4000.0), uni(0.05, 0.5),
+                    gap ? uni(0.002, 0.01) : 0.0, true});
+    }
+    const auto model = std::make_shared<const Model>(in, el);
+    // Breakpoints in a geometric sequence: a segment that starts before half its breakpoint's time is the
+    // case where t + (t_stop - t) can round below t_stop (Sterbenz: from t_stop/2 on it is exact).
+    std::vector<Breakpoint> pts{{0.0, 0.0}};
+    double t = uni(0.001, 0.01), T = 0.0;
+    while (t < 0.25) {
+      if (uni(0.0, 1.0) < 0.3) pts.push_back({t, T});  // a jump: two breakpoints at one time
+      T += uni(-6.0, 6.0);
+      pts.push_back({t, T});
+      t *= uni(2.05, 3.5);
+    }
+    const Excitation ex({TorqueChannel{0, pts}}, n);
+    const InitialState x0{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n), std::nullopt};
+    const Solution exact = simulate(model, ex, x0, span(0.25));
+    BdfOptions b;
+    b.rtol = 1e-11;
+    b.atol = 1e-14;
+    b.hmax_s = 2e-4;
+    b.events = BdfEvents::located;
+    const BdfSolution bd = simulate_bdf(model, ex, x0, 0.0, 0.25, b);
+    const EventComparison c = compare_events(exact.events(), bd.events());
+    CHECK(c.same_sequence());
+    CHECK(c.max_time_error_s < 1e-6);
+    ++compared;
+    events_total += static_cast<int>(exact.events().size());
+  }
+  CHECK(compared == 60);
+  CHECK(events_total > 60);  // the draw makes real impacts, not quiet runs
+  // (Checked: the code before the fix fails trials 42, 55 and 57 of this draw.)
 }
