@@ -91,3 +91,19 @@ TEST_CASE("convergence study at M(5,9): the paper's Tables 1-2 lie within 1.3 % 
   CHECK(std::abs(r.study2.rows.back().true_error_percent) < 0.01);
   CHECK(std::abs(r.study2.rows.front().true_error_percent) > 1.0);
 }
+
+TEST_CASE("the BDF's stored steps are capped by max_stored_bytes") {
+  const Scene sc = paper_scene();
+  BdfOptions b;
+  CHECK(b.max_stored_bytes == std::size_t{1} << 30);
+  CHECK(BdfOptions::bytes_per_step(5) == sizeof(double) + 2 * (sizeof(Eigen::VectorXd) + 10 * sizeof(double) + 16));
+  b.max_stored_bytes = 1000 * BdfOptions::bytes_per_step(5);
+  CHECK(b.step_cap(5) == 1000);
+  // 0.1 s at hmax 4e-5 needs at least 2500 steps.
+  CHECK_THROWS_WITH_AS(simulate_bdf(sc.model, sc.excitation, sc.initial_state(), 0.0, 0.1, b),
+                       doctest::Contains("BDF stored steps would exceed max_stored_bytes"), NumericalError);
+  b.max_stored_bytes = 10;
+  std::string err;
+  CHECK(!b.IsValid(&err));
+  CHECK(err.find("max_stored_bytes = 10") == 0);
+}

@@ -19,10 +19,20 @@ bool BdfOptions::IsValid(std::string* error) const {
   else if (!(atol_value() > 0.0) || !std::isfinite(atol_value())) s << "atol = " << atol << ". Violated constraint: atol > 0";
   else if (!(hmax_s > 0.0) || !std::isfinite(hmax_s)) s << "hmax = " << hmax_s << ". Violated constraint: hmax > 0";
   else if (max_steps == 0) s << "max_steps = 0. Violated constraint: max_steps > 0";
+  else if (max_stored_bytes < bytes_per_step(1) * 2)
+    s << "max_stored_bytes = " << max_stored_bytes << ". Violated constraint: room for two steps";
   else return true;
   if (error) *error = s.str();
   return false;
 }
+
+std::size_t BdfOptions::bytes_per_step(int n) {
+  // t, then x and x': an Eigen vector header and a heap block (about 16 bytes of allocator overhead) each.
+  const std::size_t vector = sizeof(Eigen::VectorXd) + 2 * static_cast<std::size_t>(n) * sizeof(double) + 16;
+  return sizeof(double) + 2 * vector;
+}
+
+std::size_t BdfOptions::step_cap(int n) const { return std::min(max_steps, max_stored_bytes / bytes_per_step(n)); }
 
 BdfSolution::BdfSolution(std::shared_ptr<const Model> model, std::vector<double> t, std::vector<Eigen::VectorXd> x,
                          std::vector<Eigen::VectorXd> xdot, std::vector<Event> events, BdfStatistics stats,
@@ -142,10 +152,15 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
   for (double b : excitation.breakpoints())
     if (b > t0 && b < t_end) bps.push_back(b);
   std::size_t next_bp = 0;
+  const std::size_t step_cap = opt.step_cap(n);
 
   while (t < t_end) {
     if (st.steps >= opt.max_steps)
       throw NumericalError("BDF step limit (" + std::to_string(opt.max_steps) + ") reached at t = " + std::to_string(t));
+    if (ts.size() >= step_cap)
+      throw NumericalError("BDF stored steps would exceed max_stored_bytes = " + std::to_string(opt.max_stored_bytes) +
+                           " (" + std::to_string(step_cap) + " steps) at t = " + std::to_string(t) +
+                           "; raise the cap or hmax, or shorten the span");
     // Step-over mode knows nothing of the breakpoints either (the paper's usage); located mode stops there.
     const double t_lim = sys.mode == BdfEvents::located && next_bp < bps.size() ? bps[next_bp] : t_end;
     const double ta = t;

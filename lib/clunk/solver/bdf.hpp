@@ -32,7 +32,14 @@ struct BdfOptions {
   double hmax_s = 4e-5;    ///< the paper's Delta t_max
   BdfEvents events = BdfEvents::step_over;
   std::size_t max_steps = 50'000'000;
+  /// Cap on the memory of the stored steps (t, x and x' of every accepted step, see bytes_per_step): a run
+  /// that would store more stops with NumericalError instead of exhausting memory. Default 1 GiB.
+  std::size_t max_stored_bytes = std::size_t{1} << 30;
   double atol_value() const { return atol < 0.0 ? rtol / 1000.0 : atol; }
+  /// Approximate bytes stored per accepted step for n inertias (vectors' headers and heap blocks included).
+  static std::size_t bytes_per_step(int n_inertias);
+  /// The number of steps that may be stored: max_steps, or fewer if max_stored_bytes says so.
+  std::size_t step_cap(int n_inertias) const;
   bool IsValid(std::string* error) const;
 };
 
