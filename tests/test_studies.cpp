@@ -76,19 +76,89 @@ TEST_CASE("automatic impact detection finds the primary impacts of the sample si
   CHECK(tp.front() - a.impacts[*a.d].t_s < 5e-4);
 }
 
-TEST_CASE("bad signal files are refused with the row named") {
+TEST_CASE("bad signal files are refused with the line and column named") {
   const std::string path = "clunk_test_signal.csv";
   const auto write = [&](const std::string& text) { std::ofstream(path) << text; };
   write("t_s,a\n0,1\n0.001,2\n0.0005,3\n");
-  CHECK_THROWS_WITH_AS(read_signal_csv(path, "t_s", "a"), (path + ": row 4: time must increase (0.0005 after 0.001000)").c_str(), InputError);
+  CHECK_THROWS_WITH_AS(read_signal_csv(path, "t_s", "a"), (path + ": line 4, column 1: time must increase (0.0005 after 0.001)").c_str(), InputError);
   write("t_s,a\n0,1\n0.001,nan\n");
-  CHECK_THROWS_WITH_AS(read_signal_csv(path, "t_s", "a"), (path + ": row 3: column a is not a finite number: 'nan'").c_str(), InputError);
+  CHECK_THROWS_WITH_AS(read_signal_csv(path, "t_s", "a"), (path + ": line 3, column 2: 'a' value 'nan' must be finite").c_str(), InputError);
   write("t_s,a\n0,1\n0.001,2\n");
   CHECK_THROWS_WITH_AS(read_signal_csv(path, "t_s", "b"), (path + ": header: no column 'b'").c_str(), InputError);
   write("t_s,a\n0,1\n0.001,2\n0.002,3\n0.003,4\n0.004,5\n0.005,6\n");
   const SampledSignal s = read_signal_csv(path, "t_s", "a");
   CHECK_THROWS_AS(sampled_metrics(s, 0.0, Window{0.002, 0.002}), InputError);  // 4 samples in the window
   std::remove(path.c_str());
+}
+
+TEST_CASE("the signal CSV dialect: RFC 4180 quoting, CRLF, comments, blank lines") {
+  // Quoted names with a comma and an escaped quote, a quoted number, CRLF endings, comments and a blank line.
+  const std::string text =
+      "\xEF\xBB\xBF# exported by a logger\r\n"
+      "\"t_s\",\"acc, \"\"J3\"\"\",note\r\n"
+      "0,1.5,\"first\r\nsample\"\r\n"
+      "# a comment between records\n"
+      "\n"
+      "0.001,\"-2.5e1\",x\n"
+      "+0.002,3,\"\"";
+  const SampledSignal s = parse_signal_csv(text, "q.csv", "t_s", "acc, \"J3\"");
+  REQUIRE(s.t_s.size() == 3);
+  CHECK(s.t_s == std::vector<double>{0.0, 0.001, 0.002});
+  CHECK(s.value == std::vector<double>{1.5, -25.0, 3.0});
+
+  struct Case {
+    std::string text, message;
+  };
+  const Case cases[] = {
+      {"t_s,a\n0,1\n0.001,1.5x\n", "f.csv: line 3, column 2: 'a' value '1.5x' is not a number"},
+      {"t_s,a\n0,1\n0.001,0x10\n", "f.csv: line 3, column 2: 'a' value '0x10' is not a number"},
+      {"t_s,a\n0,1\n0.001,inf\n", "f.csv: line 3, column 2: 'a' value 'inf' must be finite"},
+      {"t_s,a\n0,1\n0.001,1e999\n", "f.csv: line 3, column 2: 'a' value '1e999' is out of the range of double"},
+      {"t_s,a\n0,1\n0.001,\n", "f.csv: line 3, column 2: 'a' value '' is not a number"},
+      {"t_s,a\n0,1\n0.001,2,3\n", "f.csv: line 3, column 3: the record has 3 fields, the header 2"},
+      {"t_s,a\n0,1\n0.001\n", "f.csv: line 3, column 2: the record has 1 fields, the header 2"},
+      {"t_s,a\n0,\"1\n0.001,2\n", "f.csv: line 2, column 2: quoted field is not closed"},
+      {"t_s,a\n0,\"1\"x\n", "f.csv: line 2, column 2: text after the closing quote"},
+      {"t_s,a\n0,1\"2\n", "f.csv: line 2, column 2: a quote inside an unquoted field (quote the whole field)"},
+      {"t_s,a\r0,1\r", "f.csv: line 1, column 2: a carriage return not followed by a line feed (records end with LF or CRLF)"},
+      {"t_s,a,a\n0,1,2\n", "f.csv: header: column 'a' appears twice (columns 2 and 3)"},
+      {"# only a comment\n\n", "f.csv: header: no header line (the file is empty or holds only comments)"},
+      {"t_s,a\n0,1\n", "f.csv: data: needs at least two samples"},
+      // A record spanning lines: the next record's line number counts the line break inside the quotes.
+      {"t_s,a,n\n0,1,\"x\ny\"\n0.001,z,w\n", "f.csv: line 4, column 2: 'a' value 'z' is not a number"},
+  };
+  for (const Case& c : cases) {
+    CAPTURE(c.text);
+    CHECK_THROWS_WITH_AS(parse_signal_csv(c.text, "f.csv", "t_s", "a"), c.message.c_str(), InputError);
+  }
+}
+
+TEST_CASE("sampled metrics of huge and tiny signals: Q7* scaled, overflow is a numerical error") {
+  SampledSignal s;
+  for (int i = 0; i <= 100; ++i) {
+    s.t_s.push_back(1e-4 * i);
+    s.value.push_back(std::sin(0.37 * i) + 0.5);
+  }
+  const Window w{0.002, 0.002};
+  const SampledMetrics ref = sampled_metrics(s, 0.001, w);
+  SampledSignal tiny = s;
+  for (double& v : tiny.value) v *= 0x1p-600;  // squares underflow to zero unscaled
+  const SampledMetrics m = sampled_metrics(tiny, 0.001, w);
+  CHECK(m.Q7star == std::ldexp(ref.Q7star, -600));
+  CHECK(m.peak_to_peak == std::ldexp(ref.peak_to_peak, -600));
+  SampledSignal huge = s;
+  for (double& v : huge.value) v *= 1e200;
+  CHECK_THROWS_WITH_AS(sampled_metrics(huge, 0.001, w, "h.csv"),
+                       "numerical error: h.csv: window at t = 0.001: Q7 (the windowed mean square) overflows the largest "
+                       "double (values up to 1.4970241087570002e+200)",
+                       NumericalError);
+  // Neighbouring samples near -max and +max: interpolation must not overflow into inf or nan.
+  SampledSignal edge;
+  for (int i = 0; i <= 100; ++i) {
+    edge.t_s.push_back(1e-4 * i);
+    edge.value.push_back(i % 2 ? 1.5e308 : -1.5e308);
+  }
+  CHECK_THROWS_AS(sampled_metrics(edge, 0.00105, w), NumericalError);
 }
 
 TEST_CASE("controlled impacts (Table 5): eq 20, gamma and psi_hat against the paper") {

@@ -6,21 +6,100 @@
 #include <sstream>
 
 #include "clunk/errors.hpp"
+#include "clunk/util/number_text.hpp"
 
 namespace clunk {
 namespace {
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::stringstream ss(line);
-  while (std::getline(ss, cell, ',')) {
-    while (!cell.empty() && (cell.back() == '\r' || cell.back() == ' ')) cell.pop_back();
-    while (!cell.empty() && cell.front() == ' ') cell.erase(cell.begin());
-    out.push_back(cell);
+// The CSV dialect of read_signal_csv (see the header): RFC 4180 records, '#' comment lines, blank lines.
+class CsvReader {
+ public:
+  CsvReader(std::string_view text, const std::string& source) : s_(text), source_(source) {
+    if (s_.substr(0, 3) == "\xEF\xBB\xBF") s_.remove_prefix(3);  // a UTF-8 byte-order mark
   }
-  return out;
-}
+
+  struct Record {
+    std::vector<std::string> fields;
+    std::size_t line = 0;  ///< where the record starts
+  };
+
+  /// The next record, skipping comment and blank lines; false at the end of the text.
+  bool next(Record& r) {
+    while (pos_ < s_.size()) {  // at the start of a line
+      if (s_[pos_] == '#') {
+        const std::size_t nl = s_.find('\n', pos_);
+        pos_ = nl == std::string_view::npos ? s_.size() : nl + 1;
+      } else if (s_[pos_] == '\n') {
+        ++pos_;
+      } else if (s_.substr(pos_, 2) == "\r\n") {
+        pos_ += 2;
+      } else {
+        break;
+      }
+      ++line_;
+    }
+    if (pos_ >= s_.size()) return false;
+    r.fields.clear();
+    r.line = line_;
+    while (true) {
+      const std::size_t column = r.fields.size() + 1;
+      std::string f;
+      const bool quoted = pos_ < s_.size() && s_[pos_] == '"';
+      if (quoted) {
+        const std::size_t opened = line_;
+        ++pos_;
+        while (true) {
+          if (pos_ >= s_.size()) fail(opened, column, "quoted field is not closed");
+          const char c = s_[pos_++];
+          if (c == '"') {
+            if (pos_ < s_.size() && s_[pos_] == '"') {
+              f += '"';
+              ++pos_;
+            } else {
+              break;
+            }
+          } else {
+            if (c == '\n') ++line_;
+            f += c;
+          }
+        }
+      } else {
+        while (pos_ < s_.size() && s_[pos_] != ',' && s_[pos_] != '\n' && s_[pos_] != '\r') {
+          if (s_[pos_] == '"') fail(line_, column, "a quote inside an unquoted field (quote the whole field)");
+          f += s_[pos_++];
+        }
+        const auto space = [](char c) { return c == ' ' || c == '\t'; };
+        while (!f.empty() && space(f.back())) f.pop_back();
+        std::size_t lead = 0;
+        while (lead < f.size() && space(f[lead])) ++lead;
+        f.erase(0, lead);
+      }
+      r.fields.push_back(std::move(f));
+      if (pos_ >= s_.size()) return true;
+      const char c = s_[pos_];
+      if (c == ',') {
+        ++pos_;
+      } else if (c == '\n' || s_.substr(pos_, 2) == "\r\n") {
+        pos_ += c == '\n' ? 1 : 2;
+        ++line_;
+        return true;
+      } else if (c == '\r') {
+        fail(line_, column, "a carriage return not followed by a line feed (records end with LF or CRLF)");
+      } else {
+        fail(line_, column, "text after the closing quote");
+      }
+    }
+  }
+
+  [[noreturn]] void fail(std::size_t line, std::size_t column, const std::string& reason) const {
+    throw InputError(source_, "line " + std::to_string(line) + ", column " + std::to_string(column), reason);
+  }
+
+ private:
+  std::string_view s_;
+  const std::string& source_;
+  std::size_t pos_ = 0, line_ = 1;
+};
 
 double interp(const SampledSignal& s, double t) {
   const auto it = std::lower_bound(s.t_s.begin(), s.t_s.end(), t);
@@ -28,52 +107,60 @@ double interp(const SampledSignal& s, double t) {
   if (i == 0) return s.value.front();
   if (i >= s.t_s.size()) return s.value.back();
   const double u = (t - s.t_s[i - 1]) / (s.t_s[i] - s.t_s[i - 1]);
-  return s.value[i - 1] + u * (s.value[i] - s.value[i - 1]);
+  const double a = s.value[i - 1], b = s.value[i];
+  if (std::isfinite(b - a)) return a + u * (b - a);
+  return (1.0 - u) * a + u * b;  // the difference overflows (values near the largest double)
 }
 
 }  // namespace
 
-SampledSignal read_signal_csv(const std::string& path, const std::string& tcol, const std::string& vcol) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "file", "cannot be opened");
-  std::string line;
-  if (!std::getline(in, line)) throw InputError(path, "row 1", "no header line");
-  const std::vector<std::string> head = split(line);
+SampledSignal parse_signal_csv(std::string_view text, const std::string& source, const std::string& tcol,
+                               const std::string& vcol) {
+  CsvReader in(text, source);
+  CsvReader::Record head;
+  if (!in.next(head)) throw InputError(source, "header", "no header line (the file is empty or holds only comments)");
   const auto find = [&](const std::string& name) {
-    const auto it = std::find(head.begin(), head.end(), name);
-    if (it == head.end()) throw InputError(path, "header", "no column '" + name + "'");
-    return static_cast<std::size_t>(it - head.begin());
+    const auto it = std::find(head.fields.begin(), head.fields.end(), name);
+    if (it == head.fields.end()) throw InputError(source, "header", "no column '" + name + "'");
+    const std::size_t i = static_cast<std::size_t>(it - head.fields.begin());
+    const auto again = std::find(it + 1, head.fields.end(), name);
+    if (again != head.fields.end())
+      throw InputError(source, "header", "column '" + name + "' appears twice (columns " + std::to_string(i + 1) + " and " +
+                                             std::to_string(again - head.fields.begin() + 1) + ")");
+    return i;
   };
   const std::size_t it = find(tcol), iv = find(vcol);
   SampledSignal s;
   s.name = vcol;
-  std::size_t row = 1;
-  while (std::getline(in, line)) {
-    ++row;
-    if (line.empty()) continue;
-    const std::vector<std::string> cells = split(line);
-    const std::string where = "row " + std::to_string(row);
-    if (cells.size() <= std::max(it, iv)) throw InputError(path, where, "has " + std::to_string(cells.size()) + " columns, fewer than the header");
-    double t = 0.0, v = 0.0;
-    const auto parse = [&](const std::string& c, const std::string& col, double& out) {
-      std::size_t pos = 0;
-      try {
-        out = std::stod(c, &pos);
-      } catch (const std::exception&) {
-        pos = 0;
-      }
-      if (pos == 0 || pos != c.size() || !std::isfinite(out))
-        throw InputError(path, where, "column " + col + " is not a finite number: '" + c + "'");
+  CsvReader::Record r;
+  while (in.next(r)) {
+    if (r.fields.size() != head.fields.size())
+      in.fail(r.line, std::min(r.fields.size(), head.fields.size()) + 1,
+              "the record has " + std::to_string(r.fields.size()) + " fields, the header " + std::to_string(head.fields.size()));
+    const auto number = [&](std::size_t i) {
+      double v = 0.0;
+      std::string why;
+      if (!parse_number_text(r.fields[i], v, why))
+        in.fail(r.line, i + 1, "'" + head.fields[i] + "' value '" + r.fields[i] + "' " + why);
+      return v;
     };
-    parse(cells[it], tcol, t);
-    parse(cells[iv], vcol, v);
+    const double t = number(it), v = number(iv);
     if (!s.t_s.empty() && !(t > s.t_s.back()))
-      throw InputError(path, where, "time must increase (" + cells[it] + " after " + std::to_string(s.t_s.back()) + ")");
+      in.fail(r.line, it + 1, "time must increase (" + r.fields[it] + " after " + shortest_number_text(s.t_s.back()) + ")");
     s.t_s.push_back(t);
     s.value.push_back(v);
   }
-  if (s.t_s.size() < 2) throw InputError(path, "data", "needs at least two samples");
+  if (s.t_s.size() < 2) throw InputError(source, "data", "needs at least two samples");
   return s;
+}
+
+SampledSignal read_signal_csv(const std::string& path, const std::string& tcol, const std::string& vcol) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "file", "cannot be opened");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw InputError(path, "file", "cannot be read");
+  return parse_signal_csv(text.str(), path, tcol, vcol);
 }
 
 SampledMetrics sampled_metrics(const SampledSignal& s, double tp, const Window& w, const std::string& source) {
@@ -91,14 +178,21 @@ SampledMetrics sampled_metrics(const SampledSignal& s, double tp, const Window& 
   SampledMetrics m;
   m.t_p_s = tp;
   m.samples = t.size() - 3;
+  // The squares are taken of v scaled by a power of two near 1 / max |v|. The scaling is exact, so the result
+  // is the same bit for bit wherever the unscaled squares neither overflow nor underflow, and Q7* is right
+  // for any finite signal; Q7 itself may still overflow (then NumericalError).
+  double vmax = 0.0;
+  for (double x : t) vmax = std::max(vmax, std::abs(interp(s, x)));
+  const int e = vmax > 0.0 ? std::ilogb(vmax) : 0;
   double integral = 0.0;
   for (std::size_t i = 0; i + 1 < t.size(); ++i) {
     // At the window corner tp + tw1 the weight is continuous (1 = e^0), so no special care is needed.
-    const double a = interp(s, t[i]) * w.weight(t[i] - tp), b = interp(s, t[i + 1]) * w.weight(t[i + 1] - tp);
+    const double a = std::ldexp(interp(s, t[i]), -e) * w.weight(t[i] - tp),
+                 b = std::ldexp(interp(s, t[i + 1]), -e) * w.weight(t[i + 1] - tp);
     integral += 0.5 * (a * a + b * b) * (t[i + 1] - t[i]);
   }
-  m.Q7 = integral / T;
-  m.Q7star = std::sqrt(m.Q7);
+  m.Q7 = std::ldexp(integral / T, 2 * e);
+  m.Q7star = std::ldexp(std::sqrt(integral / T), e);
   double lo = interp(s, tp), hi = lo;
   for (double x : t)
     if (x <= tp + w.tw1_s) {
@@ -119,6 +213,13 @@ SampledMetrics sampled_metrics(const SampledSignal& s, double tp, const Window& 
     m.rise = v - v0;
     prev = v;
   }
+  const auto overflow = [&](const char* what) {
+    throw NumericalError(source + ": " + at.str() + ": " + what + " overflows the largest double (values up to " +
+                         shortest_number_text(vmax) + ")");
+  };
+  if (!std::isfinite(m.Q7)) overflow("Q7 (the windowed mean square)");
+  if (!std::isfinite(m.peak_to_peak)) overflow("the peak-to-peak value");
+  if (!std::isfinite(m.rise)) overflow("the rise");
   return m;
 }
 

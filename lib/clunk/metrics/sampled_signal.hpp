@@ -13,6 +13,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "clunk/metrics/impulse_metrics.hpp"
@@ -25,9 +26,21 @@ struct SampledSignal {
   std::string name;
 };
 
-/// Reads two columns (by header name) of a CSV file with a header line. Throws InputError naming the file,
-/// the row and the reason (missing column, a value that is not a finite number, time not increasing).
+/// Reads two columns (by header name) of a CSV file. The dialect, exactly:
+///  - records end with LF or CRLF (a lone CR is an error); fields are separated by ',';
+///  - RFC 4180 quoting: a field that starts with '"' runs to the next lone '"', may hold commas, line
+///    breaks and '""' (one quote); after the closing quote comes ',' or the end of the record; a '"' inside
+///    an unquoted field is an error; spaces and tabs around an unquoted field are ignored;
+///  - a line that starts with '#' is a comment and a blank line is skipped (both only between records);
+///    a UTF-8 byte-order mark at the start is skipped;
+///  - the first record is the header: column names, the two asked for present exactly once;
+///  - every other record has as many fields as the header; the two columns hold finite decimal numbers
+///    (sign, digits, point, exponent: no hex, nan, inf or trailing text), times strictly increasing.
+/// Throws InputError "FILE: line L, column C: reason" (L the line where the record starts, C 1-based).
 SampledSignal read_signal_csv(const std::string& path, const std::string& time_column, const std::string& value_column);
+/// The same on text in memory; `source` names it in messages.
+SampledSignal parse_signal_csv(std::string_view text, const std::string& source, const std::string& time_column,
+                               const std::string& value_column);
 
 struct SampledMetrics {
   double t_p_s = 0.0;
@@ -37,7 +50,8 @@ struct SampledMetrics {
   std::size_t samples = 0;    ///< samples inside the window
 };
 
-/// Metrics at t_p. Throws InputError if the window leaves the record or holds fewer than 8 samples.
+/// Metrics at t_p. Throws InputError if the window leaves the record or holds fewer than 8 samples, and
+/// NumericalError if a result overflows (Q7 of values near 1e155 and above: Q7* is computed scaled).
 SampledMetrics sampled_metrics(const SampledSignal& s, double t_p_s, const Window& w, const std::string& source = "signal");
 
 /// Impact instants by the threshold rule above.
