@@ -4,6 +4,7 @@
 #include <string>
 
 #include "clunk/errors.hpp"
+#include "clunk/model/initial_state.hpp"
 #include "clunk/scene/scene.hpp"
 
 using namespace clunk;
@@ -87,7 +88,13 @@ TEST_CASE("bad scenes: one error naming file, field and reason") {
       {"type = \"ramp\"", "type = \"sine\"", "s.toml: excitation.type: must be \"ramp\" or \"table\", got \"sine\""},
       {"c = 0.1", "c = \"x\"", "s.toml: element[1].c: must be a number"},
       {"to = \"ground\"", "to = \"A\"",
-       "s.toml: initial.type: static twist needs a grounded model: the linearised stiffness is singular"},
+       "s.toml: initial.type: static twist needs a grounded model: inertia 'A' has no path of springs (k > 0) to "
+       "ground, so the linearised stiffness is singular"},
+      {"name = \"kb\"", "name = \"kab\"", "s.toml: element[2].name: duplicate name 'kab'"},
+      {"[[element]]\nname = \"kab\"", "[[inertia]]\nname = \"\"\nJ = 1\n[[element]]\nname = \"kab\"",
+       "s.toml: inertia[3].name: must not be empty"},
+      {"[[element]]\nname = \"kab\"", "[[inertia]]\nname = \"ground\"\nJ = 1\n[[element]]\nname = \"kab\"",
+       "s.toml: inertia[3].name: 'ground' is reserved"},
   };
   for (const Case& c : cases) {
     CAPTURE(c.to);
@@ -108,4 +115,27 @@ TEST_CASE("a table excitation and a given initial state") {
   CHECK(sc.excitation.torque(0.01)(1) == 5.0);  // right limit at the jump
   CHECK(sc.excitation.torque(0.02)(1) == doctest::Approx(0.0).epsilon(1e-14));
   CHECK(sc.initial_state().omega_rad_s(0) == 1.0);
+}
+
+TEST_CASE("table excitation errors name the TOML field: excitation.t[k], excitation[i].t[k]") {
+  const std::string table = "type = \"table\"\ninertia = \"B\"\nt = [0.0, 0.01, 0.01, 0.01]\ntorque = [0, 0, 5, -5]";
+  const std::string one = replaced("type = \"ramp\"\ninertia = \"A\"\nTm = 10\ndTm = -20\nta = 0.01\ntb = 0.02", table);
+  CHECK_THROWS_WITH_AS(parse_scene(one, "t.toml"), "t.toml: excitation.t[4]: at most two breakpoints may share a time",
+                       InputError);
+  std::string two = replaced("[excitation]\ntype = \"ramp\"\ninertia = \"A\"\nTm = 10\ndTm = -20\nta = 0.01\ntb = 0.02",
+                             "[[excitation]]\ntype = \"table\"\ninertia = \"A\"\nt = [0.0]\ntorque = [1.0]\n[[excitation]]\n" + table);
+  CHECK_THROWS_WITH_AS(parse_scene(two, "t.toml"), "t.toml: excitation[2].t[4]: at most two breakpoints may share a time",
+                       InputError);
+}
+
+TEST_CASE("a grounded model whose stiffnesses span too many orders of magnitude is told so") {
+  // J1 -(1e9)- J2 -(1e-6)- ground: grounded, but the stiffness matrix is singular to working precision.
+  const Model m({{"J1", 1.0}, {"J2", 1.0}}, {{"k12", 0, 1, 1e9, 0.0, 0.0, true}, {"k2", 1, kGround, 1e-6, 0.0, 0.0, true}},
+                "m.toml");
+  const Excitation x = Excitation::constant(0, 2, 1.0);
+  CHECK_THROWS_WITH_AS(static_initial_state(m, x, 0.0, "m.toml"),
+                       "m.toml: initial.type: static twist: the linearised stiffness is singular to working precision "
+                       "although the model is grounded; the stiffnesses (1e-06 to 1e+09 N m/rad) "
+                       "span too many orders of magnitude",
+                       InputError);
 }

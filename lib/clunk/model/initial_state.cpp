@@ -1,9 +1,11 @@
 #include "clunk/model/initial_state.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "clunk/errors.hpp"
+#include "clunk/util/number_text.hpp"
 
 namespace clunk {
 namespace {
@@ -34,6 +36,27 @@ std::vector<bool> component_without(const Model& m, int start, int skip, bool& g
   return seen;
 }
 
+// The first inertia with no path of springs (k > 0) to ground, or -1 if every inertia has one.
+int ungrounded_inertia(const Model& m) {
+  std::vector<bool> reached(static_cast<std::size_t>(m.n_inertias()), false);
+  bool grew = true;
+  while (grew) {
+    grew = false;
+    for (int e = 0; e < m.n_elements(); ++e) {
+      const Element& el = m.element(e);
+      if (!(el.k_N_m_per_rad > 0.0)) continue;
+      const bool a = reached[static_cast<std::size_t>(el.a)];
+      const bool b = el.b == kGround || reached[static_cast<std::size_t>(el.b)];
+      if (a == b) continue;
+      reached[static_cast<std::size_t>(a ? el.b : el.a)] = true;
+      grew = true;
+    }
+  }
+  for (int i = 0; i < m.n_inertias(); ++i)
+    if (!reached[static_cast<std::size_t>(i)]) return i;
+  return -1;
+}
+
 }  // namespace
 
 InitialState static_initial_state(const Model& model, const Excitation& excitation, double t0,
@@ -42,8 +65,23 @@ InitialState static_initial_state(const Model& model, const Excitation& excitati
   const Eigen::MatrixXd K = model.linearised_stiffness();
   Eigen::FullPivLU<Eigen::MatrixXd> lu(K);
   lu.setThreshold(1e-12);
-  if (lu.rank() < n)
-    throw InputError(source, "initial.type", "static twist needs a grounded model: the linearised stiffness is singular");
+  if (lu.rank() < n) {
+    const int free = ungrounded_inertia(model);
+    if (free >= 0)
+      throw InputError(source, "initial.type",
+                       "static twist needs a grounded model: inertia '" + model.inertias()[static_cast<std::size_t>(free)].name +
+                           "' has no path of springs (k > 0) to ground, so the linearised stiffness is singular");
+    double kmin = 0.0, kmax = 0.0;
+    for (const Element& el : model.elements())
+      if (el.k_N_m_per_rad > 0.0) {
+        kmin = kmin == 0.0 ? el.k_N_m_per_rad : std::min(kmin, el.k_N_m_per_rad);
+        kmax = std::max(kmax, el.k_N_m_per_rad);
+      }
+    throw InputError(source, "initial.type",
+                     "static twist: the linearised stiffness is singular to working precision although the model is "
+                     "grounded; the stiffnesses (" + shortest_number_text(kmin) + " to " + shortest_number_text(kmax) +
+                         " N m/rad) span too many orders of magnitude");
+  }
   const Eigen::VectorXd T0 = excitation.torque(t0);
   Eigen::VectorXd theta = lu.solve(T0);
   if (!theta.allFinite()) throw NumericalError("static twist (eq 9) is not finite");

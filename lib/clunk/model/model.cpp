@@ -24,10 +24,12 @@ Model::Model(std::vector<Inertia> inertias, std::vector<Element> elements, const
   J_.resize(n_inertias());
   for (int i = 0; i < n_inertias(); ++i) {
     const Inertia& in = inertias_[static_cast<std::size_t>(i)];
-    const std::string field = "inertia." + (in.name.empty() ? std::to_string(i + 1) : in.name);
-    if (in.name.empty()) throw InputError(source, field + ".name", "must not be empty");
-    if (in.name == "ground") throw InputError(source, field + ".name", "'ground' is reserved");
-    if (!names.insert(in.name).second) throw InputError(source, field + ".name", "duplicate name '" + in.name + "'");
+    // A name error names the table by its position (as the scene file has it), a value error by its name.
+    const std::string at = "inertia[" + std::to_string(i + 1) + "].name";
+    const std::string field = "inertia." + in.name;
+    if (in.name.empty()) throw InputError(source, at, "must not be empty");
+    if (in.name == "ground") throw InputError(source, at, "'ground' is reserved");
+    if (!names.insert(in.name).second) throw InputError(source, at, "duplicate name '" + in.name + "'");
     if (!std::isfinite(in.J_kg_m2) || in.J_kg_m2 <= 0.0)
       throw InputError(source, field + ".J", "must be finite and > 0, got " + number_text(in.J_kg_m2));
     J_(i) = in.J_kg_m2;
@@ -35,9 +37,10 @@ Model::Model(std::vector<Inertia> inertias, std::vector<Element> elements, const
   std::set<std::string> enames;
   for (int e = 0; e < n_elements(); ++e) {
     const Element& el = elements_[static_cast<std::size_t>(e)];
-    const std::string field = "element." + (el.name.empty() ? std::to_string(e + 1) : el.name);
-    if (el.name.empty()) throw InputError(source, field + ".name", "must not be empty");
-    if (!enames.insert(el.name).second) throw InputError(source, field + ".name", "duplicate name '" + el.name + "'");
+    const std::string at = "element[" + std::to_string(e + 1) + "].name";
+    const std::string field = "element." + el.name;
+    if (el.name.empty()) throw InputError(source, at, "must not be empty");
+    if (!enames.insert(el.name).second) throw InputError(source, at, "duplicate name '" + el.name + "'");
     if (el.a < 0 || el.a >= n_inertias()) throw InputError(source, field + ".from", "names no inertia of the model");
     if (el.b != kGround && (el.b < 0 || el.b >= n_inertias()))
       throw InputError(source, field + ".to", "names no inertia of the model");

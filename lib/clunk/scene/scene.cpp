@@ -186,7 +186,9 @@ Scene parse_scene(std::string_view text, const std::string& source) {
       if (ts.size() != qs.size()) r.fail(path + ".torque", "must have as many entries as t");
       TorqueChannel ch{inertia, {}};
       for (std::size_t k = 0; k < ts.size(); ++k) {
-        if (k > 0 && ts[k] < ts[k - 1]) r.fail(path + ".t[" + std::to_string(k + 1) + "]", "times must be non-decreasing");
+        const std::string tk = path + ".t[" + std::to_string(k + 1) + "]";
+        if (k > 0 && ts[k] < ts[k - 1]) r.fail(tk, "times must be non-decreasing");
+        if (k > 1 && ts[k] == ts[k - 2]) r.fail(tk, "at most two breakpoints may share a time");
         ch.points.push_back({ts[k], qs[k]});
       }
       channels.push_back(ch);
