@@ -1,0 +1,57 @@
+#include "cli_checks.hpp"
+
+#include <cmath>
+
+#include "clunk/errors.hpp"
+#include "clunk/util/number_text.hpp"
+
+namespace clunk::cli {
+
+double strict_number(const std::string& flag, const std::string& text) {
+  double v = 0.0;
+  std::string why;
+  if (!parse_number_text(text, v, why)) throw InputError(flag, "'" + text + "'", why);
+  return v;
+}
+
+std::vector<double> strict_number_list(const std::string& flag, const std::string& text) {
+  std::vector<double> v;
+  std::size_t at = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', at);
+    v.push_back(strict_number(flag, text.substr(at, comma == std::string::npos ? std::string::npos : comma - at)));
+    if (comma == std::string::npos) return v;
+    at = comma + 1;
+  }
+}
+
+CLI::Validator number_check(const std::string& constraint, std::function<bool(double)> ok) {
+  return CLI::Validator(
+      [constraint, ok](std::string& text) -> std::string {
+        double v = 0.0;
+        std::string why;
+        if (!parse_number_text(text, v, why)) return "'" + text + "' " + why;
+        if (ok && !ok(v)) return "'" + text + "' must be " + constraint;
+        return std::string();
+      },
+      constraint.empty() ? "NUMBER" : "NUMBER " + constraint);
+}
+
+CLI::Validator positive_number() { return number_check("> 0", [](double v) { return v > 0.0; }); }
+CLI::Validator finite_number() { return number_check(); }
+
+void needs_flag(const CLI::App& app, const std::string& flag, bool applies, const std::string& other,
+                const std::string& reason) {
+  if (app.count(flag) > 0 && !applies) throw InputError(flag, other, reason);
+}
+
+void check_output_size(const std::string& flag, double rows, double columns, double max_bytes) {
+  const double bytes = rows * columns * 24.0;
+  if (bytes > max_bytes)
+    throw InputError(flag, "output size",
+                     "the CSV would be about " + shortest_number_text(std::round(bytes)) + " bytes (" + shortest_number_text(rows) +
+                         " rows x " + shortest_number_text(columns) + " columns), above --max-output-bytes " +
+                         shortest_number_text(max_bytes) + "; lower the rate or the span, or raise --max-output-bytes");
+}
+
+}  // namespace clunk::cli
