@@ -10,6 +10,7 @@
 #include "clunk/util/number_text.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/maps/excitation_map.hpp"
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "output.hpp"
 #include "output_dir.hpp"
@@ -21,8 +22,9 @@ struct MapArgs {
   std::string scene, out, element, body;
   bool json = false, force = false, no_plots = false;
   int threads = 1;
-  std::vector<double> Tm, ratios;
+  std::string Tm, ratios;  ///< comma-separated lists, parsed strictly
   std::optional<double> tw1, tw2, min_depth;
+  const CLI::App* app = nullptr;  ///< for which flags were given
 };
 
 std::string num(double v) { return std::isnan(v) ? std::string("NaN") : number_text(v); }
@@ -73,13 +75,20 @@ nlohmann::json map_json(const Scene& sc, const MapResult& r, const MapOptions& o
   return j;
 }
 
+// printf onto `out`, any length (names of elements and inertias are not bounded).
 void appendf(std::string& out, const char* fmt, ...) {
-  char buf[512];
-  va_list args;
+  va_list args, again;
   va_start(args, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, args);
+  va_copy(again, args);
+  const int n = std::vsnprintf(nullptr, 0, fmt, args);
   va_end(args);
-  out += buf;
+  if (n > 0) {
+    const std::size_t at = out.size();
+    out.resize(at + static_cast<std::size_t>(n) + 1);
+    std::vsnprintf(out.data() + at, static_cast<std::size_t>(n) + 1, fmt, again);
+    out.resize(at + static_cast<std::size_t>(n));
+  }
+  va_end(again);
 }
 
 std::string text_of(const Scene& sc, const MapResult& r, const MapOptions& o) {
@@ -211,6 +220,8 @@ void write_outputs(const std::string& dir, bool force, bool plots, const Scene& 
 }
 
 int run_map_command(const MapArgs& a) {
+  for (const char* f : {"--force", "--no-plots"})
+    needs_flag(*a.app, f, !a.out.empty(), "--out", "applies only with --out (it concerns the output directory)");
   const Scene sc = load_scene_or_default(a.scene);
   const Model& m = *sc.model;
   MapOptions o;
@@ -234,9 +245,10 @@ int run_map_command(const MapArgs& a) {
   o.threads = a.threads;
   MapGrid grid = paper_map_grid();
   if (!sc.map_Tm_N_m.empty()) grid = {sc.map_Tm_N_m, sc.map_ratios};
-  if (!a.Tm.empty()) grid.Tm_N_m = a.Tm;
-  if (!a.ratios.empty()) grid.ratios = a.ratios;
-  grid.validate(a.Tm.empty() && a.ratios.empty() ? sc.source : "--tm/--ratios");
+  const bool tm = a.app->count("--tm") > 0, ratios = a.app->count("--ratios") > 0;
+  if (tm) grid.Tm_N_m = strict_number_list("--tm", a.Tm);
+  if (ratios) grid.ratios = strict_number_list("--ratios", a.ratios);
+  grid.validate(tm || ratios ? "--tm/--ratios" : sc.source);
   if (!a.out.empty() && !a.no_plots && !have_gnuplot())
     throw InputError("--out", "gnuplot", "gnuplot is not installed (install gnuplot-nox, or use --no-plots)");
 
@@ -255,17 +267,19 @@ int run_map_command(const MapArgs& a) {
 Command register_map(CLI::App& app) {
   auto a = std::make_shared<MapArgs>();
   CLI::App* sub = app.add_subcommand("map", "The excitation map: Q1, Q2-Q7 at d, e, g, h, Table 4, Figs. 9-10");
+  a->app = sub;
   sub->add_option("--scene", a->scene, "Scene file (TOML); default: the embedded paper scene")->check(CLI::ExistingFile);
   sub->add_flag("--json", a->json, "Print the full result as JSON");
   sub->add_option("--out", a->out, "Write JSON, CSV files and figures (PNG, SVG) into this directory");
   sub->add_option("--threads", a->threads, "Threads (the output is the same for any count)")->check(CLI::Range(1, 256));
-  sub->add_option("--tm", a->Tm, "Initial torques Tm (N m), comma-separated")->delimiter(',');
-  sub->add_option("--ratios", a->ratios, "Ramp ratios r, dTm = -r Tm, comma-separated")->delimiter(',');
+  sub->add_option("--tm", a->Tm, "Initial torques Tm (N m), comma-separated");
+  sub->add_option("--ratios", a->ratios, "Ramp ratios r, dTm = -r Tm, comma-separated");
   sub->add_option("--element", a->element, "Clearance element (default: the scene's, else the first)");
   sub->add_option("--body", a->body, "Body of interest for Q4, Q6, Q7 (default: the element's 'to' inertia)");
-  sub->add_option("--tw1", a->tw1, "Q7 window step length (s)");
-  sub->add_option("--tw2", a->tw2, "Q7 window decay length (s)");
-  sub->add_option("--min-depth", a->min_depth, "Significance: minimum gap depth (fraction of delta) to label e and h");
+  sub->add_option("--tw1", a->tw1, "Q7 window step length (s)")->check(positive_number());
+  sub->add_option("--tw2", a->tw2, "Q7 window decay length (s)")->check(positive_number());
+  sub->add_option("--min-depth", a->min_depth, "Significance: minimum gap depth (fraction of delta) to label e and h")
+      ->check(number_check("within [0, 1]", [](double v) { return v >= 0.0 && v <= 1.0; }));
   sub->add_flag("--force", a->force, "Replace existing output files");
   sub->add_flag("--no-plots", a->no_plots, "Write data and scripts but do not run gnuplot");
   return {sub, [a] { return run_map_command(*a); }};
