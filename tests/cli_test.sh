@@ -56,7 +56,8 @@ check compare 0 "" -- "$clunk" simulate --compare --t-end 0.15 --json
 grep -q '"spurious"' "$tmp/out" || { echo "FAIL compare: no event comparison"; fail=1; }
 check bdf 0 "" -- "$clunk" simulate --solver bdf --events located --rtol 1e-6 --t-end 0.1 --json --csv "$tmp/bdf.csv"
 grep -q '"rhs_evaluations"' "$tmp/out" || { echo "FAIL bdf: no statistics"; fail=1; }
-check bdf-bad-rtol 2 "rtol = -1" -- "$clunk" simulate --solver bdf --rtol -1
+check bdf-bad-rtol 2 "--rtol: '-1' must be > 0" -- "$clunk" simulate --solver bdf --rtol -1
+check bdf-big-rtol 2 "rtol = 2. Violated constraint: 0 < rtol < 1" -- "$clunk" simulate --solver bdf --rtol 2
 check bdf-bad-mode 2 "" -- "$clunk" simulate --solver bdf --events sometimes
 check phase 0 "psi_hat_e" -- sh -c "'$clunk' phase --out '$tmp/ph' >&2"
 [ -s "$tmp/ph/phase.png" ] && [ -s "$tmp/ph/phase_points.csv" ] || { echo "FAIL phase: outputs"; fail=1; }
@@ -70,7 +71,63 @@ grep -q '"Q7star"' "$tmp/out" || { echo "FAIL signal: json"; fail=1; }
 check signal-given 0 "" -- "$clunk" signal "$tmp/sig.csv" --column alpha_J3_rad_s2 --impacts 0.0789014,0.0829642
 check signal-column 2 "no column 'nope'" -- "$clunk" signal "$tmp/sig.csv" --column nope
 printf 't_s,a\n0,1\n0.2,2\n0.1,3\n' >"$tmp/bad.csv"
-check signal-order 2 "row 4: time must increase" -- "$clunk" signal "$tmp/bad.csv" --column a
+check signal-order 2 "bad.csv: line 4, column 1: time must increase (0.1 after 0.2)" -- "$clunk" signal "$tmp/bad.csv" --column a
+# Issue 8, item 6: every numeric flag strict and finite; output size estimated before starting; BDF steps capped.
+check rate-nan 2 "command line: --rate: 'nan' must be finite" -- "$clunk" simulate --csv "$tmp/n.csv" --rate nan
+check rate-huge 2 "--rate: output size: the CSV would be about 372000000001488 bytes (500000000002 rows x 31 columns), above --max-output-bytes 1073741824" -- "$clunk" simulate --csv "$tmp/n.csv" --rate 1e12
+check rate-1e8 2 "above --max-output-bytes 1073741824" -- "$clunk" simulate --csv "$tmp/n.csv" --rate 1e8
+check max-output-bytes 2 "--rate: output size: the CSV would be about 75888 bytes (102 rows x 31 columns), above --max-output-bytes 75000" -- "$clunk" simulate --t-end 0.1 --rate 1000 --csv "$tmp/n.csv" --max-output-bytes 75000
+check max-output-bytes-fits 0 "" -- "$clunk" simulate --t-end 0.1 --rate 1000 --csv "$tmp/n.csv" --max-output-bytes 76000
+rm -f "$tmp/n.csv"
+check max-output-bytes-bad 2 "--max-output-bytes: '1GiB' is not a number" -- "$clunk" simulate --csv "$tmp/n.csv" --max-output-bytes 1GiB
+[ ! -e "$tmp/n.csv" ] || { echo "FAIL rate checks: output file left behind"; fail=1; }
+check bdf-hmax-tiny 2 "--hmax: 1e-09: the span needs at least 5e+08 BDF steps, above the storage cap of 4628197 steps (--bdf-max-bytes 1073741824)" -- "$clunk" simulate --solver bdf --hmax 1e-9
+# 0.1 s at hmax 4e-5 passes the check before the run (at least 2500 steps, cap 2508) but takes 2517 steps.
+check bdf-max-bytes 3 "numerical error: BDF stored steps would exceed max_stored_bytes = 582000 (2508 steps) at t = " -- "$clunk" simulate --solver bdf --t-end 0.1 --bdf-max-bytes 582000
+check bdf-max-bytes-range 2 "--bdf-max-bytes: '10' must be within [1e3, 1e18]" -- "$clunk" simulate --solver bdf --bdf-max-bytes 10
+check compare-grid 2 "--rate: 1e+09: the --compare grid would have 500000002 points, more than 1e+07" -- "$clunk" simulate --compare --rate 1e9
+check tend-inf 2 "command line: --t-end: 'inf' must be finite" -- "$clunk" simulate --t-end inf
+check tm-junk 2 "--tm: '80abc' is not a number" -- "$clunk" simulate --tm 80abc
+check converge-nan 2 "--ratio: 'nan' must be finite" -- "$clunk" converge --ratio nan
+check map-list-nan 2 "--tm: 'nan': must be finite" -- "$clunk" map --tm 40,nan
+check map-list-empty 2 "--ratios: '': is not a number" -- "$clunk" map --ratios 1,,2
+check map-list-junk 2 "--tm: '60x': is not a number" -- "$clunk" map --tm 40,60x
+check map-depth 2 "--min-depth: '2' must be within [0, 1]" -- "$clunk" map --min-depth 2
+check phase-inf 2 "--t1: '-inf' must be finite" -- "$clunk" phase --out "$tmp/ph3" --t1 -inf
+check controlled-velocity 2 "--velocity: '1e999' is out of the range of double" -- "$clunk" controlled --velocity 1e999
+check signal-tw 2 "--tw1: '0x10' is not a number" -- "$clunk" signal "$tmp/sig.csv" --column alpha_J3_rad_s2 --tw1 0x10
+
+# Item 9: a signal whose Q7 overflows is numerical trouble, never printed.
+awk 'BEGIN { print "t_s,a"; for (i = 0; i <= 200; ++i) printf "%.6f,%s\n", i * 1e-4, (i % 7 + 1) "e200" }' >"$tmp/huge.csv"
+check signal-huge 3 "numerical error: $tmp/huge.csv: window at t = 0.001: Q7 (the windowed mean square) overflows the largest double (values up to 7e+200)" -- "$clunk" signal "$tmp/huge.csv" --column a --impacts 0.001
+grep -qi "nan\|inf" "$tmp/out" && { echo "FAIL signal-huge: non-finite value printed"; fail=1; }
+
+# Item 10: strict lists, conflicting and inapplicable flags, messages naming what the user wrote.
+check impacts-junk 2 "--impacts: '0.08xyz': is not a number" -- "$clunk" signal "$tmp/sig.csv" --column alpha_J3_rad_s2 --impacts 0.08xyz
+check impacts-empty 2 "--impacts: '': is not a number" -- "$clunk" signal "$tmp/sig.csv" --column alpha_J3_rad_s2 --impacts 0.08,
+check threshold-given 2 "--threshold: --impacts: applies only with --impacts auto" -- "$clunk" signal "$tmp/sig.csv" --column alpha_J3_rad_s2 --impacts 0.08 --threshold 0.5
+check cases-junk 2 "--cases: case 2: '0:-1.4x' is not a pair of finite numbers" -- "$clunk" controlled --cases 3e-4:0,0:-1.4x
+check cases-trailing 2 "--cases: case 2: is empty" -- "$clunk" controlled --cases 3e-4:0,
+check events-exact 2 "--events: --solver: applies only with --solver bdf or --compare" -- "$clunk" simulate --events located
+check events-exact2 2 "--events: --solver: applies only with --solver bdf or --compare" -- "$clunk" simulate --solver exact --events located
+check hmax-exact 2 "--hmax: --solver: applies only with --solver bdf or --compare" -- "$clunk" simulate --hmax 1e-5
+check bdf-compare 2 "--solver: --compare: conflicts: --compare always runs both solvers" -- "$clunk" simulate --solver bdf --compare
+check csv-compare 2 "--csv: --compare: conflicts: --compare writes no CSV" -- "$clunk" simulate --compare --csv "$tmp/c.csv"
+check rate-no-csv 2 "--rate: --csv: applies only with --csv or --compare" -- "$clunk" simulate --rate 1000
+check force-no-csv 2 "--force: --csv: applies only with --csv" -- "$clunk" simulate --force
+check map-force-no-out 2 "--force: --out: applies only with --out" -- "$clunk" map --tm 60 --ratios 1 --force
+check map-noplots-no-out 2 "--no-plots: --out: applies only with --out" -- "$clunk" map --tm 60 --ratios 1 --no-plots
+check controlled-force-no-out 2 "--force: --out: applies only with --out" -- "$clunk" controlled --force
+long=$(printf 'k%.0s' $(seq 1 600))
+sed "s/\"k23\"/\"$long\"/" "$src/doc/scenes/paper.toml" >"$tmp/long.toml"
+check map-long-name 0 "" -- "$clunk" map --scene "$tmp/long.toml" --tm 60 --ratios 1
+grep -q "element $long, body J3, min depth" "$tmp/out" || { echo "FAIL map-long-name: line cut"; fail=1; }
+printf '[[inertia]]\nname = "A"\nJ = 1\n[[element]]\nname = "k"\nfrom = "A"\nto = "ground"\nk = 10\n[excitation]\ntype = "table"\ninertia = "A"\nt = [0, 0.1, 0.1, 0.1]\ntorque = [0, 1, 2, 3]\n' >"$tmp/table.toml"
+check table-field 2 "table.toml: excitation.t[4]: at most two breakpoints may share a time" -- "$clunk" simulate --scene "$tmp/table.toml"
+printf 't_s,"a, quoted"\r\n# comment\r\n0,1\r\n0.001,"2"\r\n' >"$tmp/quoted.csv"
+check signal-quoted 2 "quoted.csv: window at t = 0: leaves the record" -- "$clunk" signal "$tmp/quoted.csv" --column "a, quoted" --impacts 0
+printf 't_s,a\n0,1\n0.001,"2\n' >"$tmp/open.csv"
+check signal-unclosed 2 "open.csv: line 3, column 2: quoted field is not closed" -- "$clunk" signal "$tmp/open.csv" --column a
 check paper 0 "" -- "$clunk" paper --out "$tmp/paper"
 for f in report.md fig3.png fig4.png fig9_d.png fig10_e.png fig12.png fig13.png fig15.png fig16.png map.json; do
   [ -s "$tmp/paper/$f" ] || { echo "FAIL paper: $f missing"; fail=1; }

@@ -1,6 +1,7 @@
 #include "commands.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -12,6 +13,8 @@
 #include "clunk/solver/simulate.hpp"
 #include "clunk/studies/convergence.hpp"
 #include "clunk/studies/stability.hpp"
+#include "clunk/util/number_text.hpp"
+#include "cli_checks.hpp"
 #include "output.hpp"
 
 namespace clunk::cli {
@@ -89,7 +92,45 @@ struct SimulateArgs {
   std::optional<double> atol;
   double hmax = 4e-5;
   bool compare = false;
+  double max_output_bytes = kDefaultMaxOutputBytes;
+  double bdf_max_bytes = static_cast<double>(BdfOptions{}.max_stored_bytes);
+  const CLI::App* app = nullptr;  ///< for which flags were given
 };
+
+/// Most points of the --compare grid (each costs two state evaluations).
+constexpr double kMaxCompareGridPoints = 1e7;
+
+/// Columns of the time-history CSV (see states_csv): t, theta, omega, alpha and Te of every inertia, psi and
+/// torque of every element.
+double csv_columns(const Model& m) { return 1.0 + 4.0 * m.n_inertias() + 2.0 * m.n_elements(); }
+
+/// Samples of a grid at `rate` over [t0, t1], the end included.
+double grid_points(double t0, double t1, double rate) { return std::floor((t1 - t0) * rate) + 2.0; }
+
+// Flags that only apply to some modes are errors elsewhere, naming both flags.
+void check_simulate_flags(const SimulateArgs& a) {
+  const CLI::App& app = *a.app;
+  const bool bdf = a.solver == "bdf" || a.compare;
+  for (const char* f : {"--events", "--rtol", "--atol", "--hmax", "--bdf-max-bytes"})
+    needs_flag(app, f, bdf, "--solver", "applies only with --solver bdf or --compare (the exact solver has no such setting)");
+  if (a.compare) needs_flag(app, "--solver", false, "--compare", "conflicts: --compare always runs both solvers");
+  needs_flag(app, "--csv", !a.compare, "--compare", "conflicts: --compare writes no CSV");
+  needs_flag(app, "--rate", !a.csv.empty() || a.compare, "--csv", "applies only with --csv or --compare (it is their sample rate)");
+  needs_flag(app, "--force", !a.csv.empty(), "--csv", "applies only with --csv (it replaces an existing CSV file)");
+  needs_flag(app, "--max-output-bytes", !a.csv.empty(), "--csv", "applies only with --csv");
+}
+
+// The BDF stores every step: refuse spans that need more steps than its storage cap before starting.
+void check_bdf_span(const Scene& sc, const BdfOptions& b) {
+  const double min_steps = (sc.t_end_s - sc.t_begin_s) / b.hmax_s;
+  const double cap = static_cast<double>(b.step_cap(sc.model->n_inertias()));
+  if (!(sc.t_end_s + b.hmax_s > sc.t_end_s))
+    throw InputError("--hmax", shortest_number_text(b.hmax_s), "is below the time resolution at t_end = " + shortest_number_text(sc.t_end_s));
+  if (min_steps > cap)
+    throw InputError("--hmax", shortest_number_text(b.hmax_s),
+                     "the span needs at least " + shortest_number_text(std::ceil(min_steps)) + " BDF steps, above the storage cap of " +
+                         shortest_number_text(cap) + " steps (--bdf-max-bytes " + shortest_number_text(static_cast<double>(b.max_stored_bytes)) + ")");
+}
 
 BdfOptions bdf_options(const SimulateArgs& a) {
   BdfOptions b;
@@ -97,6 +138,7 @@ BdfOptions bdf_options(const SimulateArgs& a) {
   b.atol = a.atol.value_or(-1.0);
   b.hmax_s = a.hmax;
   b.events = a.events == "located" ? BdfEvents::located : BdfEvents::step_over;
+  b.max_stored_bytes = static_cast<std::size_t>(a.bdf_max_bytes);
   std::string err;
   if (!b.IsValid(&err)) throw InputError("--rtol/--atol/--hmax", "bdf", err);
   return b;
@@ -110,17 +152,23 @@ nlohmann::json bdf_stats_json(const BdfSolution& s) {
 }
 
 int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOptions& opt) {
+  const double points = grid_points(sc.t_begin_s, sc.t_end_s, a.rate);
+  if (points > kMaxCompareGridPoints)
+    throw InputError("--rate", shortest_number_text(a.rate),
+                     "the --compare grid would have " + shortest_number_text(points) + " points, more than " +
+                         shortest_number_text(kMaxCompareGridPoints));
+  check_bdf_span(sc, bdf_options(a));
   const Solution ex = simulate(sc.model, sc.excitation, sc.initial_state(), opt);
   const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, bdf_options(a));
   const EventComparison c = compare_events(ex.events(), bd.events());
   double dtheta = 0.0, domega = 0.0;
-  const int n = sc.model->n_inertias();
-  for (double t = sc.t_begin_s; t <= sc.t_end_s; t += 1.0 / a.rate) {
+  for (double k = 0.0;; ++k) {  // an index, so that the grid advances even where t + 1/rate == t
+    const double t = sc.t_begin_s + k / a.rate;
+    if (t > sc.t_end_s) break;
     const State se = ex.state(t), sb = bd.state(t);
     dtheta = std::max(dtheta, (se.theta_rad - sb.theta_rad).cwiseAbs().maxCoeff());
     domega = std::max(domega, (se.omega_rad_s - sb.omega_rad_s).cwiseAbs().maxCoeff());
   }
-  (void)n;
   if (a.json) {
     nlohmann::json j{{"scene", sc.source},
                      {"exact", summary_json(ex.summary())},
@@ -146,6 +194,7 @@ int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOptions&
 }
 
 int run_simulate(const SimulateArgs& a) {
+  check_simulate_flags(a);
   Scene sc = load_scene_or_default(a.scene);
   if (a.Tm || a.dTm) {
     if (!sc.ramp) throw InputError(sc.source, "excitation.type", "--tm/--dtm need a ramp excitation");
@@ -158,8 +207,11 @@ int run_simulate(const SimulateArgs& a) {
   SimulationOptions opt;
   opt.t_begin_s = sc.t_begin_s;
   opt.t_end_s = sc.t_end_s;
+  if (!a.csv.empty())
+    check_output_size("--rate", grid_points(sc.t_begin_s, sc.t_end_s, a.rate), csv_columns(*sc.model), a.max_output_bytes);
   if (a.compare) return run_compare(sc, a, opt);
   if (a.solver == "bdf") {
+    check_bdf_span(sc, bdf_options(a));
     const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, bdf_options(a));
     const Model& m = *sc.model;
     if (!a.csv.empty())
@@ -301,8 +353,8 @@ Command register_converge(CLI::App& app) {
   auto a = std::make_shared<ConvergeArgs>();
   CLI::App* sub = app.add_subcommand("converge", "The convergence studies of Tables 1-2, with the exact value as the truth");
   sub->add_option("--scene", a->scene, "Scene file (TOML); default: the embedded paper scene")->check(CLI::ExistingFile);
-  sub->add_option("--tm", a->Tm, "Tm (N m), default 120 (M5,9)");
-  sub->add_option("--ratio", a->ratio, "dTm = -ratio Tm, default 1.4 (the text's value)");
+  sub->add_option("--tm", a->Tm, "Tm (N m), default 120 (M5,9)")->check(finite_number());
+  sub->add_option("--ratio", a->ratio, "dTm = -ratio Tm, default 1.4 (the text's value)")->check(finite_number());
   sub->add_flag("--json", a->json, "Print JSON");
   return {sub, [a] { return run_converge(*a); }};
 }
@@ -319,21 +371,28 @@ Command register_modes(CLI::App& app) {
 Command register_simulate(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* sub = app.add_subcommand("simulate", "Exact transient simulation of a scene");
+  args->app = sub;
   sub->add_option("--scene", args->scene, "Scene file (TOML); default: the embedded paper scene")->check(CLI::ExistingFile);
-  sub->add_option("--tm", args->Tm, "Initial torque Tm of the ramp (N m)");
-  sub->add_option("--dtm", args->dTm, "Ramp magnitude dTm (N m)");
-  sub->add_option("--t-end", args->t_end, "End time (s)");
+  sub->add_option("--tm", args->Tm, "Initial torque Tm of the ramp (N m)")->check(finite_number());
+  sub->add_option("--dtm", args->dTm, "Ramp magnitude dTm (N m)")->check(finite_number());
+  sub->add_option("--t-end", args->t_end, "End time (s)")->check(finite_number());
   sub->add_flag("--json", args->json, "Print the events and solver summary as JSON");
   sub->add_option("--csv", args->csv, "Write sampled time histories to this CSV file");
-  sub->add_option("--rate", args->rate, "CSV sample rate (Hz)")->check(CLI::PositiveNumber);
+  sub->add_option("--rate", args->rate, "CSV (or --compare grid) sample rate (Hz), default 10000")->check(positive_number());
+  sub->add_option("--max-output-bytes", args->max_output_bytes,
+                  "Refuse a CSV estimated above this size (bytes, default 1073741824 = 1 GiB)")
+      ->check(positive_number());
   sub->add_flag("--force", args->force, "Replace an existing output file");
   sub->add_option("--solver", args->solver, "exact (default) or bdf (GSL msbdf cross-check)")
       ->check(CLI::IsMember({"exact", "bdf"}));
   sub->add_option("--events", args->events, "BDF event mode: step-over (the paper's ODE15S usage) or located")
       ->check(CLI::IsMember({"step-over", "located"}));
-  sub->add_option("--rtol", args->rtol, "BDF relative tolerance (default 1e-3)");
-  sub->add_option("--atol", args->atol, "BDF absolute tolerance (default rtol/1000)");
-  sub->add_option("--hmax", args->hmax, "BDF maximum step (s, default 4e-5)");
+  sub->add_option("--rtol", args->rtol, "BDF relative tolerance (default 1e-3)")->check(positive_number());
+  sub->add_option("--atol", args->atol, "BDF absolute tolerance (default rtol/1000)")->check(positive_number());
+  sub->add_option("--hmax", args->hmax, "BDF maximum step (s, default 4e-5)")->check(positive_number());
+  sub->add_option("--bdf-max-bytes", args->bdf_max_bytes,
+                  "Cap on the memory of the BDF's stored steps (bytes, default 1073741824 = 1 GiB)")
+      ->check(number_check("within [1e3, 1e18]", [](double v) { return v >= 1e3 && v <= 1e18; }));
   sub->add_flag("--compare", args->compare, "Run the exact solver and the BDF and report their differences");
   return {sub, [args] { return run_simulate(*args); }};
 }

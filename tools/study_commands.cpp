@@ -6,10 +6,12 @@
 #include <sstream>
 
 #include "clunk/errors.hpp"
+#include "clunk/util/number_text.hpp"
 #include "clunk/metrics/impacts.hpp"
 #include "clunk/metrics/signals.hpp"
 #include "clunk/solver/simulate.hpp"
 #include "clunk/studies/controlled_impact.hpp"
+#include "cli_checks.hpp"
 #include "commands.hpp"
 #include "output.hpp"
 #include "output_dir.hpp"
@@ -23,6 +25,7 @@ struct ControlledArgs {
   std::string scene, out, element, cases;
   bool json = false, force = false;
   double velocity = -1.0;
+  const CLI::App* app = nullptr;  ///< for which flags were given
 };
 
 std::vector<ControlledCase> parse_cases(const std::string& text) {
@@ -34,18 +37,20 @@ std::vector<ControlledCase> parse_cases(const std::string& text) {
   while (std::getline(ss, item, ',')) {
     ++k;
     const auto colon = item.find(':');
-    if (colon == std::string::npos) throw InputError("--cases", "case " + std::to_string(k), "expected alpha:beta");
-    try {
-      v.push_back({std::stod(item.substr(0, colon)), std::stod(item.substr(colon + 1))});
-    } catch (const std::exception&) {
-      throw InputError("--cases", "case " + std::to_string(k), "not a number pair: '" + item + "'");
-    }
+    if (colon == std::string::npos) throw InputError("--cases", "case " + std::to_string(k), "expected alpha:beta, got '" + item + "'");
+    double alpha = 0.0, beta = 0.0;
+    std::string why;
+    if (!parse_number_text(item.substr(0, colon), alpha, why) || !parse_number_text(item.substr(colon + 1), beta, why))
+      throw InputError("--cases", "case " + std::to_string(k), "'" + item + "' is not a pair of finite numbers");
+    v.push_back({alpha, beta});
   }
+  if (!text.empty() && text.back() == ',') throw InputError("--cases", "case " + std::to_string(k + 1), "is empty");
   if (v.empty()) throw InputError("--cases", "cases", "needs at least one alpha:beta pair");
   return v;
 }
 
 int run_controlled(const ControlledArgs& a) {
+  needs_flag(*a.app, "--force", !a.out.empty(), "--out", "applies only with --out (it replaces existing output files)");
   const Scene sc = load_scene_or_default(a.scene);
   ControlledOptions o;
   o.element = clearance_element(sc, a.element);
@@ -99,10 +104,11 @@ int run_phase(const PhaseArgs& a) {
 Command register_controlled(CLI::App& app) {
   auto a = std::make_shared<ControlledArgs>();
   CLI::App* sub = app.add_subcommand("controlled", "Controlled impacts of sub-systems A and B: Table 5, Figs. 15-16");
+  a->app = sub;
   sub->add_option("--scene", a->scene, "Scene file (TOML); default: the embedded paper scene")->check(CLI::ExistingFile);
   sub->add_option("--element", a->element, "Clearance between the sub-systems (default: the first)");
   sub->add_option("--cases", a->cases, "alpha:beta pairs (rad, rad/s), comma-separated; default: Table 5");
-  sub->add_option("--velocity", a->velocity, "Designed impact velocity psi_dot_d (rad/s), default -1");
+  sub->add_option("--velocity", a->velocity, "Designed impact velocity psi_dot_d (rad/s), default -1")->check(finite_number());
   sub->add_option("--out", a->out, "Write CSV and Figs. 15-16 into this directory");
   sub->add_flag("--json", a->json, "Print JSON");
   sub->add_flag("--force", a->force, "Replace existing output files");
@@ -114,10 +120,10 @@ Command register_phase(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("phase", "Phase plane [psi, psi_dot] of a clearance over a time window (Fig. 13)");
   sub->add_option("--scene", a->scene, "Scene file (TOML); default: the embedded paper scene")->check(CLI::ExistingFile);
   sub->add_option("--element", a->element, "Clearance element (default: the first)");
-  sub->add_option("--t0", a->t0, "Window start (s), default 0.07");
-  sub->add_option("--t1", a->t1, "Window end (s), default 0.14");
-  sub->add_option("--tm", a->Tm, "Initial torque Tm of the ramp (N m)");
-  sub->add_option("--dtm", a->dTm, "Ramp magnitude dTm (N m)");
+  sub->add_option("--t0", a->t0, "Window start (s), default 0.07")->check(finite_number());
+  sub->add_option("--t1", a->t1, "Window end (s), default 0.14")->check(finite_number());
+  sub->add_option("--tm", a->Tm, "Initial torque Tm of the ramp (N m)")->check(finite_number());
+  sub->add_option("--dtm", a->dTm, "Ramp magnitude dTm (N m)")->check(finite_number());
   sub->add_option("--out", a->out, "Directory for phase.csv, phase_points.csv and the figure")->required();
   sub->add_flag("--force", a->force, "Replace existing output files");
   return {sub, [a] { return run_phase(*a); }};
@@ -133,9 +139,12 @@ struct SignalArgs {
   std::string file, time = "t_s", column, impacts = "auto";
   double tw1 = 0.002, tw2 = 0.002, threshold = 0.3;
   bool json = false;
+  const CLI::App* app = nullptr;  ///< for which flags were given
 };
 
 int run_signal(const SignalArgs& a) {
+  needs_flag(*a.app, "--threshold", a.impacts == "auto", "--impacts", "applies only with --impacts auto (the detection threshold)");
+  const std::vector<double> given = a.impacts == "auto" ? std::vector<double>{} : strict_number_list("--impacts", a.impacts);
   const SampledSignal s = read_signal_csv(a.file, a.time, a.column);
   const Window w{a.tw1, a.tw2};
   std::string err;
@@ -145,15 +154,7 @@ int run_signal(const SignalArgs& a) {
     if (!(a.threshold > 0.0 && a.threshold <= 1.0)) throw InputError("--threshold", "threshold", "must be within (0, 1]");
     tps = detect_impacts(s, w, a.threshold);
   } else {
-    std::stringstream ss(a.impacts);
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-      try {
-        tps.push_back(std::stod(item));
-      } catch (const std::exception&) {
-        throw InputError("--impacts", item, "is not a time");
-      }
-    }
+    tps = given;
   }
   std::vector<SampledMetrics> rows;
   for (double tp : tps) {
@@ -179,13 +180,15 @@ int run_signal(const SignalArgs& a) {
 Command register_signal(CLI::App& app) {
   auto a = std::make_shared<SignalArgs>();
   CLI::App* sub = app.add_subcommand("signal", "Windowed mean-square (Q7) and peak metrics of a sampled signal (Section 5.2)");
+  a->app = sub;
   sub->add_option("file", a->file, "CSV file with a header line (e.g. from clunk simulate --csv)")->required()->check(CLI::ExistingFile);
   sub->add_option("--time", a->time, "Time column (default t_s)");
   sub->add_option("--column", a->column, "Signal column")->required();
   sub->add_option("--impacts", a->impacts, "auto, or impact times t1,t2,... (s)");
-  sub->add_option("--tw1", a->tw1, "Window step length (s), default 0.002");
-  sub->add_option("--tw2", a->tw2, "Window decay length (s), default 0.002");
-  sub->add_option("--threshold", a->threshold, "Auto detection: fraction of max |v| (default 0.3)");
+  sub->add_option("--tw1", a->tw1, "Window step length (s), default 0.002")->check(positive_number());
+  sub->add_option("--tw2", a->tw2, "Window decay length (s), default 0.002")->check(positive_number());
+  sub->add_option("--threshold", a->threshold, "Auto detection: fraction of max |v| (default 0.3)")
+      ->check(number_check("within (0, 1]", [](double v) { return v > 0.0 && v <= 1.0; }));
   sub->add_flag("--json", a->json, "Print JSON");
   return {sub, [a] { return run_signal(*a); }};
 }
