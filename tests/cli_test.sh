@@ -95,6 +95,7 @@ check map-list-junk 2 "--tm: '60x': is not a number" -- "$clunk" map --tm 40,60x
 check map-depth 2 "--min-depth: '2' must be within [0, 1]" -- "$clunk" map --min-depth 2
 check phase-inf 2 "--t1: '-inf' must be finite" -- "$clunk" phase --out "$tmp/ph3" --t1 -inf
 check controlled-velocity 2 "--velocity: '1e999' is out of the range of double" -- "$clunk" controlled --velocity 1e999
+check controlled-overflow 2 "controlled: case[1]: the torque of eq 20 overflows (impact velocity 1e+300 rad/s, beta 0 rad/s)" -- "$clunk" controlled --velocity 1e300 --cases 0:0
 check signal-tw 2 "--tw1: '0x10' is not a number" -- "$clunk" signal "$tmp/sig.csv" --column alpha_J3_rad_s2 --tw1 0x10
 
 # Item 9: a signal whose Q7 overflows is numerical trouble, never printed.

@@ -4,6 +4,7 @@
 #include <numbers>
 
 #include "clunk/errors.hpp"
+#include "clunk/util/number_text.hpp"
 #include "clunk/metrics/impacts.hpp"
 #include "clunk/metrics/signals.hpp"
 #include "clunk/solver/simulate.hpp"
@@ -42,6 +43,10 @@ std::vector<ControlledResult> run_controlled_impacts(const Scene& scene, const s
     const double vd = opt.impact_velocity_rad_s;
     r.psi_ddot0_rad_s2 = (-vd * vd + cs.beta_rad_s * cs.beta_rad_s) / (delta - 2.0 * cs.alpha_rad);  // eq 20
     r.Te_N_m = (J1 + J2) * r.psi_ddot0_rad_s2;
+    if (!std::isfinite(r.Te_N_m))  // else the excitation would report its own, internal field path
+      throw InputError("controlled", "case[" + std::to_string(c + 1) + "]",
+                       "the torque of eq 20 overflows (impact velocity " + shortest_number_text(vd) + " rad/s, beta " +
+                           shortest_number_text(cs.beta_rad_s) + " rad/s)");
     InitialState init;
     init.theta_rad = Eigen::VectorXd::Zero(m.n_inertias());
     init.omega_rad_s = Eigen::VectorXd::Zero(m.n_inertias());
