@@ -87,6 +87,9 @@ check bdf-max-bytes 3 "numerical error: BDF stored steps would exceed max_stored
 check bdf-max-bytes-range 2 "--bdf-max-bytes: '10' must be within [1e3, 1e18]" -- "$clunk" simulate --solver bdf --bdf-max-bytes 10
 check compare-grid 2 "--rate: 1e+09: the --compare grid would have 500000002 points, more than 1e+07" -- "$clunk" simulate --compare --rate 1e9
 check tend-inf 2 "command line: --t-end: 'inf' must be finite" -- "$clunk" simulate --t-end inf
+check tend-huge 2 "clunk: --t-end: 1e+300: must be within +-1e+06 s (the time range of the solver)" -- "$clunk" simulate --t-end 1e300
+check tm-huge 2 "clunk: --tm/--dtm: static initial state: reaches 8.686835993254612e+296 rad, beyond 4503599.627370496 rad" -- "$clunk" simulate --tm 1e300
+check phase-tm-huge 2 "clunk: --tm/--dtm: static initial state: reaches" -- "$clunk" phase --out "$tmp/ph4" --tm 1e300
 check tm-junk 2 "--tm: '80abc' is not a number" -- "$clunk" simulate --tm 80abc
 check converge-nan 2 "--ratio: 'nan' must be finite" -- "$clunk" converge --ratio nan
 check map-list-nan 2 "--tm: 'nan': must be finite" -- "$clunk" map --tm 40,nan
@@ -149,7 +152,7 @@ check csv-below-resolution 2 "--rate: rate: 1/rate = 9.9999999999999994e-12 s is
   "$clunk" simulate --scene "$tmp/late.toml" --csv "$tmp/late.csv" --rate 1e11
 [ ! -e "$tmp/late.csv" ] || { echo "FAIL csv-below-resolution: output file left behind"; fail=1; }
 check csv-too-many 2 "--rate: rate: gives more than 10000000 samples over [0, 0.10000000000000001] s" -- \
-  "$clunk" simulate --t-end 0.1 --csv "$tmp/many.csv" --rate 1e9
+  "$clunk" simulate --t-end 0.1 --csv "$tmp/many.csv" --rate 1e9 --max-output-bytes 1e18  # past the size estimate
 [ ! -e "$tmp/many.csv" ] || { echo "FAIL csv-too-many: output file left behind"; fail=1; }
 
 # A failed write (here: the file-size limit) is exit 3 with no file, not a truncated file and exit 0.

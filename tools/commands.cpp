@@ -21,6 +21,20 @@ namespace clunk::cli {
 
 Scene load_scene_or_default(const std::string& path) { return path.empty() ? paper_scene() : load_scene(path); }
 
+Scene with_ramp_flags(const Scene& base, std::optional<double> Tm, std::optional<double> dTm) {
+  if (!Tm && !dTm) return base;
+  if (!base.ramp) throw InputError(base.source, "excitation.type", "--tm/--dtm need a ramp excitation");
+  Scene sc = base.with_ramp(Tm.value_or(base.ramp->Tm_N_m), dTm.value_or(base.ramp->dTm_N_m));
+  if (sc.static_initial) {  // as parse_scene checks the scene's own torque
+    const double th = sc.initial_state().theta_rad.cwiseAbs().maxCoeff(), max = sc.model->max_resolvable_angle_rad();
+    if (!(th <= max))
+      throw InputError("--tm/--dtm", "static initial state",
+                       "reaches " + shortest_number_text(th) + " rad, beyond " + shortest_number_text(max) +
+                           " rad, where double precision can no longer resolve the smallest clearance");
+  }
+  return sc;
+}
+
 int clearance_element(const Scene& sc, const std::string& name) {
   const Model& m = *sc.model;
   if (!name.empty()) {
@@ -195,12 +209,11 @@ int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOptions&
 
 int run_simulate(const SimulateArgs& a) {
   check_simulate_flags(a);
-  Scene sc = load_scene_or_default(a.scene);
-  if (a.Tm || a.dTm) {
-    if (!sc.ramp) throw InputError(sc.source, "excitation.type", "--tm/--dtm need a ramp excitation");
-    sc = sc.with_ramp(a.Tm.value_or(sc.ramp->Tm_N_m), a.dTm.value_or(sc.ramp->dTm_N_m));
-  }
+  Scene sc = with_ramp_flags(load_scene_or_default(a.scene), a.Tm, a.dTm);
   if (a.t_end) {
+    if (!(std::abs(*a.t_end) <= kMaxAbsTime_s))
+      throw InputError("--t-end", shortest_number_text(*a.t_end),
+                       "must be within +-" + shortest_number_text(kMaxAbsTime_s) + " s (the time range of the solver)");
     if (!(*a.t_end > sc.t_begin_s)) throw InputError("--t-end", "t_end", "must be greater than the scene's t_begin");
     sc.t_end_s = *a.t_end;
   }

@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "clunk/scene/scene.hpp"
@@ -27,6 +28,10 @@ Command register_paper(CLI::App& app);
 
 /// The scene at `path`, or the embedded paper scene when `path` is empty.
 Scene load_scene_or_default(const std::string& path);
+
+/// `scene` with the ramp's Tm and dTm set from --tm/--dtm where given. Throws InputError naming the flags if
+/// the excitation is not a ramp or the static initial state of that torque cannot resolve the clearances.
+Scene with_ramp_flags(const Scene& scene, std::optional<double> Tm_N_m, std::optional<double> dTm_N_m);
 
 /// The clearance element named on the command line, else the scene's [metrics] element, else the first
 /// clearance element. Throws InputError naming the option.

@@ -79,11 +79,7 @@ struct PhaseArgs {
 };
 
 int run_phase(const PhaseArgs& a) {
-  Scene sc = load_scene_or_default(a.scene);
-  if (a.Tm || a.dTm) {
-    if (!sc.ramp) throw InputError(sc.source, "excitation.type", "--tm/--dtm need a ramp excitation");
-    sc = sc.with_ramp(a.Tm.value_or(sc.ramp->Tm_N_m), a.dTm.value_or(sc.ramp->dTm_N_m));
-  }
+  Scene sc = with_ramp_flags(load_scene_or_default(a.scene), a.Tm, a.dTm);
   const int e = clearance_element(sc, a.element);
   if (!(a.t1 > a.t0) || a.t0 < sc.t_begin_s || a.t1 > sc.t_end_s)
     throw InputError("--t0/--t1", "window", "must satisfy t_begin <= t0 < t1 <= t_end of the scene");
