@@ -1,4 +1,5 @@
 #include "clunk/scene/scene.hpp"
+#include "clunk/scene/scene_toml.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -108,7 +109,6 @@ int inertia_index(const Reader& r, const std::vector<Inertia>& in, const std::st
 }  // namespace
 
 Scene parse_scene(std::string_view text, const std::string& source) {
-  Reader r(source);
   toml::table root;
   try {
     root = toml::parse(text, source);
@@ -117,6 +117,11 @@ Scene parse_scene(std::string_view text, const std::string& source) {
     where << "line " << e.source().begin.line;
     throw InputError(source, where.str(), std::string(e.description()));
   }
+  return scene_from_toml(root, source);
+}
+
+Scene scene_from_toml(const toml::table& root, const std::string& source) {
+  Reader r(source);
   r.only_keys(root, "", {"name", "reference", "inertia", "element", "excitation", "initial", "time", "metrics", "map"});
 
   Scene sc;
@@ -183,6 +188,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
       if (rp.ta_s < 0.0) r.fail(path + ".ta", "must be >= 0");
       if (rp.tb_s < rp.ta_s) r.fail(path + ".tb", "must be >= ta");
       channels.push_back({inertia, {{rp.ta_s, rp.Tm_N_m}, {rp.tb_s, rp.Tm_N_m + rp.dTm_N_m}}});
+      sc.excitation_ramps.push_back(rp);
       if (xtabs.size() == 1) sc.ramp = rp;
     } else if (type == "table") {
       r.only_keys(t, path, {"type", "inertia", "t", "torque"});
@@ -195,6 +201,7 @@ Scene parse_scene(std::string_view text, const std::string& source) {
         ch.points.push_back({ts[k], qs[k]});
       }
       channels.push_back(ch);
+      sc.excitation_ramps.push_back(std::nullopt);
     } else {
       r.fail(path + ".type", "must be \"ramp\" or \"table\", got \"" + type + "\"");
     }
@@ -284,6 +291,7 @@ Scene Scene::with_ramp(double Tm, double dTm) const {
   Scene s = *this;
   s.ramp->Tm_N_m = Tm;
   s.ramp->dTm_N_m = dTm;
+  if (s.excitation_ramps.size() == 1 && s.excitation_ramps[0]) s.excitation_ramps[0] = s.ramp;
   s.excitation = Excitation::ramp(ramp->inertia, model->n_inertias(), Tm, dTm, ramp->ta_s, ramp->tb_s, source);
   return s;
 }

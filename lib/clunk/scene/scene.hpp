@@ -38,7 +38,10 @@ struct Scene {
   std::string reference;
   std::shared_ptr<const Model> model;
   Excitation excitation;
-  std::optional<RampParameters> ramp;
+  std::optional<RampParameters> ramp;  ///< set when the excitation is a single ramp
+  /// Per excitation channel, in order: the ramp (eq 4) it was given as, or nullopt for a table. A scene built
+  /// in code may leave this empty; then only `ramp` (a single ramp) marks a channel as a ramp.
+  std::vector<std::optional<RampParameters>> excitation_ramps;
   bool static_initial = true;           ///< eq 9-10; else theta0/omega0
   Eigen::VectorXd theta0_rad, omega0_rad_s;
   double t_begin_s = 0.0;
