@@ -10,6 +10,7 @@ add_library(clunk
   clunk/model/modal.cpp
   clunk/model/initial_state.cpp
   clunk/scene/scene.cpp
+  clunk/scene/parameters.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/paper_scene.cpp
   clunk/solver/spectral_propagator.cpp
   clunk/solver/event_locator.cpp
