@@ -112,52 +112,27 @@ const std::vector<std::pair<std::string, double>> kPaperValues = {
     {"metrics.tw2", 0.002},       {"metrics.min_depth", 0.0},
 };
 
-// A scene with the other kinds of paths: two channels (a table and a ramp), a given initial state, a map.
-const std::string kTableScene = R"(
-name = "table"
-[[inertia]]
-name = "A"
-J = 0.1
-[[inertia]]
-name = "B"
-J = 0.2
-[[element]]
-name = "kab"
-from = "A"
-to = "B"
-k = 1000.0
-c = 0.1
-clearance = 0.001
-[[element]]
-name = "kb"
-from = "B"
-to = "ground"
-k = 500.0
-damper_in_gap = false
+// The paper's scene with the other kinds of paths: a ramp and a table channel, a given initial state, a
+// damper that acts only in contact, a metrics body and a map.
+std::string table_scene_text() {
+  std::string s(paper_scene_text());
+  s = replaced(s, "[excitation]", "[[excitation]]");
+  s = replaced(s, "clearance = 0.001", "clearance = 0.001\ndamper_in_gap = false");
+  s = replaced(s, "type = \"static\"   # eq 9-10",
+               "type = \"given\"\ntheta = [0.0, 0.0, 0.0, 0.0, 0.001]\nomega = [1.0, 0.0, 0.0, 0.0, 0.0]");
+  return s + R"(
 [[excitation]]
 type = "table"
-inertia = "A"
+inertia = "J5"
 t = [0.0, 0.01, 0.02]
 torque = [0.0, 5.0, -5.0]
-[[excitation]]
-type = "ramp"
-inertia = "B"
-Tm = 1.0
-dTm = -2.0
-ta = 0.03
-tb = 0.04
-[initial]
-type = "given"
-theta = [0.001, 0.0]
-omega = [0.0, 0.5]
-[time]
-t_end = 0.1
 [metrics]
-body = "A"
+body = "J2"
 [map]
 Tm = [10.0, 20.0]
 ratio = [1.0]
 )";
+}
 
 }  // namespace
 
@@ -215,26 +190,27 @@ TEST_CASE("a ramp value set keeps the ramp and the excitation consistent: excita
 }
 
 TEST_CASE("table channels, a given initial state and a map have paths too, and match their scene file") {
-  const Scene sc = parse_scene(kTableScene, "t.toml");
+  const Scene sc = parse_scene(table_scene_text(), "t.toml");
   CHECK(compact_paths(parameter_paths(sc)) ==
-        "inertia.{A,B}.J, element.{kab,kb}.{k,c,clearance}, excitation.0.{t,torque}.{0..2}, "
-        "excitation.1.{Tm,dTm,ta,tb}, initial.{theta,omega}.{A,B}, time.{t_begin,t_end}, "
+        "inertia.{J1,J2,J3,J4,J5}.J, element.{k12,k23,k34,k45,k5}.{k,c,clearance}, excitation.0.{Tm,dTm,ta,tb}, "
+        "excitation.1.{t,torque}.{0..2}, initial.{theta,omega}.{J1,J2,J3,J4,J5}, time.{t_begin,t_end}, "
         "metrics.{tw1,tw2,min_depth}, map.Tm.{0,1}, map.ratio.0");
-  CHECK(get_parameter(sc, "excitation.0.torque.2") == -5.0);
-  CHECK(get_parameter(sc, "excitation.1.dTm") == -2.0);
-  CHECK(get_parameter(sc, "initial.omega.B") == 0.5);
+  CHECK(get_parameter(sc, "excitation.1.torque.2") == -5.0);
+  CHECK(get_parameter(sc, "excitation.0.dTm") == -80.0);
+  CHECK(get_parameter(sc, "initial.omega.J1") == 1.0);
+  CHECK(get_parameter(sc, "initial.theta.J5") == 0.001);
   CHECK(get_parameter(sc, "map.Tm.1") == 20.0);
   check_same(with_parameters(sc, {}), sc);
-  const Scene set = with_parameters(sc, {{"excitation.0.t.2", 0.025}, {"excitation.1.Tm", 3.0}, {"initial.theta.B", -0.002},
+  const Scene set = with_parameters(sc, {{"excitation.1.t.2", 0.025}, {"excitation.0.Tm", 60.0}, {"initial.theta.J2", -0.002},
                                          {"map.ratio.0", 1.5}});
-  std::string text = replaced(kTableScene, "t = [0.0, 0.01, 0.02]", "t = [0.0, 0.01, 0.025]");
-  text = replaced(text, "Tm = 1.0", "Tm = 3.0");
-  text = replaced(text, "theta = [0.001, 0.0]", "theta = [0.001, -0.002]");
+  std::string text = replaced(table_scene_text(), "t = [0.0, 0.01, 0.02]", "t = [0.0, 0.01, 0.025]");
+  text = replaced(text, "Tm = 80.0", "Tm = 60.0");
+  text = replaced(text, "theta = [0.0, 0.0,", "theta = [0.0, -0.002,");
   text = replaced(text, "ratio = [1.0]", "ratio = [1.5]");
   check_same(set, parse_scene(text, "t.toml"));
   check_same_events(set, parse_scene(text, "t.toml"));
-  CHECK(error_of([&] { with_parameters(sc, {{"excitation.0.t.1", 0.03}}); }) ==
-        "t.toml (--set): excitation.0.t.2: times must be non-decreasing (with excitation.0.t.1=0.029999999999999999)");
+  CHECK(error_of([&] { with_parameters(sc, {{"excitation.1.t.1", 0.03}}); }) ==
+        "t.toml (--set): excitation.1.t.2: times must be non-decreasing (with excitation.1.t.1=0.029999999999999999)");
 }
 
 TEST_CASE("parameter errors: one line naming the scene (--set), the path and the reason") {

@@ -115,21 +115,17 @@ void add_array(std::vector<Slot>& out, const std::string& prefix, toml::table& t
     out.push_back({prefix + "." + key + "." + (labels ? (*labels)[j] : std::to_string(j)), a.get(j)->as_floating_point()});
 }
 
-std::vector<std::string> inertia_names(toml::table& root) {
+// The names of the [[inertia]] or [[element]] entries.
+std::vector<std::string> names_of(toml::table& root, const char* key) {
   std::vector<std::string> names;
-  for (toml::table* t : tables_of(root, "inertia")) names.push_back(t->get_as<std::string>("name")->get());
-  return names;
-}
-std::vector<std::string> element_names(toml::table& root) {
-  std::vector<std::string> names;
-  for (toml::table* t : tables_of(root, "element")) names.push_back(t->get_as<std::string>("name")->get());
+  for (toml::table* t : tables_of(root, key)) names.push_back(t->get_as<std::string>("name")->get());
   return names;
 }
 
 // Every numeric parameter of a table made by scene_table, in scene order.
 std::vector<Slot> slots(toml::table& root) {
   std::vector<Slot> out;
-  const std::vector<std::string> inertias = inertia_names(root), elements = element_names(root);
+  const std::vector<std::string> inertias = names_of(root, "inertia"), elements = names_of(root, "element");
   const std::vector<toml::table*> itabs = tables_of(root, "inertia"), etabs = tables_of(root, "element");
   for (std::size_t i = 0; i < itabs.size(); ++i) add_keys(out, "inertia." + inertias[i], *itabs[i], {"J"});
   for (std::size_t e = 0; e < etabs.size(); ++e) add_keys(out, "element." + elements[e], *etabs[e], {"k", "c", "clearance"});
@@ -202,9 +198,9 @@ std::string parameter_field(const std::string& field, toml::table& root) {
   std::vector<std::string> out;
   for (std::size_t k = 0; k < tokens.size(); ++k) {
     std::string seg = tokens[k].text;
-    if (k == 1 && tokens[k].index && tokens[0].text == "inertia") seg = name(inertia_names(root), tokens[k]);
-    else if (k == 1 && tokens[k].index && tokens[0].text == "element") seg = name(element_names(root), tokens[k]);
-    else if (k == 2 && tokens[k].index && tokens[0].text == "initial") seg = name(inertia_names(root), tokens[k]);
+    if (k == 1 && tokens[k].index && tokens[0].text == "inertia") seg = name(names_of(root, "inertia"), tokens[k]);
+    else if (k == 1 && tokens[k].index && tokens[0].text == "element") seg = name(names_of(root, "element"), tokens[k]);
+    else if (k == 2 && tokens[k].index && tokens[0].text == "initial") seg = name(names_of(root, "inertia"), tokens[k]);
     else if (seg == "points" && tokens[0].text == "excitation") seg = "t";
     out.push_back(std::move(seg));
   }
