@@ -160,6 +160,9 @@ TEST_CASE("set then get round-trips every path; the other paths keep their value
   }
   check_same(with_parameters(sc, {}), sc);
   CHECK(get_parameter(sc, "element.k23.clearance") == 0.001);
+  const Scene two = load_scene(std::string(CLUNK_SOURCE_DIR) + "/doc/scenes/two-clearances.toml");
+  check_same(with_parameters(two, {}), two);
+  CHECK(get_parameter(two, "element.k45.clearance") == 0.005);
 }
 
 TEST_CASE("element.k23.clearance = 0.002 is the scene file with clearance = 0.002, events bit for bit") {
