@@ -122,7 +122,7 @@ check force-no-csv 2 "--force: --csv: applies only with --csv" -- "$clunk" simul
 check map-force-no-out 2 "--force: --out: applies only with --out" -- "$clunk" map --tm 60 --ratios 1 --force
 check map-noplots-no-out 2 "--no-plots: --out: applies only with --out" -- "$clunk" map --tm 60 --ratios 1 --no-plots
 check controlled-force-no-out 2 "--force: --out: applies only with --out" -- "$clunk" controlled --force
-long=$(printf 'k%.0s' $(seq 1 600))
+long=$(printf 'k%.0s' $(seq 1 64))  # the longest name allowed; the map's lines have no fixed buffer
 sed "s/\"k23\"/\"$long\"/" "$src/doc/scenes/paper.toml" >"$tmp/long.toml"
 check map-long-name 0 "" -- "$clunk" map --scene "$tmp/long.toml" --tm 60 --ratios 1
 grep -q "element $long, body J3, min depth" "$tmp/out" || { echo "FAIL map-long-name: line cut"; fail=1; }
@@ -187,13 +187,15 @@ evil_scene() {  # evil_scene FILE NAME_LINE: the paper scene with the clearance 
 evil_scene "$tmp/evil1.toml" "name = \"k23'; system(\\\"touch $tmp/PWNED\\\") ; '\""
 evil_scene "$tmp/evil2.toml" "name = \"k23\`touch $tmp/PWNED3\`\\nsystem(\\\"touch $tmp/PWNED4\\\")\\n\""
 grep -qF "k23'; system(\\\"touch" "$tmp/evil1.toml" && grep -qF 'PWNED3`\n' "$tmp/evil2.toml" || { echo "FAIL evil scenes not made"; fail=1; }
-check injection-quote 0 "" -- "$clunk" phase --scene "$tmp/evil1.toml" --out "$tmp/evil1"
-check injection-backquote 0 "" -- "$clunk" phase --scene "$tmp/evil2.toml" --out "$tmp/evil2"
+# Element and inertia names are restricted at the scene boundary (they become columns and parameter paths).
+name_rule="must be 1-64 letters, digits, '_' or '-', starting with a letter or '_'"
+check injection-quote 2 "evil1.toml: element[2].name: $name_rule" -- "$clunk" phase --scene "$tmp/evil1.toml" --out "$tmp/evil1"
+check injection-backquote 2 "evil2.toml: element[2].name: $name_rule" -- "$clunk" phase --scene "$tmp/evil2.toml" --out "$tmp/evil2"
+[ ! -e "$tmp/evil1" ] && [ ! -e "$tmp/evil2" ] || { echo "FAIL injection: output left for a refused scene"; fail=1; }
+# A path is data too: pasted nowhere, gnuplot runs in it without a shell.
 evil_out="$tmp/o'\$(touch $tmp/PWNED2)'\`touch $tmp/PWNED5\`q"
 check injection-out 0 "" -- "$clunk" phase --out "$evil_out"
-[ -s "$tmp/evil1/phase.png" ] && [ -s "$tmp/evil2/phase.svg" ] && [ -s "$evil_out/phase.png" ] || { echo "FAIL injection: no figures"; fail=1; }
-grep -qF "set title 'Fig. 13: relative phase plane of k23''; system(\"touch" "$tmp/evil1/phase_png.gp" || { echo "FAIL injection: quote not doubled"; fail=1; }
-grep -qF "set title 'Fig. 13: relative phase plane of k23?touch $tmp/PWNED3??system(\"touch $tmp/PWNED4\")? for" "$tmp/evil2/phase_svg.gp" || { echo "FAIL injection: backquote or newline kept"; fail=1; }
+[ -s "$evil_out/phase.png" ] || { echo "FAIL injection: no figures"; fail=1; }
 pwned() { find "$tmp" \( -name PWNED -o -name 'PWNED[0-9]' \); }
 [ -z "$(pwned)" ] || { echo "FAIL injection: a command ran"; pwned; fail=1; }
 check no-gnuplot 2 "--out: gnuplot: gnuplot is not installed" -- env PATH="$tmp/nowhere" "$clunk" phase --out "$tmp/ng"

@@ -249,3 +249,26 @@ TEST_CASE("random scenes with awkward breakpoints: the exact solver agrees with 
   CHECK(events_total > 60);  // the draw makes real impacts, not quiet runs
   // (Checked: the code before the fix fails trials 42, 55 and 57 of this draw.)
 }
+
+TEST_CASE("inertia and element names are restricted to what columns and parameter paths can carry") {
+  const std::string base = std::string(paper_scene_text());
+  const auto message = [&](const std::string& name) {
+    std::string text = base;
+    const std::string from = "name = \"k23\"";
+    text.replace(text.find(from), from.size(), "name = \"" + name + "\"");
+    try {
+      (void)parse_scene(text, "s.toml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string rule = "s.toml: element[2].name: must be 1-64 letters, digits, '_' or '-', starting with a letter or '_'";
+  for (const char* bad : {"", "k 23", "k,23", "k.23", "k23'", "k`23", "2k", "k\\n23"}) {
+    CAPTURE(bad);
+    CHECK(message(bad) == rule);
+  }
+  CHECK(message(std::string(65, 'k')) == rule);
+  for (const char* good : {"k23", "_k", "gear-mesh_2", "K"}) CHECK(message(good).empty());
+  CHECK(message(std::string(64, 'k')).empty());
+}

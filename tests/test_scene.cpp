@@ -92,7 +92,7 @@ TEST_CASE("bad scenes: one error naming file, field and reason") {
        "ground, so the linearised stiffness is singular"},
       {"name = \"kb\"", "name = \"kab\"", "s.toml: element[2].name: duplicate name 'kab'"},
       {"[[element]]\nname = \"kab\"", "[[inertia]]\nname = \"\"\nJ = 1\n[[element]]\nname = \"kab\"",
-       "s.toml: inertia[3].name: must not be empty"},
+       "s.toml: inertia[3].name: must be 1-64 letters, digits, '_' or '-', starting with a letter or '_'"},
       {"[[element]]\nname = \"kab\"", "[[inertia]]\nname = \"ground\"\nJ = 1\n[[element]]\nname = \"kab\"",
        "s.toml: inertia[3].name: 'ground' is reserved"},
   };

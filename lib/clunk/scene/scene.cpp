@@ -1,6 +1,8 @@
 #include "clunk/scene/scene.hpp"
 #include "clunk/scene/scene_toml.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -100,6 +102,16 @@ class Reader {
   std::string source_;
 };
 
+// Names of inertias and elements become CSV columns, parameter paths (element.k23.k), dataset and figure
+// labels: letters, digits, '_' and '-', starting with a letter or '_', at most 64 characters.
+std::string checked_name(const Reader& r, const std::string& field, std::string name) {
+  const auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; };
+  const bool ok = !name.empty() && name.size() <= 64 && (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_') &&
+                  std::all_of(name.begin(), name.end(), word);
+  if (!ok) r.fail(field, "must be 1-64 letters, digits, '_' or '-', starting with a letter or '_'");
+  return name;
+}
+
 int inertia_index(const Reader& r, const std::vector<Inertia>& in, const std::string& field, const std::string& name) {
   for (std::size_t i = 0; i < in.size(); ++i)
     if (in[i].name == name) return static_cast<int>(i);
@@ -135,7 +147,8 @@ Scene scene_from_toml(const toml::table& root, const std::string& source) {
   for (std::size_t i = 0; i < itabs.size(); ++i) {
     const std::string path = "inertia[" + std::to_string(i + 1) + "]";
     r.only_keys(*itabs[i], path, {"name", "J"});
-    inertias.push_back({r.required_string(*itabs[i], path, "name"), r.required_number(*itabs[i], path, "J")});
+    inertias.push_back({checked_name(r, path + ".name", r.required_string(*itabs[i], path, "name")),
+                        r.required_number(*itabs[i], path, "J")});
   }
 
   std::vector<Element> elements;
@@ -145,7 +158,7 @@ Scene scene_from_toml(const toml::table& root, const std::string& source) {
     const std::string path = "element[" + std::to_string(i + 1) + "]";
     r.only_keys(t, path, {"name", "from", "to", "k", "c", "clearance", "damper_in_gap"});
     Element el;
-    el.name = r.required_string(t, path, "name");
+    el.name = checked_name(r, path + ".name", r.required_string(t, path, "name"));
     el.a = inertia_index(r, inertias, path + ".from", r.required_string(t, path, "from"));
     const std::string to = r.required_string(t, path, "to");
     el.b = to == "ground" ? kGround : inertia_index(r, inertias, path + ".to", to);
