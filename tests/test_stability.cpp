@@ -71,7 +71,10 @@ TEST_CASE("tiny clearance: the exact solver resolves delta = 1e-7 rad and stays 
 TEST_CASE("stiff and soft contact: a tight BDF with located events finds the same event sequence") {
   // The stiff-contact rattle (4401 contact changes in 0.3 s) amplifies any difference, so the comparison
   // covers its first 0.1 s (about 200 changes); the soft one is compared over the whole run.
-  for (const auto& [name, t_end] : {std::pair<const char*, double>{"stiff-contact", 0.1}, {"soft-contact", 0.5}}) {
+  for (const auto& run_case : {std::pair<const char*, double>{"stiff-contact", 0.1}, {"soft-contact", 0.5}}) {
+    // Plain variables, not a structured binding: clang 14 cannot capture one in CAPTURE's lambda.
+    const char* const name = run_case.first;
+    const double t_end = run_case.second;
     CAPTURE(name);
     StabilityScene s = scene(name);
     s.t_end_s = t_end;
