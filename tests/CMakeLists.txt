@@ -9,6 +9,7 @@ add_executable(clunk_tests
   test_free_free.cpp
   test_paper_scene.cpp
   test_scene.cpp
+  test_scene_text.cpp
   test_metrics.cpp
   test_bdf.cpp
   test_stability.cpp

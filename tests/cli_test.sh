@@ -35,6 +35,12 @@ check bad-k 2 "bad.toml: element.k23.k: must be finite and >= 0, got -5" -- "$cl
 ls "$tmp" | grep -q '\.tmp\.' && { echo "FAIL: temporary file left behind"; fail=1; }
 printf '[[inertia]]\nname = "A"\nJ = 1\n[time]\nt_end = "x"\n' >"$tmp/bad2.toml"
 check bad-type 2 "bad2.toml: time.t_end: must be a number" -- "$clunk" simulate --scene "$tmp/bad2.toml"
+printf '\xd0\x9b' >"$tmp/cyrillic.toml"  # "Л": toml++ 3.3.0 reaches __builtin_unreachable on it
+check scene-non-ascii 2 "cyrillic.toml: line 1 (byte offset 0): non-ASCII character U+041B outside a string or comment" -- "$clunk" simulate --scene "$tmp/cyrillic.toml"
+printf 'name = "x"\n\xff\n' >"$tmp/latin1.toml"
+check scene-bad-utf8 2 "latin1.toml: line 2 (byte offset 11): invalid UTF-8: byte 0xFF never occurs in UTF-8" -- "$clunk" modes --scene "$tmp/latin1.toml"
+printf '[\n' >"$tmp/header.toml"  # toml++ 3.3.0 violates an assertion on it
+check scene-header 2 "header.toml: line 1 (byte offset 1): a table header needs a key after '[', saw a line break" -- "$clunk" simulate --scene "$tmp/header.toml"
 check bad-open 2 "names no element" -- "$clunk" modes --open k99
 check bad-tend 2 "t_end" -- "$clunk" simulate --t-end -1
 check bad-option 2 "" -- "$clunk" simulate --no-such-option
