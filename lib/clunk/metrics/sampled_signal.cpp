@@ -36,6 +36,10 @@ double interp(const SampledSignal& s, double t) {
 SampledSignal read_signal_csv(const std::string& path, const std::string& tcol, const std::string& vcol) {
   std::ifstream in(path);
   if (!in) throw InputError(path, "file", "cannot be opened");
+  return parse_signal_csv(in, path, tcol, vcol);
+}
+
+SampledSignal parse_signal_csv(std::istream& in, const std::string& path, const std::string& tcol, const std::string& vcol) {
   std::string line;
   if (!std::getline(in, line)) throw InputError(path, "row 1", "no header line");
   const std::vector<std::string> head = split(line);

@@ -12,6 +12,7 @@
 // by the rise time to the threshold.
 #pragma once
 
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,9 @@ struct SampledSignal {
 /// Reads two columns (by header name) of a CSV file with a header line. Throws InputError naming the file,
 /// the row and the reason (missing column, a value that is not a finite number, time not increasing).
 SampledSignal read_signal_csv(const std::string& path, const std::string& time_column, const std::string& value_column);
+/// The same from a stream; `source` names it in errors.
+SampledSignal parse_signal_csv(std::istream& in, const std::string& source, const std::string& time_column,
+                               const std::string& value_column);
 
 struct SampledMetrics {
   double t_p_s = 0.0;
