@@ -9,6 +9,8 @@ endif()
 option(BUILD_TESTING "Build the doctest suite" ON)
 option(BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(CLUNK_WERROR "Treat warnings as errors" OFF)
+option(CLUNK_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CLUNK_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; implies CLUNK_SANITIZE)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(GSL REQUIRED)
@@ -26,6 +28,20 @@ function(clunk_warnings target)
   target_compile_options(${target} PRIVATE ${CLUNK_WARNINGS})
 endfunction()
 
+# Sanitizers for every target (doc/testing.md). -fno-sanitize-recover makes the first report fatal, so a
+# test with undefined behaviour fails instead of printing and passing.
+if(CLUNK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CLUNK_FUZZ=ON needs clang's libFuzzer, e.g. CXX=clang++-14 (package libclang-rt-14-dev)")
+  endif()
+  set(CLUNK_SANITIZE ON)
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage feedback in the library too
+endif()
+if(CLUNK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_subdirectory(lib)
 add_subdirectory(tools)
 
@@ -35,4 +51,7 @@ if(BUILD_TESTING)
 endif()
 if(BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(CLUNK_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -1,0 +1,30 @@
+// libFuzzer target: bytes -> parse_scene -> a short exact simulation. The run is capped so that every input
+// takes milliseconds: at most 0.05 s and about 30 periods of the fastest linearised mode of simulated time,
+// and at most 200 contact events. InputError and NumericalError (event storm, ill-conditioning, a
+// non-finite state) are expected outcomes; anything else is a finding.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+#include "clunk/errors.hpp"
+#include "clunk/scene/scene.hpp"
+#include "clunk/solver/simulate.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  try {
+    const clunk::Scene sc = clunk::parse_scene(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.toml");
+    clunk::Workspace ws(*sc.model);
+    double span = std::min(sc.t_end_s - sc.t_begin_s, 0.05);
+    if (ws.w0() > 0.0 && std::isfinite(ws.w0())) span = std::min(span, 200.0 / ws.w0());
+    clunk::SimulationOptions opt;
+    opt.t_begin_s = sc.t_begin_s;
+    opt.t_end_s = sc.t_begin_s + span;
+    opt.max_events = 200;
+    (void)clunk::simulate(sc.model, sc.excitation, sc.initial_state(), opt, &ws);
+  } catch (const clunk::InputError&) {
+  } catch (const clunk::NumericalError&) {
+  }
+  return 0;
+}
