@@ -1,7 +1,7 @@
 // libFuzzer target: bytes -> parse_scene -> a short exact simulation. The run is capped so that every input
-// takes milliseconds: at most 0.05 s and about 30 periods of the fastest linearised mode of simulated time,
-// and at most 200 contact events. InputError and NumericalError (event storm, ill-conditioning, a
-// non-finite state) are expected outcomes; anything else is a finding.
+// takes milliseconds: models of at most 16 inertias, at most 0.05 s and about 30 periods of the fastest
+// linearised mode of simulated time, at most 200 contact events. InputError and NumericalError (event
+// storm, ill-conditioning, a non-finite state) are expected outcomes; anything else is a finding.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -15,6 +15,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {
     const clunk::Scene sc = clunk::parse_scene(std::string_view(reinterpret_cast<const char*>(data), size), "fuzz.toml");
+    if (sc.model->n_inertias() > 16) return 0;  // each new contact state costs an O(n^3) decomposition
     clunk::Workspace ws(*sc.model);
     double span = std::min(sc.t_end_s - sc.t_begin_s, 0.05);
     if (ws.w0() > 0.0 && std::isfinite(ws.w0())) span = std::min(span, 200.0 / ws.w0());
