@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (build-asan, see scripts/asan-build.sh) and runs each for SECONDS (default 60)
+# from the seeds in fuzz/corpus/ and doc/scenes/. Fails on any finding: a crash, a sanitizer report, an
+# exception other than InputError/NumericalError, an input slower than 5 s, more than 2 GB. Findings go to
+# build-asan/fuzz-runs/TARGET/ (crash-*, timeout-*, oom-*, leak-*); doc/testing.md shows how to replay them.
+# Usage: scripts/fuzz.sh [SECONDS]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds=${1:-60}
+. scripts/asan-build.sh
+asan_configure
+cmake --build build-asan -j2 --target fuzz_scene fuzz_signal fuzz_simulate
+passed=0 failed=0
+for target in scene signal simulate; do
+  run=build-asan/fuzz-runs/$target
+  mkdir -p "$run/corpus"
+  case $target in
+    signal) seeds=(fuzz/corpus/signal) dict=() ;;
+    *) seeds=(fuzz/corpus/scene doc/scenes) dict=(-dict=fuzz/scene.dict) ;;
+  esac
+  # The first directory collects the inputs the run finds interesting; the seeds are only read.
+  if build-asan/fuzz/fuzz_$target -max_total_time="$seconds" -timeout=5 -rss_limit_mb=2048 -print_final_stats=1 \
+       -artifact_prefix="$run/" "${dict[@]}" "$run/corpus" "${seeds[@]}" >"$run/log" 2>&1; then
+    passed=$((passed + 1))
+    echo "ok   fuzz_$target: $(grep -o 'executed_units: [0-9]*' "$run/log" | grep -o '[0-9]*') inputs in $seconds s, no finding"
+  else
+    failed=$((failed + 1))
+    echo "FAIL fuzz_$target: finding in $run/ (log: $run/log)"
+    tail -n 40 "$run/log"
+  fi
+done
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ]
