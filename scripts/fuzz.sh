@@ -25,8 +25,11 @@ for target in scene signal simulate; do
     echo "ok   fuzz_$target: $(grep -o 'executed_units: [0-9]*' "$run/log" | grep -o '[0-9]*') inputs in $seconds s, no finding"
   else
     failed=$((failed + 1))
-    echo "FAIL fuzz_$target: finding in $run/ (log: $run/log)"
     tail -n 40 "$run/log"
+    for finding in "$run"/crash-* "$run"/timeout-* "$run"/oom-* "$run"/leak-*; do
+      if [ -e "$finding" ]; then echo "replay: build-asan/fuzz/fuzz_$target $finding"; fi
+    done
+    echo "FAIL fuzz_$target: finding in $run/ (log: $run/log)"
   fi
 done
 echo "$passed passed, $failed failed"
