@@ -3,7 +3,7 @@
 # from the seeds in fuzz/corpus/ and doc/scenes/. Fails on any finding: a crash, a sanitizer report, an
 # exception other than InputError/NumericalError, an input slower than 5 s, more than 2 GB. Findings go to
 # build-asan/fuzz-runs/TARGET/ (crash-*, timeout-*, oom-*, leak-*); doc/testing.md shows how to replay them.
-# Usage: scripts/fuzz.sh [SECONDS]
+# Usage: scripts/fuzz.sh [SECONDS]; CLUNK_FUZZ_TARGETS="scene signal" runs a subset.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
@@ -11,7 +11,7 @@ seconds=${1:-60}
 asan_configure
 cmake --build build-asan -j2 --target fuzz_scene fuzz_signal fuzz_simulate
 passed=0 failed=0
-for target in scene signal simulate; do
+for target in ${CLUNK_FUZZ_TARGETS:-scene signal simulate}; do
   run=build-asan/fuzz-runs/$target
   mkdir -p "$run/corpus"
   case $target in
