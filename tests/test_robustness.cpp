@@ -272,3 +272,38 @@ TEST_CASE("inertia and element names are restricted to what columns and paramete
   for (const char* good : {"k23", "_k", "gear-mesh_2", "K"}) CHECK(message(good).empty());
   CHECK(message(std::string(64, 'k')).empty());
 }
+
+TEST_CASE("the fuzzer's stalled and chattering scenes: they end, and agree with a tight located BDF") {
+  // In both, a branch of the driveline carries no load in the static state, so one clearance rests exactly on
+  // its boundary with zero force until the ramp starts at ta = 0.025 s and sets the branch moving at a higher
+  // order (w ~ -tau^3 or beyond). The exact contact loss is then at ta: clunk finds it at ta itself when a
+  // derivative up to order 2n+2 stands above rounding (stall scene), else when w passes its rounding scale
+  // (chatter scene: 15 us later, while the contact force is below k times that scale, ~1e-13 N m). The BDF's
+  // own noise puts that first loss anywhere (0.9 ms in the stall scene): it is compared from the second event.
+  struct Case {
+    const char* name;
+    double first_tolerance_s;
+  };
+  for (const Case& k : {Case{"stall-two-clearances.toml", 0.0}, Case{"chatter-k5-to-J2.toml", 2e-5}}) {
+    CAPTURE(k.name);
+    const Scene sc = load_scene(std::string(CLUNK_SOURCE_DIR) + "/fuzz/corpus/scene/" + k.name);
+    const Solution exact = simulate(sc.model, sc.excitation, sc.initial_state(), span(0.05));
+    REQUIRE(exact.events().size() > 10);
+    CHECK(exact.events()[0].t_s >= 0.025);
+    CHECK(exact.events()[0].t_s <= 0.025 + k.first_tolerance_s);
+    CHECK(exact.events()[0].to == 0);
+    BdfOptions b;
+    b.rtol = 1e-11;
+    b.atol = 1e-14;
+    b.hmax_s = 1e-4;
+    b.events = BdfEvents::located;
+    const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), 0.0, 0.05, b);
+    REQUIRE(bd.events().size() == exact.events().size());
+    CHECK(bd.events()[0].element == exact.events()[0].element);
+    const std::vector<Event> ex_rest(exact.events().begin() + 1, exact.events().end());
+    const std::vector<Event> bd_rest(bd.events().begin() + 1, bd.events().end());
+    const EventComparison c = compare_events(ex_rest, bd_rest);
+    CHECK(c.same_sequence());
+    CHECK(c.max_time_error_s < 1e-6);
+  }
+}

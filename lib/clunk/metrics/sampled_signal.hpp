@@ -12,6 +12,7 @@
 // by the rise time to the threshold.
 #pragma once
 
+#include <iosfwd>
 #include <string>
 #include <string_view>
 #include <vector>

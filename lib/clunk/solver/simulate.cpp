@@ -85,21 +85,39 @@ double rounding_scale(const Eigen::RowVectorXcd& p, const Eigen::VectorXcd& v) {
 // construction, so only its direction counts (no ping-pong). A witness that holds on its boundary (heading
 // in, or resting with every derivative zero) is shifted by its rounding scale for this segment.
 // `rate` bounds |lambda| of the configuration: a derivative's rounding is at most rate times its value's.
-StartClass classify_start(Witness& w, const Sample& s, double tol, double rate, bool on_boundary) {
+// Derivatives beyond the second come from SpectralPropagator::next_derivative, up to `max_order`, so that a
+// witness at rest on its boundary whose motion starts at a higher order (an unloaded branch set moving by a
+// ramp through springs and dampers: w ~ tau^3, tau^5, ...) is decided at once, not when it has drifted past
+// its rounding scale.
+StartClass classify_start(Witness& w, const Sample& s, const SpectralPropagator& prop, double tol, bool on_boundary,
+                          int max_order) {
+  const double rate = prop.max_rate();
   const double w0 = EventLocator::value(w, s);
   const double d0 = EventLocator::rate(w, s);
   const double d2 = EventLocator::curvature(w, s);
   const double r0 = 64.0 * std::numeric_limits<double>::epsilon() * std::abs(w.kappa) + rounding_scale(w.p, s.c);
   const double r1 = rounding_scale(w.p, s.cdot) + rate * r0;
-  const double r2 = rounding_scale(w.p, s.cddot) + rate * r1;
+  double rk = rounding_scale(w.p, s.cddot) + rate * r1;
   const double zero = tol * std::abs(d0) + tol * tol * std::abs(d2) + r0;
   if (!on_boundary) {
     if (w0 > zero) return StartClass::safe;
     if (w0 < -zero) return StartClass::immediate;
   }
   double dir = 0.0;
-  if (std::abs(d0) > r1 && std::abs(d0) > tol * std::abs(d2)) dir = d0;
-  else if (std::abs(d2) > r2) dir = d2;
+  if (std::abs(d0) > r1 && std::abs(d0) > tol * std::abs(d2)) {
+    dir = d0;
+  } else if (std::abs(d2) > rk) {
+    dir = d2;
+  } else {
+    Eigen::VectorXcd ck = s.cddot, next;
+    for (int k = 3; k <= max_order && dir == 0.0; ++k) {
+      prop.next_derivative(ck, next);
+      ck.swap(next);
+      const double dk = w.sigma * real_dot(w.p, ck);
+      rk = rounding_scale(w.p, ck) + rate * rk;
+      if (std::abs(dk) > rk) dir = dk;
+    }
+  }
   if (dir < 0.0) return StartClass::immediate;
   w.kappa += r0 + std::max(0.0, -w0);
   return StartClass::clamped;
@@ -202,7 +220,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       bool any = false;
       Configuration next = config;
       for (std::size_t i = 0; i < wits.size(); ++i) {
-        start[i] = classify_start(wits[i], s0, tol, p.max_rate(), on_boundary(wits[i]));
+        start[i] = classify_start(wits[i], s0, p, tol, on_boundary(wits[i]), 2 * n + 2);
         if (start[i] != StartClass::immediate) continue;
         const int e = wits[i].element;
         if (next.state[static_cast<std::size_t>(e)] != config.state[static_cast<std::size_t>(e)]) continue;

@@ -284,6 +284,20 @@ void SpectralPropagator::second_derivative(const ModalCoeffs& k, const Eigen::Ve
   }
 }
 
+void SpectralPropagator::next_derivative(const Eigen::VectorXcd& ck, Eigen::VectorXcd& ck1) const {
+  const int m = mr_ + ms_;
+  ck1.resize(n_);
+  for (int j = m; j < n_; ++j) ck1(j) = lambda_(j - m) * ck(j);
+  for (int j = mr_; j < m; ++j) ck1(j) = 0.0;
+  for (int i = 0; i < mr_; ++i) {
+    cd v = 0.0;
+    for (int j = 0; j < ms_; ++j) v += N_(i, j) * ck(mr_ + j);
+    for (int q = 0; q < n_ - m; ++q)
+      if (coupled_(q)) v += K_(i, q) * ck(m + q);
+    ck1(i) = v;
+  }
+}
+
 double SpectralPropagator::oscillatory_rate(int n) const {
   std::vector<double> rates;
   for (int q = 0; q < n_modal(); ++q)

@@ -74,6 +74,10 @@ class SpectralPropagator {
   void derivative(const ModalCoeffs& k, double tau_s, const Eigen::VectorXcd& c, Eigen::VectorXcd& cdot) const;
   /// c''(tau) from c'(tau).
   void second_derivative(const ModalCoeffs& k, const Eigen::VectorXcd& cdot, Eigen::VectorXcd& cddot) const;
+  /// c^(k+1) from c^(k) for k >= 2, where the affine input has dropped out: modal coordinates lambda c,
+  /// free-free velocities 0, rigid displacements N c_s + K c_modal. Gives every higher derivative of a
+  /// witness at a point (the boundary rule of simulate.hpp).
+  void next_derivative(const Eigen::VectorXcd& ck, Eigen::VectorXcd& ck1) const;
   /// |lambda| of the n-th slowest oscillatory mode (a conjugate pair counts once), n >= 1; the largest
   /// |lambda| if there are fewer.
   double oscillatory_rate(int n) const;
