@@ -8,6 +8,7 @@
 #include <limits>
 #include <mutex>
 #include <thread>
+#include <utility>
 
 #include "clunk/errors.hpp"
 
@@ -68,14 +69,22 @@ MapCase run_case(const Scene& scene, const MapGrid& grid, std::size_t index, con
   const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), opt.simulation, &ws);
   c.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   c.events = sol.events().size();
-  c.impacts = analyse_impacts(sol, opt.impacts);
-  for (const Impact& im : c.impacts.impacts)
-    if (!im.label.empty())
-      c.metrics[im.label] = impact_metrics(sol, im, contact_end(sol, im, opt.impacts.element), opt.metrics);
+  CaseAnalysis a = analyse_case(sol, opt.impacts, opt.metrics);
+  c.impacts = std::move(a.impacts);
+  c.metrics = std::move(a.metrics);
   return c;
 }
 
 }  // namespace
+
+CaseAnalysis analyse_case(const Solution& sol, const ImpactOptions& impacts, const MetricOptions& metrics) {
+  CaseAnalysis a;
+  a.impacts = analyse_impacts(sol, impacts);
+  for (const Impact& im : a.impacts.impacts)
+    if (!im.label.empty())
+      a.metrics[im.label] = impact_metrics(sol, im, contact_end(sol, im, impacts.element), metrics);
+  return a;
+}
 
 MapResult run_map(const Scene& scene, const MapGrid& grid, const MapOptions& opt) {
   grid.validate(scene.source);

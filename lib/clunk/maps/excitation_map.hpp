@@ -66,6 +66,14 @@ struct MapResult {
   std::vector<double> normalised(const std::string& point, const std::string& metric) const;
 };
 
+/// The per-case analysis shared by the map and the sweeps (lib/clunk/sweeps): impacts of the element
+/// classified (Q1) and Q2-Q7, Q7* at each labelled point d, e, g, h present.
+struct CaseAnalysis {
+  ImpactAnalysis impacts;
+  std::map<std::string, ImpactMetrics> metrics;  ///< by label
+};
+CaseAnalysis analyse_case(const Solution& sol, const ImpactOptions& impacts, const MetricOptions& metrics);
+
 /// Runs the map on a ramp scene. Throws InputError for a bad grid or a scene without a ramp.
 MapResult run_map(const Scene& scene, const MapGrid& grid, const MapOptions& options);
 
