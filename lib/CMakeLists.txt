@@ -23,6 +23,10 @@ add_library(clunk
   clunk/metrics/impulse_metrics.cpp
   clunk/metrics/sampled_signal.cpp
   clunk/maps/excitation_map.cpp
+  clunk/sweeps/design.cpp
+  clunk/sweeps/sweep.cpp
+  clunk/sweeps/table.cpp
+  clunk/sweeps/hdf5_table.cpp
   clunk/studies/convergence.cpp
   clunk/studies/stability.cpp
   clunk/studies/controlled_impact.cpp
@@ -31,5 +35,15 @@ add_library(clunk::clunk ALIAS clunk)
 target_include_directories(clunk PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_compile_features(clunk PUBLIC cxx_std_20)
 find_package(Threads REQUIRED)
-target_link_libraries(clunk PUBLIC Eigen3::Eigen GSL::gsl Threads::Threads PRIVATE tomlplusplus::tomlplusplus)
+target_link_libraries(clunk PUBLIC Eigen3::Eigen GSL::gsl Threads::Threads PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 clunk_warnings(clunk)
+# HDF5 (C API) for sweep tables, when installed (Debian: libhdf5-dev).
+enable_language(C)  # FindHDF5 test-compiles a C file
+find_package(HDF5 COMPONENTS C)
+if(HDF5_FOUND)
+  target_compile_definitions(clunk PRIVATE CLUNK_HAVE_HDF5 ${HDF5_DEFINITIONS})
+  target_include_directories(clunk SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(clunk PRIVATE ${HDF5_LIBRARIES})
+else()
+  message(STATUS "HDF5 not found: clunk sweep writes CSV and JSON lines only")
+endif()

@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages clunk needs (as root), skipping apt entirely when all are present.
 set -euo pipefail
 pkgs=(cmake g++ make libeigen3-dev libgsl-dev doctest-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
-      libbenchmark-dev gnuplot-nox)
+      libbenchmark-dev gnuplot-nox libhdf5-dev)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

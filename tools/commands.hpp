@@ -25,6 +25,7 @@ Command register_controlled(CLI::App& app);
 Command register_phase(CLI::App& app);
 Command register_signal(CLI::App& app);
 Command register_paper(CLI::App& app);
+Command register_sweep(CLI::App& app);
 
 /// The scene at `path`, or the embedded paper scene when `path` is empty.
 Scene load_scene_or_default(const std::string& path);

@@ -1,0 +1,231 @@
+// Running a sweep: one exact simulation and its metrics per case, on threads, rows by case index.
+#include "clunk/sweeps/sweep.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <mutex>
+#include <numbers>
+#include <thread>
+
+#include "clunk/errors.hpp"
+#include "clunk/maps/excitation_map.hpp"
+#include "clunk/metrics/signals.hpp"
+#include "clunk/scene/parameters.hpp"
+#include "clunk/solver/simulate.hpp"
+
+namespace clunk {
+namespace {
+
+const char* const kTextColumns[] = {"error", "Q1", "peak_alpha_body", "termination"};
+const char* const kIntegerColumns[] = {"case",     "events",         "primaries",   "secondaries",
+                                       "single_sided", "segments",   "configurations", "evaluations",
+                                       "root_iterations", "scan_intervals"};
+
+// Metric columns at a point: name stem and unit suffix.
+struct MetricColumn {
+  const char* metric;  // as metric_value() names it
+  const char* stem;
+  const char* unit;
+};
+const MetricColumn kMetricColumns[] = {{"Q2", "Q2", "J"},         {"Q3", "Q3", "rad_s2"},     {"Q4", "Q4", "rad_s"},
+                                       {"Q5", "Q5", "N_m"},       {"Q6", "Q6", "rad_s2"},     {"Q7", "Q7", "rad2_s4"},
+                                       {"Q7*", "Q7star", "rad_s2"}};
+
+// The largest |theta_ddot| of any body over the run, and that body: on every segment, the ends and the
+// interior extrema (sign changes of the exact jerk on a scan at 1/32 of the fastest period, Brent-refined).
+std::pair<double, int> peak_alpha(const Solution& sol) {
+  double best = 0.0;
+  int body = 0;
+  const int n = sol.model().n_inertias();
+  for (std::size_t seg = 0; seg < sol.segments().size(); ++seg) {
+    const Segment& sg = sol.segments()[seg];
+    const double a = sg.t_begin_s, b = sg.t_end_s;
+    const double rate = sg.propagator->max_rate();
+    const double h = rate > 0.0 ? (2.0 * std::numbers::pi / rate) / 32.0 : b - a;
+    for (int i = 0; i < n; ++i) {
+      const Quantity q{Quantity::Kind::alpha, i};
+      const SegmentScalar value(sol, q, seg, false), jerk(sol, q, seg, true);
+      const auto consider = [&](double t) {
+        const double v = std::abs(value(t));
+        if (v > best) best = v, body = i;
+      };
+      consider(a);
+      consider(b);
+      if (!(b > a) || !(h > 0.0)) continue;
+      double ta = a, ja = jerk(ta);
+      while (ta < b) {
+        const double tb = std::min(ta + h, b);
+        const double jb = jerk(tb);
+        if ((ja < 0.0 && jb > 0.0) || (ja > 0.0 && jb < 0.0)) consider(brent_root([&](double t) { return jerk(t); }, ta, tb));
+        ta = tb;
+        ja = jb;
+      }
+    }
+  }
+  return {best, body};
+}
+
+struct Layout {
+  std::size_t params, error, first_output;
+};
+Layout layout(const Design& d) { return {1, 1 + d.paths.size(), 2 + d.paths.size()}; }
+
+int metrics_element(const Scene& scene) {
+  const Model& m = *scene.model;
+  if (m.clearance_elements().empty()) throw InputError(scene.source, "element", "the scene has no clearance element");
+  return scene.metrics.element.value_or(m.clearance_elements().front());
+}
+
+}  // namespace
+
+ColumnType column_type(const std::string& name) {
+  for (const char* c : kTextColumns)
+    if (name == c) return ColumnType::text;
+  for (const char* c : kIntegerColumns)
+    if (name == c) return ColumnType::integer;
+  return ColumnType::real;
+}
+
+std::vector<Column> sweep_columns(const Design& design) {
+  std::vector<std::string> names{"case"};
+  for (const std::string& p : design.paths) names.push_back(p);
+  for (const char* c : {"error", "events", "Q1", "primaries", "secondaries", "single_sided"}) names.emplace_back(c);
+  for (const char* p : kMapPoints) names.push_back(std::string("t_") + p + "_s");
+  for (const char* p : kMapPoints)
+    for (const MetricColumn& m : kMetricColumns) names.push_back(std::string(m.stem) + "_" + p + "_" + m.unit);
+  for (const char* c : {"peak_alpha_rad_s2", "peak_alpha_body", "dissipated_J", "termination", "segments",
+                        "configurations", "evaluations", "root_iterations", "scan_intervals", "max_condition"})
+    names.emplace_back(c);
+  std::vector<Column> cols;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    cols.push_back({names[i], i >= 1 && i <= design.paths.size() ? ColumnType::real : column_type(names[i])});
+  return cols;
+}
+
+Row run_sweep_case(const Scene& scene, const Design& design, std::size_t index) {
+  const Layout L = layout(design);
+  const std::size_t ncols = sweep_columns(design).size();
+  Row row(ncols);
+  row[0] = static_cast<std::int64_t>(index);
+  std::vector<std::pair<std::string, double>> assignments;
+  for (std::size_t p = 0; p < design.paths.size(); ++p) {
+    row[L.params + p] = design.cases[index][p];
+    assignments.emplace_back(design.paths[p], design.cases[index][p]);
+  }
+  try {
+    const int element = metrics_element(scene);
+    const Scene sc = with_parameters(scene, assignments);
+    SimulationOptions so;
+    so.t_begin_s = sc.t_begin_s;
+    so.t_end_s = sc.t_end_s;
+    const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), so);
+    ImpactOptions io;
+    io.element = element;
+    io.min_depth_fraction = sc.metrics.min_depth_fraction;
+    const Element& el = sc.model->element(element);
+    MetricOptions mo;
+    mo.element = element;
+    mo.body = sc.metrics.body.value_or(el.b == kGround ? el.a : el.b);
+    mo.window = {sc.metrics.tw1_s, sc.metrics.tw2_s};
+    const CaseAnalysis a = analyse_case(sol, io, mo);
+    const EnergyBalance eb = energy_balance(sol);
+    const auto [peak, body] = peak_alpha(sol);
+
+    std::size_t c = L.first_output;
+    row[c++] = static_cast<std::int64_t>(sol.events().size());
+    row[c++] = a.impacts.Q1;
+    row[c++] = static_cast<std::int64_t>(a.impacts.primaries);
+    row[c++] = static_cast<std::int64_t>(a.impacts.secondaries);
+    row[c++] = static_cast<std::int64_t>(a.impacts.single_sided);
+    for (const char* p : kMapPoints) {
+      const Impact* im = a.impacts.at(p);
+      if (im) row[c] = im->t_s;
+      ++c;
+    }
+    for (const char* p : kMapPoints) {
+      const auto it = a.metrics.find(p);
+      for (const MetricColumn& m : kMetricColumns) {
+        if (it != a.metrics.end()) row[c] = metric_value(it->second, m.metric);
+        ++c;
+      }
+    }
+    row[c++] = peak;
+    row[c++] = sc.model->inertias()[static_cast<std::size_t>(body)].name;
+    row[c++] = eb.dissipated_J;
+    const SolverSummary& s = sol.summary();
+    row[c++] = s.termination;
+    for (std::size_t v : {s.segments, s.configurations, s.evaluations, s.root_iterations, s.scan_intervals})
+      row[c++] = static_cast<std::int64_t>(v);
+    row[c++] = s.max_condition;
+  } catch (const std::exception& e) {
+    for (std::size_t c = L.first_output; c < ncols; ++c) row[c] = std::monostate{};
+    row[L.error] = std::string(e.what());
+  }
+  return row;
+}
+
+SweepTable run_sweep(const Scene& scene, const Design& design, const SweepOptions& opt) {
+  validate_design(scene, design, "design");
+  (void)metrics_element(scene);
+  if (opt.threads < 1) throw InputError("options", "threads", "must be >= 1");
+  if (opt.shard.count == 0 || opt.shard.index >= opt.shard.count) throw InputError("options", "shard", "needs 0 <= i < N");
+  SweepTable out;
+  out.columns = sweep_columns(design);
+  std::vector<std::size_t> todo;  // the shard's cases not done yet, ascending
+  std::size_t total = 0;
+  for (std::size_t i = opt.shard.index; i < design.size(); i += opt.shard.count) {
+    ++total;
+    if (!opt.done.count(i)) todo.push_back(i);
+  }
+  if (opt.max_new_cases > 0 && todo.size() > opt.max_new_cases) todo.resize(opt.max_new_cases);
+  std::vector<Row> computed(todo.size());
+  std::vector<char> have(todo.size(), 0);
+  std::size_t done_count = 0;
+  for (const auto& [i, r] : opt.done)
+    if (opt.shard.contains(i) && i < design.size()) ++done_count;
+  std::atomic<std::size_t> next{0};
+  std::mutex lock;
+  std::exception_ptr failure;
+  const auto worker = [&] {
+    while (true) {
+      const std::size_t k = next.fetch_add(1);
+      if (k >= todo.size()) return;
+      Row r = run_sweep_case(scene, design, todo[k]);
+      std::lock_guard<std::mutex> g(lock);
+      if (failure) return;
+      try {
+        if (opt.on_row) opt.on_row(todo[k], r);
+        ++done_count;
+        if (opt.progress) opt.progress(done_count, total);
+      } catch (...) {  // the caller's callback failed (e.g. writing the journal): stop the sweep
+        failure = std::current_exception();
+        next = todo.size();
+        return;
+      }
+      computed[k] = std::move(r);
+      have[k] = 1;
+    }
+  };
+  if (opt.progress) opt.progress(done_count, total);
+  const int nt = std::max(1, std::min<int>(opt.threads, static_cast<int>(std::min<std::size_t>(todo.size(), 1024))));
+  if (nt <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < nt; ++t) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+  }
+  if (failure) std::rethrow_exception(failure);
+  // Rows in case order: the reused ones and the computed ones.
+  std::size_t k = 0;
+  for (std::size_t i = opt.shard.index; i < design.size(); i += opt.shard.count) {
+    const auto d = opt.done.find(i);
+    if (d != opt.done.end()) out.rows.push_back(d->second);
+    else if (k < todo.size() && todo[k] == i && have[k]) out.rows.push_back(std::move(computed[k++]));
+  }
+  return out;
+}
+
+}  // namespace clunk

@@ -1,0 +1,146 @@
+// Parameter sweeps (issue 9 item 3): a design of cases over scene parameter paths, each case simulated
+// exactly and reduced to one row of a tidy table (doc/sweeps.md).
+//
+// A design is a list of parameter paths (lib/clunk/scene/parameters.hpp) and, per case, one value for each.
+// Designs come from a full grid (first axis slowest), seeded uniform random or Latin hypercube samples, or
+// a CSV of cases. run_sweep simulates the cases on threads; every case has its own workspace, so each row
+// depends only on the scene and its parameter values, never on the thread count or the order of work. A
+// case that fails (parameters the scene refuses in combination, numerical trouble) has its message in the
+// `error` column and empty metrics; the sweep goes on.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "clunk/scene/scene.hpp"
+
+namespace clunk {
+
+struct Design {
+  std::vector<std::string> paths;          ///< parameter columns, in order
+  std::vector<std::vector<double>> cases;  ///< cases[i][p]: value of paths[p] in case i
+  std::size_t size() const { return cases.size(); }
+};
+
+/// One grid axis: `PATH=a:b:n` (n >= 1 values evenly from a to b, a and b included) or `PATH=v1,v2,...`.
+struct GridAxis {
+  std::string path;
+  std::vector<double> values;
+};
+/// A sampling range `PATH=a:b` (a < b).
+struct SampleRange {
+  std::string path;
+  double lo = 0.0, hi = 0.0;
+};
+
+/// Parsers of the command-line specs; InputError(flag, spec, reason) for a malformed one.
+GridAxis parse_grid_axis(std::string_view spec, const std::string& flag);
+SampleRange parse_sample_range(std::string_view spec, const std::string& flag);
+
+/// The full grid, row-major: the first axis varies slowest. InputError for no axis or a repeated path.
+Design grid_design(const std::vector<GridAxis>& axes);
+/// `samples` uniform random cases in the ranges, from std::mt19937_64(seed) (algorithm in doc/sweeps.md).
+Design random_design(const std::vector<SampleRange>& ranges, std::size_t samples, std::uint64_t seed);
+/// A Latin hypercube of `samples` cases in the ranges, from std::mt19937_64(seed) (doc/sweeps.md).
+Design lhs_design(const std::vector<SampleRange>& ranges, std::size_t samples, std::uint64_t seed);
+/// A CSV of cases: a header of parameter paths, then one line of numbers per case.
+Design parse_design_csv(std::string_view text, const std::string& source);
+Design load_design_csv(const std::string& path);
+
+/// Checks a design against a scene: every path exists and every value, assigned alone, is one the scene
+/// accepts (a negative clearance is refused here, before anything runs). InputError naming `source`.
+void validate_design(const Scene& scene, const Design& design, const std::string& source);
+
+/// Shard `index` of `count` (0 <= index < count) takes cases index, index + count, index + 2 count, ...
+struct Shard {
+  std::size_t index = 0, count = 1;
+  bool contains(std::size_t case_index) const { return case_index % count == index; }
+};
+/// "i/N"; InputError(flag, spec, reason) unless 0 <= i < N.
+Shard parse_shard(std::string_view spec, const std::string& flag);
+
+// ---- the table ----
+
+enum class ColumnType { integer, real, text };
+struct Column {
+  std::string name;
+  ColumnType type;
+};
+/// A cell: missing, integer, real or text. A non-finite real is written as missing in every format.
+using Cell = std::variant<std::monostate, std::int64_t, double, std::string>;  ///< monostate: missing
+using Row = std::vector<Cell>;
+
+struct SweepTable {
+  std::vector<Column> columns;
+  std::vector<Row> rows;  ///< ascending by the `case` column (column 0)
+};
+
+/// The type of a column from its name (parameter paths and metric columns are real).
+ColumnType column_type(const std::string& name);
+/// Columns of a sweep's table: case, the parameter paths, error, then the outputs (doc/sweeps.md).
+std::vector<Column> sweep_columns(const Design& design);
+
+/// The row of case `index`: never throws for trouble in the case (it goes into the error column).
+Row run_sweep_case(const Scene& scene, const Design& design, std::size_t index);
+
+struct SweepOptions {
+  int threads = 1;
+  Shard shard;
+  /// Rows already computed (a resumed sweep), by case index: used as they are, not recomputed.
+  std::map<std::size_t, Row> done;
+  /// Called for each newly computed row, one call at a time (under a lock), in completion order.
+  std::function<void(std::size_t index, const Row& row)> on_row;
+  /// Called after each case (computed or reused) with the count done and the shard's total, under the lock.
+  std::function<void(std::size_t done, std::size_t total)> progress;
+  /// Compute at most this many new cases, then stop (0: no limit); the table then holds fewer rows than
+  /// shard_size() and the sweep is resumed by passing its rows as `done`.
+  std::size_t max_new_cases = 0;
+};
+
+/// Cases of an n-case design in the shard.
+std::size_t shard_size(std::size_t n, const Shard& shard);
+
+/// Runs the shard's cases of the design (validated first: InputError as validate_design, source "design").
+SweepTable run_sweep(const Scene& scene, const Design& design, const SweepOptions& options);
+
+// ---- formats ----
+
+/// CSV: header, then one line per row; reals with 17 significant digits (NaN empty), text quoted when
+/// it holds a comma, quote or line break (RFC 4180).
+std::string table_csv_header(const std::vector<Column>& columns);
+std::string table_csv_row(const std::vector<Column>& columns, const Row& row);
+/// JSON lines: one object per row, keys in column order, missing values null.
+std::string table_jsonl_row(const std::vector<Column>& columns, const Row& row);
+/// The whole table in a format ("csv", "jsonl" or "hdf5": an HDF5 file image, one dataset per column,
+/// where HDF5 support is built; see doc/sweeps.md). InputError for an unknown format.
+std::string format_table(const SweepTable& table, const std::string& format);
+/// "csv", "jsonl" or "hdf5" from a file name (.csv, .jsonl/.ndjson, .h5/.hdf5), or "" if none fits.
+std::string format_from_extension(const std::string& path);
+/// Whether this build writes HDF5.
+bool have_hdf5();
+
+/// Reads a table written by format_table (csv or jsonl; hdf5 where built). InputError naming `source`.
+SweepTable parse_table(std::string_view bytes, const std::string& format, const std::string& source);
+/// Joins shard tables: same columns, no case twice, and together cases 0 .. n-1 with none missing.
+SweepTable merge_tables(const std::vector<SweepTable>& shards, const std::vector<std::string>& sources);
+
+// ---- resume journal ----
+
+/// A fingerprint of (scene values, design, shard) that a journal must match to be resumed.
+std::string sweep_fingerprint(const Scene& scene, const Design& design, const Shard& shard);
+/// First line of a journal.
+std::string journal_header(const std::string& fingerprint);
+/// One journal line: {"case": i, "row": [...]} and '\n'.
+std::string journal_line(std::size_t index, const Row& row);
+/// Reads a journal: the rows of complete lines (a torn last line is ignored; *valid_bytes is the length
+/// of the complete part). InputError naming `source` if the header's fingerprint differs or a line is bad.
+std::map<std::size_t, Row> parse_journal(std::string_view text, const std::vector<Column>& columns,
+                                         const std::string& fingerprint, const std::string& source,
+                                         std::size_t* valid_bytes = nullptr);
+
+}  // namespace clunk
