@@ -10,6 +10,7 @@ add_executable(clunk_tests
   test_paper_scene.cpp
   test_scene.cpp
   test_parameters.cpp
+  test_sweep.cpp
   test_metrics.cpp
   test_bdf.cpp
   test_stability.cpp

@@ -1,6 +1,8 @@
 // Sweep designs: grid, random, Latin hypercube, CSV of cases; shards.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <set>
@@ -75,10 +77,17 @@ GridAxis parse_grid_axis(std::string_view spec, const std::string& flag) {
     if (!(n >= 1.0 && n == std::floor(n) && n <= 1e9)) throw InputError(flag, path + " (n)", "must be a whole number >= 1");
     const auto count = static_cast<std::size_t>(n);
     if (count == 1 && a != b) throw InputError(flag, path + " (n)", "one value needs a == b");
-    for (std::size_t i = 0; i < count; ++i)
-      axis.values.push_back(count == 1 ? a
-                                        : (a * static_cast<double>(count - 1 - i) + b * static_cast<double>(i)) /
-                                              static_cast<double>(count - 1));
+    // Interior points rounded to 15 significant digits, so that 0.0004:0.0012:3 gives 0.0008 as typed.
+    for (std::size_t i = 0; i < count; ++i) {
+      if (i == 0 || i + 1 == count) {
+        axis.values.push_back(i == 0 ? a : b);
+        continue;
+      }
+      const double v = a + (b - a) * static_cast<double>(i) / static_cast<double>(count - 1);
+      char buf[40];
+      std::snprintf(buf, sizeof buf, "%.15g", v);
+      axis.values.push_back(std::strtod(buf, nullptr));
+    }
   } else {
     for (std::string_view item : split(rest, ','))
       axis.values.push_back(number_or_throw(item, flag, path));

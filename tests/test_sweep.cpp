@@ -1,0 +1,256 @@
+// clunk sweep (lib/clunk/sweeps): designs, per-case rows against independent single runs, determinism over
+// threads, shards merged, resume after an interruption, table formats read back, bad input.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+#include <set>
+
+#include "clunk/errors.hpp"
+#include "clunk/metrics/impacts.hpp"
+#include "clunk/metrics/impulse_metrics.hpp"
+#include "clunk/scene/parameters.hpp"
+#include "clunk/sweeps/hdf5_table.hpp"
+#include "clunk/sweeps/sweep.hpp"
+#include "helpers.hpp"
+
+using namespace clunk;
+
+namespace {
+
+// The paper scene over 0.2 s (the first primary impacts d, e, g, h all happen before 0.15 s).
+Scene short_scene() { return with_parameters(paper_scene(), {{"time.t_end", 0.2}}); }
+
+std::size_t col(const SweepTable& t, const std::string& name) {
+  for (std::size_t i = 0; i < t.columns.size(); ++i)
+    if (t.columns[i].name == name) return i;
+  FAIL("no column " << name);
+  return 0;
+}
+
+double real(const Cell& c) { return std::holds_alternative<double>(c) ? std::get<double>(c) : std::nan(""); }
+
+Design clearance_design() {
+  return grid_design({parse_grid_axis("element.k23.clearance=0.0004:0.0012:5", "--grid")});
+}
+
+}  // namespace
+
+TEST_CASE("sweep: grid axes, grid order and case values") {
+  const GridAxis a = parse_grid_axis("element.k23.clearance=0.0004:0.0012:3", "--grid");
+  CHECK(a.path == "element.k23.clearance");
+  CHECK(a.values == std::vector<double>{0.0004, 0.0008, 0.0012});
+  const GridAxis b = parse_grid_axis("excitation.0.Tm=40,60", "--grid");
+  CHECK(b.values == std::vector<double>{40.0, 60.0});
+  const Design d = grid_design({a, b});
+  REQUIRE(d.size() == 6);
+  CHECK(d.paths == std::vector<std::string>{"element.k23.clearance", "excitation.0.Tm"});
+  CHECK(d.cases[0] == std::vector<double>{0.0004, 40.0});  // the first axis varies slowest
+  CHECK(d.cases[1] == std::vector<double>{0.0004, 60.0});
+  CHECK(d.cases[5] == std::vector<double>{0.0012, 60.0});
+}
+
+TEST_CASE("sweep: Latin hypercube has one sample per stratum in every dimension; reproducible") {
+  const std::vector<SampleRange> r{parse_sample_range("element.k23.clearance=0.0004:0.0012", "--lhs"),
+                                   parse_sample_range("excitation.0.Tm=40:120", "--lhs")};
+  const std::size_t n = 50;
+  const Design d = lhs_design(r, n, 7);
+  REQUIRE(d.size() == n);
+  for (std::size_t p = 0; p < 2; ++p) {
+    std::set<long> strata;
+    for (const auto& c : d.cases) {
+      const double u = (c[p] - r[p].lo) / (r[p].hi - r[p].lo);
+      CHECK(u >= 0.0);
+      CHECK(u < 1.0);
+      strata.insert(static_cast<long>(std::floor(u * static_cast<double>(n))));
+    }
+    CHECK(strata.size() == n);
+  }
+  CHECK(lhs_design(r, n, 7).cases == d.cases);
+  CHECK(lhs_design(r, n, 8).cases != d.cases);
+  const Design u = random_design(r, 20, 7);
+  for (const auto& c : u.cases) {
+    CHECK(c[0] >= 0.0004);
+    CHECK(c[0] < 0.0012);
+  }
+}
+
+TEST_CASE("sweep: the first case of LHS seed 1 is the documented value (std::mt19937_64, own uniforms)") {
+  // doc/sweeps.md: permutation by Fisher-Yates with rejection, then u = (x >> 11) 2^-53 per sample.
+  std::mt19937_64 g(1);
+  const std::uint64_t m = 2;
+  const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % m;
+  std::uint64_t x;
+  do x = g(); while (x >= limit);
+  std::vector<std::size_t> perm{0, 1};
+  std::swap(perm[1], perm[x % m]);
+  const double u0 = static_cast<double>(g() >> 11) * 0x1.0p-53;
+  const Design d = lhs_design({{"metrics.tw1", 0.0, 1.0}}, 2, 1);
+  CHECK(d.cases[0][0] == (static_cast<double>(perm[0]) + u0) / 2.0);
+}
+
+TEST_CASE("sweep over element.k23.clearance equals with_parameters + simulate case by case") {
+  const Scene sc = short_scene();
+  const Design d = clearance_design();
+  const SweepTable t = run_sweep(sc, d, {});
+  REQUIRE(t.rows.size() == d.size());
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    const Row& r = t.rows[i];
+    CAPTURE(i);
+    CHECK(std::get<std::int64_t>(r[0]) == static_cast<std::int64_t>(i));
+    CHECK(std::holds_alternative<std::monostate>(r[col(t, "error")]));
+    const Scene one = with_parameters(sc, {{"element.k23.clearance", d.cases[i][0]}});
+    const Solution sol = test::run_scene(one);
+    CHECK(std::get<std::int64_t>(r[col(t, "events")]) == static_cast<std::int64_t>(sol.events().size()));
+    ImpactOptions io;
+    io.element = 1;
+    const ImpactAnalysis a = analyse_impacts(sol, io);
+    CHECK(std::get<std::string>(r[col(t, "Q1")]) == a.Q1);
+    REQUIRE(a.d);
+    const Impact& d_im = a.impacts[*a.d];
+    CHECK(real(r[col(t, "t_d_s")]) == d_im.t_s);
+    MetricOptions mo;  // element k23, body J3, tw1 = tw2 = 2 ms: the scene's defaults
+    const ImpactMetrics m = impact_metrics(sol, d_im, contact_end(sol, d_im, 1), mo);
+    CHECK(real(r[col(t, "Q4_d_rad_s")]) == m.Q4);
+    CHECK(real(r[col(t, "Q7star_d_rad_s2")]) == m.Q7star);
+    CHECK(real(r[col(t, "dissipated_J")]) == energy_balance(sol).dissipated_J);
+    CHECK(std::get<std::int64_t>(r[col(t, "segments")]) == static_cast<std::int64_t>(sol.summary().segments));
+    // Peak |theta_ddot| of any body: no sample of the solution exceeds it, and a dense sampling gets close.
+    double sampled = 0.0;
+    for (int k = 0; k <= 20000; ++k) {
+      const State s = sol.state(sol.t_begin() + (sol.t_end() - sol.t_begin()) * k / 20000.0);
+      sampled = std::max(sampled, s.alpha_rad_s2.cwiseAbs().maxCoeff());
+    }
+    const double peak = real(r[col(t, "peak_alpha_rad_s2")]);
+    CHECK(peak >= sampled * (1 - 1e-12));
+    CHECK(peak <= sampled * 1.05);
+  }
+  // a larger clearance: more rattling (events), as in the paper's Fig. 6
+  CHECK(std::get<std::int64_t>(t.rows[4][col(t, "events")]) > std::get<std::int64_t>(t.rows[0][col(t, "events")]));
+}
+
+TEST_CASE("sweep: same bytes for any thread count; shards merged equal one run") {
+  const Scene sc = short_scene();
+  const Design d = clearance_design();
+  const std::string one = format_table(run_sweep(sc, d, {}), "csv");
+  SweepOptions o;
+  o.threads = 3;
+  CHECK(format_table(run_sweep(sc, d, o), "csv") == one);
+  std::vector<SweepTable> shards;
+  std::vector<std::string> names;
+  for (std::size_t s : {2, 0, 1}) {  // any order
+    SweepOptions so;
+    so.shard = {s, 3};
+    so.threads = 2;
+    shards.push_back(run_sweep(sc, d, so));
+    names.push_back("shard" + std::to_string(s));
+    for (const Row& r : shards.back().rows) CHECK(std::get<std::int64_t>(r[0]) % 3 == static_cast<std::int64_t>(s));
+  }
+  CHECK(format_table(merge_tables(shards, names), "csv") == one);
+  // through the text formats too
+  std::vector<SweepTable> read;
+  for (const SweepTable& s : shards) read.push_back(parse_table(format_table(s, "jsonl"), "jsonl", "shard.jsonl"));
+  CHECK(format_table(merge_tables(read, names), "csv") == one);
+  // a missing shard, a duplicated one
+  CHECK_THROWS_AS(merge_tables({shards[0], shards[1]}, {"a", "b"}), InputError);
+  CHECK_THROWS_AS(merge_tables({shards[0], shards[1], shards[2], shards[0]}, {"a", "b", "c", "d"}), InputError);
+}
+
+TEST_CASE("sweep: an interrupted sweep resumed from its journal equals one run") {
+  const Scene sc = short_scene();
+  const Design d = clearance_design();
+  const SweepTable full = run_sweep(sc, d, {});
+  const std::string fp = sweep_fingerprint(sc, d, {});
+  std::string journal = journal_header(fp);
+  std::size_t computed = 0;
+  SweepOptions first;
+  first.threads = 2;
+  first.on_row = [&](std::size_t i, const Row& r) {
+    if (computed == 2) throw std::runtime_error("interrupted");  // the process dies here
+    journal += journal_line(i, r);
+    ++computed;
+  };
+  CHECK_THROWS_AS(run_sweep(sc, d, first), std::runtime_error);
+  journal += "{\"case\": 4, \"row\": [4, 0.00";  // a line torn by the kill
+  std::size_t valid = 0;
+  SweepOptions again;
+  again.done = parse_journal(journal, sweep_columns(d), fp, "journal", &valid);
+  CHECK(again.done.size() == 2);
+  CHECK(valid == journal.find("{\"case\": 4"));
+  std::size_t recomputed = 0;
+  again.on_row = [&](std::size_t i, const Row&) {
+    CHECK(!again.done.count(i));  // a finished case is never recomputed
+    ++recomputed;
+  };
+  const SweepTable resumed = run_sweep(sc, d, again);
+  CHECK(recomputed == 3);
+  for (const char* f : {"csv", "jsonl"}) CHECK(format_table(resumed, f) == format_table(full, f));
+  // max_new_cases stops early; a journal of another sweep is refused
+  SweepOptions limited;
+  limited.max_new_cases = 2;
+  CHECK(run_sweep(sc, d, limited).rows.size() == 2);
+  CHECK_THROWS_AS(parse_journal(journal, sweep_columns(d), sweep_fingerprint(sc, d, {1, 2}), "journal"), InputError);
+}
+
+TEST_CASE("sweep: tables read back (CSV, JSON lines, HDF5) give the same table") {
+  const Scene sc = short_scene();
+  Design d = clearance_design();
+  d.cases.resize(2);
+  SweepTable t = run_sweep(sc, d, {});
+  t.rows[1][col(t, "error")] = std::string("an error, with \"quotes\"\nand a line break");
+  for (const char* f : {"csv", "jsonl"}) {
+    CAPTURE(f);
+    const std::string bytes = format_table(t, f);
+    CHECK(format_table(parse_table(bytes, f, "t"), f) == bytes);
+  }
+  if (have_hdf5()) {
+    const std::string image = format_table(t, "hdf5");
+    CHECK(format_table(t, "hdf5") == image);  // deterministic bytes
+    const SweepTable back = hdf5_table_read(image, "t.h5");
+    REQUIRE(back.rows.size() == 2);
+    CHECK(format_table(back, "csv") == format_table(t, "csv"));
+    CHECK(real(back.rows[0][col(back, "t_d_s")]) == real(t.rows[0][col(t, "t_d_s")]));
+    CHECK(std::get<std::string>(back.rows[0][col(back, "Q1")]) == std::get<std::string>(t.rows[0][col(t, "Q1")]));
+  }
+}
+
+TEST_CASE("sweep: a case the scene refuses in combination gets its error in its row; the sweep goes on") {
+  const Scene sc = short_scene();
+  // ta = 0.06 and tb = 0.05 are each valid alone (with tb = 0.075, ta = 0.025), not together
+  const Design d = parse_design_csv("excitation.0.ta,excitation.0.tb\n0.025,0.075\n0.06,0.05\n0.02,0.07\n", "cases.csv");
+  const SweepTable t = run_sweep(sc, d, {});
+  REQUIRE(t.rows.size() == 3);
+  CHECK(std::holds_alternative<std::monostate>(t.rows[0][col(t, "error")]));
+  const std::string err = std::get<std::string>(t.rows[1][col(t, "error")]);
+  CHECK(err.find("excitation.0.tb") != std::string::npos);
+  CHECK(std::holds_alternative<std::monostate>(t.rows[1][col(t, "events")]));
+  CHECK(std::holds_alternative<std::monostate>(t.rows[2][col(t, "error")]));
+  CHECK(std::get<std::int64_t>(t.rows[2][col(t, "events")]) > 0);
+}
+
+TEST_CASE("sweep: bad input is an InputError naming the flag or file, the field and the reason") {
+  const Scene sc = short_scene();
+  const auto field_of = [](auto&& f) -> std::string {
+    try {
+      f();
+    } catch (const InputError& e) {
+      return e.source() + ": " + e.field();
+    }
+    return "no error";
+  };
+  CHECK(field_of([&] { validate_design(sc, grid_design({parse_grid_axis("element.k99.clearance=1e-3", "--grid")}), "--grid"); }) ==
+        "--grid: element.k99.clearance");
+  CHECK(field_of([&] { validate_design(sc, grid_design({parse_grid_axis("element.k23.clearance=-1e-3,1e-3", "--grid")}), "--grid"); }) ==
+        "--grid: element.k23.clearance");
+  CHECK(field_of([] { parse_grid_axis("element.k23.clearance=1e-3:2", "--grid"); }) == "--grid: element.k23.clearance=1e-3:2");
+  CHECK(field_of([] { parse_grid_axis("element.k23.clearance=1e-3:2e-3:0", "--grid"); }) == "--grid: element.k23.clearance (n)");
+  CHECK(field_of([] { parse_grid_axis("element.k23.clearance=1e-3,x", "--grid"); }) == "--grid: element.k23.clearance");
+  CHECK(field_of([] { parse_sample_range("element.k23.clearance=2e-3:1e-3", "--lhs"); }) == "--lhs: element.k23.clearance");
+  CHECK(field_of([] { parse_shard("3/2", "--shard"); }) == "--shard: 3/2");
+  CHECK(field_of([] { parse_shard("1/0", "--shard"); }) == "--shard: 1/0");
+  CHECK(field_of([] { parse_shard("a/2", "--shard"); }) == "--shard: a/2");
+  CHECK(parse_shard("2/3", "--shard").index == 2);
+  CHECK(field_of([] { parse_design_csv("element.k23.clearance\n1e-3,2\n", "c.csv"); }) == "c.csv: line 2");
+  CHECK(field_of([] { parse_design_csv("element.k23.clearance\n", "c.csv"); }) == "c.csv: cases");
+  CHECK(field_of([] { random_design({{"metrics.tw1", 0.0, 1.0}}, 0, 1); }) == "--samples: 0");
+}
