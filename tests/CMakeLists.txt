@@ -23,3 +23,4 @@ target_compile_definitions(clunk_tests PRIVATE CLUNK_SOURCE_DIR="${PROJECT_SOURC
 doctest_discover_tests(clunk_tests)
 
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_test.sh $<TARGET_FILE:clunk_cli>)

@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# clunk sweep on the command line: same bytes for any thread count, shards merged equal one run, a stopped
+# sweep resumed equals one run, HDF5 read back, bad input is a one-line error with exit 2 and no output.
+# Usage: cli_sweep_test.sh CLUNK_BINARY
+set -u
+clunk=$1
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+check() {  # check NAME EXPECTED_RC EXPECTED_STDERR_SUBSTRING -- command...
+  local name=$1 want=$2 msg=$3
+  shift 4
+  "$@" >"$tmp/out" 2>"$tmp/err"
+  local rc=$?
+  if [ "$rc" -ne "$want" ]; then echo "FAIL $name: exit $rc, expected $want"; cat "$tmp/err"; fail=1; return; fi
+  if [ -n "$msg" ] && ! grep -qF -- "$msg" "$tmp/err"; then echo "FAIL $name: stderr lacks '$msg'"; cat "$tmp/err"; fail=1; return; fi
+  if [ "$want" -ne 0 ] && [ "$(wc -l <"$tmp/err")" -ne 1 ]; then echo "FAIL $name: error is not one line"; cat "$tmp/err"; fail=1; return; fi
+  echo "ok   $name"
+}
+same() {  # same NAME FILE1 FILE2
+  if cmp -s "$2" "$3"; then echo "ok   $1"; else echo "FAIL $1: $2 and $3 differ"; fail=1; fi
+}
+d=(--grid element.k23.clearance=0.0004:0.0012:3 --grid time.t_end=0.15,0.2)
+
+check one 0 "" -- "$clunk" sweep "${d[@]}" --out "$tmp/one.csv"
+[ "$(wc -l <"$tmp/one.csv")" -eq 7 ] || { echo "FAIL one: expected header + 6 rows"; fail=1; }
+head -1 "$tmp/one.csv" | grep -q '^case,element.k23.clearance,time.t_end,error,events,Q1,' || { echo "FAIL one: header"; fail=1; }
+sed -n 4p "$tmp/one.csv" | grep -q '^2,0.00080000000000000004,0.14999999999999999,,' || { echo "FAIL one: case 2 parameters"; fail=1; }
+[ ! -e "$tmp/one.csv.journal" ] || { echo "FAIL one: journal left behind"; fail=1; }
+check threads 0 "" -- "$clunk" sweep "${d[@]}" --out "$tmp/threads.csv" --threads 3
+same threads-same-bytes "$tmp/one.csv" "$tmp/threads.csv"
+check no-overwrite 2 "exists already" -- "$clunk" sweep "${d[@]}" --out "$tmp/one.csv"
+
+for i in 0 1 2 3; do check shard-$i 0 "" -- "$clunk" sweep "${d[@]}" --shard $i/4 --out "$tmp/s$i.jsonl"; done
+check merge 0 "" -- "$clunk" sweep merge "$tmp/s2.jsonl" "$tmp/s0.jsonl" "$tmp/s3.jsonl" "$tmp/s1.jsonl" --out "$tmp/merged.csv"
+same merge-equals-one-run "$tmp/one.csv" "$tmp/merged.csv"
+check merge-missing 2 "case 1: is in no shard" -- "$clunk" sweep merge "$tmp/s0.jsonl" "$tmp/s2.jsonl" "$tmp/s3.jsonl" --out "$tmp/m2.csv"
+[ ! -e "$tmp/m2.csv" ] || { echo "FAIL merge-missing: output left behind"; fail=1; }
+check merge-twice 2 "is also in" -- "$clunk" sweep merge "$tmp/s0.jsonl" "$tmp/s0.jsonl" --out "$tmp/m3.csv"
+
+# a sweep stopped after 2 cases (as if killed), its journal torn mid-line, then resumed
+check stopped 0 "run again to continue" -- "$clunk" sweep "${d[@]}" --out "$tmp/r.csv" --limit 2 --threads 2
+[ ! -e "$tmp/r.csv" ] || { echo "FAIL stopped: table written before the sweep is complete"; fail=1; }
+[ "$(wc -l <"$tmp/r.csv.journal")" -eq 3 ] || { echo "FAIL stopped: journal should hold a header and 2 cases"; fail=1; }
+printf '{"case":5,"row":[5,0.0012' >>"$tmp/r.csv.journal"
+check resumed 0 "" -- "$clunk" sweep "${d[@]}" --out "$tmp/r.csv" --threads 2
+same resumed-equals-one-run "$tmp/one.csv" "$tmp/r.csv"
+check stopped-2 0 "" -- "$clunk" sweep "${d[@]}" --out "$tmp/q.csv" --limit 2
+check other-sweep 2 "the journal belongs to a different sweep" -- "$clunk" sweep --grid element.k23.clearance=1e-3 --out "$tmp/q.csv"
+
+if "$clunk" sweep "${d[@]}" --out "$tmp/one.h5" --quiet 2>"$tmp/err"; then
+  check h5-threads 0 "" -- "$clunk" sweep "${d[@]}" --out "$tmp/two.h5" --threads 2
+  same h5-same-bytes "$tmp/one.h5" "$tmp/two.h5"
+  check h5-merge 0 "" -- "$clunk" sweep merge "$tmp/one.h5" --out "$tmp/h5.csv"
+  same h5-read-back "$tmp/one.csv" "$tmp/h5.csv"
+  if /usr/bin/python3 -c 'import h5py' 2>/dev/null; then
+    /usr/bin/python3 - "$tmp/one.h5" <<'PY' && echo "ok   h5py" || { echo "FAIL h5py"; fail=1; }
+import sys, h5py
+f = h5py.File(sys.argv[1], "r")
+cols = [c.decode() if isinstance(c, bytes) else c for c in f.attrs["columns"]]
+assert cols[:4] == ["case", "element.k23.clearance", "time.t_end", "error"], cols
+assert list(f["case"][:]) == [0, 1, 2, 3, 4, 5]
+assert abs(f["element.k23.clearance"][2] - 0.0008) < 1e-18
+assert all(q.decode().startswith(("D", "S", "0")) for q in f["Q1"][:])
+PY
+  fi
+else
+  grep -q "built without HDF5" "$tmp/err" && echo "skip hdf5 (built without HDF5)" || { echo "FAIL hdf5"; cat "$tmp/err"; fail=1; }
+fi
+
+# a case with parameters refused only together: its error in its row, the sweep goes on
+printf 'excitation.0.ta,excitation.0.tb\n0.025,0.075\n0.06,0.05\n' >"$tmp/cases.csv"
+check case-error 0 "" -- "$clunk" sweep --cases "$tmp/cases.csv" --out "$tmp/ce.csv"
+grep -q "2 cases, 1 with an error" "$tmp/out" || { echo "FAIL case-error: summary line"; fail=1; }
+sed -n 3p "$tmp/ce.csv" | grep -q '^1,0.059999999999999998,0.050000000000000003,[^,]*excitation.0.tb: must be >= ta,,' || { echo "FAIL case-error: row"; fail=1; }
+
+check unknown-path 2 "--grid: element.k99.clearance: is not a parameter path" -- "$clunk" sweep --grid element.k99.clearance=1e-3 --out "$tmp/bad.csv"
+check negative-clearance 2 "--grid: element.k23.clearance: -0.001: must be finite and >= 0" -- "$clunk" sweep --grid element.k23.clearance=-1e-3,1e-3 --out "$tmp/bad.csv"
+check malformed-grid 2 "--grid: element.k23.clearance=1e-3:2: expected PATH=a:b:n" -- "$clunk" sweep --grid element.k23.clearance=1e-3:2 --out "$tmp/bad.csv"
+check malformed-lhs 2 "--lhs: element.k23.clearance: needs a < b" -- "$clunk" sweep --lhs element.k23.clearance=2e-3:1e-3 --samples 4 --out "$tmp/bad.csv"
+check lhs-no-samples 2 "--samples" -- "$clunk" sweep --lhs element.k23.clearance=1e-3:2e-3 --out "$tmp/bad.csv"
+printf 'element.k23.clearance\n1e-3,2\n' >"$tmp/badcases.csv"
+check malformed-cases 2 "badcases.csv: line 2: 2 values for 1 columns" -- "$clunk" sweep --cases "$tmp/badcases.csv" --out "$tmp/bad.csv"
+check bad-shard 2 "--shard: 3/2: needs 0 <= i < N" -- "$clunk" sweep --grid element.k23.clearance=1e-3 --shard 3/2 --out "$tmp/bad.csv"
+check two-designs 2 "exactly one kind of design" -- "$clunk" sweep --grid element.k23.clearance=1e-3 --cases "$tmp/cases.csv" --out "$tmp/bad.csv"
+check no-format 2 "--out: $tmp/bad.txt: cannot tell the format" -- "$clunk" sweep --grid element.k23.clearance=1e-3 --out "$tmp/bad.txt"
+ls "$tmp" | grep -q '^bad\.' && { echo "FAIL: output or journal left behind by bad input"; fail=1; }
+ls "$tmp" | grep -q '\.tmp\.' && { echo "FAIL: temporary file left behind"; fail=1; }
+
+check lhs 0 "" -- "$clunk" sweep --lhs element.k23.clearance=4e-4:1.2e-3 --samples 3 --seed 5 --out "$tmp/lhs.jsonl" --threads 2
+[ "$(wc -l <"$tmp/lhs.jsonl")" -eq 3 ] || { echo "FAIL lhs: 3 rows"; fail=1; }
+exit $fail
