@@ -4,19 +4,7 @@
 set -u
 clunk=$1
 src=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() {  # check NAME EXPECTED_RC EXPECTED_STDERR_SUBSTRING -- command...
-  local name=$1 want=$2 msg=$3
-  shift 4
-  "$@" >"$tmp/out" 2>"$tmp/err"
-  local rc=$?
-  if [ "$rc" -ne "$want" ]; then echo "FAIL $name: exit $rc, expected $want"; cat "$tmp/err"; fail=1; return; fi
-  if [ -n "$msg" ] && ! grep -qF -- "$msg" "$tmp/err"; then echo "FAIL $name: stderr lacks '$msg'"; cat "$tmp/err"; fail=1; return; fi
-  if [ "$want" -ne 0 ] && [ "$(wc -l <"$tmp/err")" -ne 1 ]; then echo "FAIL $name: error is not one line"; cat "$tmp/err"; fail=1; return; fi
-  echo "ok   $name"
-}
+. "$(dirname "$0")/cli_lib.sh"
 
 check modes-json 0 "" -- "$clunk" modes --json
 grep -q '"undamped_hz"' "$tmp/out" || { echo "FAIL modes-json: no undamped_hz"; fail=1; }

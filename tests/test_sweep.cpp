@@ -50,7 +50,7 @@ TEST_CASE("sweep: grid axes, grid order and case values") {
   CHECK(d.cases[5] == std::vector<double>{0.0012, 60.0});
 }
 
-TEST_CASE("sweep: Latin hypercube has one sample per stratum in every dimension; reproducible") {
+TEST_CASE("sweep: Latin hypercube has one sample per stratum in every dimension and is reproducible") {
   const std::vector<SampleRange> r{parse_sample_range("element.k23.clearance=0.0004:0.0012", "--lhs"),
                                    parse_sample_range("excitation.0.Tm=40:120", "--lhs")};
   const std::size_t n = 50;
@@ -129,7 +129,7 @@ TEST_CASE("sweep over element.k23.clearance equals with_parameters + simulate ca
   CHECK(std::get<std::int64_t>(t.rows[4][col(t, "events")]) > std::get<std::int64_t>(t.rows[0][col(t, "events")]));
 }
 
-TEST_CASE("sweep: same bytes for any thread count; shards merged equal one run") {
+TEST_CASE("sweep: same bytes for any thread count, and shards merged equal one run") {
   const Scene sc = short_scene();
   const Design d = clearance_design();
   const std::string one = format_table(run_sweep(sc, d, {}), "csv");
@@ -214,7 +214,7 @@ TEST_CASE("sweep: tables read back (CSV, JSON lines, HDF5) give the same table")
   }
 }
 
-TEST_CASE("sweep: a case the scene refuses in combination gets its error in its row; the sweep goes on") {
+TEST_CASE("sweep: a case the scene refuses in combination gets its error in its row and the sweep goes on") {
   const Scene sc = short_scene();
   // ta = 0.06 and tb = 0.05 are each valid alone (with tb = 0.075, ta = 0.025), not together
   const Design d = parse_design_csv("excitation.0.ta,excitation.0.tb\n0.025,0.075\n0.06,0.05\n0.02,0.07\n", "cases.csv");

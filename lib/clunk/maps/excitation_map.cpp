@@ -7,10 +7,10 @@
 #include <exception>
 #include <limits>
 #include <mutex>
-#include <thread>
 #include <utility>
 
 #include "clunk/errors.hpp"
+#include "clunk/util/workers.hpp"
 
 namespace clunk {
 
@@ -114,14 +114,7 @@ MapResult run_map(const Scene& scene, const MapGrid& grid, const MapOptions& opt
       }
     }
   };
-  const int nt = std::min<int>(opt.threads, static_cast<int>(n));
-  if (nt <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < nt; ++t) pool.emplace_back(worker);
-    for (auto& t : pool) t.join();
-  }
+  run_workers(std::min<int>(opt.threads, static_cast<int>(n)), worker);
   if (failure) std::rethrow_exception(failure);
 
   // Table 4: mean over the cases where the point exists of Q^_r / Q^_q.

@@ -55,12 +55,17 @@ std::uint64_t uniform_below(std::mt19937_64& g, std::uint64_t m) {
   }
 }
 
-void check_ranges(const std::vector<SampleRange>& ranges, std::size_t samples) {
+// The checked, empty design of a sampled design: the paths, samples x ranges zeros.
+Design sampled_design(const std::vector<SampleRange>& ranges, std::size_t samples) {
   if (ranges.empty()) throw InputError("design", "ranges", "needs at least one PATH=a:b");
   if (samples == 0) throw InputError("--samples", "0", "must be at least 1");
   std::set<std::string> seen;
   for (const SampleRange& r : ranges)
     if (!seen.insert(r.path).second) throw InputError("design", r.path, "is given twice");
+  Design d;
+  for (const SampleRange& r : ranges) d.paths.push_back(r.path);
+  d.cases.assign(samples, std::vector<double>(ranges.size()));
+  return d;
 }
 
 }  // namespace
@@ -127,11 +132,8 @@ Design grid_design(const std::vector<GridAxis>& axes) {
 }
 
 Design random_design(const std::vector<SampleRange>& ranges, std::size_t samples, std::uint64_t seed) {
-  check_ranges(ranges, samples);
-  Design d;
-  for (const SampleRange& r : ranges) d.paths.push_back(r.path);
+  Design d = sampled_design(ranges, samples);
   std::mt19937_64 g(seed);
-  d.cases.assign(samples, std::vector<double>(ranges.size()));
   for (std::size_t s = 0; s < samples; ++s)
     for (std::size_t p = 0; p < ranges.size(); ++p)
       d.cases[s][p] = ranges[p].lo + (ranges[p].hi - ranges[p].lo) * uniform01(g);
@@ -139,11 +141,8 @@ Design random_design(const std::vector<SampleRange>& ranges, std::size_t samples
 }
 
 Design lhs_design(const std::vector<SampleRange>& ranges, std::size_t samples, std::uint64_t seed) {
-  check_ranges(ranges, samples);
-  Design d;
-  for (const SampleRange& r : ranges) d.paths.push_back(r.path);
+  Design d = sampled_design(ranges, samples);
   std::mt19937_64 g(seed);
-  d.cases.assign(samples, std::vector<double>(ranges.size()));
   std::vector<std::size_t> perm(samples);
   const double n = static_cast<double>(samples);
   for (std::size_t p = 0; p < ranges.size(); ++p) {

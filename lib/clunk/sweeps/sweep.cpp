@@ -7,9 +7,9 @@
 #include <exception>
 #include <mutex>
 #include <numbers>
-#include <thread>
 
 #include "clunk/errors.hpp"
+#include "clunk/util/workers.hpp"
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/metrics/signals.hpp"
 #include "clunk/scene/parameters.hpp"
@@ -209,14 +209,7 @@ SweepTable run_sweep(const Scene& scene, const Design& design, const SweepOption
     }
   };
   if (opt.progress) opt.progress(done_count, total);
-  const int nt = std::max(1, std::min<int>(opt.threads, static_cast<int>(std::min<std::size_t>(todo.size(), 1024))));
-  if (nt <= 1) {
-    worker();
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < nt; ++t) pool.emplace_back(worker);
-    for (auto& t : pool) t.join();
-  }
+  run_workers(std::min<int>(opt.threads, static_cast<int>(std::min<std::size_t>(todo.size(), 1024))), worker);
   if (failure) std::rethrow_exception(failure);
   // Rows in case order: the reused ones and the computed ones.
   std::size_t k = 0;
