@@ -9,13 +9,12 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
 
 #include "clunk/errors.hpp"
 #include "clunk/sweeps/sweep.hpp"
+#include "clunk/util/read_file.hpp"
 #include "cli_checks.hpp"
 #include "commands.hpp"
 #include "safe_file.hpp"
@@ -48,11 +47,9 @@ void check_format(const std::string& format) {
 }
 
 std::string read_file(const std::string& path, const std::string& flag) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(flag, path, "cannot be read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+  auto text = read_whole_file(path);
+  if (!text) throw InputError(flag, path, "cannot be read");
+  return std::move(*text);
 }
 
 void write_all(int fd, std::string_view data, const std::string& shown) {

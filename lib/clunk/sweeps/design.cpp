@@ -3,15 +3,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <random>
 #include <set>
-#include <sstream>
 
 #include "clunk/errors.hpp"
 #include "clunk/scene/parameters.hpp"
 #include "clunk/sweeps/sweep.hpp"
 #include "clunk/util/number_text.hpp"
+#include "clunk/util/read_file.hpp"
 
 namespace clunk {
 namespace {
@@ -188,11 +187,9 @@ Design parse_design_csv(std::string_view text, const std::string& source) {
 }
 
 Design load_design_csv(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "file", "cannot be read");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parse_design_csv(s.str(), path);
+  const auto text = read_whole_file(path);
+  if (!text) throw InputError(path, "file", "cannot be read");
+  return parse_design_csv(*text, path);
 }
 
 void validate_design(const Scene& scene, const Design& design, const std::string& source) {
