@@ -117,6 +117,8 @@ Design grid_design(const std::vector<GridAxis>& axes) {
       throw InputError("design", a.path, "is given twice");
     if (a.values.empty()) throw InputError("design", a.path, "has no values");
     d.paths.push_back(a.path);
+    if (n > (std::size_t{1} << 40) / a.values.size())  // the design is held in memory
+      throw InputError("design", "grid", "too many cases (more than 2^40)");
     n *= a.values.size();
   }
   d.cases.resize(n, std::vector<double>(axes.size()));
