@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages clunk needs (as root), skipping apt entirely when all are present.
 set -euo pipefail
 pkgs=(cmake g++ make libeigen3-dev libgsl-dev doctest-dev libcli11-dev libtomlplusplus-dev nlohmann-json3-dev
-      libbenchmark-dev gnuplot-nox)
+      libbenchmark-dev gnuplot-nox
+      python3-dev python3-pybind11 pybind11-dev python3-numpy python3-pandas python3-distributed python3-pytest)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,0 +1,50 @@
+"""clunk: exact event-driven simulation of torsional systems with clearances.
+
+    import clunk
+    scene = clunk.paper_scene().with_parameters({"excitation.0.Tm": 100.0})
+    sol = clunk.simulate(scene)
+    sol.events            # numpy structured array: t_s, element, from, to
+    sol.states([0.1])     # dict of arrays: theta_rad, omega_rad_s, alpha_rad_s2
+    sol.summary           # dict, as `clunk simulate --json`
+    clunk.modes(scene)    # dict, as `clunk modes --json`
+    clunk.sweep(clunk.grid({"excitation.0.Tm": [40.0, 80.0]}), scene)   # pandas DataFrame
+
+Errors raise clunk.InputError (a ValueError) for bad input and clunk.NumericalError (a RuntimeError) for
+numerical trouble, with the messages the command line prints. The GIL is released during native work.
+The tutorial is doc/python.md.
+"""
+
+from ._clunk import (
+    InputError,
+    NumericalError,
+    Scene,
+    Solution,
+    load_scene,
+    modes,
+    paper_scene,
+    parse_assignment,
+    parse_scene,
+    simulate,
+)
+InputError.__module__ = NumericalError.__module__ = "clunk"  # clunk.InputError, also when unpickled
+
+from ._sweep import OUTPUT_COLUMNS, MapResult, cases, excitation_map, grid, sweep
+
+__all__ = [
+    "InputError",
+    "NumericalError",
+    "Scene",
+    "Solution",
+    "load_scene",
+    "parse_scene",
+    "paper_scene",
+    "parse_assignment",
+    "simulate",
+    "modes",
+    "excitation_map",
+    "MapResult",
+    "grid",
+    "cases",
+    "sweep",
+    "OUTPUT_COLUMNS",
+]

@@ -1,0 +1,613 @@
+// clunk._clunk: the native half of the Python module `clunk` (pybind11). The Python half (python/clunk/)
+// builds designs, DataFrames and the Dask path on top of these functions.
+//
+// Every function that runs native work releases the GIL while it does; Python objects are built after it is
+// taken back. clunk::InputError becomes clunk.InputError (a ValueError), clunk::NumericalError becomes
+// clunk.NumericalError (a RuntimeError), each with the library's message (the CLI prints the same text after
+// "clunk: ").
+#include <pybind11/complex.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <complex>
+#include <cstdint>
+#include <cstdio>
+#include <exception>
+#include <limits>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "clunk/errors.hpp"
+#include "clunk/maps/excitation_map.hpp"
+#include "clunk/metrics/impacts.hpp"
+#include "clunk/metrics/impulse_metrics.hpp"
+#include "clunk/model/modal.hpp"
+#include "clunk/scene/parameters.hpp"
+#include "clunk/scene/scene.hpp"
+#include "clunk/solver/simulate.hpp"
+
+namespace py = pybind11;
+
+namespace {
+
+using Assignments = std::vector<std::pair<std::string, double>>;
+
+/// A scene together with what rebuilds it anywhere: the TOML text it was parsed from, its source name, and
+/// each with_parameters step applied since. Pickled as that triple, so a Dask worker rebuilds exactly the
+/// same scene (the same parser and the same assignments, in the same order).
+struct PyScene {
+  std::string text, source;
+  std::vector<Assignments> steps;
+  std::shared_ptr<const clunk::Scene> scene;
+};
+
+PyScene make_scene(std::string text, std::string source, std::vector<Assignments> steps) {
+  PyScene s{std::move(text), std::move(source), std::move(steps), nullptr};
+  py::gil_scoped_release release;
+  clunk::Scene sc = clunk::parse_scene(s.text, s.source);
+  for (const Assignments& a : s.steps) sc = clunk::with_parameters(sc, a);
+  s.scene = std::make_shared<const clunk::Scene>(std::move(sc));
+  return s;
+}
+
+std::string read_file(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw clunk::InputError(path, "file", "cannot be opened");
+  std::string text;
+  char buf[65536];
+  std::size_t n = 0;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+  const bool bad = std::ferror(f) != 0;
+  std::fclose(f);
+  if (bad) throw clunk::InputError(path, "file", "cannot be read");
+  return text;
+}
+
+Assignments assignments_of(const py::object& values) {
+  Assignments out;
+  if (py::isinstance<py::dict>(values)) {
+    for (auto item : values.cast<py::dict>()) out.emplace_back(item.first.cast<std::string>(), item.second.cast<double>());
+  } else {
+    for (auto item : values) {
+      auto pair = item.cast<py::tuple>();
+      if (pair.size() != 2) throw py::value_error("an assignment is a (path, value) pair");
+      out.emplace_back(pair[0].cast<std::string>(), pair[1].cast<double>());
+    }
+  }
+  return out;
+}
+
+/// The metric settings a scene asks for, as `clunk map` takes them: the [metrics] element (else the first
+/// clearance), body (else the element's `to` inertia, its `from` when `to` is ground), window and min_depth.
+struct CaseSettings {
+  clunk::ImpactOptions impacts;
+  clunk::MetricOptions metrics;
+  clunk::SimulationOptions simulation;
+};
+
+CaseSettings settings_of(const clunk::Scene& sc, const std::string& element, const std::string& body) {
+  const clunk::Model& m = *sc.model;
+  CaseSettings s;
+  if (!element.empty()) {
+    auto e = m.find_element(element);
+    if (!e) throw clunk::InputError("element", element, "names no element of the scene");
+    if (!m.element(*e).has_clearance()) throw clunk::InputError("element", element, "has no clearance");
+    s.impacts.element = *e;
+  } else {
+    if (m.clearance_elements().empty())
+      throw clunk::InputError(sc.source, "element", "the scene has no clearance element");
+    s.impacts.element = sc.metrics.element.value_or(m.clearance_elements().front());
+  }
+  const clunk::Element& el = m.element(s.impacts.element);
+  s.metrics.element = s.impacts.element;
+  s.metrics.body = sc.metrics.body.value_or(el.b == clunk::kGround ? el.a : el.b);
+  if (!body.empty()) {
+    auto b = m.find_inertia(body);
+    if (!b) throw clunk::InputError("body", body, "names no inertia of the scene");
+    s.metrics.body = *b;
+  }
+  s.metrics.window = {sc.metrics.tw1_s, sc.metrics.tw2_s};
+  std::string err;
+  if (!s.metrics.window.IsValid(&err)) throw clunk::InputError(sc.source, "metrics.tw1/tw2", err);
+  s.impacts.min_depth_fraction = sc.metrics.min_depth_fraction;
+  s.simulation.t_begin_s = sc.t_begin_s;
+  s.simulation.t_end_s = sc.t_end_s;
+  return s;
+}
+
+struct PySolution {
+  std::shared_ptr<const clunk::Scene> scene;
+  std::shared_ptr<const clunk::Solution> solution;
+};
+
+PySolution run_simulate(const PyScene& s) {
+  py::gil_scoped_release release;
+  const clunk::Scene& sc = *s.scene;
+  clunk::SimulationOptions opt;
+  opt.t_begin_s = sc.t_begin_s;
+  opt.t_end_s = sc.t_end_s;
+  auto sol = std::make_shared<const clunk::Solution>(clunk::simulate(sc.model, sc.excitation, sc.initial_state(), opt));
+  return {s.scene, std::move(sol)};
+}
+
+struct EventRecord {
+  double t_s;
+  std::int32_t element;
+  std::int8_t from;
+  std::int8_t to;
+};
+
+py::dict summary_dict(const clunk::SolverSummary& s) {
+  py::dict d;
+  d["solver"] = s.solver;
+  d["termination"] = s.termination;
+  d["segments"] = s.segments;
+  d["events"] = s.events;
+  d["configurations"] = s.configurations;
+  d["evaluations"] = s.evaluations;
+  d["root_iterations"] = s.root_iterations;
+  d["scan_intervals"] = s.scan_intervals;
+  d["max_condition"] = s.max_condition;
+  d["wall_time_s"] = s.wall_time_s;
+  return d;
+}
+
+py::dict metrics_dict(const clunk::ImpactMetrics& m) {
+  py::dict d;
+  d["Q2"] = m.Q2;
+  d["Q3"] = m.Q3;
+  d["Q4"] = m.Q4;
+  d["Q5"] = m.Q5;
+  d["Q6"] = m.Q6;
+  d["Q7"] = m.Q7;
+  d["Q7star"] = m.Q7star;
+  d["t_peak_Q4"] = m.t_peak_Q4_s;
+  d["t_peak_Q5"] = m.t_peak_Q5_s;
+  d["interrupted_Q4"] = m.interrupted_Q4;
+  d["interrupted_Q5"] = m.interrupted_Q5;
+  d["interrupted_Q6"] = m.interrupted_Q6;
+  return d;
+}
+
+py::object optional_float(const std::optional<double>& v) { return v ? py::object(py::float_(*v)) : py::object(py::none()); }
+
+py::dict impacts_dict(const clunk::ImpactAnalysis& a, const std::map<std::string, clunk::ImpactMetrics>* metrics) {
+  py::dict d;
+  d["Q1"] = a.Q1;
+  d["primaries"] = a.primaries;
+  d["secondaries"] = a.secondaries;
+  d["single_sided"] = a.single_sided;
+  d["t_c"] = optional_float(a.t_c_s);
+  d["t_f"] = optional_float(a.t_f_s);
+  py::list list;
+  for (const clunk::Impact& im : a.impacts) {
+    py::dict i;
+    i["t"] = im.t_s;
+    i["t_entry"] = im.t_entry_s;
+    i["side"] = static_cast<int>(im.side);
+    i["kind"] = clunk::to_string(im.kind);
+    i["depth"] = im.depth_fraction;
+    i["label"] = im.label;
+    if (metrics && !im.label.empty()) i.attr("update")(metrics_dict(metrics->at(im.label)));
+    list.append(i);
+  }
+  d["impacts"] = list;
+  return d;
+}
+
+/// What one case of a sweep reports: the per-case columns (doc/python.md, "Sweeps"). The C++ sweep of
+/// lib/clunk/sweeps/ is to produce the same columns; until it lands this is the per-case function.
+struct CaseResult {
+  std::size_t events = 0, segments = 0, configurations = 0, evaluations = 0, root_iterations = 0, scan_intervals = 0;
+  double max_condition = 0.0;
+  std::string termination, Q1;
+  int primaries = 0, secondaries = 0, single_sided = 0;
+  double t_c = 0.0, t_d = 0.0;
+  double Q[7] = {0, 0, 0, 0, 0, 0, 0};
+  double work_in = 0.0, dissipated = 0.0, residual = 0.0;
+};
+
+constexpr const char* kQColumns[7] = {"Q2_d_J", "Q3_d_rad_s2", "Q4_d_rad_s", "Q5_d_N_m", "Q6_d_rad_s2", "Q7_d_rad2_s4",
+                                      "Q7star_d_rad_s2"};
+
+CaseResult run_case(const clunk::Scene& base, const Assignments& a, clunk::Workspace* ws) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const clunk::Scene sc = clunk::with_parameters(base, a);
+  const CaseSettings set = settings_of(sc, "", "");
+  const clunk::Solution sol = clunk::simulate(sc.model, sc.excitation, sc.initial_state(), set.simulation, ws);
+  CaseResult r;
+  const clunk::SolverSummary& s = sol.summary();
+  r.events = sol.events().size();
+  r.segments = s.segments;
+  r.configurations = s.configurations;
+  r.evaluations = s.evaluations;
+  r.root_iterations = s.root_iterations;
+  r.scan_intervals = s.scan_intervals;
+  r.max_condition = s.max_condition;
+  r.termination = s.termination;
+  const clunk::ImpactAnalysis ia = clunk::analyse_impacts(sol, set.impacts);
+  r.Q1 = ia.Q1;
+  r.primaries = ia.primaries;
+  r.secondaries = ia.secondaries;
+  r.single_sided = ia.single_sided;
+  r.t_c = ia.t_c_s.value_or(nan);
+  if (const clunk::Impact* d = ia.at("d")) {
+    r.t_d = d->t_s;
+    const clunk::ImpactMetrics m =
+        clunk::impact_metrics(sol, *d, clunk::contact_end(sol, *d, set.impacts.element), set.metrics);
+    const double q[7] = {m.Q2, m.Q3, m.Q4, m.Q5, m.Q6, m.Q7, m.Q7star};
+    std::copy(q, q + 7, r.Q);
+  } else {
+    r.t_d = nan;
+    std::fill(r.Q, r.Q + 7, nan);
+  }
+  const clunk::EnergyBalance e = clunk::energy_balance(sol);
+  r.work_in = e.work_in_J;
+  r.dissipated = e.dissipated_J;
+  r.residual = e.residual_J();
+  return r;
+}
+
+/// Runs cases first..first+n of `values` (row i: the value of each path) on `threads` threads, results by
+/// case index. On failure the error of the lowest failing case is raised (whatever the thread count).
+py::dict run_cases(const PyScene& s, const std::vector<std::string>& paths,
+                   py::array_t<double, py::array::c_style | py::array::forcecast> values, int threads) {
+  if (threads < 1) throw clunk::InputError("sweep", "threads", "must be >= 1, got " + std::to_string(threads));
+  if (values.ndim() != 2 || static_cast<std::size_t>(values.shape(1)) != paths.size())
+    throw py::value_error("values must be a 2-d array with one column per path");
+  const std::size_t n = static_cast<std::size_t>(values.shape(0));
+  std::vector<Assignments> cases(n);
+  auto v = values.unchecked<2>();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t p = 0; p < paths.size(); ++p)
+      cases[i].emplace_back(paths[p], v(static_cast<py::ssize_t>(i), static_cast<py::ssize_t>(p)));
+  std::vector<CaseResult> out(n);
+  {
+    py::gil_scoped_release release;
+    std::vector<std::exception_ptr> failures(n);
+    std::atomic<std::size_t> next{0};
+    std::atomic<std::size_t> first_failure{n};
+    const auto worker = [&] {
+      while (true) {
+        const std::size_t i = next.fetch_add(1);
+        if (i >= n || i > first_failure.load()) return;
+        try {
+          // A fresh workspace per case: every case's counters (configurations) then do not depend on which
+          // thread, chunk or worker ran the cases before it.
+          out[i] = run_case(*s.scene, cases[i], nullptr);
+        } catch (...) {
+          failures[i] = std::current_exception();
+          std::size_t f = first_failure.load();
+          while (i < f && !first_failure.compare_exchange_weak(f, i)) {
+          }
+        }
+      }
+    };
+    const int nt = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(n, 1)));
+    if (nt <= 1) {
+      worker();
+    } else {
+      std::vector<std::thread> pool;
+      for (int t = 0; t < nt; ++t) pool.emplace_back(worker);
+      for (auto& t : pool) t.join();
+    }
+    if (first_failure.load() < n) std::rethrow_exception(failures[first_failure.load()]);
+  }
+  const auto ints = [&](auto get) {
+    py::array_t<std::int64_t> a(static_cast<py::ssize_t>(n));
+    auto w = a.mutable_unchecked<1>();
+    for (std::size_t i = 0; i < n; ++i) w(static_cast<py::ssize_t>(i)) = static_cast<std::int64_t>(get(out[i]));
+    return a;
+  };
+  const auto floats = [&](auto get) {
+    py::array_t<double> a(static_cast<py::ssize_t>(n));
+    auto w = a.mutable_unchecked<1>();
+    for (std::size_t i = 0; i < n; ++i) w(static_cast<py::ssize_t>(i)) = get(out[i]);
+    return a;
+  };
+  const auto strings = [&](auto get) {
+    py::list l;
+    for (std::size_t i = 0; i < n; ++i) l.append(get(out[i]));
+    return l;
+  };
+  py::dict d;  // column order: doc/python.md
+  d["events"] = ints([](const CaseResult& r) { return r.events; });
+  d["Q1"] = strings([](const CaseResult& r) { return r.Q1; });
+  d["primaries"] = ints([](const CaseResult& r) { return r.primaries; });
+  d["secondaries"] = ints([](const CaseResult& r) { return r.secondaries; });
+  d["single_sided"] = ints([](const CaseResult& r) { return r.single_sided; });
+  d["t_c_s"] = floats([](const CaseResult& r) { return r.t_c; });
+  d["t_d_s"] = floats([](const CaseResult& r) { return r.t_d; });
+  for (int q = 0; q < 7; ++q) d[kQColumns[q]] = floats([q](const CaseResult& r) { return r.Q[q]; });
+  d["work_in_J"] = floats([](const CaseResult& r) { return r.work_in; });
+  d["dissipated_J"] = floats([](const CaseResult& r) { return r.dissipated; });
+  d["energy_residual_J"] = floats([](const CaseResult& r) { return r.residual; });
+  d["segments"] = ints([](const CaseResult& r) { return r.segments; });
+  d["configurations"] = ints([](const CaseResult& r) { return r.configurations; });
+  d["evaluations"] = ints([](const CaseResult& r) { return r.evaluations; });
+  d["root_iterations"] = ints([](const CaseResult& r) { return r.root_iterations; });
+  d["scan_intervals"] = ints([](const CaseResult& r) { return r.scan_intervals; });
+  d["max_condition"] = floats([](const CaseResult& r) { return r.max_condition; });
+  d["termination"] = strings([](const CaseResult& r) { return r.termination; });
+  return d;
+}
+
+py::dict modes_of(const PyScene& s, const std::vector<std::string>& open) {
+  const clunk::Model& m = *s.scene->model;
+  clunk::Configuration config = m.all_contact();
+  for (const std::string& name : open) {
+    auto e = m.find_element(name);
+    if (!e) throw clunk::InputError("--open", name, "names no element of the scene");
+    if (!m.element(*e).has_clearance()) throw clunk::InputError("--open", name, "has no clearance to open");
+    config.state[static_cast<std::size_t>(*e)] = 0;
+  }
+  clunk::ModalAnalysis modes;
+  {
+    py::gil_scoped_release release;
+    modes = clunk::analyse_modes(m, config);
+  }
+  const py::ssize_t ni = m.n_inertias();
+  py::dict d;
+  d["configuration"] = m.describe(config);
+  py::list names;
+  for (const clunk::Inertia& in : m.inertias()) names.append(in.name);
+  d["inertias"] = names;
+  py::array_t<double> hz(static_cast<py::ssize_t>(modes.undamped.size()));
+  py::array_t<double> shapes({static_cast<py::ssize_t>(modes.undamped.size()), ni});
+  for (std::size_t r = 0; r < modes.undamped.size(); ++r) {
+    hz.mutable_at(static_cast<py::ssize_t>(r)) = modes.undamped[r].f_Hz;
+    for (py::ssize_t i = 0; i < ni; ++i) shapes.mutable_at(static_cast<py::ssize_t>(r), i) = modes.undamped[r].shape(i);
+  }
+  d["undamped_hz"] = hz;
+  d["undamped_shapes"] = shapes;
+  py::list damped;
+  for (const clunk::DampedMode& dm : modes.damped) {
+    py::dict x;
+    x["hz"] = dm.f_n_Hz;
+    x["damped_hz"] = dm.f_d_Hz;
+    x["zeta"] = dm.zeta;
+    x["oscillatory"] = dm.oscillatory;
+    x["lambda"] = dm.lambda;
+    py::array_t<std::complex<double>> shape(ni);
+    for (py::ssize_t i = 0; i < ni; ++i) shape.mutable_at(i) = dm.shape(i);
+    x["shape"] = shape;
+    damped.append(x);
+  }
+  d["damped"] = damped;
+  return d;
+}
+
+py::dict run_map_of(const PyScene& s, std::optional<std::vector<double>> Tm, std::optional<std::vector<double>> ratios,
+                    int threads) {
+  const clunk::Scene& sc = *s.scene;
+  CaseSettings set = settings_of(sc, "", "");
+  clunk::MapOptions o;
+  o.impacts = set.impacts;
+  o.metrics = set.metrics;
+  o.simulation = set.simulation;
+  o.threads = threads;
+  clunk::MapGrid grid = clunk::paper_map_grid();
+  if (!sc.map_Tm_N_m.empty()) grid = {sc.map_Tm_N_m, sc.map_ratios};
+  if (Tm) grid.Tm_N_m = *Tm;
+  if (ratios) grid.ratios = *ratios;
+  grid.validate(Tm || ratios ? "--tm/--ratios" : sc.source);
+  clunk::MapResult r;
+  {
+    py::gil_scoped_release release;
+    r = clunk::run_map(sc, grid, o);
+  }
+  py::dict d;
+  d["element"] = sc.model->element(o.impacts.element).name;
+  d["body"] = sc.model->inertias()[static_cast<std::size_t>(o.metrics.body)].name;
+  d["Tm"] = r.grid.Tm_N_m;
+  d["ratios"] = r.grid.ratios;
+  py::list cases;
+  for (const clunk::MapCase& c : r.cases) {
+    py::dict cd = impacts_dict(c.impacts, &c.metrics);
+    cd["j"] = c.j;
+    cd["k"] = c.k;
+    cd["Tm"] = c.Tm_N_m;
+    cd["dTm"] = c.dTm_N_m;
+    cd["events"] = c.events;
+    cases.append(cd);
+  }
+  d["cases"] = cases;
+  py::dict dev;
+  for (const auto& [p, t] : r.deviations) {
+    py::dict td;
+    td["cases"] = t.cases;
+    for (const auto& [k, v] : t.value) td[py::str(k)] = std::isnan(v) ? py::object(py::none()) : py::object(py::float_(v));
+    dev[py::str(p)] = td;
+  }
+  d["deviations"] = dev;
+  return d;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_clunk, m) {
+  m.doc() = "Native core of clunk (exact event-driven simulation of torsional systems with clearances).";
+
+  py::register_exception<clunk::InputError>(m, "InputError", PyExc_ValueError);
+  py::register_exception<clunk::NumericalError>(m, "NumericalError", PyExc_RuntimeError);
+  PYBIND11_NUMPY_DTYPE(EventRecord, t_s, element, from, to);
+
+  py::class_<PyScene>(m, "Scene", R"doc(A validated scene: model, excitation, initial state, time span, metric settings.
+
+Build one with clunk.paper_scene(), clunk.load_scene(path) or clunk.parse_scene(text). A Scene is immutable:
+with_parameters returns a new one. It pickles as its TOML text, source and assignments, so a Dask worker
+rebuilds exactly the same scene.)doc")
+      .def_property_readonly("source", [](const PyScene& s) { return s.scene->source; }, "File path, or '<paper scene>'.")
+      .def_property_readonly("name", [](const PyScene& s) { return s.scene->name; })
+      .def_property_readonly("reference", [](const PyScene& s) { return s.scene->reference; })
+      .def_property_readonly("text", [](const PyScene& s) { return s.text; },
+                             "The TOML text the scene was parsed from (before any with_parameters).")
+      .def_property_readonly("assignments", [](const PyScene& s) { return s.steps; },
+                             "The with_parameters steps applied to the parsed text, in order.")
+      .def_property_readonly("t_begin", [](const PyScene& s) { return s.scene->t_begin_s; }, "Start time (s).")
+      .def_property_readonly("t_end", [](const PyScene& s) { return s.scene->t_end_s; }, "End time (s).")
+      .def_property_readonly("inertias", [](const PyScene& s) {
+            std::vector<std::string> v;
+            for (const auto& in : s.scene->model->inertias()) v.push_back(in.name);
+            return v;
+          }, "Inertia names, in model order (the columns of state arrays).")
+      .def_property_readonly("elements", [](const PyScene& s) {
+            std::vector<std::string> v;
+            for (const auto& el : s.scene->model->elements()) v.push_back(el.name);
+            return v;
+          }, "Element names, in model order (Event 'element' indexes this list).")
+      .def("parameter_paths", [](const PyScene& s) { return clunk::parameter_paths(*s.scene); },
+           "Every numeric parameter path of the scene, in scene order (doc/scene-format.md, 'Parameter paths').")
+      .def("get", [](const PyScene& s, const std::string& path) { return clunk::get_parameter(*s.scene, path); },
+           py::arg("path"), "The value at a parameter path. InputError for an unknown path.")
+      .def("with_parameters",
+           [](const PyScene& s, const py::object& values) {
+             std::vector<Assignments> steps = s.steps;
+             steps.push_back(assignments_of(values));
+             PyScene out{s.text, s.source, std::move(steps), nullptr};
+             py::gil_scoped_release release;
+             out.scene = std::make_shared<const clunk::Scene>(clunk::with_parameters(*s.scene, out.steps.back()));
+             return out;
+           },
+           py::arg("values"),
+           R"doc(A new scene with each parameter path set: a dict {path: value} or a list of (path, value) pairs.
+
+All assignments apply at once and the scene is rebuilt through the scene file's own checks, so a value the
+file would refuse (a negative clearance, tb < ta, ...) raises InputError with the same message.)doc")
+      .def(py::pickle([](const PyScene& s) { return py::make_tuple(s.text, s.source, s.steps); },
+                      [](const py::tuple& t) {
+                        if (t.size() != 3) throw std::runtime_error("clunk.Scene: bad pickle state");
+                        return make_scene(t[0].cast<std::string>(), t[1].cast<std::string>(),
+                                          t[2].cast<std::vector<Assignments>>());
+                      }))
+      .def("__repr__", [](const PyScene& s) { return "<clunk.Scene '" + s.scene->name + "' from " + s.scene->source + ">"; });
+
+  m.def("paper_scene", [] { return make_scene(std::string(clunk::paper_scene_text()), "<paper scene>", {}); },
+        "The embedded paper scene (doc/scenes/paper.toml), source '<paper scene>'.");
+  m.def("parse_scene", [](std::string text, std::string source) { return make_scene(std::move(text), std::move(source), {}); },
+        py::arg("text"), py::arg("source") = "<string>", "A scene from TOML text; errors name `source`.");
+  m.def("load_scene", [](const std::string& path) {
+          std::string text;
+          {
+            py::gil_scoped_release release;
+            text = read_file(path);
+          }
+          return make_scene(std::move(text), path, {});
+        }, py::arg("path"), "A scene from a TOML file (doc/scene-format.md); errors name the file, field and reason.");
+  m.def("parse_assignment", [](const std::string& text, const std::string& source) { return clunk::parse_assignment(text, source); },
+        py::arg("text"), py::arg("source") = "--set", "Parses 'PATH=VALUE' strictly, as the command line does.");
+
+  py::class_<PySolution>(m, "Solution", R"doc(The exact piecewise solution of one simulation.
+
+events: numpy structured array (t_s f8, element i4, from i1, to i1); element indexes Scene.elements, states
+are -1 (contact, negative side), 0 (in the gap), +1 (contact, positive side).)doc")
+      .def_property_readonly("events", [](const PySolution& s) {
+            const auto& ev = s.solution->events();
+            py::array_t<EventRecord> a(static_cast<py::ssize_t>(ev.size()));
+            auto w = a.mutable_unchecked<1>();
+            for (std::size_t i = 0; i < ev.size(); ++i)
+              w(static_cast<py::ssize_t>(i)) = {ev[i].t_s, ev[i].element, ev[i].from, ev[i].to};
+            return a;
+          })
+      .def_property_readonly("elements", [](const PySolution& s) {
+            std::vector<std::string> v;
+            for (const auto& el : s.solution->model().elements()) v.push_back(el.name);
+            return v;
+          })
+      .def_property_readonly("inertias", [](const PySolution& s) {
+            std::vector<std::string> v;
+            for (const auto& in : s.solution->model().inertias()) v.push_back(in.name);
+            return v;
+          })
+      .def_property_readonly("t_begin", [](const PySolution& s) { return s.solution->t_begin(); })
+      .def_property_readonly("t_end", [](const PySolution& s) { return s.solution->t_end(); })
+      .def_property_readonly("summary", [](const PySolution& s) { return summary_dict(s.solution->summary()); },
+                             "The solver summary as a dict (the 'summary' object of `clunk simulate --json`).")
+      .def("states",
+           [](const PySolution& s, py::array_t<double, py::array::c_style | py::array::forcecast> times) {
+             const auto t = times.unchecked<1>();
+             const py::ssize_t n = t.shape(0), ni = s.solution->model().n_inertias();
+             py::array_t<double> th({n, ni}), om({n, ni}), al({n, ni});
+             auto a = th.mutable_unchecked<2>(), b = om.mutable_unchecked<2>(), c = al.mutable_unchecked<2>();
+             std::vector<double> tv(static_cast<std::size_t>(n));
+             for (py::ssize_t k = 0; k < n; ++k) tv[static_cast<std::size_t>(k)] = t(k);
+             {
+               py::gil_scoped_release release;
+               for (py::ssize_t k = 0; k < n; ++k) {
+                 const double tk = tv[static_cast<std::size_t>(k)];
+                 if (!(tk >= s.solution->t_begin() && tk <= s.solution->t_end()))
+                   throw clunk::InputError("states", "t", "time " + std::to_string(tk) + " s is outside the solution [" +
+                                                              std::to_string(s.solution->t_begin()) + ", " +
+                                                              std::to_string(s.solution->t_end()) + "] s");
+                 const clunk::State st = s.solution->state(tk);
+                 for (py::ssize_t i = 0; i < ni; ++i) {
+                   a(k, i) = st.theta_rad(i);
+                   b(k, i) = st.omega_rad_s(i);
+                   c(k, i) = st.alpha_rad_s2(i);
+                 }
+               }
+             }
+             py::dict d;
+             d["t_s"] = times;
+             d["theta_rad"] = th;
+             d["omega_rad_s"] = om;
+             d["alpha_rad_s2"] = al;
+             return d;
+           },
+           py::arg("times"),
+           R"doc(The exact state at each time (s): a dict of arrays t_s (n), theta_rad, omega_rad_s, alpha_rad_s2
+(n x inertias, columns in Scene.inertias order; the right limit at an event).)doc")
+      .def("energy_balance", [](const PySolution& s) {
+            clunk::EnergyBalance e;
+            {
+              py::gil_scoped_release release;
+              e = clunk::energy_balance(*s.solution);
+            }
+            py::dict d;
+            d["work_in_J"] = e.work_in_J;
+            d["dissipated_J"] = e.dissipated_J;
+            d["kinetic_begin_J"] = e.kinetic_begin_J;
+            d["kinetic_end_J"] = e.kinetic_end_J;
+            d["potential_begin_J"] = e.potential_begin_J;
+            d["potential_end_J"] = e.potential_end_J;
+            d["residual_J"] = e.residual_J();
+            return d;
+          }, "Work in, dissipation and energies (J).")
+      .def("impacts",
+           [](const PySolution& s, const std::string& element, const std::string& body) {
+             const CaseSettings set = settings_of(*s.scene, element, body);
+             clunk::ImpactAnalysis ia;
+             std::map<std::string, clunk::ImpactMetrics> metrics;
+             {
+               py::gil_scoped_release release;
+               ia = clunk::analyse_impacts(*s.solution, set.impacts);
+               for (const clunk::Impact& im : ia.impacts)
+                 if (!im.label.empty())
+                   metrics[im.label] = clunk::impact_metrics(*s.solution, im,
+                                                             clunk::contact_end(*s.solution, im, set.impacts.element), set.metrics);
+             }
+             return impacts_dict(ia, &metrics);
+           },
+           py::arg("element") = "", py::arg("body") = "",
+           R"doc(Impacts of a clearance element classified (Q1, primary / secondary / single-sided), with Q2-Q7 and
+Q7star at the labelled points d, e, g, h. element/body default to the scene's [metrics] (as `clunk map`).)doc");
+
+  m.def("simulate", &run_simulate, py::arg("scene"),
+        "Exact simulation of a scene over its time span [t_begin, t_end]. Raises InputError / NumericalError.");
+  m.def("modes", &modes_of, py::arg("scene"), py::arg("open") = std::vector<std::string>{},
+        R"doc(Undamped and damped modes of the all-contact configuration, or with the named clearances open: a dict
+as `clunk modes --json` (undamped_hz and undamped_shapes as numpy arrays, damped shapes complex).)doc");
+  m.def("_run_map", &run_map_of, py::arg("scene"), py::arg("Tm") = py::none(), py::arg("ratios") = py::none(),
+        py::arg("threads") = 1);
+  m.def("_run_cases", &run_cases, py::arg("scene"), py::arg("paths"), py::arg("values"), py::arg("threads") = 1,
+        "Runs sweep cases (rows of values, one column per path) on threads; columns of per-case outputs.");
+}
