@@ -121,7 +121,7 @@ def _dask_columns(scene, paths, values, client, chunk_size, n_workers):
     own = None
     if client is None or client == "local":
         cluster = distributed.LocalCluster(
-            n_workers=n_workers, threads_per_worker=1, processes=True, dashboard_address=None
+            n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address=":0"
         )
         own = (distributed.Client(cluster), cluster)
         client = own[0]

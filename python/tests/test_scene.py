@@ -1,0 +1,98 @@
+import pickle
+
+import pytest
+
+import clunk
+
+
+def test_paper_scene_and_paths(source_dir):
+    sc = clunk.paper_scene()
+    assert sc.source == "<paper scene>"
+    assert sc.name == "paper"
+    assert sc.inertias == ["J1", "J2", "J3", "J4", "J5"]
+    assert sc.elements == ["k12", "k23", "k34", "k45", "k5"]
+    assert (sc.t_begin, sc.t_end) == (0.0, 0.5)
+    assert sc.text == (source_dir / "doc/scenes/paper.toml").read_text()
+    paths = sc.parameter_paths()
+    assert paths[:5] == [f"inertia.J{i}.J" for i in range(1, 6)]
+    assert "element.k23.clearance" in paths and "excitation.0.Tm" in paths and "time.t_end" in paths
+    assert sc.get("element.k23.clearance") == 0.001
+    assert sc.get("excitation.0.dTm") == -80.0
+
+
+def test_load_scene_is_the_file(source_dir):
+    path = str(source_dir / "doc/scenes/paper.toml")
+    sc = clunk.load_scene(path)
+    assert sc.source == path
+    a, b = clunk.simulate(sc).events, clunk.simulate(clunk.paper_scene()).events
+    assert (a == b).all() and len(a) == 94
+
+
+def test_with_parameters_is_new_and_checked():
+    base = clunk.paper_scene()
+    sc = base.with_parameters({"excitation.0.Tm": 100.0, "time.t_end": 0.3})
+    assert sc.get("excitation.0.Tm") == 100.0 and sc.t_end == 0.3
+    assert base.get("excitation.0.Tm") == 80.0  # unchanged
+    assert sc.assignments == [[("excitation.0.Tm", 100.0), ("time.t_end", 0.3)]]
+    # a list of pairs, later ones win
+    sc2 = base.with_parameters([("excitation.0.Tm", 1.0), ("excitation.0.Tm", 100.0), ("time.t_end", 0.3)])
+    assert sc2.get("excitation.0.Tm") == 100.0
+
+
+def test_pickle_rebuilds_the_same_scene():
+    sc = clunk.paper_scene().with_parameters({"excitation.0.Tm": 120.0}).with_parameters({"excitation.0.dTm": -150.0})
+    back = pickle.loads(pickle.dumps(sc))
+    assert back.assignments == sc.assignments and back.text == sc.text and back.source == sc.source
+    assert back.get("excitation.0.dTm") == -150.0
+    assert (clunk.simulate(back).events == clunk.simulate(sc).events).all()
+
+
+def test_parse_assignment():
+    assert clunk.parse_assignment("element.k23.clearance=0.002") == ("element.k23.clearance", 0.002)
+    with pytest.raises(clunk.InputError):
+        clunk.parse_assignment("element.k23.clearance=0.002x")
+
+
+def test_error_classes():
+    assert issubclass(clunk.InputError, ValueError)
+    assert issubclass(clunk.NumericalError, RuntimeError)
+
+
+def test_unknown_path_message():
+    with pytest.raises(clunk.InputError) as e:
+        clunk.paper_scene().with_parameters({"element.k99.k": 1.0})
+    msg = str(e.value)
+    assert msg.startswith("<paper scene> (--set): element.k99.k: ")
+    assert "element.{k12,k23,k34,k45,k5}.{k,c,clearance}" in msg
+    with pytest.raises(clunk.InputError) as e2:
+        clunk.paper_scene().get("nope")
+    assert str(e2.value).startswith("<paper scene> (--set): nope: ")
+
+
+def test_negative_clearance_same_message_as_cli(tmp_path, source_dir, cli):
+    text = (source_dir / "doc/scenes/paper.toml").read_text().replace("clearance = 0.001", "clearance = -0.001")
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text)
+    _, err = cli("simulate", "--scene", bad, expect=2)
+    with pytest.raises(clunk.InputError) as e:
+        clunk.load_scene(str(bad))
+    assert err == f"clunk: {e.value}\n"
+    assert "element.k23.clearance" in str(e.value)
+    # the same check through a parameter path
+    with pytest.raises(ValueError) as e2:
+        clunk.paper_scene().with_parameters({"element.k23.clearance": -0.001})
+    assert str(e2.value).startswith("<paper scene> (--set): element.k23.clearance: ")
+    assert str(e2.value).endswith(str(e.value).split("element.k23.clearance: ", 1)[1])
+
+
+def test_missing_file_same_message_as_cli(tmp_path):
+    with pytest.raises(clunk.InputError) as e:
+        clunk.load_scene(str(tmp_path / "none.toml"))
+    assert str(e.value) == f"{tmp_path / 'none.toml'}: file: cannot be opened"
+
+
+def test_numerical_error_same_message_as_cli(cli):
+    _, err = cli("simulate", "--t-end", "100000", expect=3)
+    with pytest.raises(clunk.NumericalError) as e:
+        clunk.simulate(clunk.paper_scene().with_parameters({"time.t_end": 100000.0}))
+    assert err == f"clunk: {e.value}\n"
