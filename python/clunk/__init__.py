@@ -27,6 +27,8 @@ from ._clunk import (
     simulate,
 )
 InputError.__module__ = NumericalError.__module__ = "clunk"  # clunk.InputError, also when unpickled
+InputError.__doc__ = "Bad input (a scene field, a parameter path or value, an option): 'source: field: reason'."
+NumericalError.__doc__ = "Valid input met numerical trouble (an event storm, a work cap, a non-finite state)."
 
 from ._sweep import OUTPUT_COLUMNS, MapResult, cases, excitation_map, grid, sweep
 

@@ -447,8 +447,8 @@ Build one with clunk.paper_scene(), clunk.load_scene(path) or clunk.parse_scene(
 with_parameters returns a new one. It pickles as its TOML text, source and assignments, so a Dask worker
 rebuilds exactly the same scene.)doc")
       .def_property_readonly("source", [](const PyScene& s) { return s.scene->source; }, "File path, or '<paper scene>'.")
-      .def_property_readonly("name", [](const PyScene& s) { return s.scene->name; })
-      .def_property_readonly("reference", [](const PyScene& s) { return s.scene->reference; })
+      .def_property_readonly("name", [](const PyScene& s) { return s.scene->name; }, "The scene's name.")
+      .def_property_readonly("reference", [](const PyScene& s) { return s.scene->reference; }, "The scene's reference text.")
       .def_property_readonly("text", [](const PyScene& s) { return s.text; },
                              "The TOML text the scene was parsed from (before any with_parameters).")
       .def_property_readonly("assignments", [](const PyScene& s) { return s.steps; },
@@ -517,19 +517,19 @@ are -1 (contact, negative side), 0 (in the gap), +1 (contact, positive side).)do
             for (std::size_t i = 0; i < ev.size(); ++i)
               w(static_cast<py::ssize_t>(i)) = {ev[i].t_s, ev[i].element, ev[i].from, ev[i].to};
             return a;
-          })
+          }, "Every contact event, in time order: structured array t_s (s), element (index into elements), from, to.")
       .def_property_readonly("elements", [](const PySolution& s) {
             std::vector<std::string> v;
             for (const auto& el : s.solution->model().elements()) v.push_back(el.name);
             return v;
-          })
+          }, "Element names, in model order.")
       .def_property_readonly("inertias", [](const PySolution& s) {
             std::vector<std::string> v;
             for (const auto& in : s.solution->model().inertias()) v.push_back(in.name);
             return v;
-          })
-      .def_property_readonly("t_begin", [](const PySolution& s) { return s.solution->t_begin(); })
-      .def_property_readonly("t_end", [](const PySolution& s) { return s.solution->t_end(); })
+          }, "Inertia names, in model order (the columns of states()).")
+      .def_property_readonly("t_begin", [](const PySolution& s) { return s.solution->t_begin(); }, "Start time (s).")
+      .def_property_readonly("t_end", [](const PySolution& s) { return s.solution->t_end(); }, "End time (s).")
       .def_property_readonly("summary", [](const PySolution& s) { return summary_dict(s.solution->summary()); },
                              "The solver summary as a dict (the 'summary' object of `clunk simulate --json`).")
       .def("states",
@@ -607,7 +607,7 @@ Q7star at the labelled points d, e, g, h. element/body default to the scene's [m
         R"doc(Undamped and damped modes of the all-contact configuration, or with the named clearances open: a dict
 as `clunk modes --json` (undamped_hz and undamped_shapes as numpy arrays, damped shapes complex).)doc");
   m.def("_run_map", &run_map_of, py::arg("scene"), py::arg("Tm") = py::none(), py::arg("ratios") = py::none(),
-        py::arg("threads") = 1);
+        py::arg("threads") = 1, "The excitation map as nested dicts (clunk.excitation_map builds the DataFrames).");
   m.def("_run_cases", &run_cases, py::arg("scene"), py::arg("paths"), py::arg("values"), py::arg("threads") = 1,
         "Runs sweep cases (rows of values, one column per path) on threads; columns of per-case outputs.");
 }

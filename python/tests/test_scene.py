@@ -96,3 +96,14 @@ def test_numerical_error_same_message_as_cli(cli):
     with pytest.raises(clunk.NumericalError) as e:
         clunk.simulate(clunk.paper_scene().with_parameters({"time.t_end": 100000.0}))
     assert err == f"clunk: {e.value}\n"
+
+
+def test_public_api_has_docstrings():
+    for name in clunk.__all__:
+        obj = getattr(clunk, name)
+        if name != "OUTPUT_COLUMNS":
+            assert obj.__doc__ and len(obj.__doc__.strip()) > 20, name
+    for cls in (clunk.Scene, clunk.Solution):
+        for attr, value in vars(cls).items():
+            if not attr.startswith("_"):
+                assert value.__doc__, f"{cls.__name__}.{attr}"
