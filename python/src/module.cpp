@@ -23,6 +23,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -146,36 +147,36 @@ struct EventRecord {
   std::int8_t to;
 };
 
-py::dict summary_dict(const clunk::SolverSummary& s) {
+// fields(x, "key", &T::member, ...): a dict of named members of x.
+template <class T>
+void put_fields(py::dict&, const T&) {}
+template <class T, class M, class... Rest>
+void put_fields(py::dict& d, const T& x, const char* key, M T::*member, Rest... rest) {
+  d[key] = x.*member;
+  put_fields(d, x, rest...);
+}
+template <class T, class... Rest>
+py::dict fields(const T& x, Rest... rest) {
   py::dict d;
-  d["solver"] = s.solver;
-  d["termination"] = s.termination;
-  d["segments"] = s.segments;
-  d["events"] = s.events;
-  d["configurations"] = s.configurations;
-  d["evaluations"] = s.evaluations;
-  d["root_iterations"] = s.root_iterations;
-  d["scan_intervals"] = s.scan_intervals;
-  d["max_condition"] = s.max_condition;
-  d["wall_time_s"] = s.wall_time_s;
+  put_fields(d, x, rest...);
   return d;
 }
 
+/// The `summary` object of `clunk simulate --json`.
+py::dict summary_dict(const clunk::SolverSummary& s) {
+  using S = clunk::SolverSummary;
+  return fields(s, "solver", &S::solver, "termination", &S::termination, "segments", &S::segments, "events", &S::events,
+                "configurations", &S::configurations, "evaluations", &S::evaluations, "root_iterations",
+                &S::root_iterations, "scan_intervals", &S::scan_intervals, "max_condition", &S::max_condition,
+                "wall_time_s", &S::wall_time_s);
+}
+
+/// The metrics of a labelled impact as `clunk map --json` has them.
 py::dict metrics_dict(const clunk::ImpactMetrics& m) {
-  py::dict d;
-  d["Q2"] = m.Q2;
-  d["Q3"] = m.Q3;
-  d["Q4"] = m.Q4;
-  d["Q5"] = m.Q5;
-  d["Q6"] = m.Q6;
-  d["Q7"] = m.Q7;
-  d["Q7star"] = m.Q7star;
-  d["t_peak_Q4"] = m.t_peak_Q4_s;
-  d["t_peak_Q5"] = m.t_peak_Q5_s;
-  d["interrupted_Q4"] = m.interrupted_Q4;
-  d["interrupted_Q5"] = m.interrupted_Q5;
-  d["interrupted_Q6"] = m.interrupted_Q6;
-  return d;
+  using M = clunk::ImpactMetrics;
+  return fields(m, "Q2", &M::Q2, "Q3", &M::Q3, "Q4", &M::Q4, "Q5", &M::Q5, "Q6", &M::Q6, "Q7", &M::Q7, "Q7star",
+                &M::Q7star, "t_peak_Q4", &M::t_peak_Q4_s, "t_peak_Q5", &M::t_peak_Q5_s, "interrupted_Q4",
+                &M::interrupted_Q4, "interrupted_Q5", &M::interrupted_Q5, "interrupted_Q6", &M::interrupted_Q6);
 }
 
 py::object optional_float(const std::optional<double>& v) { return v ? py::object(py::float_(*v)) : py::object(py::none()); }
@@ -257,6 +258,28 @@ CaseResult run_case(const clunk::Scene& base, const Assignments& a, clunk::Works
   return r;
 }
 
+/// One member of every case as a column: int64 or float64 numpy array, or a list of str.
+template <class M>
+py::object column_of(const std::vector<CaseResult>& out, M CaseResult::*member) {
+  const auto n = static_cast<py::ssize_t>(out.size());
+  if constexpr (std::is_same_v<M, std::string>) {
+    py::list l;
+    for (const CaseResult& r : out) l.append(r.*member);
+    return py::object(std::move(l));
+  } else {
+    using V = std::conditional_t<std::is_floating_point_v<M>, double, std::int64_t>;
+    py::array_t<V> a(n);
+    for (py::ssize_t i = 0; i < n; ++i) a.mutable_at(i) = static_cast<V>(out[static_cast<std::size_t>(i)].*member);
+    return py::object(std::move(a));
+  }
+}
+inline void put_columns(py::dict&, const std::vector<CaseResult>&) {}
+template <class M, class... Rest>
+void put_columns(py::dict& d, const std::vector<CaseResult>& out, const char* name, M CaseResult::*member, Rest... rest) {
+  d[name] = column_of(out, member);
+  put_columns(d, out, rest...);
+}
+
 /// Runs cases first..first+n of `values` (row i: the value of each path) on `threads` threads, results by
 /// case index. On failure the error of the lowest failing case is raised (whatever the thread count).
 py::dict run_cases(const PyScene& s, const std::vector<std::string>& paths,
@@ -292,52 +315,28 @@ py::dict run_cases(const PyScene& s, const std::vector<std::string>& paths,
         }
       }
     };
-    const int nt = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(n, 1)));
-    if (nt <= 1) {
-      worker();
-    } else {
-      std::vector<std::thread> pool;
-      for (int t = 0; t < nt; ++t) pool.emplace_back(worker);
-      for (auto& t : pool) t.join();
-    }
+    // The calling thread is one of the workers. (The same pool as run_map's; both are to give way to the
+    // C++ sweep's, lib/clunk/sweeps/.)
+    const std::size_t helpers = std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(n, 1)) - 1;
+    std::vector<std::thread> pool;
+    for (std::size_t t = 0; t < helpers; ++t) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
     if (first_failure.load() < n) std::rethrow_exception(failures[first_failure.load()]);
   }
-  const auto ints = [&](auto get) {
-    py::array_t<std::int64_t> a(static_cast<py::ssize_t>(n));
-    auto w = a.mutable_unchecked<1>();
-    for (std::size_t i = 0; i < n; ++i) w(static_cast<py::ssize_t>(i)) = static_cast<std::int64_t>(get(out[i]));
-    return a;
-  };
-  const auto floats = [&](auto get) {
+  using C = CaseResult;  // column order: doc/python.md
+  py::dict d;
+  put_columns(d, out, "events", &C::events, "Q1", &C::Q1, "primaries", &C::primaries, "secondaries", &C::secondaries,
+              "single_sided", &C::single_sided, "t_c_s", &C::t_c, "t_d_s", &C::t_d);
+  for (int q = 0; q < 7; ++q) {
     py::array_t<double> a(static_cast<py::ssize_t>(n));
-    auto w = a.mutable_unchecked<1>();
-    for (std::size_t i = 0; i < n; ++i) w(static_cast<py::ssize_t>(i)) = get(out[i]);
-    return a;
-  };
-  const auto strings = [&](auto get) {
-    py::list l;
-    for (std::size_t i = 0; i < n; ++i) l.append(get(out[i]));
-    return l;
-  };
-  py::dict d;  // column order: doc/python.md
-  d["events"] = ints([](const CaseResult& r) { return r.events; });
-  d["Q1"] = strings([](const CaseResult& r) { return r.Q1; });
-  d["primaries"] = ints([](const CaseResult& r) { return r.primaries; });
-  d["secondaries"] = ints([](const CaseResult& r) { return r.secondaries; });
-  d["single_sided"] = ints([](const CaseResult& r) { return r.single_sided; });
-  d["t_c_s"] = floats([](const CaseResult& r) { return r.t_c; });
-  d["t_d_s"] = floats([](const CaseResult& r) { return r.t_d; });
-  for (int q = 0; q < 7; ++q) d[kQColumns[q]] = floats([q](const CaseResult& r) { return r.Q[q]; });
-  d["work_in_J"] = floats([](const CaseResult& r) { return r.work_in; });
-  d["dissipated_J"] = floats([](const CaseResult& r) { return r.dissipated; });
-  d["energy_residual_J"] = floats([](const CaseResult& r) { return r.residual; });
-  d["segments"] = ints([](const CaseResult& r) { return r.segments; });
-  d["configurations"] = ints([](const CaseResult& r) { return r.configurations; });
-  d["evaluations"] = ints([](const CaseResult& r) { return r.evaluations; });
-  d["root_iterations"] = ints([](const CaseResult& r) { return r.root_iterations; });
-  d["scan_intervals"] = ints([](const CaseResult& r) { return r.scan_intervals; });
-  d["max_condition"] = floats([](const CaseResult& r) { return r.max_condition; });
-  d["termination"] = strings([](const CaseResult& r) { return r.termination; });
+    for (std::size_t i = 0; i < n; ++i) a.mutable_at(static_cast<py::ssize_t>(i)) = out[i].Q[q];
+    d[kQColumns[q]] = a;
+  }
+  put_columns(d, out, "work_in_J", &C::work_in, "dissipated_J", &C::dissipated, "energy_residual_J", &C::residual,
+              "segments", &C::segments, "configurations", &C::configurations, "evaluations", &C::evaluations,
+              "root_iterations", &C::root_iterations, "scan_intervals", &C::scan_intervals, "max_condition",
+              &C::max_condition, "termination", &C::termination);
   return d;
 }
 
@@ -572,13 +571,10 @@ are -1 (contact, negative side), 0 (in the gap), +1 (contact, positive side).)do
               py::gil_scoped_release release;
               e = clunk::energy_balance(*s.solution);
             }
-            py::dict d;
-            d["work_in_J"] = e.work_in_J;
-            d["dissipated_J"] = e.dissipated_J;
-            d["kinetic_begin_J"] = e.kinetic_begin_J;
-            d["kinetic_end_J"] = e.kinetic_end_J;
-            d["potential_begin_J"] = e.potential_begin_J;
-            d["potential_end_J"] = e.potential_end_J;
+            using E = clunk::EnergyBalance;
+            py::dict d = fields(e, "work_in_J", &E::work_in_J, "dissipated_J", &E::dissipated_J, "kinetic_begin_J",
+                                &E::kinetic_begin_J, "kinetic_end_J", &E::kinetic_end_J, "potential_begin_J",
+                                &E::potential_begin_J, "potential_end_J", &E::potential_end_J);
             d["residual_J"] = e.residual_J();
             return d;
           }, "Work in, dissipation and energies (J).")
