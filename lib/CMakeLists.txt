@@ -1,9 +1,11 @@
-# The clunk library: scene -> model and excitation -> solver -> solution (-> metrics, maps, reports).
+# The clunk library. Layers (doc/design.md, "Layering"), each including only those before it:
+# util <- model <- scene; model <- solution <- solver <- metrics <- maps, studies <- simulation.hpp, clunk.hpp.
 file(READ ${PROJECT_SOURCE_DIR}/doc/scenes/paper.toml PAPER_TOML)
 configure_file(clunk/scene/paper_scene.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/paper_scene.cpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/doc/scenes/paper.toml)
 
 add_library(clunk
+  clunk/util/brent.cpp
   clunk/model/model.cpp
   clunk/model/excitation.cpp
   clunk/model/state_space.cpp
@@ -12,7 +14,7 @@ add_library(clunk
   clunk/scene/scene.cpp
   clunk/scene/parameters.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/paper_scene.cpp
-  clunk/solver/spectral_propagator.cpp
+  clunk/model/spectral_propagator.cpp
   clunk/solver/event_locator.cpp
   clunk/solver/simulate.cpp
   clunk/solver/bdf.cpp
@@ -26,10 +28,30 @@ add_library(clunk
   clunk/studies/convergence.cpp
   clunk/studies/stability.cpp
   clunk/studies/controlled_impact.cpp
+  clunk/simulation.cpp
 )
 add_library(clunk::clunk ALIAS clunk)
-target_include_directories(clunk PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+include(GNUInstallDirs)
+target_include_directories(clunk PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(clunk PUBLIC cxx_std_20)
 find_package(Threads REQUIRED)
-target_link_libraries(clunk PUBLIC Eigen3::Eigen GSL::gsl Threads::Threads PRIVATE tomlplusplus::tomlplusplus)
+# GSL and toml++ are private: no installed header includes them (the event locator, which holds a GSL solver,
+# and the TOML-level parser are internal and not installed).
+target_link_libraries(clunk PUBLIC Eigen3::Eigen Threads::Threads PRIVATE GSL::gsl tomlplusplus::tomlplusplus)
+set_target_properties(clunk PROPERTIES EXPORT_NAME clunk)
+
+# install(EXPORT): find_package(clunk) gives clunk::clunk (examples/ is a consumer, built by the test suite).
+include(CMakePackageConfigHelpers)
+install(TARGETS clunk EXPORT clunkTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY clunk DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        FILES_MATCHING PATTERN "*.hpp"
+        PATTERN "event_locator.hpp" EXCLUDE PATTERN "scene_toml.hpp" EXCLUDE)
+install(EXPORT clunkTargets NAMESPACE clunk:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clunk)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/clunkConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/clunkConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clunk)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/clunkConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/clunkConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/clunkConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clunk)
 clunk_warnings(clunk)

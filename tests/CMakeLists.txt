@@ -16,9 +16,13 @@ add_executable(clunk_tests
   test_studies.cpp
   test_robustness.cpp
 )
-target_link_libraries(clunk_tests PRIVATE clunk::clunk doctest::doctest)
+target_link_libraries(clunk_tests PRIVATE clunk::clunk GSL::gsl doctest::doctest)  # GSL: the tests of the private event locator
 clunk_warnings(clunk_tests)
 target_compile_definitions(clunk_tests PRIVATE CLUNK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doctest_discover_tests(clunk_tests)
 
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
+
+# The installed package and an outside consumer (examples/) built against it.
+add_test(NAME install_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)

@@ -5,7 +5,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "clunk/model/state_space.hpp"
-#include "clunk/solver/spectral_propagator.hpp"
+#include "clunk/model/spectral_propagator.hpp"
 #include "helpers.hpp"
 
 using namespace clunk;

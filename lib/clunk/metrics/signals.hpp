@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "clunk/solution/solution.hpp"
+#include "clunk/util/brent.hpp"  // brent_root, declared here before it moved to util
 
 namespace clunk {
 
@@ -43,8 +44,6 @@ double quantity_rate(const Solution& sol, const Quantity& q, std::size_t seg, do
 std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0_s, double t1_s, int from_sign,
                                      int* found_sign = nullptr);
 
-/// Root of f on [lo, hi] (f(lo), f(hi) of opposite signs or zero) by GSL's Brent to tol_s.
-double brent_root(const std::function<double(double)>& f, double lo, double hi, double tol_s = 1e-13);
 
 /// Integral of g(t) over [t0, t1] by adaptive Gauss-Kronrod (GSL qag, 61 points) on every segment piece
 /// and at the extra break times given; relative accuracy epsrel.

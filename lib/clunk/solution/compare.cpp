@@ -1,5 +1,6 @@
 #include "clunk/solution/compare.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace clunk {
@@ -28,6 +29,20 @@ EventComparison compare_events(const std::vector<Event>& ref, const std::vector<
     if (!found) ++c.missing;
   }
   c.spurious = c.other - c.matched;
+  return c;
+}
+
+TrajectoryComparison compare_trajectories(const Trajectory& ref, const Trajectory& other, double rate, double window) {
+  TrajectoryComparison c;
+  c.events = compare_events(ref.events(), other.events(), window);
+  const double t0 = ref.t_begin(), t1 = ref.t_end();
+  for (double k = 0.0;; ++k) {
+    const double t = t0 + k / rate;
+    if (t > t1) break;
+    const State a = ref.state(t), b = other.state(t);
+    c.max_theta_error_rad = std::max(c.max_theta_error_rad, (a.theta_rad - b.theta_rad).cwiseAbs().maxCoeff());
+    c.max_omega_error_rad_s = std::max(c.max_omega_error_rad_s, (a.omega_rad_s - b.omega_rad_s).cwiseAbs().maxCoeff());
+  }
   return c;
 }
 

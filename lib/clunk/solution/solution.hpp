@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "clunk/model/model.hpp"
-#include "clunk/solver/spectral_propagator.hpp"
+#include "clunk/model/spectral_propagator.hpp"
 
 namespace clunk {
 
@@ -55,23 +55,45 @@ struct SolverSummary {
   double wall_time_s = 0.0;
 };
 
-class Solution {
+/// What every solver's result offers, so that comparisons, studies and tests serve the exact solver and the
+/// BDF alike: the events, the state at any t in [t_begin, t_end] and the run's summary.
+class Trajectory {
+ public:
+  virtual ~Trajectory() = default;
+  virtual const Model& model() const = 0;
+  virtual const std::vector<Event>& events() const = 0;
+  virtual const SolverSummary& summary() const = 0;
+  virtual double t_begin() const = 0;
+  virtual double t_end() const = 0;
+  /// State at t (for the exact solver the right limit at an event; for the BDF interpolated between steps).
+  virtual State state(double t_s) const = 0;
+
+ protected:
+  Trajectory() = default;
+  Trajectory(const Trajectory&) = default;
+  Trajectory(Trajectory&&) = default;
+  Trajectory& operator=(const Trajectory&) = default;
+  Trajectory& operator=(Trajectory&&) = default;
+};
+
+/// The exact solver's result.
+class Solution final : public Trajectory {
  public:
   Solution(std::shared_ptr<const Model> model, std::vector<Segment> segments, std::vector<Event> events,
            SolverSummary summary);
 
-  const Model& model() const { return *model_; }
+  const Model& model() const override { return *model_; }
   const std::vector<Segment>& segments() const { return segments_; }
-  const std::vector<Event>& events() const { return events_; }
-  const SolverSummary& summary() const { return summary_; }
-  double t_begin() const { return segments_.front().t_begin_s; }
-  double t_end() const { return segments_.back().t_end_s; }
+  const std::vector<Event>& events() const override { return events_; }
+  const SolverSummary& summary() const override { return summary_; }
+  double t_begin() const override { return segments_.front().t_begin_s; }
+  double t_end() const override { return segments_.back().t_end_s; }
 
   /// Index of the segment that holds t (the later one at a boundary). Throws std::out_of_range outside.
   std::size_t segment_index(double t_s) const;
   /// Index of the segment that ends at or after t (the earlier one at a boundary).
   std::size_t segment_index_left(double t_s) const;
-  State state(double t_s) const;
+  State state(double t_s) const override;
   /// Left limit at t (accelerations of the segment that ends at t: e.g. the in-gap values just before an
   /// impact, eq 12).
   State state_left(double t_s) const;

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "clunk/errors.hpp"
-#include "clunk/metrics/signals.hpp"
+#include "clunk/util/brent.hpp"
 
 namespace clunk {
 

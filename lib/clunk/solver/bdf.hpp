@@ -48,20 +48,22 @@ struct BdfStatistics {
 };
 
 /// Accepted steps (t, x = [theta; theta_dot], x' and contact state) and the events read from them.
-class BdfSolution {
+class BdfSolution final : public Trajectory {
  public:
   BdfSolution(std::shared_ptr<const Model> model, std::vector<double> t, std::vector<Eigen::VectorXd> x,
               std::vector<Eigen::VectorXd> xdot, std::vector<Event> events, BdfStatistics stats, SolverSummary summary);
-  const Model& model() const { return *model_; }
+  const Model& model() const override { return *model_; }
   const std::vector<double>& times() const { return t_; }
   const std::vector<Eigen::VectorXd>& states() const { return x_; }
   /// x' at each step point (theta_dot; theta_ddot) from the right-hand side there.
   const std::vector<Eigen::VectorXd>& rates() const { return xdot_; }
-  const std::vector<Event>& events() const { return events_; }
+  const std::vector<Event>& events() const override { return events_; }
   const BdfStatistics& statistics() const { return stats_; }
-  const SolverSummary& summary() const { return summary_; }
+  const SolverSummary& summary() const override { return summary_; }
+  double t_begin() const override { return t_.front(); }
+  double t_end() const override { return t_.back(); }
   /// theta, theta_dot by cubic Hermite interpolation between steps; theta_ddot linear between step values.
-  State state(double t_s) const;
+  State state(double t_s) const override;
 
  private:
   std::shared_ptr<const Model> model_;

@@ -25,7 +25,7 @@
 #include <Eigen/Dense>
 #include <optional>
 
-#include "clunk/solver/spectral_propagator.hpp"
+#include "clunk/model/spectral_propagator.hpp"
 
 namespace clunk {
 

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "clunk/errors.hpp"
+#include "clunk/solver/event_locator.hpp"
 #include "clunk/model/state_space.hpp"
 
 namespace clunk {
@@ -37,7 +38,9 @@ bool SimulationOptions::IsValid(std::string* error) const {
   return true;
 }
 
-Workspace::Workspace(const Model& model) : model_(&model), w0_(velocity_scale(model)) {}
+Workspace::Workspace(const Model& model)
+    : model_(&model), w0_(velocity_scale(model)), locator_(std::make_unique<EventLocator>()) {}
+Workspace::~Workspace() = default;
 
 std::shared_ptr<const SpectralPropagator> Workspace::propagator(const Configuration& config) {
   const std::uint64_t k = model_->key(config);

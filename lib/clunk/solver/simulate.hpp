@@ -24,10 +24,11 @@
 #include "clunk/model/initial_state.hpp"
 #include "clunk/model/model.hpp"
 #include "clunk/solution/solution.hpp"
-#include "clunk/solver/event_locator.hpp"
-#include "clunk/solver/spectral_propagator.hpp"
+#include "clunk/model/spectral_propagator.hpp"
 
 namespace clunk {
+
+class EventLocator;  // private to the library (solver/event_locator.hpp, not installed)
 
 struct SimulationOptions {
   double t_begin_s = 0.0;
@@ -53,8 +54,11 @@ struct SimulationOptions {
 class Workspace {
  public:
   explicit Workspace(const Model& model);
+  ~Workspace();
+  Workspace(const Workspace&) = delete;
+  Workspace& operator=(const Workspace&) = delete;
   std::shared_ptr<const SpectralPropagator> propagator(const Configuration& config);
-  EventLocator& locator() { return locator_; }
+  EventLocator& locator() { return *locator_; }
   double w0() const { return w0_; }
   std::size_t decompositions() const { return decompositions_; }
   const Model& model() const { return *model_; }
@@ -63,7 +67,7 @@ class Workspace {
   const Model* model_;
   double w0_;
   std::unordered_map<std::uint64_t, std::shared_ptr<const SpectralPropagator>> cache_;
-  EventLocator locator_;
+  std::unique_ptr<EventLocator> locator_;
   std::size_t decompositions_ = 0;
 };
 

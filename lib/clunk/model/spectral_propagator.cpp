@@ -1,4 +1,4 @@
-#include "clunk/solver/spectral_propagator.hpp"
+#include "clunk/model/spectral_propagator.hpp"
 
 #include <algorithm>
 #include <cmath>

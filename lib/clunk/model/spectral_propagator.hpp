@@ -1,0 +1,119 @@
+// Exact propagation within one contact configuration.
+//
+// In a configuration the balanced state x~ = [theta; theta_dot/w0] obeys x~' = A~ x~ + b(t) with b affine in
+// time on a segment (piecewise-linear torque, constant offsets). A~ may be singular and defective: a body
+// group that no engaged spring ties to ground (e.g. J1-J2 while k23 is in its gap) has a rigid-body mode.
+// Nothing here inverts A~ or assumes it diagonalisable. Instead the state space is split exactly:
+//
+//   x~ = T c,   c = [a_r; a_s; xi]
+//
+// - a_r (m_r): rigid displacement of each stiffness-floating group (indicator vector r, eigenvalue 0);
+// - a_s (m_s): rigid velocity of each group that no engaged spring *or active damper* ties to ground
+//   (indicator s): with C s = 0 these give Jordan chains [r;0] <- [0;s] of length 2 (the "free-free" case);
+// - xi (rest): eigen-coordinates of A~ restricted to the complementary invariant subspace, which is the
+//   annihilator of the left generalised null space {[C r; w0 J r], [J s; 0]}. All those eigenvalues are
+//   non-zero, and the restriction is diagonalised by Eigen's EigenSolver.
+//
+// Both null-space bases are known combinatorially (graph components), so the zero eigenvalue is never
+// computed numerically. Each coordinate then has a closed form for the affine input beta(tau) = b0 + b1 tau:
+//   xi_k(tau) = e^{l tau} xi_k0 + (e^{l tau} - 1)/l b0_k + tau^2 phi2(l tau) b1_k   (phi2: exponential
+//   a_s(tau)  = a_s0 + tau b0_s + tau^2/2 b1_s                                           integrals, stable
+//   a_r(tau)  = a_r0 + tau (b0_r + N a_s0) + tau^2/2 (b1_r + N b0_s) + tau^3/6 N b1_s     near 0)
+//               + kappa * integral_0^tau xi_k   (for slow real modes, see below)
+// with N = w0 R^T S the coupling of the Jordan chains. A real mode whose eigenvector is nearly a rigid
+// vector (a group tied to the rest only by a small damper across an open gap: eigenvalues 0 and -c/J_eff
+// close together) is replaced by its part orthogonal to the rigid vectors; it then drives the rigid
+// coordinate through kappa (an upper-triangular block), so T stays well conditioned. Every value at any tau is exact to rounding error
+// and costs O(n) complex exponentials; no step size is involved.
+#pragma once
+
+#include <Eigen/Dense>
+#include <complex>
+#include <vector>
+
+#include "clunk/model/model.hpp"
+
+namespace clunk {
+
+/// Segment-local coefficients in the coordinates c (all complex; rigid parts have zero imaginary part).
+struct ModalCoeffs {
+  Eigen::VectorXcd c0;  ///< c at the segment start
+  Eigen::VectorXcd b0;  ///< projected input at the segment start
+  Eigen::VectorXcd b1;  ///< projected input slope
+};
+
+class SpectralPropagator {
+ public:
+  /// Decomposes configuration `config` of `model` with velocity scale w0 (rad/s). Throws NumericalError
+  /// if the decomposition is ill-conditioned (condition number of T above 1e11) or inaccurate.
+  SpectralPropagator(const Model& model, const Configuration& config, double w0_rad_s);
+
+  int n_state() const { return n_; }
+  int n_rigid() const { return mr_; }
+  int n_free() const { return ms_; }
+  int n_modal() const { return n_ - mr_ - ms_; }
+  double w0() const { return w0_; }
+  const Configuration& config() const { return config_; }
+  /// Constant clearance offset torques of this configuration (eq 6), N m.
+  const Eigen::VectorXd& offsets() const { return offsets_; }
+  /// Eigenvalues of the modal part (1/s).
+  const Eigen::VectorXcd& eigenvalues() const { return lambda_; }
+  /// Largest |lambda| (1/s); 0 if the configuration is purely rigid.
+  double max_rate() const { return max_rate_; }
+  /// 1-norm condition number of the basis T.
+  double condition() const { return condition_; }
+
+  /// Coordinates of a balanced state.
+  Eigen::VectorXcd project_state(const Eigen::VectorXd& x_scaled) const;
+  /// Coordinates of the input [0; accel/w0], accel = J^-1 (torque) in rad/s^2.
+  Eigen::VectorXcd project_accel(const Eigen::VectorXd& accel_rad_s2) const;
+
+  /// c(tau) and c'(tau).
+  void evaluate(const ModalCoeffs& k, double tau_s, Eigen::VectorXcd& c, Eigen::VectorXcd& cdot) const;
+  /// c'(tau) from c(tau) (cheap: no exponentials).
+  void derivative(const ModalCoeffs& k, double tau_s, const Eigen::VectorXcd& c, Eigen::VectorXcd& cdot) const;
+  /// c''(tau) from c'(tau).
+  void second_derivative(const ModalCoeffs& k, const Eigen::VectorXcd& cdot, Eigen::VectorXcd& cddot) const;
+  /// |lambda| of the n-th slowest oscillatory mode (a conjugate pair counts once), n >= 1; the largest
+  /// |lambda| if there are fewer.
+  double oscillatory_rate(int n) const;
+  /// x~ = Re(T c).
+  Eigen::VectorXd reconstruct(const Eigen::VectorXcd& c) const;
+  /// The row p with g . x~ = Re(p c) for a real functional g on the balanced state.
+  Eigen::RowVectorXcd functional(const Eigen::RowVectorXd& g) const;
+
+  /// Rigorous bounds M2 >= |d^2/dtau^2 Re(p c)| and M3 >= |d^3/dtau^3 Re(p c)| on [tau0, tau0 + h], given
+  /// c'' at tau0. Used to certify that a witness has no root, or is convex or concave, on an interval.
+  void derivative_bounds(const Eigen::RowVectorXcd& p, const ModalCoeffs& k, const Eigen::VectorXcd& cddot_tau0,
+                         double h_s, double& M2, double& M3) const;
+
+ private:
+  int n_ = 0, mr_ = 0, ms_ = 0;
+  double w0_ = 1.0;
+  Configuration config_;
+  Eigen::VectorXd offsets_;
+  Eigen::VectorXcd lambda_;
+  Eigen::VectorXcd inv_lambda_;
+  Eigen::VectorXd abs_lambda_;
+  /// Per modal coordinate: 0 real eigenvalue, 1 first of a conjugate pair, 2 its conjugate (c = conj of
+  /// the previous coordinate for every real state, so it is not evaluated separately).
+  std::vector<std::int8_t> pair_;
+  Eigen::MatrixXd N_;        ///< m_r x m_s chain coupling
+  Eigen::MatrixXd K_;        ///< m_r x n_modal coupling of slow real modes into the rigid coordinates
+  Eigen::Array<bool, Eigen::Dynamic, 1> coupled_;  ///< modal coordinates with a non-zero column of K_
+  Eigen::MatrixXcd T_, Tinv_;
+  double max_rate_ = 0.0;
+  double condition_ = 1.0;
+};
+
+/// Re(p c) for a row p from SpectralPropagator::functional and coordinates c.
+inline double real_dot(const Eigen::RowVectorXcd& p, const Eigen::VectorXcd& c) { return (p * c).value().real(); }
+
+/// e^z and e^z - 1, both to full relative accuracy for every z (no cancellation near 0).
+void exp_expm1(std::complex<double> z, std::complex<double>& ez, std::complex<double>& em1);
+/// phi2(z) = (e^z - 1 - z)/z^2 given em1 = e^z - 1: series for |z| < 1/2, closed form beyond.
+std::complex<double> phi2(std::complex<double> z, std::complex<double> em1);
+/// phi3(z) = (e^z - 1 - z - z^2/2)/z^3 given phi2(z): series for |z| < 1/2, (phi2 - 1/2)/z beyond.
+std::complex<double> phi3(std::complex<double> z, std::complex<double> p2);
+
+}  // namespace clunk
