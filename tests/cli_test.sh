@@ -56,6 +56,41 @@ check compare 0 "" -- "$clunk" simulate --compare --t-end 0.15 --json
 grep -q '"spurious"' "$tmp/out" || { echo "FAIL compare: no event comparison"; fail=1; }
 check bdf 0 "" -- "$clunk" simulate --solver bdf --events located --rtol 1e-6 --t-end 0.1 --json --csv "$tmp/bdf.csv"
 grep -q '"rhs_evaluations"' "$tmp/out" || { echo "FAIL bdf: no statistics"; fail=1; }
+# --set PATH=VALUE on every command that takes a scene; the changed scene is the one a file with that value gives.
+sed 's/^clearance = 0.001$/clearance = 0.002/' "$src/doc/scenes/paper.toml" >"$tmp/wide.toml"
+grep -q '^clearance = 0.002$' "$tmp/wide.toml" || { echo "FAIL set: sed did not change the clearance"; fail=1; }
+nowall() { grep -v -e '"wall_time_s"' -e '"scene"' "$1"; }
+check set-json 0 "" -- "$clunk" simulate --set element.k23.clearance=0.002 --json
+cp "$tmp/out" "$tmp/set.json"
+check set-file-json 0 "" -- "$clunk" simulate --scene "$tmp/wide.toml" --json
+if ! diff <(nowall "$tmp/set.json") <(nowall "$tmp/out") >/dev/null; then echo "FAIL set-json: differs from the scene file"; fail=1; fi
+cmp -s "$tmp/set.json" "$tmp/out" && { echo "FAIL set-json: identical with the scene field (not compared?)"; fail=1; }
+[ "$(grep -c '"from"' "$tmp/set.json")" -ne 94 ] || { echo "FAIL set-json: same 94 events as the 0.001 clearance"; fail=1; }
+check set-unknown 2 "clunk: <paper scene> (--set): element.k99.clearance: unknown parameter path; valid paths: inertia.{J1,J2,J3,J4,J5}.J, element.{k12,k23,k34,k45,k5}.{k,c,clearance}, excitation.0.{Tm,dTm,ta,tb}, time.{t_begin,t_end}, metrics.{tw1,tw2,min_depth}" -- "$clunk" simulate --set element.k99.clearance=1
+check set-negative 2 "clunk: <paper scene> (--set): element.k23.clearance: must be finite and >= 0, got -0.001" -- "$clunk" simulate --set element.k23.clearance=-0.001
+check set-no-equals 2 "clunk: --set: foo: expected PATH=VALUE, got no '='" -- "$clunk" simulate --set foo
+check set-file-source 2 "wide.toml (--set): time.t_end: " -- "$clunk" simulate --scene "$tmp/wide.toml" --set time.t_end=-1
+check set-modes 0 "" -- "$clunk" modes --set element.k23.k=100000 --json
+grep -q '"undamped_hz"' "$tmp/out" || { echo "FAIL set-modes: no modes"; fail=1; }
+check set-modes-bad 2 "(--set): inertia.J9.J: unknown parameter path" -- "$clunk" modes --set inertia.J9.J=1
+check set-map-bad 2 "(--set): inertia.J9.J: unknown parameter path" -- "$clunk" map --tm 60 --ratios 1 --set inertia.J9.J=1
+check set-phase-bad 2 "(--set): element.k23.clearance: must be finite" -- "$clunk" phase --out "$tmp/ph" --set element.k23.clearance=-1
+check set-controlled-bad 2 "(--set): inertia.J9.J: unknown parameter path" -- "$clunk" controlled --set inertia.J9.J=1
+check set-converge-bad 2 "(--set): inertia.J9.J: unknown parameter path" -- "$clunk" converge --set inertia.J9.J=1
+check set-paper-bad 2 "(--set): inertia.J9.J: unknown parameter path" -- "$clunk" paper --out "$tmp/pp" --set inertia.J9.J=1
+[ ! -e "$tmp/pp" ] || [ -z "$(ls -A "$tmp/pp")" ] || { echo "FAIL set-paper-bad: output left behind"; fail=1; }
+check set-two 0 "" -- "$clunk" simulate --set element.k23.clearance=0.002 --set element.k23.clearance=0.001 --json
+[ "$(grep -c '"from"' "$tmp/out")" -eq 94 ] || { echo "FAIL set-two: the later assignment should win (94 events)"; fail=1; }
+
+# --max-scan-intervals: the exact solver's work cap, a strict integer > 0.
+check scan-cap 3 "clunk: numerical error: scan limit: more than 10 scan intervals (max_scan_intervals) before t = " -- "$clunk" simulate --max-scan-intervals 10
+check scan-cap-enough 0 "" -- "$clunk" simulate --max-scan-intervals 622 --json
+grep -q '"scan_intervals": 622' "$tmp/out" || { echo "FAIL scan-cap-enough: expected 622 scan intervals"; fail=1; }
+check scan-cap-zero 2 "--max-scan-intervals: '0' must be > 0" -- "$clunk" simulate --max-scan-intervals 0
+check scan-cap-exp 2 "--max-scan-intervals: '1e3' is not a whole decimal number" -- "$clunk" simulate --max-scan-intervals 1e3
+check scan-cap-neg 2 "--max-scan-intervals: '-5' is not a whole decimal number" -- "$clunk" simulate --max-scan-intervals=-5
+check scan-cap-bdf 2 "clunk: --max-scan-intervals: --solver: applies only to the exact solver" -- "$clunk" simulate --solver bdf --max-scan-intervals 10
+
 check bdf-bad-rtol 2 "--rtol: '-1' must be > 0" -- "$clunk" simulate --solver bdf --rtol -1
 check bdf-big-rtol 2 "rtol = 2. Violated constraint: 0 < rtol < 1" -- "$clunk" simulate --solver bdf --rtol 2
 check bdf-bad-mode 2 "" -- "$clunk" simulate --solver bdf --events sometimes

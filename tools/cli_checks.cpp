@@ -40,6 +40,18 @@ CLI::Validator number_check(const std::string& constraint, std::function<bool(do
 CLI::Validator positive_number() { return number_check("> 0", [](double v) { return v > 0.0; }); }
 CLI::Validator finite_number() { return number_check(); }
 
+CLI::Validator positive_integer() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        // Decimal digits only: no sign, exponent, fraction or hex; at most 18 digits so that it fits any count.
+        if (text.empty() || text.size() > 18 || text.find_first_not_of("0123456789") != std::string::npos)
+          return "'" + text + "' is not a whole decimal number (digits only, at most 18)";
+        if (text.find_first_not_of('0') == std::string::npos) return "'" + text + "' must be > 0";
+        return std::string();
+      },
+      "INTEGER > 0");
+}
+
 void needs_flag(const CLI::App& app, const std::string& flag, bool applies, const std::string& other,
                 const std::string& reason) {
   if (app.count(flag) > 0 && !applies) throw InputError(flag, other, reason);

@@ -23,6 +23,8 @@ std::vector<double> strict_number_list(const std::string& flag, const std::strin
 CLI::Validator number_check(const std::string& constraint = "", std::function<bool(double)> ok = nullptr);
 CLI::Validator positive_number();
 CLI::Validator finite_number();
+/// A CLI11 check: a whole decimal number > 0 (digits only, at most 18 of them).
+CLI::Validator positive_integer();
 
 /// Throws InputError naming `flag` and `other` when `flag` was given on `app` but `applies` is false.
 void needs_flag(const CLI::App& app, const std::string& flag, bool applies, const std::string& other,

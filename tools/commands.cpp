@@ -10,11 +10,12 @@
 #include "clunk/model/modal.hpp"
 #include "clunk/solution/compare.hpp"
 #include "clunk/solver/bdf.hpp"
-#include "clunk/solver/simulate.hpp"
+#include "clunk/simulation.hpp"
 #include "clunk/studies/convergence.hpp"
 #include "clunk/studies/stability.hpp"
 #include "clunk/util/number_text.hpp"
 #include "cli_checks.hpp"
+#include "common_options.hpp"
 #include "output.hpp"
 
 namespace clunk::cli {
@@ -50,13 +51,13 @@ int clearance_element(const Scene& sc, const std::string& name) {
 namespace {
 
 struct ModesArgs {
-  std::string scene;
+  SceneArgs scene;
   bool json = false;
   std::vector<std::string> open;
 };
 
 int run_modes(const ModesArgs& a) {
-  const Scene sc = load_scene_or_default(a.scene);
+  const Scene sc = open_scene(a.scene);
   const Model& m = *sc.model;
   Configuration config = m.all_contact();
   for (const std::string& name : a.open) {
@@ -94,7 +95,7 @@ int run_modes(const ModesArgs& a) {
 }
 
 struct SimulateArgs {
-  std::string scene;
+  SceneArgs scene;
   std::optional<double> Tm, dTm, t_end;
   bool json = false;
   std::string csv;
@@ -108,6 +109,7 @@ struct SimulateArgs {
   bool compare = false;
   double max_output_bytes = kDefaultMaxOutputBytes;
   double bdf_max_bytes = static_cast<double>(BdfOptions{}.max_stored_bytes);
+  std::optional<std::size_t> max_scan_intervals;
   const CLI::App* app = nullptr;  ///< for which flags were given
 };
 
@@ -127,6 +129,8 @@ void check_simulate_flags(const SimulateArgs& a) {
   const bool bdf = a.solver == "bdf" || a.compare;
   for (const char* f : {"--events", "--rtol", "--atol", "--hmax", "--bdf-max-bytes"})
     needs_flag(app, f, bdf, "--solver", "applies only with --solver bdf or --compare (the exact solver has no such setting)");
+  needs_flag(app, "--max-scan-intervals", a.solver == "exact" || a.compare, "--solver",
+             "applies only to the exact solver (its work cap), not with --solver bdf");
   if (a.compare) needs_flag(app, "--solver", false, "--compare", "conflicts: --compare always runs both solvers");
   needs_flag(app, "--csv", !a.compare, "--compare", "conflicts: --compare writes no CSV");
   needs_flag(app, "--rate", !a.csv.empty() || a.compare, "--csv", "applies only with --csv or --compare (it is their sample rate)");
@@ -165,24 +169,18 @@ nlohmann::json bdf_stats_json(const BdfSolution& s) {
           {"restarts", st.restarts}, {"wall_time_s", s.summary().wall_time_s}};
 }
 
-int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOptions& opt) {
+int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOverrides& ov) {
   const double points = grid_points(sc.t_begin_s, sc.t_end_s, a.rate);
   if (points > kMaxCompareGridPoints)
     throw InputError("--rate", shortest_number_text(a.rate),
                      "the --compare grid would have " + shortest_number_text(points) + " points, more than " +
                          shortest_number_text(kMaxCompareGridPoints));
   check_bdf_span(sc, bdf_options(a));
-  const Solution ex = simulate(sc.model, sc.excitation, sc.initial_state(), opt);
+  const Solution ex = simulate(sc, ov);
   const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, bdf_options(a));
-  const EventComparison c = compare_events(ex.events(), bd.events());
-  double dtheta = 0.0, domega = 0.0;
-  for (double k = 0.0;; ++k) {  // an index, so that the grid advances even where t + 1/rate == t
-    const double t = sc.t_begin_s + k / a.rate;
-    if (t > sc.t_end_s) break;
-    const State se = ex.state(t), sb = bd.state(t);
-    dtheta = std::max(dtheta, (se.theta_rad - sb.theta_rad).cwiseAbs().maxCoeff());
-    domega = std::max(domega, (se.omega_rad_s - sb.omega_rad_s).cwiseAbs().maxCoeff());
-  }
+  const TrajectoryComparison cmp = compare_trajectories(ex, bd, a.rate);
+  const EventComparison& c = cmp.events;
+  const double dtheta = cmp.max_theta_error_rad, domega = cmp.max_omega_error_rad_s;
   if (a.json) {
     nlohmann::json j{{"scene", sc.source},
                      {"exact", summary_json(ex.summary())},
@@ -209,7 +207,7 @@ int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOptions&
 
 int run_simulate(const SimulateArgs& a) {
   check_simulate_flags(a);
-  Scene sc = with_ramp_flags(load_scene_or_default(a.scene), a.Tm, a.dTm);
+  Scene sc = with_ramp_flags(open_scene(a.scene), a.Tm, a.dTm);
   if (a.t_end) {
     if (!(std::abs(*a.t_end) <= kMaxAbsTime_s))
       throw InputError("--t-end", shortest_number_text(*a.t_end),
@@ -217,12 +215,11 @@ int run_simulate(const SimulateArgs& a) {
     if (!(*a.t_end > sc.t_begin_s)) throw InputError("--t-end", "t_end", "must be greater than the scene's t_begin");
     sc.t_end_s = *a.t_end;
   }
-  SimulationOptions opt;
-  opt.t_begin_s = sc.t_begin_s;
-  opt.t_end_s = sc.t_end_s;
+  SimulationOverrides ov;
+  ov.max_scan_intervals = a.max_scan_intervals;
   if (!a.csv.empty())
     check_output_size("--rate", grid_points(sc.t_begin_s, sc.t_end_s, a.rate), csv_columns(*sc.model), a.max_output_bytes);
-  if (a.compare) return run_compare(sc, a, opt);
+  if (a.compare) return run_compare(sc, a, ov);
   if (a.solver == "bdf") {
     check_bdf_span(sc, bdf_options(a));
     const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, bdf_options(a));
@@ -244,7 +241,7 @@ int run_simulate(const SimulateArgs& a) {
     }
     return 0;
   }
-  const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), opt);
+  const Solution sol = simulate(sc, ov);
   if (!a.csv.empty()) write_solution_csv(a.csv, a.force, sol, a.rate);
   if (a.json) {
     nlohmann::json j;
@@ -275,13 +272,13 @@ int run_simulate(const SimulateArgs& a) {
 }
 
 struct ConvergeArgs {
-  std::string scene;
+  SceneArgs scene;
   bool json = false;
   double Tm = 120.0, ratio = 1.4;
 };
 
 int run_converge(const ConvergeArgs& a) {
-  const Scene sc = load_scene_or_default(a.scene);
+  const Scene sc = open_scene(a.scene);
   if (!sc.ramp) throw InputError(sc.source, "excitation.type", "the convergence study needs a ramp excitation");
   const ConvergenceResult r = run_convergence(sc, a.Tm, -a.ratio * a.Tm);
   const auto rows_json = [](const ConvergenceStudy& st, const std::vector<double>& paper) {
@@ -356,25 +353,25 @@ int run_stability(bool json) {
 Command register_stability(CLI::App& app) {
   auto json = std::make_shared<bool>(false);
   CLI::App* sub = app.add_subcommand("stability", "The stability matrix: hard scenes run by every method");
-  sub->add_flag("--json", *json, "Print JSON");
+  add_json_flag(*sub, *json);
   return {sub, [json] { return run_stability(*json); }};
 }
 
 Command register_converge(CLI::App& app) {
   auto a = std::make_shared<ConvergeArgs>();
   CLI::App* sub = app.add_subcommand("converge", "The convergence studies of Tables 1-2, with the exact value as the truth");
-  sub->add_option("--scene", a->scene, "Scene file (TOML); default: the embedded paper scene")->check(CLI::ExistingFile);
+  add_scene_options(*sub, a->scene);
   sub->add_option("--tm", a->Tm, "Tm (N m), default 120 (M5,9)")->check(finite_number());
   sub->add_option("--ratio", a->ratio, "dTm = -ratio Tm, default 1.4 (the text's value)")->check(finite_number());
-  sub->add_flag("--json", a->json, "Print JSON");
+  add_json_flag(*sub, a->json);
   return {sub, [a] { return run_converge(*a); }};
 }
 
 Command register_modes(CLI::App& app) {
   auto args = std::make_shared<ModesArgs>();
   CLI::App* sub = app.add_subcommand("modes", "Modal analysis (undamped and damped) of a contact configuration");
-  sub->add_option("--scene", args->scene, "Scene file (TOML); default: the embedded paper scene")->check(CLI::ExistingFile);
-  sub->add_flag("--json", args->json, "Print JSON");
+  add_scene_options(*sub, args->scene);
+  add_json_flag(*sub, args->json);
   sub->add_option("--open", args->open, "Clearance element(s) in the gap (default: all in contact)");
   return {sub, [args] { return run_modes(*args); }};
 }
@@ -383,17 +380,17 @@ Command register_simulate(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* sub = app.add_subcommand("simulate", "Exact transient simulation of a scene");
   args->app = sub;
-  sub->add_option("--scene", args->scene, "Scene file (TOML); default: the embedded paper scene")->check(CLI::ExistingFile);
+  add_scene_options(*sub, args->scene);
   sub->add_option("--tm", args->Tm, "Initial torque Tm of the ramp (N m)")->check(finite_number());
   sub->add_option("--dtm", args->dTm, "Ramp magnitude dTm (N m)")->check(finite_number());
   sub->add_option("--t-end", args->t_end, "End time (s)")->check(finite_number());
-  sub->add_flag("--json", args->json, "Print the events and solver summary as JSON");
+  add_json_flag(*sub, args->json, "Print the events and solver summary as JSON");
   sub->add_option("--csv", args->csv, "Write sampled time histories to this CSV file");
   sub->add_option("--rate", args->rate, "CSV (or --compare grid) sample rate (Hz), default 10000")->check(positive_number());
   sub->add_option("--max-output-bytes", args->max_output_bytes,
                   "Refuse a CSV estimated above this size (bytes, default 1073741824 = 1 GiB)")
       ->check(positive_number());
-  sub->add_flag("--force", args->force, "Replace an existing output file");
+  add_force_flag(*sub, args->force, "Replace an existing output file");
   sub->add_option("--solver", args->solver, "exact (default) or bdf (GSL msbdf cross-check)")
       ->check(CLI::IsMember({"exact", "bdf"}));
   sub->add_option("--events", args->events, "BDF event mode: step-over (the paper's ODE15S usage) or located")
@@ -404,6 +401,9 @@ Command register_simulate(CLI::App& app) {
   sub->add_option("--bdf-max-bytes", args->bdf_max_bytes,
                   "Cap on the memory of the BDF's stored steps (bytes, default 1073741824 = 1 GiB)")
       ->check(number_check("within [1e3, 1e18]", [](double v) { return v >= 1e3 && v <= 1e18; }));
+  sub->add_option("--max-scan-intervals", args->max_scan_intervals,
+                  "Work cap of the exact solver: scan intervals in the whole run (integer > 0, default 20000000)")
+      ->check(positive_integer());
   sub->add_flag("--compare", args->compare, "Run the exact solver and the BDF and report their differences");
   return {sub, [args] { return run_simulate(*args); }};
 }

@@ -11,21 +11,21 @@
 #include "clunk/metrics/impacts.hpp"
 #include "clunk/metrics/impulse_metrics.hpp"
 #include "clunk/model/modal.hpp"
-#include "clunk/solver/simulate.hpp"
+#include "clunk/simulation.hpp"
 #include "clunk/studies/controlled_impact.hpp"
 #include "clunk/studies/convergence.hpp"
 #include "commands.hpp"
+#include "common_options.hpp"
+#include "map_output.hpp"
 #include "output_dir.hpp"
 #include "studies_output.hpp"
 
 namespace clunk::cli {
 
-void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots);
-std::string map_text(const Scene& sc, const MapResult& r, const MapOptions& o);
-
 namespace {
 
 struct PaperArgs {
+  std::vector<std::string> set;  ///< --set on the embedded scene
   std::string out = "clunk-paper";
   bool force = false;
   int threads = 2;
@@ -49,13 +49,6 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
-Solution run(const Scene& sc) {
-  SimulationOptions o;
-  o.t_begin_s = sc.t_begin_s;
-  o.t_end_s = sc.t_end_s;
-  return simulate(sc.model, sc.excitation, sc.initial_state(), o);
-}
-
 std::string modal_section(const Scene& sc) {
   std::ostringstream r;
   const ModalAnalysis m = analyse_modes(*sc.model, sc.model->all_contact());
@@ -74,7 +67,7 @@ std::string modal_section(const Scene& sc) {
 
 int run_paper(const PaperArgs& a) {
   Progress progress;
-  const Scene sc = paper_scene();
+  const Scene sc = open_scene(SceneArgs{"", a.set});
   const Model& m = *sc.model;
   OutputDir out(a.out, a.force);
   std::ostringstream rep;
@@ -86,7 +79,7 @@ int run_paper(const PaperArgs& a) {
   rep << modal_section(sc);
 
   progress.step("sample simulation M3,5 (Figs. 3, 4, 6)");
-  const Solution s35 = run(sc);
+  const Solution s35 = simulate(sc);
   const ImpactAnalysis i35 = analyse_impacts(s35, ImpactOptions{});
   const auto state35 = [&](double t) { return s35.state(t); };
   const auto p1 = [&](const State& s, double) { return std::vector<double>{m.twist(1, s.theta_rad)}; };
@@ -132,7 +125,7 @@ int run_paper(const PaperArgs& a) {
 
   progress.step("excitation map M: 45 exact simulations with every metric (Q1, Table 4, Figs. 9-10)");
   MapOptions mo;
-  mo.simulation.t_end_s = sc.t_end_s;
+  mo.simulation = simulation_options(sc);
   mo.threads = a.threads;
   const MapResult map = run_map(sc, paper_map_grid(), mo);
   add_map_outputs(out, sc, map, mo, true);
@@ -204,7 +197,7 @@ dTm = -168.0
 ta = 0.025
 tb = 0.075
 )", "<two clearances>");
-  const Solution s2 = run(two);
+  const Solution s2 = simulate(two);
   add_time_plot(out, "fig12", "Fig. 12: two clearances, Tm = 120 N m, dTm = -1.4 Tm", [&](double t) { return s2.state(t); }, 0.06, 0.2,
                 20000,
                 {{"psi45 (rad)", {"psi45"}, [&](const State& s, double) { return std::vector<double>{two.model->twist(3, s.theta_rad)}; }},
@@ -256,9 +249,10 @@ tb = 0.075
 Command register_paper(CLI::App& app) {
   auto a = std::make_shared<PaperArgs>();
   CLI::App* sub = app.add_subcommand("paper", "Reproduce the whole paper on the embedded scene: report.md with every table and figure");
-  sub->add_option("--out", a->out, "Output directory (default clunk-paper)");
+  sub->add_option("--set", a->set, "Set a parameter of the embedded scene, PATH=VALUE (repeatable)");
+  add_out_option(*sub, a->out, "Output directory (default clunk-paper)");
   sub->add_option("--threads", a->threads, "Threads for the map (default 2)")->check(CLI::Range(1, 256));
-  sub->add_flag("--force", a->force, "Replace existing output files");
+  add_force_flag(*sub, a->force);
   return {sub, [a] { return run_paper(*a); }};
 }
 

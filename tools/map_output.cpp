@@ -1,0 +1,203 @@
+// clunk map's output: the JSON, the text table and the files (CSV, figures) of an excitation map.
+#include "map_output.hpp"
+
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <sstream>
+
+#include "clunk/util/number_text.hpp"
+#include "output.hpp"
+
+namespace clunk::cli {
+namespace {
+
+std::string num(double v) { return std::isnan(v) ? std::string("NaN") : number_text(v); }
+
+nlohmann::json metrics_json(const ImpactMetrics& m) {
+  return {{"Q2", m.Q2},         {"Q3", m.Q3},         {"Q4", m.Q4},           {"Q5", m.Q5},
+          {"Q6", m.Q6},         {"Q7", m.Q7},         {"Q7star", m.Q7star},   {"t_peak_Q4", m.t_peak_Q4_s},
+          {"t_peak_Q5", m.t_peak_Q5_s}, {"interrupted_Q4", m.interrupted_Q4}, {"interrupted_Q5", m.interrupted_Q5},
+          {"interrupted_Q6", m.interrupted_Q6}};
+}
+
+}  // namespace
+
+nlohmann::json map_json(const Scene& sc, const MapResult& r, const MapOptions& o) {
+  nlohmann::json j;
+  j["scene"] = sc.source;
+  j["element"] = sc.model->element(o.impacts.element).name;
+  j["body"] = sc.model->inertias()[static_cast<std::size_t>(o.metrics.body)].name;
+  j["tw1"] = o.metrics.window.tw1_s;
+  j["tw2"] = o.metrics.window.tw2_s;
+  j["min_depth"] = o.impacts.min_depth_fraction;
+  j["Tm"] = r.grid.Tm_N_m;
+  j["ratios"] = r.grid.ratios;
+  j["cases"] = nlohmann::json::array();
+  for (const MapCase& c : r.cases) {
+    nlohmann::json cj{{"j", c.j}, {"k", c.k}, {"Tm", c.Tm_N_m}, {"dTm", c.dTm_N_m}, {"Q1", c.impacts.Q1},
+                      {"primaries", c.impacts.primaries}, {"secondaries", c.impacts.secondaries},
+                      {"single_sided", c.impacts.single_sided}, {"events", c.events}};
+    if (c.impacts.t_c_s) cj["t_c"] = *c.impacts.t_c_s;
+    if (c.impacts.t_f_s) cj["t_f"] = *c.impacts.t_f_s;
+    cj["impacts"] = nlohmann::json::array();
+    for (const Impact& im : c.impacts.impacts) {
+      nlohmann::json ij{{"t", im.t_s}, {"t_entry", im.t_entry_s}, {"side", im.side}, {"kind", to_string(im.kind)},
+                        {"depth", im.depth_fraction}};
+      if (!im.label.empty()) {
+        ij["label"] = im.label;
+        ij.update(metrics_json(c.metrics.at(im.label)));
+      }
+      cj["impacts"].push_back(ij);
+    }
+    j["cases"].push_back(cj);
+  }
+  nlohmann::json dev;
+  for (const auto& [p, t] : r.deviations) {
+    nlohmann::json tj{{"cases", t.cases}};
+    for (const auto& [k, v] : t.value) tj[k] = std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
+    dev[p] = tj;
+  }
+  j["deviations"] = dev;
+  return j;
+}
+
+namespace {
+
+// printf onto `out`, any length (names of elements and inertias are not bounded).
+void appendf(std::string& out, const char* fmt, ...) {
+  va_list args, again;
+  va_start(args, fmt);
+  va_copy(again, args);
+  const int n = std::vsnprintf(nullptr, 0, fmt, args);
+  va_end(args);
+  if (n > 0) {
+    const std::size_t at = out.size();
+    out.resize(at + static_cast<std::size_t>(n) + 1);
+    std::vsnprintf(out.data() + at, static_cast<std::size_t>(n) + 1, fmt, again);
+    out.resize(at + static_cast<std::size_t>(n));
+  }
+  va_end(again);
+}
+
+std::string text_of(const Scene& sc, const MapResult& r, const MapOptions& o) {
+  std::string out;
+  appendf(out, "clunk map: scene %s, %zu cases, element %s, body %s, min depth %g of delta\n", sc.name.c_str(),
+              r.cases.size(), sc.model->element(o.impacts.element).name.c_str(),
+              sc.model->inertias()[static_cast<std::size_t>(o.metrics.body)].name.c_str(), o.impacts.min_depth_fraction);
+  appendf(out, "\nQ1 (rows Tm, columns -dTm/Tm)\n%8s", "Tm");
+  for (double k : r.grid.ratios) appendf(out, "%8.3f", k);
+  appendf(out, "\n");
+  const std::size_t nk = r.grid.ratios.size();
+  for (std::size_t j = 0; j < r.grid.Tm_N_m.size(); ++j) {
+    appendf(out, "%8g", r.grid.Tm_N_m[j]);
+    for (std::size_t k = 0; k < nk; ++k) appendf(out, "%8s", r.cases[j * nk + k].impacts.Q1.c_str());
+    appendf(out, "\n");
+  }
+  const char* cols[] = {"Q4", "Q5", "Q6", "Q7"};
+  const char* rows[] = {"Q5", "Q6", "Q7", "Q7*"};
+  for (const auto& [p, t] : r.deviations) {
+    appendf(out, "\nTable 4 mean deviations, point %s (%d cases)\n%6s", p.c_str(), t.cases, "");
+    for (const char* c : cols) appendf(out, "%8s", c);
+    appendf(out, "\n");
+    for (int i = 0; i < 4; ++i) {
+      appendf(out, "%6s", rows[i]);
+      for (int q = 0; q < 4; ++q) {
+        auto it = t.value.find(std::string(rows[i]) + "/" + cols[q]);
+        if (it == t.value.end()) appendf(out, "%8s", "");
+        else appendf(out, "%8.3f", it->second);
+      }
+      appendf(out, "\n");
+    }
+  }
+  return out;
+}
+
+// Figs. 9-10 data and scripts for one point.
+void add_figures(OutputDir& out, const MapResult& r, const std::string& p, bool plots) {
+  const std::size_t nk = r.grid.ratios.size();
+  std::map<std::string, std::vector<double>> norm;
+  for (const char* q : kMetricNames) norm[q] = r.normalised(p, q);
+  std::ostringstream dat;
+  dat << "# point " << p << ": Tm_N_m dTm_over_Tm normalised Q2 Q3 Q4 Q5 Q6 Q7 Q7*\n";
+  for (std::size_t j = 0; j < r.grid.Tm_N_m.size(); ++j) {
+    for (std::size_t k = 0; k < nk; ++k) {
+      const std::size_t i = j * nk + k;
+      dat << num(r.grid.Tm_N_m[j]) << ' ' << num(-r.grid.ratios[k]);
+      for (const char* q : kMetricNames) dat << ' ' << num(norm[q][i]);
+      dat << '\n';
+    }
+    dat << '\n';
+  }
+  const std::string data = "map_" + p + ".dat";
+  out.add(data, dat.str());
+  if (!plots) return;
+  const char* titles[] = {"Q2 relative kinetic energy", "Q3 relative acceleration", "Q4 velocity rise",
+                          "Q5 torque rise", "Q6 peak-to-peak acceleration", "Q7 windowed mean square"};
+  for (const char* fmt : {"png", "svg"}) {
+    const std::string ext = fmt;
+    const std::string term = ext == "png" ? "pngcairo size 1400,1500 font 'DejaVu Sans,10'" : "svg size 1400,1500 font 'DejaVu Sans,10'";
+    std::ostringstream gp;
+    gp << "set terminal " << term << "\nset output 'fig9_" << p << "." << ext << "'\n"
+       << "set datafile missing 'NaN'\nset multiplot layout 3,2 title 'Fig. 9: normalised metrics at point " << p
+       << " over the excitation map'\nset xlabel 'dTm/Tm'\nset ylabel 'Tm (N m)'\nset zlabel 'Q^' rotate\n"
+       << "set view 60,40\nset hidden3d\nset pm3d\nunset colorbox\n";
+    for (int q = 0; q < 6; ++q)
+      gp << "set title '" << titles[q] << "'\nsplot '" << data << "' using 2:1:" << q + 3 << " with lines notitle\n";
+    gp << "unset multiplot\n";
+    if (r.grid.Tm_N_m.size() >= 2 && nk >= 2) {  // a surface needs two values of each parameter
+      out.add("fig9_" + p + "_" + ext + ".gp", gp.str());
+      out.gnuplot("fig9_" + p + "_" + ext + ".gp", {"fig9_" + p + "." + ext});
+    }
+
+    std::ostringstream g10;
+    g10 << "set terminal " << (ext == "png" ? "pngcairo size 1400,1100 font 'DejaVu Sans,10'" : "svg size 1400,1100 font 'DejaVu Sans,10'")
+        << "\nset output 'fig10_" << p << "." << ext << "'\nset datafile missing 'NaN'\n"
+        << "set multiplot layout 3,2 title 'Fig. 10: normalised metrics at point " << p << " against dTm/Tm'\n"
+        << "set xlabel 'dTm/Tm'\nset ylabel 'Q^'\nset key outside right\n";
+    for (std::size_t j = 0; j < r.grid.Tm_N_m.size(); ++j) {
+      g10 << "set title 'Tm = " << r.grid.Tm_N_m[j] << " N m'\nplot ";
+      const char* names[] = {"Q2", "Q3", "Q4", "Q5", "Q6", "Q7", "Q7*"};
+      const char* styles[] = {"points pt 3", "points pt 2", "linespoints", "linespoints", "linespoints", "linespoints", "linespoints dt 2"};
+      for (int q = 0; q < 7; ++q)
+        g10 << (q ? ", " : "") << "'" << data << "' every :::" << j << "::" << j << " using 2:" << q + 3 << " with "
+            << styles[q] << " title '" << names[q] << "'";
+      g10 << "\n";
+    }
+    g10 << "unset multiplot\n";
+    out.add("fig10_" + p + "_" + ext + ".gp", g10.str());
+    out.gnuplot("fig10_" + p + "_" + ext + ".gp", {"fig10_" + p + "." + ext});
+  }
+}
+
+}  // namespace
+
+void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots) {
+  out.add("map.json", map_json(sc, r, o).dump(1) + "\n");
+  std::ostringstream q1, cases, dev;
+  q1 << "j,k,Tm_N_m,dTm_N_m,Q1,primaries,secondaries,single_sided\n";
+  cases << "j,k,Tm_N_m,dTm_N_m,point,t_s,side,kind,depth,Q2,Q3,Q4,Q5,Q6,Q7,Q7star\n";
+  for (const MapCase& c : r.cases) {
+    q1 << c.j << ',' << c.k << ',' << num(c.Tm_N_m) << ',' << num(c.dTm_N_m) << ',' << c.impacts.Q1 << ','
+       << c.impacts.primaries << ',' << c.impacts.secondaries << ',' << c.impacts.single_sided << '\n';
+    for (const Impact& im : c.impacts.impacts) {
+      if (im.label.empty()) continue;
+      const ImpactMetrics& m = c.metrics.at(im.label);
+      cases << c.j << ',' << c.k << ',' << num(c.Tm_N_m) << ',' << num(c.dTm_N_m) << ',' << im.label << ',' << num(im.t_s)
+            << ',' << int(im.side) << ',' << to_string(im.kind) << ',' << num(im.depth_fraction) << ',' << num(m.Q2) << ','
+            << num(m.Q3) << ',' << num(m.Q4) << ',' << num(m.Q5) << ',' << num(m.Q6) << ',' << num(m.Q7) << ','
+            << num(m.Q7star) << '\n';
+    }
+  }
+  dev << "point,ratio,mean_deviation,cases\n";
+  for (const auto& [p, t] : r.deviations)
+    for (const auto& [k, v] : t.value) dev << p << ',' << k << ',' << num(v) << ',' << t.cases << '\n';
+  out.add("q1.csv", q1.str());
+  out.add("metrics.csv", cases.str());
+  out.add("deviations.csv", dev.str());
+  for (const char* p : kMapPoints) add_figures(out, r, p, plots);
+}
+
+std::string map_text(const Scene& sc, const MapResult& r, const MapOptions& o) { return text_of(sc, r, o); }
+
+}  // namespace clunk::cli

@@ -1,0 +1,19 @@
+// clunk map's output, shared with clunk paper: the JSON, the text table and the files of an excitation map.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "clunk/maps/excitation_map.hpp"
+#include "output_dir.hpp"
+
+namespace clunk::cli {
+
+/// The whole result as JSON (clunk map --json, map.json).
+nlohmann::json map_json(const Scene& sc, const MapResult& r, const MapOptions& o);
+/// The text report: Q1 over the grid, Table 4 and the deviations.
+std::string map_text(const Scene& sc, const MapResult& r, const MapOptions& o);
+/// map.json, q1.csv, metrics.csv, deviations.csv and Figs. 9-10 (gnuplot run when `plots`).
+void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots);
+
+}  // namespace clunk::cli
