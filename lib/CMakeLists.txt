@@ -1,8 +1,10 @@
 # The clunk library. Layers (doc/design.md, "Layering"), each including only those before it:
 # util <- model <- scene; model <- solution <- solver <- metrics <- maps, studies <- simulation.hpp, clunk.hpp.
 file(READ ${PROJECT_SOURCE_DIR}/doc/scenes/paper.toml PAPER_TOML)
+file(READ ${PROJECT_SOURCE_DIR}/doc/scenes/two-clearances.toml TWO_CLEARANCES_TOML)
 configure_file(clunk/scene/paper_scene.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/paper_scene.cpp @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/doc/scenes/paper.toml)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/doc/scenes/paper.toml
+             ${PROJECT_SOURCE_DIR}/doc/scenes/two-clearances.toml)
 
 add_library(clunk
   clunk/util/brent.cpp

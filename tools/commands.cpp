@@ -267,6 +267,9 @@ int run_simulate(const SimulateArgs& a) {
               s.segments, s.configurations, s.evaluations, s.root_iterations, 1e3 * s.wall_time_s);
   std::printf("worst modal-basis condition number %.3g (results are exact to about %.1e relative)\n", s.max_condition,
               s.max_condition * 2.2e-16);
+  if (s.unresolved_tangencies > 0)
+    std::printf("%zu tangencies could not be certified at the search's depth guard (no crossing taken there)\n",
+                s.unresolved_tangencies);
   if (!a.csv.empty()) std::printf("wrote %s\n", a.csv.c_str());
   return 0;
 }

@@ -20,7 +20,7 @@ nlohmann::json events_json(const Model& model, const std::vector<Event>& events)
 }
 
 nlohmann::json summary_json(const SolverSummary& s) {
-  return {{"solver", s.solver},
+  nlohmann::json j{{"solver", s.solver},
           {"termination", s.termination},
           {"segments", s.segments},
           {"events", s.events},
@@ -30,6 +30,8 @@ nlohmann::json summary_json(const SolverSummary& s) {
           {"scan_intervals", s.scan_intervals},
           {"max_condition", s.max_condition},
           {"wall_time_s", s.wall_time_s}};
+  if (s.unresolved_tangencies > 0) j["unresolved_tangencies"] = s.unresolved_tangencies;  // only when it happened
+  return j;
 }
 
 nlohmann::json modes_json(const Model& model, const Configuration& config, const ModalAnalysis& m) {

@@ -63,22 +63,8 @@ std::string modal_section(const Scene& sc) {
   return r.str();
 }
 
-}  // namespace
-
-int run_paper(const PaperArgs& a) {
-  Progress progress;
-  const Scene sc = open_scene(SceneArgs{"", a.set});
+Solution sample_section(std::ostream& rep, OutputDir& out, const Scene& sc) {
   const Model& m = *sc.model;
-  OutputDir out(a.out, a.force);
-  std::ostringstream rep;
-  rep << "# clunk: the paper reproduced\n\nCrowther & Singh, *Quantification of clearance-induced impulsive sources in a "
-         "torsional system*, recomputed with clunk's exact solver on the embedded scene (`clunk paper`). Paper values are "
-         "beside clunk's; doc/paper.md discusses every difference.\n\n";
-
-  progress.step("modal analysis");
-  rep << modal_section(sc);
-
-  progress.step("sample simulation M3,5 (Figs. 3, 4, 6)");
   const Solution s35 = simulate(sc);
   const ImpactAnalysis i35 = analyse_impacts(s35, ImpactOptions{});
   const auto state35 = [&](double t) { return s35.state(t); };
@@ -106,8 +92,10 @@ int run_paper(const PaperArgs& a) {
       << " |\n| f gap entry | ~0.125 | " << (i35.t_f_s ? fmt("%.9f", *i35.t_f_s) : "-") << " |\n| g primary impact | ~0.13 | "
       << label_t(i35, "g") << " |\n| h secondary impact | ~0.133 | " << label_t(i35, "h") << " |\n\n"
       << s35.events().size() << " contact changes in 0.5 s: the rattle of Fig. 3.\n\n";
+  return s35;
+}
 
-  progress.step("convergence studies (Tables 1-2), BDF runs");
+void convergence_section(std::ostream& rep, const Scene& sc) {
   const ConvergenceResult cv = run_convergence(sc);
   rep << "## Convergence studies (Section 3.4, Tables 1-2)\n\nM5,9 (dTm = -1.4 Tm). Exact minimum peak of theta3_ddot after "
          "the first primary impact: **" << fmt("%.3f", cv.exact_peak_rad_s2) << " rad/s^2** at t = " << fmt("%.9f", cv.exact_peak_time_s)
@@ -122,11 +110,12 @@ int run_paper(const PaperArgs& a) {
   };
   conv_table(cv.study1, kPaperTable1, false);
   conv_table(cv.study2, kPaperTable2, true);
+}
 
-  progress.step("excitation map M: 45 exact simulations with every metric (Q1, Table 4, Figs. 9-10)");
+void map_section(std::ostream& rep, OutputDir& out, const Scene& sc, int threads) {
   MapOptions mo;
   mo.simulation = simulation_options(sc);
-  mo.threads = a.threads;
+  mo.threads = threads;
   const MapResult map = run_map(sc, paper_map_grid(), mo);
   add_map_outputs(out, sc, map, mo, true);
   MapOptions mo1 = mo;
@@ -139,64 +128,10 @@ int run_paper(const PaperArgs& a) {
       << map_text(sc, map, mo) << "```\n\nclunk, secondary impacts e and h labelled only if at least 1 % of delta deep:\n\n```\n"
       << map_text(sc, map1, mo1) << "```\n\nFig. 9 (surfaces): ![d](fig9_d.png) ![e](fig9_e.png)\n\nFig. 10 (lines): "
       << "![d](fig10_d.png) ![e](fig10_e.png)\n\n(also fig9_g, fig9_h, fig10_g, fig10_h; data in map.json, metrics.csv)\n\n";
+}
 
-  progress.step("two clearances (Section 5.3, Fig. 12)");
-  const Scene two = parse_scene(R"(
-[[inertia]]
-name = "J1"
-J = 0.2
-[[inertia]]
-name = "J2"
-J = 0.05
-[[inertia]]
-name = "J3"
-J = 0.008
-[[inertia]]
-name = "J4"
-J = 0.0158
-[[inertia]]
-name = "J5"
-J = 0.05
-[[element]]
-name = "k12"
-from = "J1"
-to = "J2"
-k = 7180.0
-c = 0.15
-[[element]]
-name = "k23"
-from = "J2"
-to = "J3"
-k = 323000.0
-c = 0.1
-clearance = 0.001
-[[element]]
-name = "k34"
-from = "J3"
-to = "J4"
-k = 102000.0
-c = 2.2
-[[element]]
-name = "k45"
-from = "J4"
-to = "J5"
-k = 450000.0
-c = 3.5
-clearance = 0.005
-[[element]]
-name = "k5"
-from = "J5"
-to = "ground"
-k = 1400.0
-c = 2.95
-[excitation]
-type = "ramp"
-inertia = "J1"
-Tm = 120.0
-dTm = -168.0
-ta = 0.025
-tb = 0.075
-)", "<two clearances>");
+void two_clearances_section(std::ostream& rep, OutputDir& out) {
+  const Scene two = two_clearances_scene();
   const Solution s2 = simulate(two);
   add_time_plot(out, "fig12", "Fig. 12: two clearances, Tm = 120 N m, dTm = -1.4 Tm", [&](double t) { return s2.state(t); }, 0.06, 0.2,
                 20000,
@@ -227,18 +162,54 @@ tb = 0.075
   rep << "\nOne window from d (t = " << fmt("%.5f", td) << " s) with tw1 = " << fmt("%.4f", wide.tw1_s)
       << " s (through the last impulse plus 2 ms) and tw2 = 0.002 s combines all the impulses after d: Q7(theta3_ddot) = "
       << fmt("%.4g", q7(2)) << ", Q7(theta4_ddot) = " << fmt("%.4g", q7(3)) << " rad^2/s^4.\n\n";
+}
 
-  progress.step("phase plane (Fig. 13)");
+void phase_section(std::ostream& rep, OutputDir& out, const Solution& s35) {
   const std::string pts = add_phase_plane(out, s35, 1, 0.07, 0.14, "fig13");
   rep << "## Phase plane (Section 6, Fig. 13)\n\n![Fig. 13](fig13.png)\n\n```\n" << pts
       << "```\n\nAs the paper finds, |psi_hat| after the secondary impact e exceeds that after the primary d.\n\n";
+}
 
-  progress.step("controlled impacts (Table 5, Figs. 15-16)");
+void controlled_section(std::ostream& rep, OutputDir& out, const Scene& sc) {
   ControlledOptions co;
   const auto ctl = run_controlled_impacts(sc, table5_cases(), co);
   add_controlled_figures(out, sc, ctl, co);
   rep << "## Controlled impacts (Section 6, Table 5)\n\nThe paper's psi_hat is measured from the far boundary: it equals clunk's "
          "psi_hat - delta/2.\n\n" << controlled_table(ctl, 0.0005) << "\n![Fig. 15](fig15.png)\n\n![Fig. 16](fig16.png)\n";
+}
+
+}  // namespace
+
+int run_paper(const PaperArgs& a) {
+  Progress progress;
+  const Scene sc = open_scene(SceneArgs{"", a.set});
+  OutputDir out(a.out, a.force);
+  std::ostringstream rep;
+  rep << "# clunk: the paper reproduced\n\nCrowther & Singh, *Quantification of clearance-induced impulsive sources in a "
+         "torsional system*, recomputed with clunk's exact solver on the embedded scene (`clunk paper`). Paper values are "
+         "beside clunk's; doc/paper.md discusses every difference.\n\n";
+
+  progress.step("modal analysis");
+  rep << modal_section(sc);
+
+  progress.step("sample simulation M3,5 (Figs. 3, 4, 6)");
+  const Solution s35 = sample_section(rep, out, sc);
+
+  progress.step("convergence studies (Tables 1-2), BDF runs");
+  convergence_section(rep, sc);
+
+  progress.step("excitation map M: 45 exact simulations with every metric (Q1, Table 4, Figs. 9-10)");
+  map_section(rep, out, sc, a.threads);
+
+  progress.step("two clearances (Section 5.3, Fig. 12)");
+  two_clearances_section(rep, out);
+
+  progress.step("phase plane (Fig. 13)");
+  phase_section(rep, out, s35);
+
+  progress.step("controlled impacts (Table 5, Figs. 15-16)");
+  controlled_section(rep, out, sc);
+
   out.add("report.md", rep.str());
   progress.step("writing " + a.out + "/report.md and figures");
   out.commit();

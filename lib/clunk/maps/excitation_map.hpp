@@ -53,7 +53,6 @@ struct MapCase {
 
 /// Mean deviation table of one point: rows Q5..Q7* against columns Q4..Q7 (Table 4), NaN where undefined.
 struct DeviationTable {
-  static constexpr std::array<const char*, 5> rows{"Q5", "Q6", "Q7", "Q7*", ""};
   std::map<std::string, double> value;  ///< key "Qr/Qq", e.g. "Q7*/Q4"
   int cases = 0;                        ///< cases in which the point exists
 };

@@ -13,41 +13,6 @@
 
 namespace clunk {
 
-double quantity_value(const Solution& sol, const Quantity& q, std::size_t seg, double t) {
-  const Model& m = sol.model();
-  const State s = sol.state_in(seg, t);
-  switch (q.kind) {
-    case Quantity::Kind::omega: return s.omega_rad_s(q.index);
-    case Quantity::Kind::alpha: return s.alpha_rad_s2(q.index);
-    case Quantity::Kind::twist: return m.twist(q.index, s.theta_rad);
-    case Quantity::Kind::element_torque: {
-      const std::int8_t st = sol.segments()[seg].propagator->config().state[static_cast<std::size_t>(q.index)];
-      return m.spring_torque(q.index, st, m.twist(q.index, s.theta_rad)) +
-             m.damper_torque(q.index, st, m.twist(q.index, s.omega_rad_s));
-    }
-  }
-  return 0.0;
-}
-
-double quantity_rate(const Solution& sol, const Quantity& q, std::size_t seg, double t) {
-  const Model& m = sol.model();
-  switch (q.kind) {
-    case Quantity::Kind::omega: return sol.state_in(seg, t).alpha_rad_s2(q.index);
-    case Quantity::Kind::alpha: return sol.jerk_in(seg, t)(q.index);
-    case Quantity::Kind::twist: return m.twist(q.index, sol.state_in(seg, t).omega_rad_s);
-    case Quantity::Kind::element_torque: {
-      const State s = sol.state_in(seg, t);
-      const std::int8_t st = sol.segments()[seg].propagator->config().state[static_cast<std::size_t>(q.index)];
-      const Element& el = m.element(q.index);
-      double r = 0.0;
-      if (m.spring_active(q.index, st)) r += el.k_N_m_per_rad * m.twist(q.index, s.omega_rad_s);
-      if (m.damper_active(q.index, st)) r += el.c_N_m_s_per_rad * m.twist(q.index, s.alpha_rad_s2);
-      return r;
-    }
-  }
-  return 0.0;
-}
-
 SegmentScalar::SegmentScalar(const Solution& sol, const Quantity& q, std::size_t seg, bool derivative)
     : seg_(&sol.segments()[seg]) {
   const SpectralPropagator& p = *seg_->propagator;

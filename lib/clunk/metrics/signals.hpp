@@ -33,10 +33,6 @@ class SegmentScalar {
   mutable Eigen::VectorXcd c_, cd_, cdd_;
 };
 
-/// Value and time derivative of a quantity on segment `seg` at t (the segment's closed form).
-double quantity_value(const Solution& sol, const Quantity& q, std::size_t seg, double t_s);
-double quantity_rate(const Solution& sol, const Quantity& q, std::size_t seg, double t_s);
-
 /// First t in (t0, t1] where the derivative of q changes sign from `from_sign` to -from_sign (+1: a
 /// maximum, -1: a minimum, 0: either). Each segment is scanned at 1/32 of its fastest period and a sign
 /// change refined by Brent to 1e-13 s; a sign change across a segment boundary is an extremum at the

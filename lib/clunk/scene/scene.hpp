@@ -62,5 +62,8 @@ Scene load_scene(const std::string& path);
 Scene paper_scene();
 /// The TOML text of the embedded default.
 std::string_view paper_scene_text();
+/// Section 5.3's scene, embedded likewise: doc/scenes/two-clearances.toml (source "<two clearances>").
+Scene two_clearances_scene();
+std::string_view two_clearances_scene_text();
 
 }  // namespace clunk

@@ -48,19 +48,6 @@ State Solution::state(double t) const { return state_in(segment_index(t), t); }
 
 State Solution::state_left(double t) const { return state_in(segment_index_left(t), t); }
 
-Eigen::VectorXd Solution::jerk_in(std::size_t index, double t) const {
-  const Segment& s = segments_[index];
-  const SpectralPropagator& p = *s.propagator;
-  // theta_dot = w0 x~_v, so theta_dddot = w0 (x~'')_v.
-  Eigen::VectorXcd c, cd, cdd;
-  p.evaluate(s.coeffs, t - s.t_begin_s, c, cd);
-  p.second_derivative(s.coeffs, cd, cdd);
-  const int n = p.n_state() / 2;
-  return p.w0() * p.reconstruct(cdd).tail(n);
-}
-
-Eigen::VectorXd Solution::jerk(double t) const { return jerk_in(segment_index(t), t); }
-
 const Configuration& Solution::configuration(double t) const { return segments_[segment_index(t)].propagator->config(); }
 
 Eigen::VectorXd Solution::torque(double t) const {
@@ -69,8 +56,6 @@ Eigen::VectorXd Solution::torque(double t) const {
 }
 
 double Solution::twist(int e, double t) const { return model_->twist(e, state(t).theta_rad); }
-
-double Solution::twist_rate(int e, double t) const { return model_->twist(e, state(t).omega_rad_s); }
 
 double Solution::element_torque(int e, double t) const {
   const State st = state(t);

@@ -51,6 +51,9 @@ struct SolverSummary {
   std::size_t evaluations = 0;      ///< exact state evaluations during event location
   std::size_t root_iterations = 0;  ///< Brent iterations
   std::size_t scan_intervals = 0;
+  /// Tangencies the event search could not certify at its depth guard (a touch within ~1e-16 s of the
+  /// boundary; no crossing was taken there). 0 in every run we know of; reported so that it is never silent.
+  std::size_t unresolved_tangencies = 0;
   double max_condition = 1.0;       ///< worst condition number of a modal basis used (accuracy ~ eps x this)
   double wall_time_s = 0.0;
 };
@@ -99,14 +102,10 @@ class Solution final : public Trajectory {
   State state_left(double t_s) const;
   /// State of segment `index` at t (t may be any time; the segment's closed form is used).
   State state_in(std::size_t index, double t_s) const;
-  /// Angular jerk d(theta_ddot)/dt of every inertia (right limit), rad/s^3.
-  Eigen::VectorXd jerk(double t_s) const;
-  Eigen::VectorXd jerk_in(std::size_t index, double t_s) const;
   const Configuration& configuration(double t_s) const;
   /// External torque vector at t, N m.
   Eigen::VectorXd torque(double t_s) const;
   double twist(int element, double t_s) const;
-  double twist_rate(int element, double t_s) const;
   /// Element torque (spring + damper, eq 14 for k23), N m.
   double element_torque(int element, double t_s) const;
 

@@ -150,7 +150,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   }
   const std::size_t decomp0 = workspace->decompositions();
   EventLocator& loc = workspace->locator();
-  const std::size_t eval0 = loc.evaluations(), iter0 = loc.root_iterations();
+  const std::size_t eval0 = loc.evaluations(), iter0 = loc.root_iterations(), unresolved0 = loc.unresolved();
   const double w0 = workspace->w0();
   const double tol = opt.event_time_tol_s;
   const Eigen::VectorXd Jinv = model.J().cwiseInverse();
@@ -301,6 +301,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   summary.configurations = workspace->decompositions() - decomp0;
   summary.evaluations = loc.evaluations() - eval0;
   summary.root_iterations = loc.root_iterations() - iter0;
+  summary.unresolved_tangencies = loc.unresolved() - unresolved0;
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return Solution(std::move(model_ptr), std::move(segments), std::move(events), std::move(summary));
 }
