@@ -1,5 +1,5 @@
 # The clunk library. Layers (doc/design.md, "Layering"), each including only those before it:
-# util <- model <- scene; model <- solution <- solver <- metrics <- maps, studies <- simulation.hpp, clunk.hpp.
+# util <- model <- scene; model <- solution <- solver <- metrics; scene, solver <- simulation.hpp <- maps, studies.
 file(READ ${PROJECT_SOURCE_DIR}/doc/scenes/paper.toml PAPER_TOML)
 file(READ ${PROJECT_SOURCE_DIR}/doc/scenes/two-clearances.toml TWO_CLEARANCES_TOML)
 configure_file(clunk/scene/paper_scene.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/paper_scene.cpp @ONLY)

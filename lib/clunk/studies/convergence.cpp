@@ -6,7 +6,7 @@
 #include "clunk/errors.hpp"
 #include "clunk/metrics/impacts.hpp"
 #include "clunk/metrics/signals.hpp"
-#include "clunk/solver/simulate.hpp"
+#include "clunk/simulation.hpp"
 
 namespace clunk {
 namespace {
@@ -63,10 +63,7 @@ ConvergenceResult run_convergence(const Scene& base, double Tm, double dTm) {
   out.Tm_N_m = Tm;
   out.dTm_N_m = dTm;
 
-  SimulationOptions o;
-  o.t_begin_s = sc.t_begin_s;
-  o.t_end_s = sc.t_end_s;
-  const Solution ex = simulate(sc.model, sc.excitation, sc.initial_state(), o);
+  const Solution ex = simulate(sc);
   ImpactOptions io;
   io.element = element;
   const ImpactAnalysis a = analyse_impacts(ex, io);
