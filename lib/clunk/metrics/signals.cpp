@@ -13,41 +13,6 @@
 
 namespace clunk {
 
-double quantity_value(const Solution& sol, const Quantity& q, std::size_t seg, double t) {
-  const Model& m = sol.model();
-  const State s = sol.state_in(seg, t);
-  switch (q.kind) {
-    case Quantity::Kind::omega: return s.omega_rad_s(q.index);
-    case Quantity::Kind::alpha: return s.alpha_rad_s2(q.index);
-    case Quantity::Kind::twist: return m.twist(q.index, s.theta_rad);
-    case Quantity::Kind::element_torque: {
-      const std::int8_t st = sol.segments()[seg].propagator->config().state[static_cast<std::size_t>(q.index)];
-      return m.spring_torque(q.index, st, m.twist(q.index, s.theta_rad)) +
-             m.damper_torque(q.index, st, m.twist(q.index, s.omega_rad_s));
-    }
-  }
-  return 0.0;
-}
-
-double quantity_rate(const Solution& sol, const Quantity& q, std::size_t seg, double t) {
-  const Model& m = sol.model();
-  switch (q.kind) {
-    case Quantity::Kind::omega: return sol.state_in(seg, t).alpha_rad_s2(q.index);
-    case Quantity::Kind::alpha: return sol.jerk_in(seg, t)(q.index);
-    case Quantity::Kind::twist: return m.twist(q.index, sol.state_in(seg, t).omega_rad_s);
-    case Quantity::Kind::element_torque: {
-      const State s = sol.state_in(seg, t);
-      const std::int8_t st = sol.segments()[seg].propagator->config().state[static_cast<std::size_t>(q.index)];
-      const Element& el = m.element(q.index);
-      double r = 0.0;
-      if (m.spring_active(q.index, st)) r += el.k_N_m_per_rad * m.twist(q.index, s.omega_rad_s);
-      if (m.damper_active(q.index, st)) r += el.c_N_m_s_per_rad * m.twist(q.index, s.alpha_rad_s2);
-      return r;
-    }
-  }
-  return 0.0;
-}
-
 SegmentScalar::SegmentScalar(const Solution& sol, const Quantity& q, std::size_t seg, bool derivative)
     : seg_(&sol.segments()[seg]) {
   const SpectralPropagator& p = *seg_->propagator;
@@ -101,32 +66,8 @@ double SegmentScalar::operator()(double t) const {
 }
 
 namespace {
-struct FnContext {
-  const std::function<double(double)>* f;
-};
-double call(double x, void* p) { return (*static_cast<FnContext*>(p)->f)(x); }
 int sgn(double v) { return v > 0.0 ? 1 : v < 0.0 ? -1 : 0; }
 }  // namespace
-
-double brent_root(const std::function<double(double)>& f, double lo, double hi, double tol) {
-  gsl_set_error_handler_off();
-  const double flo = f(lo), fhi = f(hi);
-  if (flo == 0.0) return lo;
-  if (fhi == 0.0) return hi;
-  if (sgn(flo) == sgn(fhi)) throw NumericalError("root bracket does not straddle zero");
-  std::unique_ptr<gsl_root_fsolver, void (*)(gsl_root_fsolver*)> s(gsl_root_fsolver_alloc(gsl_root_fsolver_brent),
-                                                                   gsl_root_fsolver_free);
-  FnContext ctx{&f};
-  gsl_function F{&call, &ctx};
-  if (gsl_root_fsolver_set(s.get(), &F, lo, hi) != GSL_SUCCESS) throw NumericalError("Brent set-up failed");
-  for (int it = 0; it < 200; ++it) {
-    if (gsl_root_fsolver_iterate(s.get()) != GSL_SUCCESS) throw NumericalError("Brent iteration failed");
-    lo = gsl_root_fsolver_x_lower(s.get());
-    hi = gsl_root_fsolver_x_upper(s.get());
-    if (gsl_root_test_interval(lo, hi, tol, 0.0) == GSL_SUCCESS) break;
-  }
-  return gsl_root_fsolver_root(s.get());
-}
 
 std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0, double t1, int from_sign,
                                      int* found_sign) {

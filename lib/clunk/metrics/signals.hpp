@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "clunk/solution/solution.hpp"
+#include "clunk/util/brent.hpp"  // brent_root, declared here before it moved to util
 
 namespace clunk {
 
@@ -32,10 +33,6 @@ class SegmentScalar {
   mutable Eigen::VectorXcd c_, cd_, cdd_;
 };
 
-/// Value and time derivative of a quantity on segment `seg` at t (the segment's closed form).
-double quantity_value(const Solution& sol, const Quantity& q, std::size_t seg, double t_s);
-double quantity_rate(const Solution& sol, const Quantity& q, std::size_t seg, double t_s);
-
 /// First t in (t0, t1] where the derivative of q changes sign from `from_sign` to -from_sign (+1: a
 /// maximum, -1: a minimum, 0: either). Each segment is scanned at 1/32 of its fastest period and a sign
 /// change refined by Brent to 1e-13 s; a sign change across a segment boundary is an extremum at the
@@ -43,8 +40,6 @@ double quantity_rate(const Solution& sol, const Quantity& q, std::size_t seg, do
 std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0_s, double t1_s, int from_sign,
                                      int* found_sign = nullptr);
 
-/// Root of f on [lo, hi] (f(lo), f(hi) of opposite signs or zero) by GSL's Brent to tol_s.
-double brent_root(const std::function<double(double)>& f, double lo, double hi, double tol_s = 1e-13);
 
 /// Integral of g(t) over [t0, t1] by adaptive Gauss-Kronrod (GSL qag, 61 points) on every segment piece
 /// and at the extra break times given; relative accuracy epsrel.

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "clunk/errors.hpp"
+#include "clunk/solver/event_locator.hpp"
 #include "clunk/model/state_space.hpp"
 
 namespace clunk {
@@ -37,7 +38,9 @@ bool SimulationOptions::IsValid(std::string* error) const {
   return true;
 }
 
-Workspace::Workspace(const Model& model) : model_(&model), w0_(velocity_scale(model)) {}
+Workspace::Workspace(const Model& model)
+    : model_(&model), w0_(velocity_scale(model)), locator_(std::make_unique<EventLocator>()) {}
+Workspace::~Workspace() = default;
 
 std::shared_ptr<const SpectralPropagator> Workspace::propagator(const Configuration& config) {
   const std::uint64_t k = model_->key(config);
@@ -165,7 +168,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   }
   const std::size_t decomp0 = workspace->decompositions();
   EventLocator& loc = workspace->locator();
-  const std::size_t eval0 = loc.evaluations(), iter0 = loc.root_iterations();
+  const std::size_t eval0 = loc.evaluations(), iter0 = loc.root_iterations(), unresolved0 = loc.unresolved();
   const double w0 = workspace->w0();
   const double tol = opt.event_time_tol_s;
   const Eigen::VectorXd Jinv = model.J().cwiseInverse();
@@ -316,6 +319,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   summary.configurations = workspace->decompositions() - decomp0;
   summary.evaluations = loc.evaluations() - eval0;
   summary.root_iterations = loc.root_iterations() - iter0;
+  summary.unresolved_tangencies = loc.unresolved() - unresolved0;
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return Solution(std::move(model_ptr), std::move(segments), std::move(events), std::move(summary));
 }
