@@ -141,9 +141,9 @@ TEST_CASE("parameter paths of the paper scene, in scene order, with the values o
   std::vector<std::string> expected;
   for (const auto& [path, v] : kPaperValues) expected.push_back(path);
   CHECK(parameter_paths(sc) == expected);
-  for (const auto& [path, v] : kPaperValues) {
-    CAPTURE(path);
-    CHECK(get_parameter(sc, path) == v);
+  for (const auto& pv : kPaperValues) {
+    CAPTURE(pv.first);  // (not a structured binding: clang 14 cannot capture one)
+    CHECK(get_parameter(sc, pv.first) == pv.second);
   }
 }
 

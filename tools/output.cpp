@@ -128,7 +128,7 @@ void write_states_csv(const std::string& path, bool force, const Model& m, doubl
     for (int e = 0; e < m.n_elements(); ++e) out << ',' << m.twist(e, s.theta_rad);
     for (int e = 0; e < m.n_elements(); ++e) {
       const std::int8_t st = c.state[static_cast<std::size_t>(e)];
-      out << ',' << m.spring_torque(e, st, m.twist(e, s.theta_rad)) + m.damper_torque(e, st, m.twist(e, s.omega_rad_s));
+      out << ',' << m.element_torque(e, st, s.theta_rad, s.omega_rad_s);
     }
     for (Eigen::Index i = 0; i < Te.size(); ++i) out << ',' << Te(i);
     out << '\n';

@@ -177,6 +177,10 @@ std::string Model::describe(const Configuration& config) const {
   return out;
 }
 
+double Model::element_torque(int e, std::int8_t s, const Eigen::VectorXd& theta, const Eigen::VectorXd& omega) const {
+  return spring_torque(e, s, twist(e, theta)) + damper_torque(e, s, twist(e, omega));
+}
+
 double Model::max_resolvable_angle_rad() const {
   double d = 1.0;
   for (int e : clearance_elements_) d = std::min(d, elements_[static_cast<std::size_t>(e)].clearance_rad);

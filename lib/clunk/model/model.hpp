@@ -24,6 +24,24 @@
 
 namespace clunk {
 
+/// One boundary witness of a clearance element in a contact state: w = sigma psi + kappa is >= 0 while the
+/// state holds and fires (w <= 0) into state `to` at the boundary psi = boundary delta/2. In contact (+1, -1)
+/// one witness watches its own boundary; in the gap (0) two watch both. The one rule of every solver.
+struct BoundaryWitness {
+  double sigma;         ///< +1 or -1
+  double kappa_rad;     ///< +-delta/2
+  std::int8_t to;       ///< state entered when it fires
+  int boundary;         ///< +1: psi = +delta/2, -1: psi = -delta/2
+  double value(double psi_rad) const { return sigma * psi_rad + kappa_rad; }
+};
+/// The witnesses of a clearance element of total clearance delta in state s (one, or two in the gap).
+inline std::vector<BoundaryWitness> boundary_witnesses(double delta_rad, std::int8_t s) {
+  const double half = 0.5 * delta_rad;
+  if (s == 1) return {{1.0, -half, 0, 1}};    // psi - d/2 >= 0
+  if (s == -1) return {{-1.0, -half, 0, -1}};  // -psi - d/2 >= 0
+  return {{-1.0, half, 1, 1}, {1.0, half, -1, -1}};  // d/2 - psi >= 0 (leaves to +1); psi + d/2 >= 0
+}
+
 /// Largest |t| (s) of a run: beyond it double precision cannot resolve event times to 1e-10 s.
 inline constexpr double kMaxAbsTime_s = 1e6;
 
@@ -98,6 +116,8 @@ class Model {
   double spring_torque(int e, std::int8_t s, double psi_rad) const;
   /// Damper torque of element e in state s at twist rate psi_dot.
   double damper_torque(int e, std::int8_t s, double psi_dot_rad_s) const;
+  /// Element torque (spring + damper, N m) of element e in state s at angles theta and rates omega.
+  double element_torque(int e, std::int8_t s, const Eigen::VectorXd& theta_rad, const Eigen::VectorXd& omega_rad_s) const;
   /// Potential energy stored in element e in state s at twist psi (J).
   double spring_energy(int e, std::int8_t s, double psi_rad) const;
 

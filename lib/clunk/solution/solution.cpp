@@ -60,8 +60,7 @@ double Solution::twist(int e, double t) const { return model_->twist(e, state(t)
 double Solution::element_torque(int e, double t) const {
   const State st = state(t);
   const std::int8_t s = configuration(t).state[static_cast<std::size_t>(e)];
-  return model_->spring_torque(e, s, model_->twist(e, st.theta_rad)) +
-         model_->damper_torque(e, s, model_->twist(e, st.omega_rad_s));
+  return model_->element_torque(e, s, st.theta_rad, st.omega_rad_s);
 }
 
 double kinetic_energy(const Model& model, const Eigen::VectorXd& omega) {

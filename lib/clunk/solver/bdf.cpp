@@ -108,13 +108,6 @@ int jac_fn(double t, const double y[], double* dfdy, double dfdt[], void* params
   return GSL_SUCCESS;
 }
 
-// Witness value of element e for state s at twist psi (>= 0 while the state holds): the exact solver's.
-double witness(double half, std::int8_t s, int which, double psi) {
-  if (s == 1) return psi - half;
-  if (s == -1) return -psi - half;
-  return which == 0 ? half - psi : psi + half;
-}
-
 }  // namespace
 
 BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitation& excitation,
@@ -202,17 +195,17 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
         return model.twist(e, x.head(n));
       };
       for (int e : model.clearance_elements()) {
+        // The exact solver's witnesses (model.hpp): >= 0 while the state holds.
         const std::int8_t s = sys.config.state[static_cast<std::size_t>(e)];
-        const double half = 0.5 * model.element(e).clearance_rad;
-        for (int which = 0; which < (s == 0 ? 2 : 1); ++which) {
-          const double wa = witness(half, s, which, model.twist(e, ya.head(n)));
-          const double wb = witness(half, s, which, model.twist(e, y.head(n)));
+        for (const BoundaryWitness& w : boundary_witnesses(model.element(e).clearance_rad, s)) {
+          const double wa = w.value(model.twist(e, ya.head(n)));
+          const double wb = w.value(model.twist(e, y.head(n)));
           if (!(wa >= 0.0 && wb < 0.0)) continue;
-          const double tc = brent_root([&](double tt) { return witness(half, s, which, interp_psi(e, tt)); }, ta, t, 1e-14);
+          const double tc = brent_root([&](double tt) { return w.value(interp_psi(e, tt)); }, ta, t, 1e-14);
           if (tc < best || best_e < 0) {
             best = tc;
             best_e = e;
-            best_to = s != 0 ? 0 : (which == 0 ? 1 : -1);
+            best_to = w.to;
           }
         }
       }

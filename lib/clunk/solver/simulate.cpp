@@ -63,14 +63,8 @@ std::vector<Witness> witnesses_for(const Model& model, const SpectralPropagator&
     g(el.a) = 1.0;
     if (el.b != kGround) g(el.b) = -1.0;
     const Eigen::RowVectorXcd p = prop.functional(g);
-    const double half = 0.5 * el.clearance_rad;
-    switch (prop.config().state[static_cast<std::size_t>(e)]) {
-      case 1: out.push_back({e, 1.0, -half, 0, 1, p}); break;    // psi - d/2 >= 0
-      case -1: out.push_back({e, -1.0, -half, 0, -1, p}); break;  // -psi - d/2 >= 0
-      default:
-        out.push_back({e, -1.0, half, 1, 1, p});   // d/2 - psi >= 0, leaves to +1
-        out.push_back({e, 1.0, half, -1, -1, p});  // psi + d/2 >= 0, leaves to -1
-    }
+    for (const BoundaryWitness& bw : boundary_witnesses(el.clearance_rad, prop.config().state[static_cast<std::size_t>(e)]))
+      out.push_back({e, bw.sigma, bw.kappa_rad, bw.to, bw.boundary, p});
   }
   return out;
 }

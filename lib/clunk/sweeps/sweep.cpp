@@ -13,6 +13,7 @@
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/metrics/signals.hpp"
 #include "clunk/scene/parameters.hpp"
+#include "clunk/simulation.hpp"
 #include "clunk/solver/simulate.hpp"
 
 namespace clunk {
@@ -117,10 +118,7 @@ Row run_sweep_case(const Scene& scene, const Design& design, std::size_t index) 
   try {
     const int element = metrics_element(scene);
     const Scene sc = with_parameters(scene, assignments);
-    SimulationOptions so;
-    so.t_begin_s = sc.t_begin_s;
-    so.t_end_s = sc.t_end_s;
-    const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), so);
+    const Solution sol = simulate(sc);
     ImpactOptions io;
     io.element = element;
     io.min_depth_fraction = sc.metrics.min_depth_fraction;
