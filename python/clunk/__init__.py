@@ -30,7 +30,7 @@ InputError.__module__ = NumericalError.__module__ = "clunk"  # clunk.InputError,
 InputError.__doc__ = "Bad input (a scene field, a parameter path or value, an option): 'source: field: reason'."
 NumericalError.__doc__ = "Valid input met numerical trouble (an event storm, a work cap, a non-finite state)."
 
-from ._sweep import OUTPUT_COLUMNS, MapResult, cases, excitation_map, grid, sweep
+from ._sweep import OUTPUT_COLUMNS, MapResult, cases, excitation_map, grid, read_table, sweep
 
 __all__ = [
     "InputError",
@@ -48,5 +48,6 @@ __all__ = [
     "grid",
     "cases",
     "sweep",
+    "read_table",
     "OUTPUT_COLUMNS",
 ]

@@ -1,17 +1,15 @@
 """Designs, sweeps (local threads or a Dask cluster) and the excitation map as pandas DataFrames.
 
-A sweep runs one exact simulation per case of a design (a table of parameter-path values) and reports the
-per-case outputs of OUTPUT_COLUMNS. The per-case work is native: clunk._clunk._run_cases runs a block of
-cases on C++ threads with the GIL released. Locally that is one call; with Dask the cases are cut into
-chunks in case order, each chunk runs as one task (_run_chunk) on a worker, and the chunks are put back in
-case order, so both paths give the same DataFrame bit for bit.
-
-Plugging in the C++ sweep (lib/clunk/sweeps/): _run_cases is the only native entry point used here; bind
-the C++ sweep's run-a-block-of-cases function under that name (same arguments, same columns) and both paths
-use it unchanged.
+A sweep is the C++ sweep of `clunk sweep` (lib/clunk/sweeps/sweep.hpp, doc/sweeps.md): one exact
+simulation per case of a design, reduced to one row of its table. The per-case work is native:
+clunk._clunk._run_sweep runs a block of cases with run_sweep (run_sweep_case per case) on C++ threads with
+the GIL released and returns the table's columns with their types. Locally that is one call over all the
+cases; with Dask the cases are cut into chunks in case order, each chunk runs as one task (_run_chunk) on a
+worker, and the chunks are put back in case order. Both give the DataFrame that reading the CLI's table
+gives (read_table), bit for bit.
 """
 
-import itertools
+import json
 import math
 import os
 from dataclasses import dataclass, field
@@ -21,58 +19,35 @@ import pandas as pd
 
 from . import _clunk
 
-#: Per-case output columns of a sweep, in order (units in the names; doc/python.md, "Sweeps").
-OUTPUT_COLUMNS = (
-    "events",
-    "Q1",
-    "primaries",
-    "secondaries",
-    "single_sided",
-    "t_c_s",
-    "t_d_s",
-    "Q2_d_J",
-    "Q3_d_rad_s2",
-    "Q4_d_rad_s",
-    "Q5_d_N_m",
-    "Q6_d_rad_s2",
-    "Q7_d_rad2_s4",
-    "Q7star_d_rad_s2",
-    "work_in_J",
-    "dissipated_J",
-    "energy_residual_J",
-    "segments",
-    "configurations",
-    "evaluations",
-    "root_iterations",
-    "scan_intervals",
-    "max_condition",
-    "termination",
-)
+#: pandas dtypes of the table's column types: missing cells are NaN (real) and pandas NA (integer, text).
+DTYPES = {"integer": "Int64", "real": "float64", "text": "string"}
+
+#: The output columns of a sweep's table, in order, after `case`, the parameter paths and `error`
+#: (the C++ sweep_columns; doc/sweeps.md, "The table").
+OUTPUT_COLUMNS = tuple(name for name, _ in _clunk._sweep_columns([]) if name not in ("case", "error"))
 
 
 def grid(axes):
-    """The full-factorial design of {path: values}: one case per combination, the first path varying slowest
-    (row-major, as `clunk map` orders its cases). Returns a DataFrame, one float column per path, index 'case'."""
-    if not axes:
-        raise _clunk.InputError("sweep: design: a grid needs at least one path")
-    paths = list(axes)
-    values = [np.asarray(axes[p], dtype=float).ravel() for p in paths]
-    for p, v in zip(paths, values):
-        if v.size == 0:
-            raise _clunk.InputError(f"sweep: design: {p}: needs at least one value")
-    rows = list(itertools.product(*values))
-    return _design_frame(pd.DataFrame(rows, columns=paths))
+    """The full-factorial design of {path: values} (the C++ grid_design of `clunk sweep --grid`): one case
+    per combination, the first path varying slowest. A value may be a list of numbers or a --grid spec
+    string, 'a:b:n' (n values from a to b) or 'v1,v2,...'. Returns a DataFrame, one float column per path,
+    index 'case'."""
+    pairs = []
+    for path, v in dict(axes).items():
+        pairs.append((path, v if isinstance(v, str) else [float(x) for x in np.asarray(v, dtype=float).ravel()]))
+    paths, rows = _clunk._grid_design(pairs)
+    return _design_frame(pd.DataFrame(np.asarray(rows, dtype=float).reshape(len(rows), len(paths)), columns=paths))
 
 
 def cases(rows):
     """A design from a list of {path: value} dicts (every dict with the same paths)."""
     rows = list(rows)
     if not rows:
-        raise _clunk.InputError("sweep: design: needs at least one case")
+        raise _clunk.InputError("design: cases: needs at least one case")
     paths = list(rows[0])
     for i, r in enumerate(rows):
         if list(r) != paths:
-            raise _clunk.InputError(f"sweep: design: case {i}: sets {sorted(r)}, case 0 sets {sorted(paths)}")
+            raise _clunk.InputError(f"design: case {i}: sets {sorted(r)}, case 0 sets {sorted(paths)}")
     return _design_frame(pd.DataFrame(rows, columns=paths))
 
 
@@ -90,29 +65,36 @@ def _as_design(design):
     return cases(design)
 
 
-def _frame(design, columns):
-    out = design.copy()
-    for name in OUTPUT_COLUMNS:
-        col = columns[name]
-        out[name] = np.asarray(col, dtype=object) if isinstance(col, list) else np.asarray(col)
-    return out
+def _series(kind, values, missing):
+    if kind == "integer":
+        return pd.arrays.IntegerArray(np.asarray(values, dtype=np.int64), np.asarray(missing, dtype=bool))
+    if kind == "text":
+        return pd.array(values, dtype=DTYPES["text"])
+    return np.asarray(values, dtype=np.float64)
+
+
+def _frame(columns):
+    """The DataFrame of the native table's columns: index 'case', then the columns in table order."""
+    (name, _, case, _), rest = columns[0], columns[1:]
+    assert name == "case"
+    data = {n: _series(kind, v, m) for n, kind, v, m in rest}
+    return pd.DataFrame(data, index=pd.Index(np.asarray(case, dtype=np.int64), name="case"), columns=[c[0] for c in rest])
 
 
 def _run_chunk(scene, paths, values, start):
     """One Dask task: cases start .. start + len(values) on one thread of the worker."""
-    return start, _clunk._run_cases(scene, paths, values, 1)
+    return start, _clunk._run_sweep(scene, paths, values, start, 1)
 
 
-def _concat(parts, n):
-    columns = {}
-    for name in OUTPUT_COLUMNS:
-        pieces = [p[name] for _, p in parts]
-        if isinstance(pieces[0], list):
-            columns[name] = [x for piece in pieces for x in piece]
-        else:
-            columns[name] = np.concatenate(pieces) if pieces else np.empty(0)
-    assert all(len(columns[c]) == n for c in OUTPUT_COLUMNS)
-    return columns
+def _concat(parts):
+    """Chunks' columns (in case order) joined column by column."""
+    out = []
+    for c, (name, kind, _, _) in enumerate(parts[0]):
+        values = [p[c][2] for p in parts]
+        missing = np.concatenate([np.asarray(p[c][3], dtype=bool) for p in parts])
+        joined = [x for v in values for x in v] if kind == "text" else np.concatenate(values)
+        out.append((name, kind, joined, missing))
+    return out
 
 
 def _dask_columns(scene, paths, values, client, chunk_size, n_workers):
@@ -141,11 +123,11 @@ def _dask_columns(scene, paths, values, client, chunk_size, n_workers):
             for s in range(0, n, chunk_size)
         ]
         distributed.wait(futures)
-        for f in futures:  # chunks in case order: the first failed one holds the lowest failing case
+        for f in futures:
             if f.status == "error":
                 raise f.exception()
         parts = sorted(client.gather(futures), key=lambda p: p[0])
-        return _concat(parts, n)
+        return _concat([p[1] for p in parts])
     finally:
         if own is not None:
             own[0].close()
@@ -154,8 +136,8 @@ def _dask_columns(scene, paths, values, client, chunk_size, n_workers):
 
 
 def sweep(design, scene=None, *, threads=None, backend="threads", client=None, chunk_size=None, n_workers=2):
-    """Runs every case of a design on a scene and returns a DataFrame: the design's path columns, then
-    OUTPUT_COLUMNS, one row per case (index 'case', in design order).
+    """Runs every case of a design on a scene with the C++ sweep and returns its table as a DataFrame: the
+    columns of `clunk sweep`'s table (doc/sweeps.md) but `case`, which is the index, in design order.
 
     design: a dict {path: values} (a full grid, see grid()), a list of {path: value} dicts, or a DataFrame
             whose columns are parameter paths.
@@ -165,8 +147,10 @@ def sweep(design, scene=None, *, threads=None, backend="threads", client=None, c
             client None or "local" starts a LocalCluster of `n_workers` processes (one thread each) on this
             machine and closes it afterwards; a str is a scheduler address ("tcp://host:8786"); a
             distributed.Client is used as it is.
-    The result does not depend on the backend, the thread count or the chunking. A case that fails raises
-    its InputError / NumericalError (the lowest failing case, whatever the execution).
+    dtypes: integer columns Int64, real float64, text string; missing cells NaN / pandas NA, as read_table
+    reads the CLI's table. The result does not depend on the backend, the thread count or the chunking. A
+    design the scene refuses (an unknown path, a value refused alone) raises InputError before anything
+    runs; a case that fails otherwise has its message in the `error` column and its outputs missing.
     """
     if scene is None:
         scene = _clunk.paper_scene()
@@ -178,10 +162,43 @@ def sweep(design, scene=None, *, threads=None, backend="threads", client=None, c
     if backend not in ("threads", "dask"):
         raise _clunk.InputError(f"sweep: backend: must be 'threads' or 'dask', got {backend!r}")
     if client is not None or backend == "dask":
+        _clunk._validate_design(scene, paths, values)
         columns = _dask_columns(scene, paths, values, client, chunk_size, n_workers)
     else:
-        columns = _clunk._run_cases(scene, paths, values, threads or os.cpu_count() or 1)
-    return _frame(d, columns)
+        columns = _clunk._run_sweep(scene, paths, values, 0, threads or os.cpu_count() or 1)
+    return _frame(columns)
+
+
+def read_table(path):
+    """Reads a table written by `clunk sweep --out` (.csv or .jsonl) into the DataFrame clunk.sweep gives for
+    the same design and scene, bit for bit: index 'case', dtypes by column (integer Int64, real float64, text
+    string; an empty CSV cell or a JSON null is missing). CSV reals are read back exactly (17 digits,
+    float_precision='round_trip')."""
+    path = os.fspath(path)
+    if path.endswith(".csv"):
+        header = pd.read_csv(path, nrows=0).columns
+        dtypes = {c: DTYPES[_clunk._column_type(c)] for c in header}
+        dtypes["case"] = "int64"
+        df = pd.read_csv(path, dtype=dtypes, keep_default_na=False, na_values=[""], float_precision="round_trip")
+    elif path.endswith((".jsonl", ".ndjson")):
+        with open(path, encoding="utf-8") as f:
+            rows = [json.loads(line) for line in f if line.strip()]
+        names = list(rows[0]) if rows else []
+        columns = []
+        for c in names:
+            kind = _clunk._column_type(c)
+            cells = [r[c] for r in rows]
+            missing = np.array([x is None for x in cells], dtype=bool)
+            if kind == "text":
+                values = cells
+            else:
+                values = np.array([(0 if kind == "integer" else math.nan) if x is None else x for x in cells],
+                                  dtype=np.int64 if kind == "integer" else np.float64)
+            columns.append((c, kind, values, missing))
+        return _frame(columns)
+    else:
+        raise _clunk.InputError(f"{path}: format: read_table reads .csv and .jsonl")
+    return df.set_index("case")
 
 
 @dataclass

@@ -11,20 +11,17 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <complex>
 #include <cstdint>
 #include <cstdio>
-#include <exception>
 #include <limits>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
-#include <thread>
-#include <type_traits>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "clunk/errors.hpp"
@@ -35,6 +32,7 @@
 #include "clunk/scene/parameters.hpp"
 #include "clunk/scene/scene.hpp"
 #include "clunk/solver/simulate.hpp"
+#include "clunk/sweeps/sweep.hpp"
 
 namespace py = pybind11;
 
@@ -205,139 +203,87 @@ py::dict impacts_dict(const clunk::ImpactAnalysis& a, const std::map<std::string
   return d;
 }
 
-/// What one case of a sweep reports: the per-case columns (doc/python.md, "Sweeps"). The C++ sweep of
-/// lib/clunk/sweeps/ is to produce the same columns; until it lands this is the per-case function.
-struct CaseResult {
-  std::size_t events = 0, segments = 0, configurations = 0, evaluations = 0, root_iterations = 0, scan_intervals = 0;
-  double max_condition = 0.0;
-  std::string termination, Q1;
-  int primaries = 0, secondaries = 0, single_sided = 0;
-  double t_c = 0.0, t_d = 0.0;
-  double Q[7] = {0, 0, 0, 0, 0, 0, 0};
-  double work_in = 0.0, dissipated = 0.0, residual = 0.0;
-};
-
-constexpr const char* kQColumns[7] = {"Q2_d_J", "Q3_d_rad_s2", "Q4_d_rad_s", "Q5_d_N_m", "Q6_d_rad_s2", "Q7_d_rad2_s4",
-                                      "Q7star_d_rad_s2"};
-
-CaseResult run_case(const clunk::Scene& base, const Assignments& a, clunk::Workspace* ws) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  const clunk::Scene sc = clunk::with_parameters(base, a);
-  const CaseSettings set = settings_of(sc, "", "");
-  const clunk::Solution sol = clunk::simulate(sc.model, sc.excitation, sc.initial_state(), set.simulation, ws);
-  CaseResult r;
-  const clunk::SolverSummary& s = sol.summary();
-  r.events = sol.events().size();
-  r.segments = s.segments;
-  r.configurations = s.configurations;
-  r.evaluations = s.evaluations;
-  r.root_iterations = s.root_iterations;
-  r.scan_intervals = s.scan_intervals;
-  r.max_condition = s.max_condition;
-  r.termination = s.termination;
-  const clunk::ImpactAnalysis ia = clunk::analyse_impacts(sol, set.impacts);
-  r.Q1 = ia.Q1;
-  r.primaries = ia.primaries;
-  r.secondaries = ia.secondaries;
-  r.single_sided = ia.single_sided;
-  r.t_c = ia.t_c_s.value_or(nan);
-  if (const clunk::Impact* d = ia.at("d")) {
-    r.t_d = d->t_s;
-    const clunk::ImpactMetrics m =
-        clunk::impact_metrics(sol, *d, clunk::contact_end(sol, *d, set.impacts.element), set.metrics);
-    const double q[7] = {m.Q2, m.Q3, m.Q4, m.Q5, m.Q6, m.Q7, m.Q7star};
-    std::copy(q, q + 7, r.Q);
-  } else {
-    r.t_d = nan;
-    std::fill(r.Q, r.Q + 7, nan);
-  }
-  const clunk::EnergyBalance e = clunk::energy_balance(sol);
-  r.work_in = e.work_in_J;
-  r.dissipated = e.dissipated_J;
-  r.residual = e.residual_J();
-  return r;
-}
-
-/// One member of every case as a column: int64 or float64 numpy array, or a list of str.
-template <class M>
-py::object column_of(const std::vector<CaseResult>& out, M CaseResult::*member) {
-  const auto n = static_cast<py::ssize_t>(out.size());
-  if constexpr (std::is_same_v<M, std::string>) {
-    py::list l;
-    for (const CaseResult& r : out) l.append(r.*member);
-    return py::object(std::move(l));
-  } else {
-    using V = std::conditional_t<std::is_floating_point_v<M>, double, std::int64_t>;
-    py::array_t<V> a(n);
-    for (py::ssize_t i = 0; i < n; ++i) a.mutable_at(i) = static_cast<V>(out[static_cast<std::size_t>(i)].*member);
-    return py::object(std::move(a));
-  }
-}
-inline void put_columns(py::dict&, const std::vector<CaseResult>&) {}
-template <class M, class... Rest>
-void put_columns(py::dict& d, const std::vector<CaseResult>& out, const char* name, M CaseResult::*member, Rest... rest) {
-  d[name] = column_of(out, member);
-  put_columns(d, out, rest...);
-}
-
-/// Runs cases first..first+n of `values` (row i: the value of each path) on `threads` threads, results by
-/// case index. On failure the error of the lowest failing case is raised (whatever the thread count).
-py::dict run_cases(const PyScene& s, const std::vector<std::string>& paths,
-                   py::array_t<double, py::array::c_style | py::array::forcecast> values, int threads) {
-  if (threads < 1) throw clunk::InputError("sweep", "threads", "must be >= 1, got " + std::to_string(threads));
+/// A Design of the C++ sweep from the paths and a 2-d array of values (row i: the value of each path).
+clunk::Design design_of(const std::vector<std::string>& paths,
+                        const py::array_t<double, py::array::c_style | py::array::forcecast>& values) {
   if (values.ndim() != 2 || static_cast<std::size_t>(values.shape(1)) != paths.size())
     throw py::value_error("values must be a 2-d array with one column per path");
-  const std::size_t n = static_cast<std::size_t>(values.shape(0));
-  std::vector<Assignments> cases(n);
+  clunk::Design d;
+  d.paths = paths;
   auto v = values.unchecked<2>();
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t p = 0; p < paths.size(); ++p)
-      cases[i].emplace_back(paths[p], v(static_cast<py::ssize_t>(i), static_cast<py::ssize_t>(p)));
-  std::vector<CaseResult> out(n);
+  d.cases.assign(static_cast<std::size_t>(values.shape(0)), std::vector<double>(paths.size()));
+  for (py::ssize_t i = 0; i < v.shape(0); ++i)
+    for (py::ssize_t p = 0; p < v.shape(1); ++p) d.cases[static_cast<std::size_t>(i)][static_cast<std::size_t>(p)] = v(i, p);
+  return d;
+}
+
+const char* type_name(clunk::ColumnType t) {
+  switch (t) {
+    case clunk::ColumnType::integer: return "integer";
+    case clunk::ColumnType::real: return "real";
+    case clunk::ColumnType::text: return "text";
+  }
+  return "real";
+}
+
+/// The table's columns, in order, as a list of (name, type, values, missing): integer columns an int64
+/// array, real ones a float64 array (NaN where missing), text ones a list of str (None where missing), and
+/// `missing` a bool array. Missing as the table formats have it: a non-finite real and an empty text too.
+/// `first` is added to the `case` column (a block of cases of a larger design).
+py::list table_columns(const clunk::SweepTable& t, std::int64_t first) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto n = static_cast<py::ssize_t>(t.rows.size());
+  py::list out;
+  for (std::size_t c = 0; c < t.columns.size(); ++c) {
+    const clunk::ColumnType type = t.columns[c].type;
+    py::array_t<bool> missing(n);
+    py::object values;
+    if (type == clunk::ColumnType::text) {
+      py::list l;
+      for (py::ssize_t i = 0; i < n; ++i) {
+        const auto* s = std::get_if<std::string>(&t.rows[static_cast<std::size_t>(i)][c]);
+        missing.mutable_at(i) = !s || s->empty();
+        l.append(missing.at(i) ? py::object(py::none()) : py::object(py::str(*s)));
+      }
+      values = std::move(l);
+    } else if (type == clunk::ColumnType::integer) {
+      py::array_t<std::int64_t> a(n);
+      for (py::ssize_t i = 0; i < n; ++i) {
+        const auto* v = std::get_if<std::int64_t>(&t.rows[static_cast<std::size_t>(i)][c]);
+        missing.mutable_at(i) = !v;
+        a.mutable_at(i) = v ? *v + (c == 0 ? first : 0) : 0;
+      }
+      values = std::move(a);
+    } else {
+      py::array_t<double> a(n);
+      for (py::ssize_t i = 0; i < n; ++i) {
+        const auto* v = std::get_if<double>(&t.rows[static_cast<std::size_t>(i)][c]);
+        missing.mutable_at(i) = !v || !std::isfinite(*v);
+        a.mutable_at(i) = missing.at(i) ? nan : *v;
+      }
+      values = std::move(a);
+    }
+    out.append(py::make_tuple(t.columns[c].name, type_name(type), values, missing));
+  }
+  return out;
+}
+
+/// The C++ sweep (lib/clunk/sweeps/sweep.hpp: run_sweep, one run_sweep_case per case) of the cases in
+/// `values` on `threads` threads, the GIL released; `first` numbers them first, first + 1, ...
+py::list run_sweep_block(const PyScene& s, const std::vector<std::string>& paths,
+                         const py::array_t<double, py::array::c_style | py::array::forcecast>& values,
+                         std::int64_t first, int threads) {
+  if (threads < 1) throw clunk::InputError("sweep", "threads", "must be >= 1, got " + std::to_string(threads));
+  if (first < 0) throw clunk::InputError("sweep", "first", "must be >= 0, got " + std::to_string(first));
+  const clunk::Design d = design_of(paths, values);
+  clunk::SweepOptions o;
+  o.threads = threads;
+  clunk::SweepTable t;
   {
     py::gil_scoped_release release;
-    std::vector<std::exception_ptr> failures(n);
-    std::atomic<std::size_t> next{0};
-    std::atomic<std::size_t> first_failure{n};
-    const auto worker = [&] {
-      while (true) {
-        const std::size_t i = next.fetch_add(1);
-        if (i >= n || i > first_failure.load()) return;
-        try {
-          // A fresh workspace per case: every case's counters (configurations) then do not depend on which
-          // thread, chunk or worker ran the cases before it.
-          out[i] = run_case(*s.scene, cases[i], nullptr);
-        } catch (...) {
-          failures[i] = std::current_exception();
-          std::size_t f = first_failure.load();
-          while (i < f && !first_failure.compare_exchange_weak(f, i)) {
-          }
-        }
-      }
-    };
-    // The calling thread is one of the workers. (The same pool as run_map's; both are to give way to the
-    // C++ sweep's, lib/clunk/sweeps/.)
-    const std::size_t helpers = std::min<std::size_t>(static_cast<std::size_t>(threads), std::max<std::size_t>(n, 1)) - 1;
-    std::vector<std::thread> pool;
-    for (std::size_t t = 0; t < helpers; ++t) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
-    if (first_failure.load() < n) std::rethrow_exception(failures[first_failure.load()]);
+    t = clunk::run_sweep(*s.scene, d, o);
   }
-  using C = CaseResult;  // column order: doc/python.md
-  py::dict d;
-  put_columns(d, out, "events", &C::events, "Q1", &C::Q1, "primaries", &C::primaries, "secondaries", &C::secondaries,
-              "single_sided", &C::single_sided, "t_c_s", &C::t_c, "t_d_s", &C::t_d);
-  for (int q = 0; q < 7; ++q) {
-    py::array_t<double> a(static_cast<py::ssize_t>(n));
-    for (std::size_t i = 0; i < n; ++i) a.mutable_at(static_cast<py::ssize_t>(i)) = out[i].Q[q];
-    d[kQColumns[q]] = a;
-  }
-  put_columns(d, out, "work_in_J", &C::work_in, "dissipated_J", &C::dissipated, "energy_residual_J", &C::residual,
-              "segments", &C::segments, "configurations", &C::configurations, "evaluations", &C::evaluations,
-              "root_iterations", &C::root_iterations, "scan_intervals", &C::scan_intervals, "max_condition",
-              &C::max_condition, "termination", &C::termination);
-  return d;
+  return table_columns(t, first);
 }
 
 py::dict modes_of(const PyScene& s, const std::vector<std::string>& open) {
@@ -604,6 +550,39 @@ Q7star at the labelled points d, e, g, h. element/body default to the scene's [m
 as `clunk modes --json` (undamped_hz and undamped_shapes as numpy arrays, damped shapes complex).)doc");
   m.def("_run_map", &run_map_of, py::arg("scene"), py::arg("Tm") = py::none(), py::arg("ratios") = py::none(),
         py::arg("threads") = 1, "The excitation map as nested dicts (clunk.excitation_map builds the DataFrames).");
-  m.def("_run_cases", &run_cases, py::arg("scene"), py::arg("paths"), py::arg("values"), py::arg("threads") = 1,
-        "Runs sweep cases (rows of values, one column per path) on threads; columns of per-case outputs.");
+  m.def("_run_sweep", &run_sweep_block, py::arg("scene"), py::arg("paths"), py::arg("values"), py::arg("first") = 0,
+        py::arg("threads") = 1,
+        R"doc(The C++ sweep (clunk sweep's table) of the cases in values (rows, one column per path), numbered from
+first, on threads: a list of (name, type, values, missing) per column of the table, in order.)doc");
+  m.def("_column_type", [](const std::string& name) { return type_name(clunk::column_type(name)); }, py::arg("name"),
+        "The type of a sweep table column from its name: 'integer', 'real' or 'text' (parameter paths are real).");
+  m.def("_sweep_columns",
+        [](const std::vector<std::string>& paths) {
+          std::vector<std::pair<std::string, std::string>> out;
+          for (const clunk::Column& c : clunk::sweep_columns(clunk::Design{paths, {}})) out.emplace_back(c.name, type_name(c.type));
+          return out;
+        },
+        py::arg("paths"), "The columns of a sweep's table over these paths: (name, type) pairs, in order.");
+  m.def("_validate_design",
+        [](const PyScene& s, const std::vector<std::string>& paths,
+           const py::array_t<double, py::array::c_style | py::array::forcecast>& values) {
+          const clunk::Design d = design_of(paths, values);
+          py::gil_scoped_release release;
+          clunk::validate_design(*s.scene, d, "design");
+        },
+        py::arg("scene"), py::arg("paths"), py::arg("values"),
+        "Checks a design as the sweep does before running it (InputError naming 'design').");
+  m.def("_grid_design",
+        [](const std::vector<std::pair<std::string, py::object>>& axes) {
+          std::vector<clunk::GridAxis> g;
+          for (const auto& [path, v] : axes) {
+            if (py::isinstance<py::str>(v)) g.push_back(clunk::parse_grid_axis(path + "=" + v.cast<std::string>(), "grid"));
+            else g.push_back({path, v.cast<std::vector<double>>()});
+          }
+          const clunk::Design d = clunk::grid_design(g);
+          return py::make_tuple(d.paths, d.cases);
+        },
+        py::arg("axes"),
+        R"doc(The C++ grid design (clunk sweep --grid) of (path, values) axes, values a list of numbers or a spec
+'a:b:n' / 'v1,v2,...' as --grid takes it: (paths, cases), the first path varying slowest.)doc");
 }

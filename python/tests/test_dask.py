@@ -26,9 +26,12 @@ def test_local_cluster_equals_threaded_sweep(client):
 
 def test_scheduler_address_and_errors(client):
     design = clunk.cases([{"element.k23.clearance": v} for v in (0.001, 0.002, -1.0)])
-    with pytest.raises(clunk.InputError) as e:
+    with pytest.raises(clunk.InputError) as e:  # refused before anything is sent
         clunk.sweep(design, client=client.scheduler.address, chunk_size=1)
-    assert str(e.value).startswith("<paper scene> (--set): element.k23.clearance: ")
+    assert str(e.value).startswith("design: element.k23.clearance: -1: ")
+    design = clunk.cases([{"excitation.0.ta": 0.06, "excitation.0.tb": 0.05}])
+    df = clunk.sweep(design, client=client.scheduler.address, chunk_size=1)
+    assert df.loc[0, "error"] and pd.isna(df.loc[0, "Q1"])
 
 
 def test_default_local_cluster():

@@ -14,9 +14,14 @@ def test_grid_order_and_columns():
     d = clunk.grid(GRID)
     assert d.index.name == "case" and list(d.columns) == list(GRID)
     assert d.to_numpy().tolist() == [[40, -40], [40, -112], [80, -40], [80, -112], [120, -40], [120, -112]]
+    # the C++ grid_design (clunk sweep --grid): the same order, and --grid specs taken as strings
+    assert clunk.grid({"excitation.0.Tm": "40:120:3", "excitation.0.dTm": "-40,-112"}).equals(d)
     df = clunk.sweep(d, threads=2)
-    assert list(df.columns) == list(GRID) + list(clunk.OUTPUT_COLUMNS)
-    assert df.index.name == "case" and len(df) == 6
+    assert list(df.columns) == list(GRID) + ["error"] + list(clunk.OUTPUT_COLUMNS)
+    assert [n for n, _ in clunk._clunk._sweep_columns(list(GRID))] == ["case"] + list(df.columns)
+    assert df.index.name == "case" and len(df) == 6 and df.index.dtype == "int64"
+    assert df["events"].dtype == "Int64" and df["Q1"].dtype == "string" and df["t_d_s"].dtype == "float64"
+    assert df["error"].isna().all()
 
 
 def test_sweep_case_equals_single_simulation():
@@ -34,6 +39,10 @@ def test_sweep_case_equals_single_simulation():
                     row.Q7star_d_rad_s2) == tuple(d[0][q] for q in ("Q2", "Q3", "Q4", "Q5", "Q6", "Q7", "Q7star"))
         else:
             assert np.isnan(row.t_d_s) and np.isnan(row.Q7star_d_rad_s2)
+        for p in ("e", "g", "h"):
+            pt = [i for i in im["impacts"] if i["label"] == p]
+            t = getattr(row, f"t_{p}_s")
+            assert (t == pt[0]["t"]) if pt else np.isnan(t)
         assert row.dissipated_J == sol.energy_balance()["dissipated_J"]
         for k in ("segments", "configurations", "evaluations", "root_iterations", "scan_intervals", "max_condition",
                   "termination"):
@@ -56,15 +65,20 @@ def test_thread_count_does_not_change_the_result():
     pd.testing.assert_frame_equal(clunk.sweep(d, threads=1), clunk.sweep(d, threads=3), check_exact=True)
 
 
-def test_failing_case_raises_the_lowest_one():
+def test_refused_design_raises_and_failing_case_has_its_error():
     d = clunk.cases([{"element.k23.clearance": v} for v in (0.001, -1.0, 0.002, -2.0)])
     for threads in (1, 4):
         with pytest.raises(clunk.InputError) as e:
             clunk.sweep(d, threads=threads)
-        assert str(e.value).startswith("<paper scene> (--set): element.k23.clearance: ")
-        assert "-1" in str(e.value) and "-2" not in str(e.value)
+        assert str(e.value).startswith("design: element.k23.clearance: -2: ")  # as clunk sweep checks it
     with pytest.raises(clunk.InputError):
         clunk.sweep({"no.such.path": [1.0]})
+    # valid alone, refused together: the case's error column, its outputs missing, the others computed
+    d = clunk.cases([{"excitation.0.ta": ta, "excitation.0.tb": tb} for ta, tb in ((0.025, 0.075), (0.06, 0.05))])
+    df = clunk.sweep(d, threads=2)
+    assert pd.isna(df.loc[0, "error"]) and df.loc[0, "events"] > 0
+    assert "excitation" in df.loc[1, "error"] and pd.isna(df.loc[1, "events"]) and pd.isna(df.loc[1, "Q1"])
+    assert np.isnan(df.loc[1, "dissipated_J"])
 
 
 def test_gil_is_released_during_native_work():
