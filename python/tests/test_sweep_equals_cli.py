@@ -65,11 +65,9 @@ def test_case_error_equals_cli(error_tables):
     pd.testing.assert_frame_equal(clunk.sweep(error_design(), threads=2), expected, check_exact=True)
 
 
-distributed = pytest.importorskip("distributed")
-
-
 @pytest.fixture(scope="module")
 def client():
+    distributed = pytest.importorskip("distributed")  # only the Dask test is skipped without it
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, host="127.0.0.1",
                                   dashboard_address=":0") as cluster:
         with distributed.Client(cluster) as c:
