@@ -27,6 +27,10 @@ doctest_discover_tests(clunk_tests)
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_test.sh $<TARGET_FILE:clunk_cli>)
 
-# The installed package and an outside consumer (examples/) built against it.
-add_test(NAME install_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+# The installed package and an outside consumer (examples/) built against it. Release builds only: a
+# sanitizer-instrumented static library links only into a consumer built with the same sanitizer flags,
+# which an outside project does not have.
+if(NOT CLUNK_SANITIZE)
+  add_test(NAME install_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
+endif()
