@@ -34,6 +34,8 @@ add_library(clunk
   clunk/studies/convergence.cpp
   clunk/studies/stability.cpp
   clunk/studies/controlled_impact.cpp
+  clunk/studies/zero_crossing.cpp
+  clunk/studies/clearance_location.cpp
   clunk/simulation.cpp
 )
 add_library(clunk::clunk ALIAS clunk)

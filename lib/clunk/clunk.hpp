@@ -29,4 +29,6 @@
 #include "clunk/solver/simulate.hpp"
 #include "clunk/studies/controlled_impact.hpp"
 #include "clunk/studies/convergence.hpp"
+#include "clunk/studies/clearance_location.hpp"
 #include "clunk/studies/stability.hpp"
+#include "clunk/studies/zero_crossing.hpp"
