@@ -193,7 +193,7 @@ TEST_CASE("zero-crossing map: tip-in is the mirror of tip-out, and the result do
   const Scene paper = paper_scene();
   ZeroCrossingGrid g;
   g.Tm_N_m = {60.0, 100.0};
-  g.ratios = {-1.2, -0.8};
+  g.ratios = {1.2, 0.8};
   g.ramp_times_s = {0.02, 0.05};
   ZeroCrossingOptions o;
   o.element = 1;
@@ -305,7 +305,7 @@ TEST_CASE("clearance location: the k23 row is clunk map on the paper scene, k23+
 TEST_CASE("zero-crossing and clearance-location studies refuse bad input") {
   const Scene paper = paper_scene();
   ZeroCrossingGrid g = default_zero_crossing_grid();
-  g.ratios = {0.5};
+  g.ratios = {-0.5};
   ZeroCrossingOptions o;
   o.element = 1;
   CHECK_THROWS_AS(run_zero_crossing_map(paper, g, o), InputError);
@@ -315,7 +315,7 @@ TEST_CASE("zero-crossing and clearance-location studies refuse bad input") {
   o.element = 1;
   o.mode = 6;  // five modes
   g.Tm_N_m = {80.0};
-  g.ratios = {-1.0};
+  g.ratios = {1.0};
   g.ramp_times_s = {0.05};
   CHECK_THROWS_AS(run_zero_crossing_map(paper, g, o), InputError);
   ClearanceLocationOptions co;

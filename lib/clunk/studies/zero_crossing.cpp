@@ -170,7 +170,7 @@ void ZeroCrossingGrid::validate(const std::string& source) const {
         throw InputError(source, std::string(field) + "[" + std::to_string(i + 1) + "]", std::string("must be ") + what);
   };
   check(Tm_N_m, "Tm", "finite and > 0 (the direction gives the sign)", [](double x) { return x > 0.0; });
-  check(ratios, "ratios", "finite and < 0 (dTm / Tm: the torque changes against its initial sign)", [](double x) { return x < 0.0; });
+  check(ratios, "ratios", "finite and > 0 (dTm = -ratio Tm: the torque changes against its initial sign)", [](double x) { return x > 0.0; });
   check(ramp_times_s, "ramp_times", "finite and > 0 (s)", [](double x) { return x > 0.0; });
   if (!tip_out && !tip_in) throw InputError(source, "direction", "needs tip-out, tip-in or both");
   if (size() > 1000000) throw InputError(source, "grid", "too large: " + std::to_string(size()) + " cases (at most 10^6)");
@@ -184,7 +184,7 @@ ZeroCrossingGrid default_zero_crossing_grid() {
     return v;
   };
   g.Tm_N_m = lin(40.0, 120.0, 16);
-  g.ratios = lin(-1.4, -1.0 / 1.4, 25);
+  g.ratios = lin(1.0 / 1.4, 1.4, 25);
   g.ramp_times_s = lin(0.005, 0.1, 25);
   return g;
 }
@@ -248,7 +248,7 @@ ZeroCrossingMap run_zero_crossing_map(const Scene& scene, const ZeroCrossingGrid
         c.direction = directions[i / per_direction];
         // tip-out: Tm > 0 ramping down through zero; tip-in: its negative, ramping up
         c.Tm_N_m = -c.direction * grid.Tm_N_m[iT];
-        c.dTm_N_m = grid.ratios[ir] * c.Tm_N_m;
+        c.dTm_N_m = -grid.ratios[ir] * c.Tm_N_m;
         c.ramp_time_s = grid.ramp_times_s[it];
         if (!ws[it]) ws[it] = std::make_unique<Workspace>(*base[it].model);
         if (!ws_lin[it]) ws_lin[it] = std::make_unique<Workspace>(*linear[it].model);

@@ -33,7 +33,7 @@
 // static state: the transient is a pure decaying sinusoid on each piece, and the ramp corner tb restarts it
 // (the paper: "not a pure decaying sinusoid until the ramp-down is complete").
 //
-// The map. For each direction (tip-out: Tm > 0 ramping down by dTm = ratio Tm with ratio < 0; tip-in: the
+// The map. For each direction (tip-out: Tm > 0 ramping down by dTm = -r Tm with r > 0 (eq 8); tip-in: the
 // same with Tm < 0, so the torque ramps up through zero), each |Tm|, ratio and ramp time tb - ta (ta as in
 // the scene), the clearance scene is simulated exactly, its first primary impact d found (metrics/impacts.hpp)
 // and Q2-Q7 evaluated there; the linear reference of the same case gives the first crossing after ta and its
@@ -90,16 +90,16 @@ std::vector<ZeroCrossing> zero_crossings(const Solution& sol, int element, int m
 
 struct ZeroCrossingGrid {
   std::vector<double> Tm_N_m;        ///< |Tm| > 0; the direction gives the sign
-  std::vector<double> ratios;        ///< dTm / Tm, < 0 (the torque changes against its initial sign)
+  std::vector<double> ratios;        ///< r > 0: dTm = -r Tm (eq 8's convention, as `clunk map`)
   std::vector<double> ramp_times_s;  ///< tb - ta > 0
   bool tip_out = true, tip_in = true;
   std::size_t size() const;
-  /// Non-empty, finite, Tm > 0, ratio < 0, ramp time > 0, at least one direction, at most 10^6 cases.
+  /// Non-empty, finite, Tm > 0, ratio > 0, ramp time > 0, at least one direction, at most 10^6 cases.
   /// Throws InputError naming `source` and the field.
   void validate(const std::string& source) const;
 };
 
-/// Tm = 40, 45.33, ..., 120 N m (16), ratio -1.4 ... -1/1.4 (25, linear), ramp time 5 ... 100 ms (25,
+/// Tm = 40, 45.33, ..., 120 N m (16), ratio 1/1.4 ... 1.4 (25, linear), ramp time 5 ... 100 ms (25,
 /// linear): 10^4 cases per direction.
 ZeroCrossingGrid default_zero_crossing_grid();
 

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# clunk study zero-crossing | clearance-location on the command line: the outputs, the same bytes for any
+# thread count, quiet in a pipe (no progress bar), bad input a one-line error with exit 2 and no output.
+# Usage: cli_study_test.sh CLUNK_BINARY
+set -u
+clunk=$1
+. "$(dirname "$0")/cli_lib.sh"
+same() {  # same NAME FILE1 FILE2
+  if cmp -s "$2" "$3"; then echo "ok   $1"; else echo "FAIL $1: $2 and $3 differ"; fail=1; fi
+}
+zc=(study zero-crossing --tm 60,100 --ratios 0.8,1.2 --ramp-times 0.01:0.05:3)
+
+check zc-out 0 "" -- "$clunk" "${zc[@]}" --out "$tmp/zc1" --threads 1
+for f in zero_crossing.json cases.csv phase_bins.csv zc_severity_tip-out.png zc_severity_tip-in.svg zc_map_tip-out.png; do
+  [ -s "$tmp/zc1/$f" ] || { echo "FAIL zc-out: $f missing"; fail=1; }
+done
+[ -s "$tmp/err" ] && { echo "FAIL zc-out: stderr not empty in a pipe (progress bar?)"; cat "$tmp/err"; fail=1; }
+grep -q "tip-out: 12 cases" "$tmp/out" || { echo "FAIL zc-out: summary"; cat "$tmp/out"; fail=1; }
+[ "$(wc -l <"$tmp/zc1/cases.csv")" -eq 25 ] || { echo "FAIL zc-out: cases.csv rows"; fail=1; }
+check zc-threads 0 "" -- "$clunk" "${zc[@]}" --out "$tmp/zc2" --threads 3 --no-plots
+same zc-threads-cases "$tmp/zc1/cases.csv" "$tmp/zc2/cases.csv"
+same zc-threads-json "$tmp/zc1/zero_crossing.json" "$tmp/zc2/zero_crossing.json"
+check zc-json 0 "" -- "$clunk" "${zc[@]}" --direction tip-out --json
+grep -q '"direction": "tip-out"' "$tmp/out" || { echo "FAIL zc-json: no summary"; fail=1; }
+grep -q '"tip-in"' "$tmp/out" && { echo "FAIL zc-json: tip-in not asked for"; fail=1; }
+
+check zc-bad-tm 2 "--tm: '-5': every value must be > 0" -- "$clunk" study zero-crossing --tm -5 --out "$tmp/zcbad"
+[ -e "$tmp/zcbad" ] && { echo "FAIL zc-bad-tm: output left behind"; fail=1; }
+check zc-bad-ratio 2 "--ratios: '0': every value must be > 0" -- "$clunk" study zero-crossing --ratios 0,1
+check zc-bad-spec 2 "--ramp-times: '0.01:0.02:2.5': n must be a whole number" -- "$clunk" study zero-crossing --ramp-times 0.01:0.02:2.5
+check zc-bad-junk 2 "--tm: '60x': is not a number" -- "$clunk" study zero-crossing --tm 40,60x
+check zc-ramp-too-long 2 "--ramp-times: '0.5': the ramp would end at or after the scene's time.t_end" -- "$clunk" study zero-crossing --ramp-times 0.5
+check zc-bad-element 2 "--element: k12: has no clearance" -- "$clunk" study zero-crossing --element k12
+check zc-bad-mode 2 "mode: mode 9 requested" -- "$clunk" study zero-crossing --mode 9 --tm 60 --ratios 1 --ramp-times 0.05
+check zc-bad-direction 2 "--direction" -- "$clunk" study zero-crossing --direction sideways
+check zc-force-no-out 2 "--force: --out: applies only with --out" -- "$clunk" study zero-crossing --force
+check zc-no-sub 2 "" -- "$clunk" study
+sed 's/^type = "ramp".*/type = "table"\nt = [0.025, 0.075]\ntorque = [80.0, 0.0]/; /^Tm = /d; /^dTm = /d; /^ta = /d; /^tb = /d' \
+  "$(dirname "$0")/../doc/scenes/paper.toml" >"$tmp/table.toml"
+check zc-not-ramp 2 "table.toml: excitation: the zero-crossing study needs a single ramp excitation" -- "$clunk" study zero-crossing --scene "$tmp/table.toml"
+check zc-no-overwrite 2 "exists already" -- "$clunk" "${zc[@]}" --out "$tmp/zc1" --no-plots
+
+cl=(study clearance-location --tm 60,120 --ratios 1,1.4)
+check cl-out 0 "" -- "$clunk" "${cl[@]}" --out "$tmp/cl1" --threads 1
+for f in clearance_location.json ranking.csv cases.csv location_ranking.png location_ranking.svg; do
+  [ -s "$tmp/cl1/$f" ] || { echo "FAIL cl-out: $f missing"; fail=1; }
+done
+[ "$(wc -l <"$tmp/cl1/ranking.csv")" -eq 16 ] || { echo "FAIL cl-out: 15 placements expected"; fail=1; }
+grep -q "k23+k45" "$tmp/cl1/ranking.csv" || { echo "FAIL cl-out: no k23+k45 row"; fail=1; }
+check cl-threads 0 "" -- "$clunk" "${cl[@]}" --out "$tmp/cl2" --threads 2 --no-plots
+same cl-threads-cases "$tmp/cl1/cases.csv" "$tmp/cl2/cases.csv"
+same cl-threads-ranking "$tmp/cl1/ranking.csv" "$tmp/cl2/ranking.csv"
+check cl-singles 0 "" -- "$clunk" "${cl[@]}" --singles --json
+grep -q '"placement": "k23"' "$tmp/out" || { echo "FAIL cl-singles: no k23"; fail=1; }
+grep -q '+' "$tmp/out" && grep -q '"placement": "k[0-9]*+' "$tmp/out" && { echo "FAIL cl-singles: a pair"; fail=1; }
+check cl-bad-delta 2 "--delta" -- "$clunk" study clearance-location --delta -0.001
+check cl-bad-body 2 "--body: J9: names no inertia" -- "$clunk" study clearance-location --body J9
+check cl-second-singles 2 "--second-delta: --singles: applies only to pairs" -- "$clunk" study clearance-location --singles --second-delta 0.005
+check cl-bad-tm 2 "--tm/--ratios: map.Tm[1]: must be finite and non-zero" -- "$clunk" study clearance-location --tm 0 --out "$tmp/clbad"
+[ -e "$tmp/clbad" ] && { echo "FAIL cl-bad-tm: output left behind"; fail=1; }
+exit $fail

@@ -1,0 +1,214 @@
+// clunk study zero-crossing | clearance-location: the paper's open questions (issue 14). The studies are in
+// lib/clunk/studies (zero_crossing.hpp, clearance_location.hpp); this file is their command line.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "clunk/errors.hpp"
+#include "clunk/maps/excitation_map.hpp"
+#include "clunk/simulation.hpp"
+#include "clunk/studies/clearance_location.hpp"
+#include "clunk/studies/zero_crossing.hpp"
+#include "clunk/util/number_text.hpp"
+#include "cli_checks.hpp"
+#include "commands.hpp"
+#include "common_options.hpp"
+#include "open_questions_output.hpp"
+#include "output_dir.hpp"
+#include "progress_bar.hpp"
+
+namespace clunk::cli {
+namespace {
+
+struct StudyArgs {
+  SceneArgs scene;
+  std::string out, element, body, direction = "both";
+  std::string Tm, ratios, ramp_times;
+  std::optional<double> delta, second_delta;
+  int mode = 1, threads = 1;
+  bool json = false, force = false, no_plots = false, quiet = false, singles = false;
+  CLI::App* zc = nullptr;
+  CLI::App* cl = nullptr;
+};
+
+// "a:b:n" (n >= 1 values from a to b, both included) or "v1,v2,...", each value strict.
+std::vector<double> values_of(const std::string& flag, const std::string& text) {
+  const std::size_t c1 = text.find(':');
+  if (c1 == std::string::npos) return strict_number_list(flag, text);
+  const std::size_t c2 = text.find(':', c1 + 1);
+  if (c2 == std::string::npos || text.find(':', c2 + 1) != std::string::npos)
+    throw InputError(flag, "'" + text + "'", "expected a:b:n or a comma-separated list");
+  const double a = strict_number(flag, text.substr(0, c1)), b = strict_number(flag, text.substr(c1 + 1, c2 - c1 - 1));
+  const double n = strict_number(flag, text.substr(c2 + 1));
+  if (!(n >= 1 && n <= 100000 && n == std::floor(n))) throw InputError(flag, "'" + text + "'", "n must be a whole number within [1, 100000]");
+  std::vector<double> v;
+  const int count = static_cast<int>(n);
+  for (int i = 0; i < count; ++i) v.push_back(count == 1 ? a : a + (b - a) * i / (count - 1));
+  return v;
+}
+
+void require_all(const std::string& flag, const std::vector<double>& v, bool (*ok)(double), const std::string& what) {
+  for (double x : v)
+    if (!ok(x)) throw InputError(flag, "'" + shortest_number_text(x) + "'", "every value must be " + what);
+}
+
+int body_of(const Scene& sc, int element, const std::string& name) {
+  const Model& m = *sc.model;
+  if (!name.empty()) {
+    auto b = m.find_inertia(name);
+    if (!b) throw InputError("--body", name, "names no inertia of the scene");
+    return *b;
+  }
+  const Element& el = m.element(element);
+  return sc.metrics.body.value_or(el.b == kGround ? el.a : el.b);
+}
+
+void check_plots(const StudyArgs& a) {
+  if (!a.out.empty() && !a.no_plots && !have_gnuplot())
+    throw InputError("--out", "gnuplot", "gnuplot is not installed (install gnuplot-nox, or use --no-plots)");
+}
+
+int run_zero_crossing_command(const StudyArgs& a) {
+  const Scene sc = open_scene(a.scene);
+  const Model& m = *sc.model;
+  if (!sc.ramp || sc.excitation.channels().size() != 1)
+    throw InputError(sc.source, "excitation", "the zero-crossing study needs a single ramp excitation");
+  ZeroCrossingOptions o;
+  o.element = clearance_element(sc, a.element);
+  o.mode = a.mode;
+  o.metrics.body = body_of(sc, o.element, a.body);
+  o.metrics.window = {sc.metrics.tw1_s, sc.metrics.tw2_s};
+  o.impacts.min_depth_fraction = sc.metrics.min_depth_fraction;
+  o.threads = a.threads;
+  ZeroCrossingGrid g = default_zero_crossing_grid();
+  if (!a.Tm.empty()) g.Tm_N_m = values_of("--tm", a.Tm);
+  if (!a.ratios.empty()) g.ratios = values_of("--ratios", a.ratios);
+  if (!a.ramp_times.empty()) g.ramp_times_s = values_of("--ramp-times", a.ramp_times);
+  require_all("--tm", g.Tm_N_m, [](double x) { return x > 0.0; }, "> 0 (|Tm| in N m; --direction gives the sign)");
+  require_all("--ratios", g.ratios, [](double x) { return x > 0.0; }, "> 0 (r: dTm = -r Tm)");
+  require_all("--ramp-times", g.ramp_times_s, [](double x) { return x > 0.0; }, "> 0 (tb - ta in s)");
+  g.tip_out = a.direction != "tip-in";
+  g.tip_in = a.direction != "tip-out";
+  g.validate("--tm/--ratios/--ramp-times");
+  for (double T : g.ramp_times_s)
+    if (!(sc.ramp->ta_s + T < sc.t_end_s))
+      throw InputError("--ramp-times", "'" + shortest_number_text(T) + "'", "the ramp would end at or after the scene's time.t_end (" +
+                                                                    shortest_number_text(sc.t_end_s) + " s)");
+  check_plots(a);
+  ProgressBar bar(!a.quiet && ::isatty(2));
+  o.progress = [&](std::size_t done, std::size_t total) { bar(done, total); };
+  const auto t0 = std::chrono::steady_clock::now();
+  const ZeroCrossingMap map = run_zero_crossing_map(sc, g, o);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ZeroCrossingRun run{sc.source, m.element(o.element).name, m.inertias()[static_cast<std::size_t>(o.metrics.body)].name, o.mode,
+                      sc.ramp->ta_s};
+  if (!a.out.empty()) {
+    OutputDir out(a.out, a.force);
+    add_zero_crossing_outputs(out, run, map, !a.no_plots);
+    out.commit();
+  }
+  if (a.json) std::cout << zero_crossing_json(run, map, false).dump(2) << '\n';
+  else if (!a.quiet) std::printf("%s\n%zu cases in %.1f s on %d thread(s)\n", zero_crossing_text(run, map).c_str(), map.cases.size(), wall, a.threads);
+  if (!a.out.empty() && !a.json && !a.quiet)
+    std::printf("wrote %s/{zero_crossing.json,cases.csv,phase_bins.csv,zc_*.dat,zc_severity_*,zc_map_*}\n", a.out.c_str());
+  return 0;
+}
+
+int run_clearance_location_command(const StudyArgs& a) {
+  const Scene sc = open_scene(a.scene);
+  const Model& m = *sc.model;
+  if (!sc.ramp) throw InputError(sc.source, "excitation.type", "the clearance-location study needs a ramp excitation");
+  ClearanceLocationOptions o;
+  const int own = m.clearance_elements().empty() ? -1 : sc.metrics.element.value_or(m.clearance_elements().front());
+  if (!a.delta && own < 0) throw InputError("--delta", "delta", "is required: the scene has no clearance to take it from");
+  o.delta_rad = a.delta.value_or(own >= 0 ? m.element(own).clearance_rad : 0.0);
+  o.second_delta_rad = a.second_delta.value_or(o.delta_rad);
+  o.pairs = !a.singles;
+  o.body = body_of(sc, own >= 0 ? own : 0, a.body);
+  o.window = {sc.metrics.tw1_s, sc.metrics.tw2_s};
+  o.min_depth_fraction = sc.metrics.min_depth_fraction;
+  o.threads = a.threads;
+  o.grid = paper_map_grid();
+  if (!sc.map_Tm_N_m.empty()) o.grid = {sc.map_Tm_N_m, sc.map_ratios};
+  if (!a.Tm.empty()) o.grid.Tm_N_m = values_of("--tm", a.Tm);
+  if (!a.ratios.empty()) o.grid.ratios = values_of("--ratios", a.ratios);
+  o.grid.validate(a.Tm.empty() && a.ratios.empty() ? sc.source : "--tm/--ratios");
+  if (a.singles && a.second_delta) throw InputError("--second-delta", "--singles", "applies only to pairs (drop --singles)");
+  check_plots(a);
+  ProgressBar bar(!a.quiet && ::isatty(2));
+  o.progress = [&](std::size_t done, std::size_t total) { bar(done, total); };
+  const auto t0 = std::chrono::steady_clock::now();
+  const ClearanceLocationResult r = run_clearance_location(sc, o);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ClearanceLocationRun run{sc.source, m.inertias()[static_cast<std::size_t>(o.body)].name};
+  if (!a.out.empty()) {
+    OutputDir out(a.out, a.force);
+    add_clearance_location_outputs(out, run, m, r, !a.no_plots);
+    out.commit();
+  }
+  if (a.json) std::cout << clearance_location_json(run, m, r, false).dump(2) << '\n';
+  else if (!a.quiet) {
+    std::size_t n = 0;
+    for (const PlacementResult& p : r.placements) n += p.cases.size();
+    std::printf("%s\n%zu placements, %zu simulations in %.1f s on %d thread(s)\n", clearance_location_text(run, r).c_str(),
+                r.placements.size(), n, wall, a.threads);
+  }
+  if (!a.out.empty() && !a.json && !a.quiet)
+    std::printf("wrote %s/{clearance_location.json,ranking.csv,cases.csv,location_ranking.*}\n", a.out.c_str());
+  return 0;
+}
+
+void add_common(CLI::App* sub, StudyArgs& a) {
+  add_scene_options(*sub, a.scene);
+  add_json_flag(*sub, a.json, "Print the settings and the summary as JSON");
+  add_out_option(*sub, a.out, "Write JSON, CSV files and figures (PNG, SVG) into this directory");
+  add_force_flag(*sub, a.force);
+  sub->add_flag("--no-plots", a.no_plots, "Write data and scripts but do not run gnuplot");
+  sub->add_option("--threads", a.threads, "Threads (the output is the same for any count)")->check(CLI::Range(1, 256));
+  sub->add_option("--body", a.body, "Body of interest for Q4, Q6, Q7 (default: the scene's, else the clearance's 'to' inertia)");
+  sub->add_flag("--quiet", a.quiet, "No progress bar and no summary");
+}
+
+}  // namespace
+
+Command register_study(CLI::App& app) {
+  auto a = std::make_shared<StudyArgs>();
+  CLI::App* study = app.add_subcommand("study", "The paper's open questions: zero-crossing phase, clearance location");
+  study->require_subcommand(1);
+  CLI::App* zc = study->add_subcommand("zero-crossing",
+                                       "Severity of the first impact against the phase of the lowest mode at the linear zero crossing");
+  a->zc = zc;
+  add_common(zc, *a);
+  zc->add_option("--element", a->element, "Clearance element (default: the scene's, else the first)");
+  zc->add_option("--mode", a->mode, "Oscillatory mode of the linear reference whose phase is taken (1 = slowest)")
+      ->check(CLI::Range(1, 1000));
+  zc->add_option("--tm", a->Tm, "|Tm| values (N m): a:b:n or a list (default 40:120:16)");
+  zc->add_option("--ratios", a->ratios, "Ramp ratios r, dTm = -r Tm: a:b:n or a list (default 1/1.4 to 1.4, 25 values)");
+  zc->add_option("--ramp-times", a->ramp_times, "Ramp times tb - ta (s), ta as in the scene: a:b:n or a list (default 0.005:0.1:25)");
+  zc->add_option("--direction", a->direction, "tip-out (ramp-down), tip-in (ramp-up) or both (default)")
+      ->check(CLI::IsMember({"tip-out", "tip-in", "both"}));
+  CLI::App* cl = study->add_subcommand("clearance-location",
+                                       "The same clearance at each element and at every pair: the map's Q1 and first-impact metrics, ranked");
+  a->cl = cl;
+  add_common(cl, *a);
+  cl->add_option("--delta", a->delta, "Clearance (rad) of each placement (default: the scene's clearance)")->check(positive_number());
+  cl->add_option("--second-delta", a->second_delta, "Clearance (rad) of the second element of a pair (default: --delta)")
+      ->check(positive_number());
+  cl->add_flag("--singles", a->singles, "Single placements only (no pairs)");
+  cl->add_option("--tm", a->Tm, "Tm values of the map (N m): a:b:n or a list (default: the scene's [map], else eq 8)");
+  cl->add_option("--ratios", a->ratios, "Ratios r of the map, dTm = -r Tm: a:b:n or a list");
+  return {study, [a] {
+            const StudyArgs& s = *a;
+            const CLI::App* sub = s.zc->parsed() ? s.zc : s.cl;
+            for (const char* f : {"--force", "--no-plots"})
+              needs_flag(*sub, f, !s.out.empty(), "--out", "applies only with --out (it concerns the output directory)");
+            if (s.json && s.quiet) throw InputError("--json", "--quiet", "conflict: --quiet prints nothing");
+            return s.zc->parsed() ? run_zero_crossing_command(s) : run_clearance_location_command(s);
+          }};
+}
+
+}  // namespace clunk::cli
