@@ -237,6 +237,16 @@ TEST_CASE("zero-crossing map: tip-in is the mirror of tip-out, and the result do
     CHECK(up.metrics->Q7star == doctest::Approx(a.metrics->Q7star).epsilon(1e-8));
   }
   CHECK(impacts > 0);
+  // the summary counts every case with a crossing and an impact once, in its phase bin and its ramp row
+  const ZeroCrossingSummary s = summarise(one, -1);
+  int in_bins = 0, in_ramps = 0, both = 0;
+  for (const PhaseBin& b : s.bins) in_bins += b.cases;
+  for (const RampRow& r : s.ramps) in_ramps += r.cases;
+  for (std::size_t i = 0; i < half; ++i) both += one.cases[i].crossing && one.cases[i].metrics ? 1 : 0;
+  CHECK(s.cases == 8);
+  CHECK(in_bins == both);
+  CHECK(in_ramps == both);
+  CHECK(s.ramps.size() == 2);
 }
 
 TEST_CASE("clearance location: the k23 row is clunk map on the paper scene, k23+k45 with 5 mrad the two-clearance scene") {

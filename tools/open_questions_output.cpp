@@ -31,10 +31,15 @@ nlohmann::json summary_json(const ZeroCrossingSummary& s) {
   nlohmann::json bins = nlohmann::json::array();
   for (const PhaseBin& b : s.bins)
     bins.push_back({{"lo_deg", b.lo_deg}, {"hi_deg", b.hi_deg}, {"cases", b.cases}, {"median_Q4_normalised", jnum(b.median_Q4)},
-                    {"median_Q7star_normalised", jnum(b.median_Q7star)}});
+                    {"median_Q7star_normalised", jnum(b.median_Q7star)},
+                    {"median_Q7star_cell_normalised", jnum(b.median_Q7star_cell)}});
+  nlohmann::json ramps = nlohmann::json::array();
+  for (const RampRow& r : s.ramps)
+    ramps.push_back({{"ramp_time_s", r.ramp_time_s}, {"cases", r.cases}, {"mean_phase_deg", jnum(r.mean_phase_deg)},
+                     {"median_Q7star_cell_normalised", jnum(r.median_Q7star_cell)}});
   const auto bin = [&](int i) { return i < 0 ? nlohmann::json(nullptr) : nlohmann::json({s.bins[static_cast<std::size_t>(i)].lo_deg, s.bins[static_cast<std::size_t>(i)].hi_deg}); };
   return {{"direction", direction_name(s.direction)}, {"cases", s.cases}, {"with_crossing", s.with_crossing},
-          {"with_impact", s.with_impact}, {"phase_bins", bins}, {"mildest_bin_deg", bin(s.mildest_bin)},
+          {"with_impact", s.with_impact}, {"phase_bins", bins}, {"ramp_times", ramps}, {"mildest_bin_deg", bin(s.mildest_bin)},
           {"harshest_bin_deg", bin(s.harshest_bin)}, {"ramp_effect_median", jnum(s.ramp_effect_median)},
           {"ramp_effect_max", jnum(s.ramp_effect_max)}, {"corr_log_Q7star_log_rate", jnum(s.corr_log_rate)},
           {"corr_Q7star_cell_cos_phase", jnum(s.corr_cos_phase)}, {"corr_Q7star_cell_sin_phase", jnum(s.corr_sin_phase)}};
@@ -86,10 +91,18 @@ std::string zero_crossing_text(const ZeroCrossingRun& run, const ZeroCrossingMap
     const ZeroCrossingSummary s = summarise(map, d);
     o << "\n" << direction_name(d) << ": " << s.cases << " cases, " << s.with_crossing << " with a linear zero crossing, "
       << s.with_impact << " with a primary impact d\n"
-      << "  phase bin (deg)   cases   median |Q4|^   median Q7*^\n";
+      << "  (^: normalised by the direction's largest value; ^cell: by the largest of its (|Tm|, r) cell over the ramp times)\n"
+      << "  phase bin (deg)   cases   median |Q4|^   median Q7*^   median Q7*^cell\n";
     for (const PhaseBin& b : s.bins) {
+      char line[160];
+      std::snprintf(line, sizeof line, "  [%4.0f, %4.0f)  %7d   %12.3f   %11.3f   %15.3f\n", b.lo_deg, b.hi_deg, b.cases, b.median_Q4,
+                    b.median_Q7star, b.median_Q7star_cell);
+      o << line;
+    }
+    o << "  ramp time (ms)   cases   mean phase (deg)   median Q7*^cell\n";
+    for (const RampRow& r : s.ramps) {
       char line[128];
-      std::snprintf(line, sizeof line, "  [%4.0f, %4.0f)  %7d   %12.3f   %11.3f\n", b.lo_deg, b.hi_deg, b.cases, b.median_Q4, b.median_Q7star);
+      std::snprintf(line, sizeof line, "  %14.2f  %6d   %16.1f   %15.3f\n", 1e3 * r.ramp_time_s, r.cases, r.mean_phase_deg, r.median_Q7star_cell);
       o << line;
     }
     const auto bin = [&](int i) {
@@ -129,13 +142,13 @@ void add_zero_crossing_outputs(OutputDir& out, const ZeroCrossingRun& run, const
   }
   out.add("cases.csv", csv.str());
   std::ostringstream bins;
-  bins << "direction,phase_lo_deg,phase_hi_deg,cases,median_Q4_normalised,median_Q7star_normalised\n";
+  bins << "direction,phase_lo_deg,phase_hi_deg,cases,median_Q4_normalised,median_Q7star_normalised,median_Q7star_cell_normalised\n";
   const std::size_t nT = map.grid.Tm_N_m.size(), nr = map.grid.ratios.size(), nt = map.grid.ramp_times_s.size();
   for (int d : directions_of(map)) {
     const ZeroCrossingSummary s = summarise(map, d);
     for (const PhaseBin& b : s.bins)
       bins << direction_name(d) << ',' << num(b.lo_deg) << ',' << num(b.hi_deg) << ',' << b.cases << ',' << num(b.median_Q4) << ','
-           << num(b.median_Q7star) << '\n';
+           << num(b.median_Q7star) << ',' << num(b.median_Q7star_cell) << '\n';
     // gnuplot data: every case of the direction, normalised by the direction's largest |value|
     std::vector<const ZeroCrossingCase*> cs;
     for (const ZeroCrossingCase& c : map.cases)
@@ -219,12 +232,12 @@ void add_zero_crossing_outputs(OutputDir& out, const ZeroCrossingRun& run, const
       hm << "set palette model HSV defined (0 0 1 1, 1 1 1 1)\nset cbrange [-180:180]\nset cblabel 'phase (deg)'\n"
          << "set xlabel 'ramp time tb - ta (ms)'\nset ylabel 'ratio r (dTm = -r Tm)'\nset title " << gnuplot_string("phase, " + rt_title)
          << "\nplot '" << rt << "' using 1:2:3 with image\n"
-         << "set palette defined (0 '#ffffcc', 0.25 '#fed976', 0.5 '#fd8d3c', 0.75 '#e31a1c', 1 '#800026')\nset cbrange [0:1]\nset cblabel 'Q7*^'\nset title " << gnuplot_string("Q7*^ at d, " + rt_title)
+         << "set palette model RGB defined (0 '#ffffcc', 0.25 '#fed976', 0.5 '#fd8d3c', 0.75 '#e31a1c', 1 '#800026')\nset cbrange [0:1]\nset cblabel 'Q7*^'\nset title " << gnuplot_string("Q7*^ at d, " + rt_title)
          << "\nplot '" << rt << "' using 1:2:4 with image\n"
          << "set palette model HSV defined (0 0 1 1, 1 1 1 1)\nset cbrange [-180:180]\nset cblabel 'phase (deg)'\n"
          << "set xlabel 'ratio r (dTm = -r Tm)'\nset ylabel '|Tm| (N m)'\nset title " << gnuplot_string("phase, " + tm_title)
          << "\nplot '" << tm << "' using 1:2:3 with image\n"
-         << "set palette defined (0 '#ffffcc', 0.25 '#fed976', 0.5 '#fd8d3c', 0.75 '#e31a1c', 1 '#800026')\nset cbrange [0:1]\nset cblabel 'Q7*^'\nset title " << gnuplot_string("Q7*^ at d, " + tm_title)
+         << "set palette model RGB defined (0 '#ffffcc', 0.25 '#fed976', 0.5 '#fd8d3c', 0.75 '#e31a1c', 1 '#800026')\nset cbrange [0:1]\nset cblabel 'Q7*^'\nset title " << gnuplot_string("Q7*^ at d, " + tm_title)
          << "\nplot '" << tm << "' using 1:2:4 with image\nunset multiplot\n";
       out.add("zc_map_" + tag + "_" + ext + ".gp", hm.str());
       out.gnuplot("zc_map_" + tag + "_" + ext + ".gp", {"zc_map_" + tag + "." + ext});

@@ -324,7 +324,8 @@ ZeroCrossingSummary summarise(const ZeroCrossingMap& map, int direction) {
     max4 = std::max(max4, std::abs(c->metrics->Q4));
     max7 = std::max(max7, std::abs(c->metrics->Q7star));
   }
-  std::vector<std::vector<double>> b4(12), b7(12);
+  std::vector<std::vector<double>> b4(12), b7(12), b7c(12), r7c(nt);
+  std::vector<double> rsin(nt, 0.0), rcos(nt, 0.0);
   std::vector<double> lr, lq, cosv, sinv, qn;
   // Q7* normalised by the largest of its (Tm, ratio) cell over the ramp times
   std::map<std::size_t, double> cell_max;
@@ -342,8 +343,12 @@ ZeroCrossingSummary summarise(const ZeroCrossingMap& map, int direction) {
       lq.push_back(std::log(c->metrics->Q7star));
     }
     const double cm = cell_max[i / nt];
+    const double ph = c->crossing->phase_deg * std::numbers::pi / 180.0;
+    rsin[i % nt] += std::sin(ph);
+    rcos[i % nt] += std::cos(ph);
     if (cm > 0) {
-      const double ph = c->crossing->phase_deg * std::numbers::pi / 180.0;
+      b7c[static_cast<std::size_t>(bin)].push_back(c->metrics->Q7star / cm);
+      r7c[i % nt].push_back(c->metrics->Q7star / cm);
       cosv.push_back(std::cos(ph));
       sinv.push_back(std::sin(ph));
       qn.push_back(c->metrics->Q7star / cm);
@@ -357,9 +362,18 @@ ZeroCrossingSummary summarise(const ZeroCrossingMap& map, int direction) {
     pb.cases = static_cast<int>(b7[static_cast<std::size_t>(b)].size());
     pb.median_Q4 = median(b4[static_cast<std::size_t>(b)]);
     pb.median_Q7star = median(b7[static_cast<std::size_t>(b)]);
-    if (pb.cases >= 10 && pb.median_Q7star < lo) lo = pb.median_Q7star, s.mildest_bin = b;
-    if (pb.cases >= 10 && pb.median_Q7star > hi) hi = pb.median_Q7star, s.harshest_bin = b;
+    pb.median_Q7star_cell = median(b7c[static_cast<std::size_t>(b)]);
+    if (pb.cases >= 10 && pb.median_Q7star_cell < lo) lo = pb.median_Q7star_cell, s.mildest_bin = b;
+    if (pb.cases >= 10 && pb.median_Q7star_cell > hi) hi = pb.median_Q7star_cell, s.harshest_bin = b;
     s.bins.push_back(pb);
+  }
+  for (std::size_t k = 0; k < nt; ++k) {
+    RampRow rr;
+    rr.ramp_time_s = map.grid.ramp_times_s[k];
+    rr.cases = static_cast<int>(r7c[k].size());
+    rr.mean_phase_deg = std::atan2(rsin[k], rcos[k]) * 180.0 / std::numbers::pi;
+    rr.median_Q7star_cell = median(r7c[k]);
+    s.ramps.push_back(rr);
   }
   std::vector<double> effects;
   for (std::size_t cell = 0; cell * nt < cs.size(); ++cell) {

@@ -138,12 +138,20 @@ struct PhaseBin {
   double lo_deg = 0.0, hi_deg = 0.0;
   int cases = 0;
   double median_Q4 = 0.0, median_Q7star = 0.0;  ///< normalised by the direction's largest |value|
+  double median_Q7star_cell = 0.0;  ///< Q7* normalised by the largest of its (Tm, ratio) cell over the ramp times
+};
+struct RampRow {
+  double ramp_time_s = 0.0;
+  int cases = 0;                    ///< with a crossing and an impact
+  double mean_phase_deg = 0.0;      ///< circular mean
+  double median_Q7star_cell = 0.0;  ///< as PhaseBin
 };
 struct ZeroCrossingSummary {
   int direction = -1;
   int cases = 0, with_crossing = 0, with_impact = 0;
   std::vector<PhaseBin> bins;        ///< 12 bins of 30 degrees from -180
-  int mildest_bin = -1, harshest_bin = -1;  ///< by median normalised Q7*, among bins with >= 10 cases
+  int mildest_bin = -1, harshest_bin = -1;  ///< by median_Q7star_cell, among bins with >= 10 cases
+  std::vector<RampRow> ramps;        ///< one per ramp time of the grid
   /// Over the (Tm, ratio) cells: max / min of Q7* across ramp times (cells with an impact at every ramp time).
   double ramp_effect_median = 0.0, ramp_effect_max = 0.0;
   /// Pearson correlation over cases with an impact of log Q7* with log |psi_dot| of the crossing, and of
