@@ -58,4 +58,14 @@ check cl-bad-body 2 "--body: J9: names no inertia" -- "$clunk" study clearance-l
 check cl-second-singles 2 "--second-delta: --singles: applies only to pairs" -- "$clunk" study clearance-location --singles --second-delta 0.005
 check cl-bad-tm 2 "--tm/--ratios: map.Tm[1]: must be finite and non-zero" -- "$clunk" study clearance-location --tm 0 --out "$tmp/clbad"
 [ -e "$tmp/clbad" ] && { echo "FAIL cl-bad-tm: output left behind"; fail=1; }
+# the progress bar appears on a terminal only (a pseudo-terminal from script(1), where installed)
+if command -v script >/dev/null 2>&1; then
+  script -qec "\"$clunk\" study clearance-location --tm 60 --ratios 1 --singles" /dev/null >"$tmp/pty" 2>&1
+  if tr '\r' '\n' <"$tmp/pty" | grep -q "5/5 cases .*ETA"; then echo "ok   progress-on-terminal"
+  else echo "FAIL progress-on-terminal: no progress bar"; cat "$tmp/pty"; fail=1; fi
+  check progress-quiet 0 "" -- script -qec "\"$clunk\" study clearance-location --tm 60 --ratios 1 --singles --quiet" /dev/null
+  grep -q "ETA" "$tmp/out" && { echo "FAIL progress-quiet: a progress bar with --quiet"; fail=1; }
+else
+  echo "skip progress-on-terminal: script(1) is not installed"
+fi
 exit $fail
