@@ -35,4 +35,8 @@ std::string clearance_location_text(const ClearanceLocationRun& run, const Clear
 void add_clearance_location_outputs(OutputDir& out, const ClearanceLocationRun& run, const Model& model,
                                     const ClearanceLocationResult& r, bool plots);
 
+/// The `clunk paper` report's section on the open questions (tools/open_questions_report.cpp): a reduced
+/// zero-crossing map (tip-out; tip-in is its mirror) and the clearance-location ranking, as markdown text.
+std::string open_questions_section(const Scene& scene, int threads);
+
 }  // namespace clunk::cli

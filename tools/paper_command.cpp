@@ -17,6 +17,7 @@
 #include "commands.hpp"
 #include "common_options.hpp"
 #include "map_output.hpp"
+#include "open_questions_output.hpp"
 #include "output_dir.hpp"
 #include "studies_output.hpp"
 
@@ -209,6 +210,9 @@ int run_paper(const PaperArgs& a) {
 
   progress.step("controlled impacts (Table 5, Figs. 15-16)");
   controlled_section(rep, out, sc);
+
+  progress.step("open questions: zero-crossing phase and clearance location (doc/open-questions.md)");
+  rep << open_questions_section(sc, a.threads);
 
   out.add("report.md", rep.str());
   progress.step("writing " + a.out + "/report.md and figures");
