@@ -24,6 +24,16 @@ check zc-json 0 "" -- "$clunk" "${zc[@]}" --direction tip-out --json
 grep -q '"direction": "tip-out"' "$tmp/out" || { echo "FAIL zc-json: no summary"; fail=1; }
 grep -q '"tip-in"' "$tmp/out" && { echo "FAIL zc-json: tip-in not asked for"; fail=1; }
 
+# the linear reference of the scene's own case: its first crossing is the clearance scene's gap entry c
+# (doc/paper.md: c at 0.074979426352348 s, d at 0.078901423875394 s)
+check zc-reference 0 "" -- "$clunk" study zero-crossing --reference
+grep -q "^  0.074979426352348" "$tmp/out" || { echo "FAIL zc-reference: first crossing"; cat "$tmp/out"; fail=1; }
+grep -q "first gap entry c at 0.074979426352348" "$tmp/out" || { echo "FAIL zc-reference: c"; fail=1; }
+grep -q "first primary impact d at 0.078901423875394" "$tmp/out" || { echo "FAIL zc-reference: d"; fail=1; }
+check zc-reference-json 0 "" -- "$clunk" study zero-crossing --reference --json
+grep -q '"phase_deg"' "$tmp/out" || { echo "FAIL zc-reference-json"; fail=1; }
+check zc-reference-tm 2 "--tm: --reference: does not apply" -- "$clunk" study zero-crossing --reference --tm 50
+check zc-reference-mode 2 "mode: mode 6 requested" -- "$clunk" study zero-crossing --reference --mode 6
 check zc-bad-tm 2 "--tm: '-5': every value must be > 0" -- "$clunk" study zero-crossing --tm -5 --out "$tmp/zcbad"
 [ -e "$tmp/zcbad" ] && { echo "FAIL zc-bad-tm: output left behind"; fail=1; }
 check zc-bad-ratio 2 "--ratios: '0': every value must be > 0" -- "$clunk" study zero-crossing --ratios 0,1

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "clunk/errors.hpp"
 #include "clunk/maps/excitation_map.hpp"
@@ -30,7 +31,7 @@ struct StudyArgs {
   std::string Tm, ratios, ramp_times;
   std::optional<double> delta, second_delta;
   int mode = 1, threads = 1;
-  bool json = false, force = false, no_plots = false, quiet = false, singles = false;
+  bool json = false, force = false, no_plots = false, quiet = false, singles = false, reference = false;
   CLI::App* zc = nullptr;
   CLI::App* cl = nullptr;
 };
@@ -72,6 +73,43 @@ void check_plots(const StudyArgs& a) {
     throw InputError("--out", "gnuplot", "gnuplot is not installed (install gnuplot-nox, or use --no-plots)");
 }
 
+// --reference: the linear reference of the scene's own case, every zero crossing with its phase, beside the
+// clearance scene's first gap entry c and first primary impact d.
+int run_reference(const StudyArgs& a, const Scene& sc, int element) {
+  const Model& m = *sc.model;
+  const Solution lin = simulate(linear_reference_scene(sc));
+  (void)mode_transient(lin, element, a.mode, sc.t_begin_s);  // InputError for a mode the reference lacks
+  const std::vector<ZeroCrossing> zc = zero_crossings(lin, element, a.mode, sc.t_begin_s);
+  const Solution sol = simulate(sc);
+  ImpactOptions io;
+  io.element = element;
+  io.min_depth_fraction = sc.metrics.min_depth_fraction;
+  const ImpactAnalysis ia = analyse_impacts(sol, io);
+  const std::optional<double> t_d = ia.d ? std::optional<double>(ia.impacts[*ia.d].t_s) : std::nullopt;
+  if (a.json) {
+    nlohmann::json j{{"scene", sc.source}, {"element", m.element(element).name}, {"mode", a.mode}, {"crossings", nlohmann::json::array()}};
+    for (const ZeroCrossing& z : zc)
+      j["crossings"].push_back({{"t", z.t_s}, {"direction", z.direction}, {"phase_deg", z.phase_deg}, {"amplitude_rad", z.amplitude_rad},
+                                {"psi_dot_rad_s", z.psi_dot_rad_s}, {"mode_psi_dot_rad_s", z.mode_psi_dot_rad_s},
+                                {"during_ramp", z.during_ramp}});
+    j["t_c"] = nullptr;
+    j["t_d"] = nullptr;
+    if (ia.t_c_s) j["t_c"] = *ia.t_c_s;
+    if (ia.d) j["t_d"] = ia.impacts[*ia.d].t_s;
+    std::cout << j.dump(2) << '\n';
+    return 0;
+  }
+  std::printf("linear reference of %s (every clearance closed), element %s, mode %d: %zu zero crossings\n", sc.source.c_str(),
+              m.element(element).name.c_str(), a.mode, zc.size());
+  std::printf("  t (s)               dir  phase (deg)  |z| (rad)     psi_dot (rad/s)  mode's share (rad/s)  piece\n");
+  for (const ZeroCrossing& z : zc)
+    std::printf("  %-18.15g  %+d   %10.3f  %11.4e  %15.6g  %20.6g  %s\n", z.t_s, z.direction, z.phase_deg, z.amplitude_rad,
+                z.psi_dot_rad_s, z.mode_psi_dot_rad_s, z.during_ramp ? "ramp" : "constant torque");
+  if (ia.t_c_s) std::printf("clearance scene: first gap entry c at %.15g s\n", *ia.t_c_s);
+  if (t_d) std::printf("clearance scene: first primary impact d at %.15g s\n", *t_d);
+  return 0;
+}
+
 int run_zero_crossing_command(const StudyArgs& a) {
   const Scene sc = open_scene(a.scene);
   const Model& m = *sc.model;
@@ -80,6 +118,11 @@ int run_zero_crossing_command(const StudyArgs& a) {
   ZeroCrossingOptions o;
   o.element = clearance_element(sc, a.element);
   o.mode = a.mode;
+  if (a.reference) {
+    for (const char* f : {"--tm", "--ratios", "--ramp-times", "--direction", "--out", "--threads", "--body"})
+      needs_flag(*a.zc, f, false, "--reference", "does not apply to the linear reference of the scene's own case");
+    return run_reference(a, sc, o.element);
+  }
   o.metrics.body = body_of(sc, o.element, a.body);
   o.metrics.window = {sc.metrics.tw1_s, sc.metrics.tw2_s};
   o.impacts.min_depth_fraction = sc.metrics.min_depth_fraction;
@@ -189,6 +232,8 @@ Command register_study(CLI::App& app) {
   zc->add_option("--tm", a->Tm, "|Tm| values (N m): a:b:n or a list (default 40:120:16)");
   zc->add_option("--ratios", a->ratios, "Ramp ratios r, dTm = -r Tm: a:b:n or a list (default 1/1.4 to 1.4, 25 values)");
   zc->add_option("--ramp-times", a->ramp_times, "Ramp times tb - ta (s), ta as in the scene: a:b:n or a list (default 0.005:0.1:25)");
+  zc->add_flag("--reference", a->reference,
+               "Only the linear reference of the scene's own case: every zero crossing with its phase (no map)");
   zc->add_option("--direction", a->direction, "tip-out (ramp-down), tip-in (ramp-up) or both (default)")
       ->check(CLI::IsMember({"tip-out", "tip-in", "both"}));
   CLI::App* cl = study->add_subcommand("clearance-location",
