@@ -168,16 +168,23 @@ void add_zero_crossing_outputs(OutputDir& out, const ZeroCrossingRun& run, const
     };
     const std::string tag = direction_name(d);
     std::ostringstream dat, bdat, slice_rt, slice_tm;
-    dat << "# |Tm|_N_m ratio ramp_ms phase_deg |Q4|^ |Q5|^ Q6^ Q7*^\n";
-    for (const ZeroCrossingCase* c : cs) {
+    // Q7* by the largest of its (|Tm|, r) cell over the ramp times (the summary's ^cell)
+    std::vector<double> cell_max(nT * nr, 0.0);
+    for (std::size_t i = 0; i < cs.size(); ++i)
+      if (cs[i]->metrics) cell_max[i / nt] = std::max(cell_max[i / nt], cs[i]->metrics->Q7star);
+    dat << "# |Tm|_N_m ratio ramp_ms phase_deg |Q4|^ |Q5|^ Q6^ Q7*^ Q7*^cell |psi_dot(t0)|_rad_s Q7*_rad_s2\n";
+    for (std::size_t i = 0; i < cs.size(); ++i) {
+      const ZeroCrossingCase* c = cs[i];
       if (!c->metrics || !c->crossing) continue;
       dat << num(std::abs(c->Tm_N_m)) << ' ' << num(-c->dTm_N_m / c->Tm_N_m) << ' ' << num(1e3 * c->ramp_time_s) << ' '
           << num(c->crossing->phase_deg);
       for (int q = 0; q < 4; ++q) dat << ' ' << num(norm(c, q));
-      dat << '\n';
+      dat << ' ' << num(cell_max[i / nt] > 0 ? c->metrics->Q7star / cell_max[i / nt] : 0.0) << ' '
+          << num(std::abs(c->crossing->psi_dot_rad_s)) << ' ' << num(c->metrics->Q7star) << '\n';
     }
-    bdat << "# phase_centre_deg median_|Q4|^ median_Q7*^\n";
-    for (const PhaseBin& b : s.bins) bdat << num(0.5 * (b.lo_deg + b.hi_deg)) << ' ' << num(b.median_Q4) << ' ' << num(b.median_Q7star) << '\n';
+    bdat << "# phase_centre_deg median_|Q4|^ median_Q7*^ median_Q7*^cell\n";
+    for (const PhaseBin& b : s.bins)
+      bdat << num(0.5 * (b.lo_deg + b.hi_deg)) << ' ' << num(b.median_Q4) << ' ' << num(b.median_Q7star) << ' ' << num(b.median_Q7star_cell) << '\n';
     const std::size_t mT = nT / 2, mt = nt / 2;
     slice_rt << "# |Tm| = " << num(map.grid.Tm_N_m[mT]) << " N m: ramp_ms ratio phase_deg Q7*^\n";
     for (std::size_t ir = 0; ir < nr; ++ir)
@@ -203,8 +210,8 @@ void add_zero_crossing_outputs(OutputDir& out, const ZeroCrossingRun& run, const
     for (const std::string ext : {"png", "svg"}) {
       const std::string term = ext == "png" ? "pngcairo" : "svg";
       std::ostringstream gp;
-      gp << "set terminal " << term << " size 1400,1000 font 'DejaVu Sans,10'\nset output 'zc_severity_" << tag << "." << ext << "'\n"
-         << "set multiplot layout 2,2 title " << gnuplot_string(
+      gp << "set terminal " << term << " size 1800,1000 font 'DejaVu Sans,10' noenhanced\nset output 'zc_severity_" << tag << "." << ext << "'\n"
+         << "set multiplot layout 2,3 title " << gnuplot_string(
                 "First primary impact d against the phase of mode " + std::to_string(run.mode) + " (" + fmt("%.2f", map.mode_f_Hz) +
                 " Hz) at the linear zero crossing, " + tag + " (" + run.element + ", body " + run.body + ")")
          << "\nset xrange [-180:180]\nset xtics 45\nset xlabel 'phase at the linear zero crossing (deg)'\n"
@@ -217,12 +224,18 @@ void add_zero_crossing_outputs(OutputDir& out, const ZeroCrossingRun& run, const
                                                                                    " with linespoints lw 2 lc 'black' title 'median per 30 deg'"
                                                                              : std::string())
            << "\n";
-      gp << "unset multiplot\n";
+      gp << "set title 'Q7*^cell: Q7* / the largest of its (|Tm|, r) cell'\nplot 'zc_" << tag
+         << ".dat' using 4:9:3 with points pt 7 ps 0.25 lc palette notitle, 'zc_" << tag
+         << "_bins.dat' using 1:4 with linespoints lw 2 lc 'black' title 'median per 30 deg'\n"
+         << "set title 'Q7* against the crossing rate of the linear reference'\nset logscale xy\nset autoscale xy\n"
+         << "set xlabel '|psi_dot(t0)| of the linear reference (rad/s)'\nset ylabel 'Q7* at d (rad/s^2)'\nset xtics auto\n"
+         << "set cblabel 'phase (deg)'\nset cbrange [-180:180]\nset palette model HSV defined (0 0 1 1, 1 1 1 1)\nplot 'zc_" << tag
+         << ".dat' using 10:11:4 with points pt 7 ps 0.25 lc palette notitle\nunset multiplot\n";
       out.add("zc_severity_" + tag + "_" + ext + ".gp", gp.str());
       out.gnuplot("zc_severity_" + tag + "_" + ext + ".gp", {"zc_severity_" + tag + "." + ext});
       if (nr < 2 || nt < 2 || nT < 2) continue;  // heat maps need two values of each axis
       std::ostringstream hm;
-      hm << "set terminal " << term << " size 1400,1000 font 'DejaVu Sans,10'\nset output 'zc_map_" << tag << "." << ext << "'\n"
+      hm << "set terminal " << term << " size 1400,1000 font 'DejaVu Sans,10' noenhanced\nset output 'zc_map_" << tag << "." << ext << "'\n"
          << "set multiplot layout 2,2 title " << gnuplot_string("Zero-crossing map, " + tag + ": phase of mode " + std::to_string(run.mode) +
                                                                 " and Q7*^ at d")
          << "\nset view map\nunset key\n";
