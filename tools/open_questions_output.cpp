@@ -32,7 +32,7 @@ nlohmann::json summary_json(const ZeroCrossingSummary& s) {
   for (const PhaseBin& b : s.bins)
     bins.push_back({{"lo_deg", b.lo_deg}, {"hi_deg", b.hi_deg}, {"cases", b.cases}, {"median_Q4_normalised", jnum(b.median_Q4)},
                     {"median_Q7star_normalised", jnum(b.median_Q7star)},
-                    {"median_Q7star_cell_normalised", jnum(b.median_Q7star_cell)}});
+                    {"median_Q7star_cell_normalised", jnum(b.median_Q7star_cell)}, {"median_mode_share_of_rate", jnum(b.median_mode_share)}});
   nlohmann::json ramps = nlohmann::json::array();
   for (const RampRow& r : s.ramps)
     ramps.push_back({{"ramp_time_s", r.ramp_time_s}, {"cases", r.cases}, {"mean_phase_deg", jnum(r.mean_phase_deg)},
@@ -42,7 +42,9 @@ nlohmann::json summary_json(const ZeroCrossingSummary& s) {
           {"with_impact", s.with_impact}, {"phase_bins", bins}, {"ramp_times", ramps}, {"mildest_bin_deg", bin(s.mildest_bin)},
           {"harshest_bin_deg", bin(s.harshest_bin)}, {"ramp_effect_median", jnum(s.ramp_effect_median)},
           {"ramp_effect_max", jnum(s.ramp_effect_max)}, {"corr_log_Q7star_log_rate", jnum(s.corr_log_rate)},
-          {"corr_Q7star_cell_cos_phase", jnum(s.corr_cos_phase)}, {"corr_Q7star_cell_sin_phase", jnum(s.corr_sin_phase)}};
+          {"corr_Q7star_cell_cos_phase", jnum(s.corr_cos_phase)}, {"corr_Q7star_cell_sin_phase", jnum(s.corr_sin_phase)},
+          {"corr_Q7star_cell_rate_cell", jnum(s.corr_cell_rate)}, {"gap_time_min_s", s.gap_time_min_s},
+          {"gap_time_median_s", s.gap_time_median_s}, {"gap_time_max_s", s.gap_time_max_s}};
 }
 
 std::vector<int> directions_of(const ZeroCrossingMap& m) {
@@ -92,11 +94,11 @@ std::string zero_crossing_text(const ZeroCrossingRun& run, const ZeroCrossingMap
     o << "\n" << direction_name(d) << ": " << s.cases << " cases, " << s.with_crossing << " with a linear zero crossing, "
       << s.with_impact << " with a primary impact d\n"
       << "  (^: normalised by the direction's largest value; ^cell: by the largest of its (|Tm|, r) cell over the ramp times)\n"
-      << "  phase bin (deg)   cases   median |Q4|^   median Q7*^   median Q7*^cell\n";
+      << "  phase bin (deg)   cases   median |Q4|^   median Q7*^   median Q7*^cell   mode's share of psi_dot\n";
     for (const PhaseBin& b : s.bins) {
-      char line[160];
-      std::snprintf(line, sizeof line, "  [%4.0f, %4.0f)  %7d   %12.3f   %11.3f   %15.3f\n", b.lo_deg, b.hi_deg, b.cases, b.median_Q4,
-                    b.median_Q7star, b.median_Q7star_cell);
+      char line[200];
+      std::snprintf(line, sizeof line, "  [%4.0f, %4.0f)  %7d   %12.3f   %11.3f   %15.3f   %23.3f\n", b.lo_deg, b.hi_deg, b.cases, b.median_Q4,
+                    b.median_Q7star, b.median_Q7star_cell, b.median_mode_share);
       o << line;
     }
     o << "  ramp time (ms)   cases   mean phase (deg)   median Q7*^cell\n";
@@ -112,7 +114,10 @@ std::string zero_crossing_text(const ZeroCrossingRun& run, const ZeroCrossingMap
     o << "  mildest phase bin " << bin(s.mildest_bin) << ", harshest " << bin(s.harshest_bin) << "\n"
       << "  ramp time: Q7* max/min over the ramp times of a (Tm, ratio) cell: median " << fmt("%.3f", s.ramp_effect_median)
       << ", largest " << fmt("%.3f", s.ramp_effect_max) << "\n"
-      << "  correlation of log Q7* with log |psi_dot| at the crossing: " << fmt("%.3f", s.corr_log_rate) << "\n"
+      << "  correlation of log Q7* with log |psi_dot| at the crossing: " << fmt("%.3f", s.corr_log_rate)
+      << "; of Q7* with |psi_dot|, both / their cell's largest: " << fmt("%.3f", s.corr_cell_rate) << "\n"
+      << "  time the clearance adds, t_d - t0: " << fmt("%.2f", 1e3 * s.gap_time_min_s) << " to " << fmt("%.2f", 1e3 * s.gap_time_max_s)
+      << " ms, median " << fmt("%.2f", 1e3 * s.gap_time_median_s) << " ms\n"
       << "  correlation of Q7* / cell max with cos(phase): " << fmt("%.3f", s.corr_cos_phase) << ", with sin(phase): "
       << fmt("%.3f", s.corr_sin_phase) << "\n";
   }
@@ -269,8 +274,13 @@ nlohmann::json clearance_location_json(const ClearanceLocationRun& run, const Mo
                       {"mean_abs_Q4", p.mean_abs_Q4}, {"mean_abs_Q5", p.mean_abs_Q5}, {"mean_Q6", p.mean_Q6},
                       {"mean_Q7star", p.mean_Q7star}, {"max_Q7star", p.max_Q7star}, {"mean_t_d", p.mean_t_d_s}};
     nlohmann::json q1;
-    for (std::size_t i = 0; i < p.elements.size(); ++i) q1[model.element(p.elements[i]).name] = p.Q1_counts[i];
+    nlohmann::json first;
+    for (std::size_t i = 0; i < p.elements.size(); ++i) {
+      q1[model.element(p.elements[i]).name] = p.Q1_counts[i];
+      first[model.element(p.elements[i]).name] = p.first_counts[i];
+    }
     pj["Q1"] = q1;
+    pj["first_impact_at"] = first;
     if (with_cases) {
       pj["map"] = nlohmann::json::array();
       for (const LocationCase& c : p.cases) {
@@ -321,6 +331,7 @@ std::string clearance_location_text(const ClearanceLocationRun& run, const Clear
       const std::string el = p.name.substr(start, plus == std::string::npos ? std::string::npos : plus - start);
       start = plus == std::string::npos ? p.name.size() : plus + 1;
       o << sep << el << ": " << q1_text(p.Q1_counts[i]);
+      if (p.elements.size() > 1) o << ", first impact " << p.first_counts[i];
       sep = "; ";
     }
     o << '\n';

@@ -70,10 +70,12 @@ LocationCase run_location_case(const Scene& psc, const std::vector<int>& element
 
 void summarise(PlacementResult& p) {
   p.Q1_counts.assign(p.elements.size(), {});
+  p.first_counts.assign(p.elements.size(), 0);
   double s4 = 0, s5 = 0, s6 = 0, s7 = 0, st = 0;
   for (const LocationCase& c : p.cases) {
     for (std::size_t i = 0; i < c.Q1.size(); ++i) ++p.Q1_counts[i][c.Q1[i]];
     if (!c.metrics) continue;
+    ++p.first_counts[static_cast<std::size_t>(*c.first)];
     ++p.with_impact;
     s4 += std::abs(c.metrics->Q4);
     s5 += std::abs(c.metrics->Q5);

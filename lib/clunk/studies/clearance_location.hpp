@@ -57,6 +57,7 @@ struct PlacementResult {
   /// those cases of |Q4|, |Q5|, Q6, Q7*, the largest Q7*, the mean first-impact time.
   int with_impact = 0;
   std::vector<std::map<std::string, int>> Q1_counts;
+  std::vector<int> first_counts;    ///< per clearance: cases whose first impact is at it
   double mean_abs_Q4 = 0, mean_abs_Q5 = 0, mean_Q6 = 0, mean_Q7star = 0, max_Q7star = 0, mean_t_d_s = 0;
 };
 

@@ -324,13 +324,17 @@ ZeroCrossingSummary summarise(const ZeroCrossingMap& map, int direction) {
     max4 = std::max(max4, std::abs(c->metrics->Q4));
     max7 = std::max(max7, std::abs(c->metrics->Q7star));
   }
-  std::vector<std::vector<double>> b4(12), b7(12), b7c(12), r7c(nt);
+  std::vector<std::vector<double>> b4(12), b7(12), b7c(12), bshare(12), r7c(nt);
+  std::vector<double> gaps, cell_rate, cell_q;
   std::vector<double> rsin(nt, 0.0), rcos(nt, 0.0);
   std::vector<double> lr, lq, cosv, sinv, qn;
   // Q7* normalised by the largest of its (Tm, ratio) cell over the ramp times
-  std::map<std::size_t, double> cell_max;
+  std::map<std::size_t, double> cell_max, cell_rate_max;
   for (std::size_t i = 0; i < cs.size(); ++i)
-    if (cs[i]->metrics) cell_max[i / nt] = std::max(cell_max[i / nt], cs[i]->metrics->Q7star);
+    if (cs[i]->metrics && cs[i]->crossing) {
+      cell_max[i / nt] = std::max(cell_max[i / nt], cs[i]->metrics->Q7star);
+      cell_rate_max[i / nt] = std::max(cell_rate_max[i / nt], std::abs(cs[i]->crossing->psi_dot_rad_s));
+    }
   for (std::size_t i = 0; i < cs.size(); ++i) {
     const ZeroCrossingCase* c = cs[i];
     if (!c->metrics || !c->crossing) continue;
@@ -338,6 +342,13 @@ ZeroCrossingSummary summarise(const ZeroCrossingMap& map, int direction) {
     bin = std::clamp(bin, 0, 11);
     b4[static_cast<std::size_t>(bin)].push_back(max4 > 0 ? std::abs(c->metrics->Q4) / max4 : 0.0);
     b7[static_cast<std::size_t>(bin)].push_back(max7 > 0 ? c->metrics->Q7star / max7 : 0.0);
+    if (c->crossing->psi_dot_rad_s != 0.0)
+      bshare[static_cast<std::size_t>(bin)].push_back(c->crossing->mode_psi_dot_rad_s / c->crossing->psi_dot_rad_s);
+    gaps.push_back(c->d->t_s - c->crossing->t_s);
+    if (cell_max[i / nt] > 0 && cell_rate_max[i / nt] > 0) {
+      cell_q.push_back(c->metrics->Q7star / cell_max[i / nt]);
+      cell_rate.push_back(std::abs(c->crossing->psi_dot_rad_s) / cell_rate_max[i / nt]);
+    }
     if (c->metrics->Q7star > 0 && c->crossing->psi_dot_rad_s != 0) {
       lr.push_back(std::log(std::abs(c->crossing->psi_dot_rad_s)));
       lq.push_back(std::log(c->metrics->Q7star));
@@ -363,6 +374,7 @@ ZeroCrossingSummary summarise(const ZeroCrossingMap& map, int direction) {
     pb.median_Q4 = median(b4[static_cast<std::size_t>(b)]);
     pb.median_Q7star = median(b7[static_cast<std::size_t>(b)]);
     pb.median_Q7star_cell = median(b7c[static_cast<std::size_t>(b)]);
+    pb.median_mode_share = median(bshare[static_cast<std::size_t>(b)]);
     if (pb.cases >= 10 && pb.median_Q7star_cell < lo) lo = pb.median_Q7star_cell, s.mildest_bin = b;
     if (pb.cases >= 10 && pb.median_Q7star_cell > hi) hi = pb.median_Q7star_cell, s.harshest_bin = b;
     s.bins.push_back(pb);
@@ -396,6 +408,12 @@ ZeroCrossingSummary summarise(const ZeroCrossingMap& map, int direction) {
   s.corr_log_rate = pearson(lr, lq);
   s.corr_cos_phase = pearson(cosv, qn);
   s.corr_sin_phase = pearson(sinv, qn);
+  s.corr_cell_rate = pearson(cell_rate, cell_q);
+  if (!gaps.empty()) {
+    s.gap_time_min_s = *std::min_element(gaps.begin(), gaps.end());
+    s.gap_time_max_s = *std::max_element(gaps.begin(), gaps.end());
+    s.gap_time_median_s = median(gaps);
+  }
   return s;
 }
 

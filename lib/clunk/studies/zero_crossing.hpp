@@ -139,6 +139,7 @@ struct PhaseBin {
   int cases = 0;
   double median_Q4 = 0.0, median_Q7star = 0.0;  ///< normalised by the direction's largest |value|
   double median_Q7star_cell = 0.0;  ///< Q7* normalised by the largest of its (Tm, ratio) cell over the ramp times
+  double median_mode_share = 0.0;   ///< the mode's share of the crossing rate, mode_psi_dot / psi_dot
 };
 struct RampRow {
   double ramp_time_s = 0.0;
@@ -157,6 +158,10 @@ struct ZeroCrossingSummary {
   /// Pearson correlation over cases with an impact of log Q7* with log |psi_dot| of the crossing, and of
   /// Q7* normalised per (Tm, ratio) cell with cos(phase) and sin(phase).
   double corr_log_rate = 0.0, corr_cos_phase = 0.0, corr_sin_phase = 0.0;
+  /// The same with both Q7* and |psi_dot| normalised by the largest of their (Tm, ratio) cell.
+  double corr_cell_rate = 0.0;
+  /// t_d - t0 over the cases with a crossing and an impact (s): the time the clearance adds.
+  double gap_time_min_s = 0.0, gap_time_median_s = 0.0, gap_time_max_s = 0.0;
 };
 ZeroCrossingSummary summarise(const ZeroCrossingMap& map, int direction);
 
