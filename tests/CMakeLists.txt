@@ -18,6 +18,7 @@ add_executable(clunk_tests
   test_studies.cpp
   test_robustness.cpp
   test_api.cpp
+  test_drivelines.cpp
 )
 target_link_libraries(clunk_tests PRIVATE clunk::clunk GSL::gsl doctest::doctest)  # GSL: the tests of the private event locator
 clunk_warnings(clunk_tests)

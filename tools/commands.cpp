@@ -1,6 +1,7 @@
 #include "commands.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -53,18 +54,39 @@ namespace {
 struct ModesArgs {
   SceneArgs scene;
   bool json = false;
+  bool at_start = false;
   std::vector<std::string> open;
+  std::vector<std::string> states;
 };
 
 int run_modes(const ModesArgs& a) {
   const Scene sc = open_scene(a.scene);
   const Model& m = *sc.model;
   Configuration config = m.all_contact();
+  if (a.at_start) {
+    const InitialState x0 = sc.initial_state();
+    config = x0.config ? *x0.config : m.configuration_for(x0.theta_rad);
+  }
   for (const std::string& name : a.open) {
     auto e = m.find_element(name);
     if (!e) throw InputError("--open", name, "names no element of the scene");
     if (!m.element(*e).has_clearance()) throw InputError("--open", name, "has no clearance to open");
     config.state[static_cast<std::size_t>(*e)] = 0;
+  }
+  for (const std::string& text : a.states) {
+    const std::size_t eq = text.find('=');
+    const std::string name = text.substr(0, eq);
+    auto e = eq == std::string::npos ? std::nullopt : m.find_element(name);
+    if (!e) throw InputError("--state", text, "expected ELEMENT=STATE with ELEMENT a nonlinear element of the scene");
+    const std::string label = text.substr(eq + 1);
+    int s = 0;
+    const auto [end, ec] = std::from_chars(label.data(), label.data() + label.size(), s);
+    const int lo = m.min_state(*e), hi = m.max_state(*e);
+    if (ec != std::errc() || end != label.data() + label.size() || s < lo || s > hi || lo == hi)
+      throw InputError("--state", text,
+                       lo == hi ? "'" + name + "' has one piece only"
+                                : "the state must be a whole number from " + std::to_string(lo) + " to " + std::to_string(hi));
+    config.state[static_cast<std::size_t>(*e)] = static_cast<std::int8_t>(s);
   }
   const ModalAnalysis modes = analyse_modes(m, config);
   if (a.json) {
@@ -376,6 +398,9 @@ Command register_modes(CLI::App& app) {
   add_scene_options(*sub, args->scene);
   add_json_flag(*sub, args->json);
   sub->add_option("--open", args->open, "Clearance element(s) in the gap (default: all in contact)");
+  sub->add_option("--state", args->states,
+                  "ELEMENT=STATE: the piece of a nonlinear element (clearance: -1, 0, +1; curve: its piece labels), repeatable");
+  sub->add_flag("--at-start", args->at_start, "Start from the configuration of the scene's initial state (e.g. the static one)");
   return {sub, [args] { return run_modes(*args); }};
 }
 

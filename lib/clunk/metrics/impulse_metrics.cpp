@@ -65,7 +65,7 @@ ImpactMetrics impact_metrics(const Solution& sol, const Impact& im, double t_con
   const double Jb = el.b == kGround ? 0.0 : m.J()(el.b);
   const auto sgn = [](double v) { return v > 0.0 ? 1.0 : v < 0.0 ? -1.0 : 0.0; };
   r.Q2 = std::abs(0.5 * m.J()(el.a) * wa * wa * sgn(wa) - 0.5 * Jb * wb * wb * sgn(wb));
-  r.Q3 = before.alpha_rad_s2(el.a) - (el.b == kGround ? 0.0 : before.alpha_rad_s2(el.b));
+  r.Q3 = m.twist(opt.element, before.alpha_rad_s2);  // psi_ddot (with the element's gains)
 
   const int s = im.side;
   const int sense = opt.body == el.a ? -s : s;

@@ -28,9 +28,7 @@ SegmentScalar::SegmentScalar(const Solution& sol, const Quantity& q, std::size_t
     g(index) += v;
   };
   const auto twist_rows = [&](int e, int order, double scale) {
-    const Element& el = m.element(e);
-    put(order, el.a, scale);
-    if (el.b != kGround) put(order, el.b, -scale);
+    for (const TwistTerm& t : m.terms(e)) put(order, t.inertia, t.gain * scale);
   };
   switch (q.kind) {
     case Quantity::Kind::omega: put(shift, n + q.index, p.w0()); break;
@@ -38,12 +36,12 @@ SegmentScalar::SegmentScalar(const Solution& sol, const Quantity& q, std::size_t
     case Quantity::Kind::twist: twist_rows(q.index, shift, 1.0); break;
     case Quantity::Kind::element_torque: {
       const std::int8_t st = p.config().state[static_cast<std::size_t>(q.index)];
-      const Element& el = m.element(q.index);
+      const Piece& pc = m.piece(q.index, st);
       if (m.spring_active(q.index, st)) {
-        twist_rows(q.index, shift, el.k_N_m_per_rad);
-        if (!derivative && el.has_clearance()) constant_ = -0.5 * st * el.k_N_m_per_rad * el.clearance_rad;
+        twist_rows(q.index, shift, pc.slope_N_m_per_rad);
+        if (!derivative) constant_ = pc.offset_N_m();
       }
-      if (m.damper_active(q.index, st)) twist_rows(q.index, 1 + shift, el.c_N_m_s_per_rad);
+      if (m.damper_active(q.index, st)) twist_rows(q.index, 1 + shift, pc.damping_N_m_s_per_rad);
       break;
     }
   }

@@ -1,5 +1,5 @@
-// Initial states: the static twist of paper eq 9-10, generalised to any number of clearances, or a given
-// state.
+// Initial states: the static twist of paper eq 9-10, generalised to any number of clearances, the static
+// equilibrium of any piecewise-linear model, or a given state.
 //
 // Static twist: theta_bar = K_lin^-1 T(t0) with every clearance element taken as a linear spring (eq 9).
 // Then, for each clearance element e with static twist psi_bar_e, every coordinate on the side of e away
@@ -7,6 +7,11 @@
 // contact spring torque k (psi - sign delta/2) then equals the linear torque k psi_bar, so the shifted
 // state is in equilibrium in its contact configuration. Requires a grounded model (K_lin invertible) and
 // clearance elements that are bridges of the element graph (true of any chain).
+//
+// Any other model (gear ratios, general twists, curves, a clearance that is not such a bridge) gets the
+// static equilibrium of its piecewise-linear stiffness (static_equilibrium below): the piece of every
+// nonlinear element consistent with K(sigma) theta = T + f(sigma). It is refused (InputError) when there is
+// none (a net torque on a group that nothing holds) or when it is not unique (a group floating in a gap).
 #pragma once
 
 #include <Eigen/Dense>
@@ -25,7 +30,12 @@ struct InitialState {
   std::optional<Configuration> config;
 };
 
-/// Eq 9-10 at time t0. Throws InputError (field "initial") if the static problem is not solvable.
+/// The static equilibrium under the torques u (N m per inertia) by a finite piecewise-linear search
+/// (initial_state.cpp). Throws InputError (field "initial.type") when there is no unique one.
+InitialState static_equilibrium(const Model& model, const Eigen::VectorXd& u_N_m, const std::string& source = "initial");
+
+/// Eq 9-10 at time t0 where they apply, else static_equilibrium. Throws InputError (field "initial") if
+/// the static problem is not solvable.
 InitialState static_initial_state(const Model& model, const Excitation& excitation, double t0_s,
                                   const std::string& source = "initial");
 

@@ -1,11 +1,13 @@
-#include "clunk/util/number_text.hpp"
 #include "clunk/model/model.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <set>
 #include <sstream>
 
 #include "clunk/errors.hpp"
+#include "clunk/util/number_text.hpp"
 
 namespace clunk {
 namespace {
@@ -13,6 +15,46 @@ namespace {
 void require_finite_nonneg(const std::string& source, const std::string& field, double v) {
   if (!std::isfinite(v) || v < 0.0)
     throw InputError(source, field, "must be finite and >= 0, got " + number_text(v));
+}
+
+// "[i]" for a 0-based index i (built by append: GCC 12 warns falsely (-Wrestrict) on "[" + to_string).
+std::string bracket(std::size_t i) {
+  std::string s = "[";
+  s += std::to_string(i + 1);
+  s += ']';
+  return s;
+}
+
+// At most this many points per curve: a state label is an int8, and a configuration key must fit 64 bits.
+constexpr std::size_t kMaxCurvePoints = 64;
+
+// The three pieces of a clearance (eq 5), in the order -1, 0, +1.
+std::vector<Piece> clearance_pieces(const Element& el) {
+  const double half = 0.5 * el.clearance_rad;
+  const double c = el.c_N_m_s_per_rad;
+  return {{el.k_N_m_per_rad, -half, 0.0, c}, {0.0, 0.0, 0.0, el.damper_in_gap ? c : 0.0}, {el.k_N_m_per_rad, half, 0.0, c}};
+}
+
+// The pieces of a curve; validated before.
+std::vector<Piece> curve_pieces(const Element& el) {
+  const SpringCurve& cv = *el.curve;
+  const std::size_t m = cv.twist_rad.size() - 1;
+  std::vector<Piece> out;
+  for (std::size_t p = 0; p < m; ++p) {
+    Piece pc;
+    pc.slope_N_m_per_rad = (cv.torque_N_m[p + 1] - cv.torque_N_m[p]) / (cv.twist_rad[p + 1] - cv.twist_rad[p]);
+    // Anchored at an interior point (the right end of the first piece, the left end of every other), so
+    // that a clearance written as a curve has the offsets of eq 6.
+    const std::size_t j = m > 1 && p == 0 ? 1 : p;
+    pc.anchor_rad = cv.twist_rad[j];
+    pc.torque_N_m = cv.torque_N_m[j];
+    if (!cv.damping_N_m_s_per_rad.empty())
+      pc.damping_N_m_s_per_rad = cv.damping_N_m_s_per_rad[p];
+    else
+      pc.damping_N_m_s_per_rad = el.damper_in_gap || pc.slope_N_m_per_rad != 0.0 ? el.c_N_m_s_per_rad : 0.0;
+    out.push_back(pc);
+  }
+  return out;
 }
 
 }  // namespace
@@ -35,23 +77,127 @@ Model::Model(std::vector<Inertia> inertias, std::vector<Element> elements, const
     J_(i) = in.J_kg_m2;
   }
   std::set<std::string> enames;
+  double key_range = 1.0;
   for (int e = 0; e < n_elements(); ++e) {
-    const Element& el = elements_[static_cast<std::size_t>(e)];
+    Element& el = elements_[static_cast<std::size_t>(e)];
     const std::string at = "element[" + std::to_string(e + 1) + "].name";
     const std::string field = "element." + el.name;
     if (el.name.empty()) throw InputError(source, at, "must not be empty");
     if (!enames.insert(el.name).second) throw InputError(source, at, "duplicate name '" + el.name + "'");
-    if (el.a < 0 || el.a >= n_inertias()) throw InputError(source, field + ".from", "names no inertia of the model");
-    if (el.b != kGround && (el.b < 0 || el.b >= n_inertias()))
-      throw InputError(source, field + ".to", "names no inertia of the model");
-    if (el.a == el.b) throw InputError(source, field + ".to", "an element must join two different inertias");
-    require_finite_nonneg(source, field + ".k", el.k_N_m_per_rad);
+    std::vector<TwistTerm> terms;
+    if (el.twist.empty()) {
+      if (el.a < 0 || el.a >= n_inertias()) throw InputError(source, field + ".from", "names no inertia of the model");
+      if (el.b != kGround && (el.b < 0 || el.b >= n_inertias()))
+        throw InputError(source, field + ".to", "names no inertia of the model");
+      if (el.a == el.b) throw InputError(source, field + ".to", "an element must join two different inertias");
+      if (!std::isfinite(el.ratio) || el.ratio == 0.0)
+        throw InputError(source, field + ".ratio", "must be finite and non-zero, got " + number_text(el.ratio));
+      if (el.ratio != 1.0 && el.b == kGround)
+        throw InputError(source, field + ".ratio", "needs an inertia on the 'to' side (a grounded element has no ratio)");
+      terms.push_back({el.a, 1.0});
+      if (el.b != kGround) terms.push_back({el.b, -el.ratio});
+      if (el.ratio != 1.0) plain_ = false;
+    } else {
+      plain_ = false;
+      std::set<int> seen;
+      for (std::size_t j = 0; j < el.twist.size(); ++j) {
+        const TwistTerm& t = el.twist[j];
+        const std::string tf = field + ".twist" + bracket(j);
+        if (t.inertia < 0 || t.inertia >= n_inertias()) throw InputError(source, tf + ".inertia", "names no inertia of the model");
+        if (!seen.insert(t.inertia).second)
+          throw InputError(source, tf + ".inertia", "inertia '" + inertias_[static_cast<std::size_t>(t.inertia)].name + "' is listed twice");
+        if (!std::isfinite(t.gain)) throw InputError(source, tf + ".gain", "must be finite, got " + number_text(t.gain));
+        if (t.gain != 0.0) terms.push_back(t);
+      }
+      if (terms.empty()) throw InputError(source, field + ".twist", "every gain is zero: the element twists with nothing");
+      // The plain fields, for what reads an element as joining two inertias (metrics, reports).
+      el.a = terms[0].inertia;
+      el.b = terms.size() > 1 ? terms[1].inertia : kGround;
+      el.ratio = 1.0;
+    }
+    terms_.push_back(std::move(terms));
     require_finite_nonneg(source, field + ".c", el.c_N_m_s_per_rad);
-    require_finite_nonneg(source, field + ".clearance", el.clearance_rad);
-    if (el.has_clearance()) clearance_elements_.push_back(e);
+    std::vector<Piece> pieces;
+    std::vector<double> breaks;
+    if (el.curve) {
+      if (el.has_clearance()) throw InputError(source, field + ".clearance", "an element has a clearance or a curve, not both");
+      const SpringCurve& cv = *el.curve;
+      const std::string cf = field + ".curve";
+      if (cv.twist_rad.size() < 2) throw InputError(source, cf + ".twist", "needs at least two points (one piece)");
+      if (cv.twist_rad.size() > kMaxCurvePoints)
+        throw InputError(source, cf + ".twist", "at most " + std::to_string(kMaxCurvePoints) + " points are supported");
+      if (cv.torque_N_m.size() != cv.twist_rad.size())
+        throw InputError(source, cf + ".torque", "must have as many entries as curve.twist (" + std::to_string(cv.twist_rad.size()) + ")");
+      for (std::size_t j = 0; j < cv.twist_rad.size(); ++j) {
+        const std::string idx = bracket(j);
+        if (!std::isfinite(cv.twist_rad[j])) throw InputError(source, cf + ".twist" + idx, "must be finite");
+        if (!std::isfinite(cv.torque_N_m[j])) throw InputError(source, cf + ".torque" + idx, "must be finite");
+        if (j > 0 && !(cv.twist_rad[j] > cv.twist_rad[j - 1]))
+          throw InputError(source, cf + ".twist" + idx, "points must be strictly increasing, got " + number_text(cv.twist_rad[j]) +
+                                                            " after " + number_text(cv.twist_rad[j - 1]));
+        if (j > 0 && cv.torque_N_m[j] < cv.torque_N_m[j - 1])
+          throw InputError(source, cf + ".torque" + idx, "must be non-decreasing (a spring has no negative stiffness), got " +
+                                                             number_text(cv.torque_N_m[j]) + " after " + number_text(cv.torque_N_m[j - 1]));
+      }
+      const std::size_t m = cv.twist_rad.size() - 1;
+      if (!cv.damping_N_m_s_per_rad.empty()) {
+        if (cv.damping_N_m_s_per_rad.size() != m)
+          throw InputError(source, cf + ".damping", "must have one entry per piece (" + std::to_string(m) + ")");
+        for (std::size_t p = 0; p < m; ++p)
+          require_finite_nonneg(source, cf + ".damping" + bracket(p), cv.damping_N_m_s_per_rad[p]);
+      }
+      pieces = curve_pieces(el);
+      for (const Piece& pc : pieces)
+        if (!std::isfinite(pc.slope_N_m_per_rad))
+          throw InputError(source, cf + ".twist", "a piece's slope is not finite (points too close for their torques)");
+      breaks.assign(cv.twist_rad.begin() + 1, cv.twist_rad.end() - 1);
+    } else {
+      require_finite_nonneg(source, field + ".k", el.k_N_m_per_rad);
+      require_finite_nonneg(source, field + ".clearance", el.clearance_rad);
+      if (el.has_clearance()) {
+        pieces = clearance_pieces(el);
+        breaks = {pieces[0].anchor_rad, pieces[2].anchor_rad};
+        clearance_elements_.push_back(e);
+      } else {
+        pieces = {{el.k_N_m_per_rad, 0.0, 0.0, el.c_N_m_s_per_rad}};
+      }
+    }
+    if (pieces.size() > 1) {
+      nonlinear_elements_.push_back(e);
+      key_range *= static_cast<double>(pieces.size());
+    }
+    zero_.push_back(static_cast<int>(std::count_if(breaks.begin(), breaks.end(), [](double b) { return b <= 0.0; })));
+    // Potential energy at each anchor: the integral of the (continuous) spring torque from psi = 0.
+    std::vector<double> energy;
+    for (const Piece& pc : pieces) {
+      if (pieces.size() > 1 && pc.slope_N_m_per_rad == 0.0 && pc.torque_N_m == 0.0) {
+        energy.push_back(0.0);
+        continue;
+      }
+      double v = 0.0, from = 0.0;  // walk from 0 to the anchor through the breakpoints in between
+      const auto torque_at = [&](double psi) {
+        const std::size_t q = static_cast<std::size_t>(std::upper_bound(breaks.begin(), breaks.end(), psi) - breaks.begin());
+        return pieces[std::min(q, pieces.size() - 1)].spring_torque(psi);
+      };
+      std::vector<double> stops;
+      for (double b : breaks)
+        if ((b > std::min(0.0, pc.anchor_rad) && b < std::max(0.0, pc.anchor_rad))) stops.push_back(b);
+      if (pc.anchor_rad < 0.0) std::reverse(stops.begin(), stops.end());
+      stops.push_back(pc.anchor_rad);
+      for (double b : stops) {
+        v += 0.5 * (b - from) * (torque_at(from) + torque_at(b));
+        from = b;
+      }
+      energy.push_back(v);
+    }
+    pieces_.push_back(std::move(pieces));
+    breaks_.push_back(std::move(breaks));
+    energy_at_anchor_.push_back(std::move(energy));
   }
   if (clearance_elements_.size() > 40)
     throw InputError(source, "element", "at most 40 clearance elements are supported");
+  if (key_range > 9.2e18)
+    throw InputError(source, "element", "too many pieces in all: the product of the piece counts of the nonlinear elements must stay below 9.2e18");
 }
 
 std::optional<int> Model::find_inertia(const std::string& name) const {
@@ -66,15 +212,38 @@ std::optional<int> Model::find_element(const std::string& name) const {
   return std::nullopt;
 }
 
-bool Model::spring_active(int e, std::int8_t s) const { return !element(e).has_clearance() || s != 0; }
+int Model::max_state(int e) const {
+  return static_cast<int>(pieces(e).size()) - 1 - zero_[static_cast<std::size_t>(e)];
+}
+
+const Piece& Model::piece(int e, std::int8_t s) const {
+  const std::vector<Piece>& p = pieces(e);
+  if (p.size() == 1) return p[0];
+  return p[static_cast<std::size_t>(s + zero_[static_cast<std::size_t>(e)])];
+}
+
+bool Model::spring_active(int e, std::int8_t s) const {
+  if (pieces(e).size() == 1) return true;
+  const Piece& p = piece(e, s);
+  return p.slope_N_m_per_rad != 0.0 || p.torque_N_m != 0.0;
+}
 
 bool Model::damper_active(int e, std::int8_t s) const {
-  const Element& el = element(e);
-  return !el.has_clearance() || el.damper_in_gap || s != 0;
+  return pieces(e).size() == 1 || piece(e, s).damping_N_m_s_per_rad != 0.0;
+}
+
+std::vector<BoundaryWitness> Model::witnesses(int e, std::int8_t s) const {
+  const std::vector<double>& b = breakpoints(e);
+  const int p = s + zero_[static_cast<std::size_t>(e)];
+  std::vector<BoundaryWitness> out;
+  if (b.empty()) return out;
+  if (p < static_cast<int>(b.size())) out.push_back({-1.0, b[static_cast<std::size_t>(p)], static_cast<std::int8_t>(s + 1), p});
+  if (p > 0) out.push_back({1.0, -b[static_cast<std::size_t>(p - 1)], static_cast<std::int8_t>(s - 1), p - 1});
+  return out;
 }
 
 namespace {
-void add_element(Eigen::MatrixXd& M, int a, int b, double v) {
+void add_plain(Eigen::MatrixXd& M, int a, int b, double v) {
   M(a, a) += v;
   if (b != kGround) {
     M(b, b) += v;
@@ -84,95 +253,138 @@ void add_element(Eigen::MatrixXd& M, int a, int b, double v) {
 }
 }  // namespace
 
+Eigen::RowVectorXd Model::twist_row(int e) const {
+  Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(n_inertias());
+  for (const TwistTerm& t : terms(e)) g(t.inertia) = t.gain;
+  return g;
+}
+
+namespace {
+// Adds v g g^T for the twist of element e; the plain element keeps the paper's arithmetic exactly.
+void add_element(const Model& m, Eigen::MatrixXd& M, int e, double v) {
+  const Element& el = m.element(e);
+  const std::vector<TwistTerm>& terms = m.terms(e);
+  if (el.twist.empty() && el.ratio == 1.0) {
+    add_plain(M, el.a, el.b, v);
+    return;
+  }
+  for (const TwistTerm& i : terms)
+    for (const TwistTerm& j : terms) M(i.inertia, j.inertia) += v * i.gain * j.gain;
+}
+}  // namespace
+
 Eigen::MatrixXd Model::stiffness(const Configuration& config) const {
   Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n_inertias(), n_inertias());
-  for (int e = 0; e < n_elements(); ++e)
-    if (spring_active(e, config.state[static_cast<std::size_t>(e)]))
-      add_element(K, element(e).a, element(e).b, element(e).k_N_m_per_rad);
+  for (int e = 0; e < n_elements(); ++e) {
+    const std::int8_t s = config.state[static_cast<std::size_t>(e)];
+    if (spring_active(e, s)) add_element(*this, K, e, piece(e, s).slope_N_m_per_rad);
+  }
   return K;
 }
 
 Eigen::MatrixXd Model::damping(const Configuration& config) const {
   Eigen::MatrixXd C = Eigen::MatrixXd::Zero(n_inertias(), n_inertias());
-  for (int e = 0; e < n_elements(); ++e)
-    if (damper_active(e, config.state[static_cast<std::size_t>(e)]))
-      add_element(C, element(e).a, element(e).b, element(e).c_N_m_s_per_rad);
+  for (int e = 0; e < n_elements(); ++e) {
+    const std::int8_t s = config.state[static_cast<std::size_t>(e)];
+    if (damper_active(e, s)) add_element(*this, C, e, piece(e, s).damping_N_m_s_per_rad);
+  }
   return C;
 }
 
 Eigen::VectorXd Model::offsets(const Configuration& config) const {
   Eigen::VectorXd f = Eigen::VectorXd::Zero(n_inertias());
-  for (int e : clearance_elements_) {
+  for (int e = 0; e < n_elements(); ++e) {
+    const std::int8_t s = config.state[static_cast<std::size_t>(e)];
+    if (!spring_active(e, s)) continue;
+    // The spring torque's constant part o acts as -g_i o on inertia i (eq 6a: +k delta/2 on a in state +1).
+    const double o = piece(e, s).offset_N_m();
+    if (o == 0.0) continue;
     const Element& el = element(e);
-    const double s = config.state[static_cast<std::size_t>(e)];
-    // spring torque k(psi - s delta/2): its constant part -s k delta/2 acts as +s k delta/2 on a (eq 6a).
-    const double t = 0.5 * s * el.k_N_m_per_rad * el.clearance_rad;
-    f(el.a) += t;
-    if (el.b != kGround) f(el.b) -= t;
+    if (el.twist.empty() && el.ratio == 1.0) {
+      f(el.a) -= o;
+      if (el.b != kGround) f(el.b) += o;
+    } else {
+      for (const TwistTerm& t : terms(e)) f(t.inertia) -= t.gain * o;
+    }
   }
   return f;
 }
 
 Eigen::MatrixXd Model::linearised_stiffness() const {
   Eigen::MatrixXd K = Eigen::MatrixXd::Zero(n_inertias(), n_inertias());
-  for (const Element& el : elements_) add_element(K, el.a, el.b, el.k_N_m_per_rad);
+  for (int e = 0; e < n_elements(); ++e) {
+    double k = 0.0;
+    for (const Piece& p : pieces(e)) k = std::max(k, p.slope_N_m_per_rad);
+    add_element(*this, K, e, k);
+  }
   return K;
 }
 
 Configuration Model::all_contact() const {
-  return Configuration{std::vector<std::int8_t>(static_cast<std::size_t>(n_elements()), 1)};
+  Configuration c{std::vector<std::int8_t>(static_cast<std::size_t>(n_elements()), 1)};
+  for (int e : nonlinear_elements_)
+    if (!element(e).has_clearance()) c.state[static_cast<std::size_t>(e)] = 0;
+  return c;
 }
 
 std::int8_t Model::state_for_twist(int e, double psi) const {
-  const Element& el = element(e);
-  if (!el.has_clearance()) return 1;
-  if (psi >= 0.5 * el.clearance_rad) return 1;
-  if (psi <= -0.5 * el.clearance_rad) return -1;
-  return 0;
+  const std::vector<double>& b = breakpoints(e);
+  if (b.empty()) return 1;
+  const int z = zero_[static_cast<std::size_t>(e)];
+  int p = 0;
+  for (int j = 0; j < static_cast<int>(b.size()); ++j)
+    if (b[static_cast<std::size_t>(j)] < psi || (b[static_cast<std::size_t>(j)] == psi && j >= z)) p = j + 1;
+  return static_cast<std::int8_t>(p - z);
 }
 
 Configuration Model::configuration_for(const Eigen::VectorXd& theta) const {
   Configuration c = all_contact();
-  for (int e : clearance_elements_) c.state[static_cast<std::size_t>(e)] = state_for_twist(e, twist(e, theta));
+  for (int e : nonlinear_elements_) c.state[static_cast<std::size_t>(e)] = state_for_twist(e, twist(e, theta));
   return c;
 }
 
 std::uint64_t Model::key(const Configuration& config) const {
   std::uint64_t k = 0;
-  for (int e : clearance_elements_) k = 3 * k + static_cast<std::uint64_t>(config.state[static_cast<std::size_t>(e)] + 1);
+  for (int e : nonlinear_elements_)
+    k = static_cast<std::uint64_t>(pieces(e).size()) * k +
+        static_cast<std::uint64_t>(config.state[static_cast<std::size_t>(e)] + zero_[static_cast<std::size_t>(e)]);
   return k;
 }
 
 double Model::twist(int e, const Eigen::VectorXd& theta) const {
   const Element& el = element(e);
-  return theta(el.a) - (el.b == kGround ? 0.0 : theta(el.b));
+  if (el.twist.empty()) return theta(el.a) - (el.b == kGround ? 0.0 : el.ratio * theta(el.b));
+  double psi = 0.0;
+  for (const TwistTerm& t : terms(e)) psi += t.gain * theta(t.inertia);
+  return psi;
 }
 
 double Model::spring_torque(int e, std::int8_t s, double psi) const {
-  const Element& el = element(e);
   if (!spring_active(e, s)) return 0.0;
-  const double shift = el.has_clearance() ? 0.5 * s * el.clearance_rad : 0.0;
-  return el.k_N_m_per_rad * (psi - shift);
+  return piece(e, s).spring_torque(psi);
 }
 
 double Model::damper_torque(int e, std::int8_t s, double psi_dot) const {
-  return damper_active(e, s) ? element(e).c_N_m_s_per_rad * psi_dot : 0.0;
+  return damper_active(e, s) ? piece(e, s).damping_N_m_s_per_rad * psi_dot : 0.0;
 }
 
 double Model::spring_energy(int e, std::int8_t s, double psi) const {
-  const Element& el = element(e);
   if (!spring_active(e, s)) return 0.0;
-  const double d = psi - (el.has_clearance() ? 0.5 * s * el.clearance_rad : 0.0);
-  return 0.5 * el.k_N_m_per_rad * d * d;
+  const Piece& p = piece(e, s);
+  const std::size_t q = pieces(e).size() == 1 ? 0 : static_cast<std::size_t>(s + zero_[static_cast<std::size_t>(e)]);
+  const double d = psi - p.anchor_rad;
+  return energy_at_anchor_[static_cast<std::size_t>(e)][q] + p.torque_N_m * d + 0.5 * p.slope_N_m_per_rad * d * d;
 }
 
 std::string Model::describe(const Configuration& config) const {
-  if (clearance_elements_.empty()) return "linear";
+  if (nonlinear_elements_.empty()) return "linear";
   std::string out;
-  for (int e : clearance_elements_) {
+  for (int e : nonlinear_elements_) {
     if (!out.empty()) out += ' ';
     const int s = config.state[static_cast<std::size_t>(e)];
-    out += element(e).name + "=" + (s > 0 ? "+1" : s < 0 ? "-1" : "0");
+    out += element(e).name;
+    out += s > 0 ? "=+" : "=";
+    out += std::to_string(s);
   }
   return out;
 }
@@ -183,7 +395,11 @@ double Model::element_torque(int e, std::int8_t s, const Eigen::VectorXd& theta,
 
 double Model::max_resolvable_angle_rad() const {
   double d = 1.0;
-  for (int e : clearance_elements_) d = std::min(d, elements_[static_cast<std::size_t>(e)].clearance_rad);
+  for (int e : nonlinear_elements_) {
+    const std::vector<double>& b = breakpoints(e);
+    if (element(e).has_clearance()) d = std::min(d, element(e).clearance_rad);
+    for (std::size_t j = 1; j < b.size(); ++j) d = std::min(d, b[j] - b[j - 1]);
+  }
   return 1e-6 * d / std::numeric_limits<double>::epsilon();
 }
 

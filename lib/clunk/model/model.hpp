@@ -1,16 +1,26 @@
-// The torsional model: a set of inertias joined by elements (paper Section 2, eq 1, 5, 6).
+// The torsional model: a set of inertias joined by elements (paper Section 2, eq 1, 5, 6), generalised to
+// gear ratios, general twists and multi-piece spring characteristics (doc/design.md, "General elements").
 //
 // Units (SI, throughout clunk): angles rad, angular velocity rad/s, acceleration rad/s^2, time s,
 // inertia kg m^2, stiffness N m/rad, damping N m s/rad, torque N m.
 //
-// An element joins inertia `a` to inertia `b` (or to ground). Its relative twist is psi = theta_a - theta_b
-// (theta_ground = 0). An element with total clearance delta > 0 has three contact states (eq 5):
+// Twist. An element's twist is a linear combination of inertia angles, psi = sum_i g_i theta_i. The plain
+// element joins inertia `a` to inertia `b` (or to ground) with psi = theta_a - n theta_b, n = `ratio`
+// (1 by default: the paper's elements; a gear mesh with the lash and the mesh stiffness on the `a` side
+// otherwise). A `twist` list of (inertia, gain) terms replaces a/b/ratio (differentials, planetary sets).
+// By virtual work the element torque T acts on inertia i as -g_i T: K gains k g g^T, C gains c g g^T.
+//
+// Characteristic. The spring torque is piecewise linear in psi. A linear element has one piece, T = k psi.
+// A clearance element (total clearance delta > 0) has three (eq 5), labelled by the contact state:
 //   +1  psi >= +delta/2   spring torque k (psi - delta/2)
 //    0  |psi| < delta/2   spring torque 0 (in the gap)
 //   -1  psi <= -delta/2   spring torque k (psi + delta/2)
-// The offsets -/+ k delta/2 are the torque offsets of eq 6. The damper torque c psi_dot acts in every state
-// (the paper's constant C of eq 1 and 14) unless `damper_in_gap` is false, in which case it acts only in
-// contact. The element torque is spring + damper; it acts as -T on `a` and +T on `b`.
+// The offsets -/+ k delta/2 are the torque offsets of eq 6. A `curve` element gives points (psi_j, T_j),
+// linear between them and extended with the end pieces' slopes; its pieces are labelled alike: 0 is the
+// piece that holds psi = 0 (the right one if 0 is a point), +1, +2, ... above it, -1, ... below. A
+// clearance is the curve [-delta/2 - 1, -delta/2, delta/2, delta/2 + 1] -> [-k, 0, 0, k]. The damper torque
+// c psi_dot acts in every piece (the paper's constant C of eq 1 and 14) unless `damper_in_gap` is false, in
+// which case it acts only in pieces of non-zero stiffness; a curve may instead give one damping per piece.
 //
 // A Model is validated on construction and immutable afterwards (the Pinocchio Model/Data split): every
 // per-run buffer and cache lives in the solver's workspace.
@@ -24,23 +34,18 @@
 
 namespace clunk {
 
-/// One boundary witness of a clearance element in a contact state: w = sigma psi + kappa is >= 0 while the
-/// state holds and fires (w <= 0) into state `to` at the boundary psi = boundary delta/2. In contact (+1, -1)
-/// one witness watches its own boundary; in the gap (0) two watch both. The one rule of every solver.
+/// One boundary witness of a nonlinear element in a state: w = sigma psi + kappa is >= 0 while the state
+/// holds and fires (w <= 0) into state `to` at the breakpoint psi = -sigma kappa. A state has one witness per
+/// neighbouring piece: the upper breakpoint first (sigma = -1), then the lower (sigma = +1). For a clearance:
+/// in contact (+1, -1) one witness watches its own boundary; in the gap (0) two watch both. The one rule of
+/// every solver.
 struct BoundaryWitness {
-  double sigma;         ///< +1 or -1
-  double kappa_rad;     ///< +-delta/2
+  double sigma;         ///< +1 (lower breakpoint) or -1 (upper breakpoint)
+  double kappa_rad;     ///< -sigma times the breakpoint
   std::int8_t to;       ///< state entered when it fires
-  int boundary;         ///< +1: psi = +delta/2, -1: psi = -delta/2
+  int boundary;         ///< index of the breakpoint among the element's breakpoints (0 = lowest)
   double value(double psi_rad) const { return sigma * psi_rad + kappa_rad; }
 };
-/// The witnesses of a clearance element of total clearance delta in state s (one, or two in the gap).
-inline std::vector<BoundaryWitness> boundary_witnesses(double delta_rad, std::int8_t s) {
-  const double half = 0.5 * delta_rad;
-  if (s == 1) return {{1.0, -half, 0, 1}};    // psi - d/2 >= 0
-  if (s == -1) return {{-1.0, -half, 0, -1}};  // -psi - d/2 >= 0
-  return {{-1.0, half, 1, 1}, {1.0, half, -1, -1}};  // d/2 - psi >= 0 (leaves to +1); psi + d/2 >= 0
-}
 
 /// Largest |t| (s) of a run: beyond it double precision cannot resolve event times to 1e-10 s.
 inline constexpr double kMaxAbsTime_s = 1e6;
@@ -52,19 +57,46 @@ struct Inertia {
   double J_kg_m2 = 0.0;
 };
 
+/// One term g theta_i of a general twist.
+struct TwistTerm {
+  int inertia = 0;
+  double gain = 1.0;
+};
+
+/// A piecewise-linear spring characteristic through points (psi_j, T_j), j = 0..m (m >= 1 pieces).
+struct SpringCurve {
+  std::vector<double> twist_rad;               ///< strictly increasing
+  std::vector<double> torque_N_m;              ///< non-decreasing (a spring: no negative stiffness)
+  std::vector<double> damping_N_m_s_per_rad;   ///< empty (the element's c), or one per piece
+};
+
 struct Element {
   std::string name;
-  int a = 0;                   ///< inertia index
+  int a = 0;                   ///< inertia index (the twist's `from`)
   int b = kGround;             ///< inertia index, or kGround
   double k_N_m_per_rad = 0.0;
   double c_N_m_s_per_rad = 0.0;
   double clearance_rad = 0.0;  ///< total clearance delta; 0 means a linear element
   bool damper_in_gap = true;
+  double ratio = 1.0;          ///< psi = theta_a - ratio theta_b
+  std::vector<TwistTerm> twist = {};  ///< if not empty: psi = sum gain theta_inertia (replaces a, b, ratio)
+  std::optional<SpringCurve> curve = std::nullopt;  ///< if set: the spring characteristic (replaces k, clearance)
   bool has_clearance() const { return clearance_rad > 0.0; }
 };
 
-/// Contact state of every element: -1, 0 or +1 for clearance elements (see above); linear elements are
-/// always +1 ("engaged") and their entry is ignored.
+/// One linear piece of a characteristic: spring torque T = torque + slope (psi - anchor).
+struct Piece {
+  double slope_N_m_per_rad = 0.0;
+  double anchor_rad = 0.0;
+  double torque_N_m = 0.0;
+  double damping_N_m_s_per_rad = 0.0;
+  double spring_torque(double psi_rad) const { return torque_N_m + slope_N_m_per_rad * (psi_rad - anchor_rad); }
+  /// The constant part of the spring torque, T - slope psi (N m).
+  double offset_N_m() const { return torque_N_m - slope_N_m_per_rad * anchor_rad; }
+};
+
+/// Contact state of every element: the signed piece label of each nonlinear element (see above: -1, 0,
+/// +1 for a clearance); linear elements have one piece and their entry is ignored (all_contact sets +1).
 struct Configuration {
   std::vector<std::int8_t> state;
   bool operator==(const Configuration&) const = default;
@@ -80,8 +112,14 @@ class Model {
   const std::vector<Inertia>& inertias() const { return inertias_; }
   const std::vector<Element>& elements() const { return elements_; }
   const Element& element(int e) const { return elements_[static_cast<std::size_t>(e)]; }
-  /// Indices of the elements that have a clearance, in element order.
+  /// Indices of the elements that have a clearance, in element order (the elements the clunk metrics,
+  /// maps and phase planes are about).
   const std::vector<int>& clearance_elements() const { return clearance_elements_; }
+  /// Indices of the elements with more than one piece (clearances and curves), in element order: the
+  /// elements whose state the solvers track.
+  const std::vector<int>& nonlinear_elements() const { return nonlinear_elements_; }
+  /// Whether every element is a plain one (psi = theta_a - theta_b or theta_a, no ratio): the paper's kind.
+  bool plain() const { return plain_; }
   /// The largest angle (rad) at which a twist still resolves a millionth of the smallest clearance (of 1 rad
   /// without clearances): |theta| eps <= 1e-6 delta_min. Beyond it a run is meaningless: the scene refuses
   /// such initial angles, and the solver stops with a NumericalError if the motion reaches them.
@@ -96,29 +134,47 @@ class Model {
   Eigen::MatrixXd stiffness(const Configuration& config) const;
   /// Damping matrix of a configuration.
   Eigen::MatrixXd damping(const Configuration& config) const;
-  /// Constant torque vector of the clearance offsets in a configuration (eq 6), N m.
+  /// Constant torque vector of the piece offsets in a configuration (eq 6), N m.
   Eigen::VectorXd offsets(const Configuration& config) const;
-  /// The linearised system: every clearance element engaged with zero clearance (eq 9's K).
+  /// The linearised system: every element with its stiffest piece, clearances engaged with zero
+  /// clearance (eq 9's K).
   Eigen::MatrixXd linearised_stiffness() const;
 
-  /// All clearance elements in contact on the positive side (the "all contact" configuration).
+  /// Every clearance element in contact on the positive side, every curve in its piece 0 (the "all
+  /// contact" configuration).
   Configuration all_contact() const;
-  /// Contact state that a twist psi implies for element e (|psi| >= delta/2 is contact, eq 5).
+  /// State that a twist psi implies for element e (|psi| >= delta/2 is contact, eq 5; a breakpoint
+  /// belongs to the piece further from piece 0).
   std::int8_t state_for_twist(int e, double psi_rad) const;
   /// Configuration implied by a displacement vector.
   Configuration configuration_for(const Eigen::VectorXd& theta_rad) const;
-  /// A compact key for a configuration (base-3 over clearance elements).
+  /// A compact key for a configuration (mixed radix over the nonlinear elements; base 3 for clearances).
   std::uint64_t key(const Configuration& config) const;
 
-  /// Relative twist psi of element e for displacement theta.
+  /// The twist terms (inertia, gain) of element e; a grounded side has no term.
+  const std::vector<TwistTerm>& terms(int e) const { return terms_[static_cast<std::size_t>(e)]; }
+  /// The twist row g of element e (length n_inertias): psi = g . theta.
+  Eigen::RowVectorXd twist_row(int e) const;
+  /// Relative twist psi of element e for displacement theta (or its rate for a velocity vector).
   double twist(int e, const Eigen::VectorXd& theta) const;
+  /// The pieces of element e (one for a linear element) and the breakpoints between them (rad).
+  const std::vector<Piece>& pieces(int e) const { return pieces_[static_cast<std::size_t>(e)]; }
+  const std::vector<double>& breakpoints(int e) const { return breaks_[static_cast<std::size_t>(e)]; }
+  /// Lowest and highest state label of element e (0 and 0 for a linear element).
+  int min_state(int e) const { return -zero_[static_cast<std::size_t>(e)]; }
+  int max_state(int e) const;
+  /// The piece of element e in state s.
+  const Piece& piece(int e, std::int8_t s) const;
+  /// The witnesses of element e in state s (one or two; none for a linear element).
+  std::vector<BoundaryWitness> witnesses(int e, std::int8_t s) const;
   /// Spring torque of element e in state s at twist psi.
   double spring_torque(int e, std::int8_t s, double psi_rad) const;
   /// Damper torque of element e in state s at twist rate psi_dot.
   double damper_torque(int e, std::int8_t s, double psi_dot_rad_s) const;
   /// Element torque (spring + damper, N m) of element e in state s at angles theta and rates omega.
   double element_torque(int e, std::int8_t s, const Eigen::VectorXd& theta_rad, const Eigen::VectorXd& omega_rad_s) const;
-  /// Potential energy stored in element e in state s at twist psi (J).
+  /// Potential energy stored in element e in state s at twist psi (J): the integral of the spring torque
+  /// from psi = 0 (a clearance: from its gap), continuous across breakpoints.
   double spring_energy(int e, std::int8_t s, double psi_rad) const;
 
   /// Whether the spring / damper of element e acts in state s.
@@ -129,10 +185,15 @@ class Model {
   std::string describe(const Configuration& config) const;
 
  private:
-
   std::vector<Inertia> inertias_;
   std::vector<Element> elements_;
-  std::vector<int> clearance_elements_;
+  std::vector<int> clearance_elements_, nonlinear_elements_;
+  std::vector<std::vector<TwistTerm>> terms_;
+  std::vector<std::vector<Piece>> pieces_;
+  std::vector<std::vector<double>> breaks_;
+  std::vector<std::vector<double>> energy_at_anchor_;  ///< potential energy at each piece's anchor (J)
+  std::vector<int> zero_;                              ///< index of piece 0 among the element's pieces
+  bool plain_ = true;
   Eigen::VectorXd J_;
 };
 

@@ -7,15 +7,16 @@
 //
 //   x~ = T c,   c = [a_r; a_s; xi]
 //
-// - a_r (m_r): rigid displacement of each stiffness-floating group (indicator vector r, eigenvalue 0);
+// - a_r (m_r): rigid displacement of each stiffness-floating group (null vector r of K, eigenvalue 0);
 // - a_s (m_s): rigid velocity of each group that no engaged spring *or active damper* ties to ground
 //   (indicator s): with C s = 0 these give Jordan chains [r;0] <- [0;s] of length 2 (the "free-free" case);
 // - xi (rest): eigen-coordinates of A~ restricted to the complementary invariant subspace, which is the
 //   annihilator of the left generalised null space {[C r; w0 J r], [J s; 0]}. All those eigenvalues are
 //   non-zero, and the restriction is diagonalised by Eigen's EigenSolver.
 //
-// Both null-space bases are known combinatorially (graph components), so the zero eigenvalue is never
-// computed numerically. Each coordinate then has a closed form for the affine input beta(tau) = b0 + b1 tau:
+// Both null-space bases are known from structure (graph components; for geared twists the null space of
+// each component's small block of gains, state_space.hpp), so the zero eigenvalue is never computed
+// numerically. Each coordinate then has a closed form for the affine input beta(tau) = b0 + b1 tau:
 //   xi_k(tau) = e^{l tau} xi_k0 + (e^{l tau} - 1)/l b0_k + tau^2 phi2(l tau) b1_k   (phi2: exponential
 //   a_s(tau)  = a_s0 + tau b0_s + tau^2/2 b1_s                                           integrals, stable
 //   a_r(tau)  = a_r0 + tau (b0_r + N a_s0) + tau^2/2 (b1_r + N b0_s) + tau^3/6 N b1_s     near 0)

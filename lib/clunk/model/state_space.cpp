@@ -5,6 +5,8 @@
 #include <numeric>
 #include <vector>
 
+#include "clunk/errors.hpp"
+
 namespace clunk {
 
 Eigen::MatrixXd state_matrix(const Model& model, const Configuration& config, double w0) {
@@ -50,15 +52,68 @@ Eigen::MatrixXd groups_of(int n, Components& comp) {
 
 Eigen::MatrixXd floating_groups(const Model& model, const Configuration& config, bool with_dampers) {
   const int n = model.n_inertias();
-  Components comp(n);
+  // The rows g of the elements that tie what they twist: an engaged spring (slope > 0), and with_dampers an
+  // active damper. The null space of K (of K and C) is the null space of these rows.
+  std::vector<int> tying;
   for (int e = 0; e < model.n_elements(); ++e) {
-    const Element& el = model.element(e);
     const std::int8_t s = config.state[static_cast<std::size_t>(e)];
-    const bool spring = el.k_N_m_per_rad > 0.0 && (!el.has_clearance() || s != 0);
-    const bool damper = el.c_N_m_s_per_rad > 0.0 && (!el.has_clearance() || el.damper_in_gap || s != 0);
-    if (spring || (with_dampers && damper)) comp.join(el.a, el.b == kGround ? n : el.b);
+    const bool spring = model.spring_active(e, s) && model.piece(e, s).slope_N_m_per_rad > 0.0;
+    const bool damper = model.damper_active(e, s) && model.piece(e, s).damping_N_m_s_per_rad > 0.0;
+    if (spring || (with_dampers && damper)) tying.push_back(e);
   }
-  return groups_of(n, comp);
+  if (model.plain()) {
+    // Every row is theta_a - theta_b or theta_a: the null space is spanned by the indicator vectors of the
+    // graph components without ground, known combinatorially (the paper's models).
+    Components comp(n);
+    for (int e : tying) comp.join(model.element(e).a, model.element(e).b == kGround ? n : model.element(e).b);
+    return groups_of(n, comp);
+  }
+  // Geared or general twists: the components of the element graph (the inertias each row touches), and in
+  // each the null space of its own small block of rows, from its SVD. The gains are the scene's numbers, so
+  // a singular value below 1e-9 of the largest is a structural zero (a gear loop whose ratios multiply to
+  // one, a differential's free spin), not rounding; the null vectors are checked against every row.
+  Components comp(n);
+  for (int e : tying) {
+    const std::vector<TwistTerm>& t = model.terms(e);
+    for (std::size_t j = 1; j < t.size(); ++j) comp.join(t[0].inertia, t[j].inertia);
+  }
+  std::vector<int> roots;
+  for (int i = 0; i < n; ++i)
+    if (std::find(roots.begin(), roots.end(), comp.find(i)) == roots.end()) roots.push_back(comp.find(i));
+  std::vector<Eigen::VectorXd> cols;
+  for (int root : roots) {
+    std::vector<int> members;
+    for (int i = 0; i < n; ++i)
+      if (comp.find(i) == root) members.push_back(i);
+    std::vector<int> rows;
+    for (int e : tying)
+      if (comp.find(model.terms(e)[0].inertia) == root) rows.push_back(e);
+    const auto nm = static_cast<Eigen::Index>(members.size());
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(std::max<Eigen::Index>(1, static_cast<Eigen::Index>(rows.size())), nm);
+    for (std::size_t r = 0; r < rows.size(); ++r)
+      for (const TwistTerm& t : model.terms(rows[r])) {
+        const auto c = std::find(members.begin(), members.end(), t.inertia) - members.begin();
+        G(static_cast<Eigen::Index>(r), c) = t.gain;
+      }
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(G, Eigen::ComputeFullV);
+    const Eigen::VectorXd& sv = svd.singularValues();
+    const double smax = sv.size() > 0 ? sv(0) : 0.0;
+    Eigen::Index rank = 0;
+    for (Eigen::Index k = 0; k < sv.size(); ++k)
+      if (sv(k) > 1e-9 * smax) ++rank;
+    for (Eigen::Index k = rank; k < nm; ++k) {
+      const Eigen::VectorXd v = svd.matrixV().col(k);
+      if (!((G * v).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, G.cwiseAbs().maxCoeff())))
+        throw NumericalError("rigid mode of a geared group does not satisfy its twist constraints in configuration " +
+                             model.describe(config));
+      Eigen::VectorXd full = Eigen::VectorXd::Zero(n);
+      for (Eigen::Index c = 0; c < nm; ++c) full(members[static_cast<std::size_t>(c)]) = v(c);
+      cols.push_back(full);
+    }
+  }
+  Eigen::MatrixXd R(n, static_cast<Eigen::Index>(cols.size()));
+  for (std::size_t j = 0; j < cols.size(); ++j) R.col(static_cast<Eigen::Index>(j)) = cols[j];
+  return R;
 }
 
 double velocity_scale(const Model& model) {

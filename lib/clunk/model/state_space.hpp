@@ -18,9 +18,13 @@ namespace clunk {
 /// A~ for a configuration (w0 = 1 gives the unscaled A of eq 3).
 Eigen::MatrixXd state_matrix(const Model& model, const Configuration& config, double w0_rad_s = 1.0);
 
-/// Indicator vectors (unit norm, one column each) of the groups of inertias that no engaged spring ties to
-/// ground (`with_dampers`: that no engaged spring nor active damper ties to ground). Known combinatorially,
-/// so the zero eigenvalues of a configuration are never decided by a numerical threshold.
+/// An orthonormal basis (one column each) of the null space of the engaged springs' twist rows
+/// (`with_dampers`: of the engaged springs' and active dampers' rows): the rigid displacements of a
+/// configuration. For plain elements these are the indicator vectors (unit norm) of the groups of inertias
+/// that no engaged spring (nor active damper) ties to ground, known combinatorially; for geared and general
+/// twists, per component of the element graph, the null space of its small block of gains (an SVD whose
+/// zero singular values are structural: the gains are the scene's numbers), checked against every row. So
+/// the zero eigenvalues of a configuration are never decided by a threshold on a computed matrix.
 Eigen::MatrixXd floating_groups(const Model& model, const Configuration& config, bool with_dampers);
 
 /// A velocity scale for the balanced state: sqrt(max_i sum_e k_e / J_i) over the linearised model, or 1.

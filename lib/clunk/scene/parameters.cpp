@@ -49,14 +49,29 @@ toml::table scene_table(const Scene& sc) {
   for (const Inertia& in : m.inertias()) inertias.push_back(toml::table{{"name", in.name}, {"J", in.J_kg_m2}});
   root.insert("inertia", std::move(inertias));
   toml::array elements;
-  for (const Element& el : m.elements())
-    elements.push_back(toml::table{{"name", el.name},
-                                   {"from", name_of(el.a)},
-                                   {"to", el.b == kGround ? std::string("ground") : name_of(el.b)},
-                                   {"k", el.k_N_m_per_rad},
-                                   {"c", el.c_N_m_s_per_rad},
-                                   {"clearance", el.clearance_rad},
-                                   {"damper_in_gap", el.damper_in_gap}});
+  for (const Element& el : m.elements()) {
+    toml::table t{{"name", el.name}};
+    if (el.twist.empty()) {
+      t.insert("from", name_of(el.a));
+      t.insert("to", el.b == kGround ? std::string("ground") : name_of(el.b));
+      if (el.b != kGround) t.insert("ratio", el.ratio);  // a grounded element has no ratio
+    } else {
+      toml::array terms;
+      for (const TwistTerm& term : el.twist) terms.push_back(toml::table{{"inertia", name_of(term.inertia)}, {"gain", term.gain}});
+      t.insert("twist", std::move(terms));
+    }
+    if (el.curve) {
+      toml::table cv{{"twist", number_array(el.curve->twist_rad)}, {"torque", number_array(el.curve->torque_N_m)}};
+      if (!el.curve->damping_N_m_s_per_rad.empty()) cv.insert("damping", number_array(el.curve->damping_N_m_s_per_rad));
+      t.insert("curve", std::move(cv));
+    } else {
+      t.insert("k", el.k_N_m_per_rad);
+      t.insert("clearance", el.clearance_rad);
+    }
+    t.insert("c", el.c_N_m_s_per_rad);
+    t.insert("damper_in_gap", el.damper_in_gap);
+    elements.push_back(std::move(t));
+  }
   if (!elements.empty()) root.insert("element", std::move(elements));
   toml::array excitation;
   for (std::size_t i = 0; i < sc.excitation.channels().size(); ++i) {
@@ -128,7 +143,24 @@ std::vector<Slot> slots(toml::table& root) {
   const std::vector<std::string> inertias = names_of(root, "inertia"), elements = names_of(root, "element");
   const std::vector<toml::table*> itabs = tables_of(root, "inertia"), etabs = tables_of(root, "element");
   for (std::size_t i = 0; i < itabs.size(); ++i) add_keys(out, "inertia." + inertias[i], *itabs[i], {"J"});
-  for (std::size_t e = 0; e < etabs.size(); ++e) add_keys(out, "element." + elements[e], *etabs[e], {"k", "c", "clearance"});
+  for (std::size_t e = 0; e < etabs.size(); ++e) {
+    const std::string prefix = "element." + elements[e];
+    toml::table& el = *etabs[e];
+    if (el.get("curve")) {
+      toml::table& cv = *el.get_as<toml::table>("curve");
+      add_array(out, prefix + ".curve", cv, "twist");
+      add_array(out, prefix + ".curve", cv, "torque");
+      if (cv.get("damping")) add_array(out, prefix + ".curve", cv, "damping");
+      add_keys(out, prefix, el, {"c"});
+    } else {
+      add_keys(out, prefix, el, {"k", "c", "clearance"});
+    }
+    if (el.get("ratio")) add_keys(out, prefix, el, {"ratio"});
+    if (toml::array* terms = el.get_as<toml::array>("twist"))
+      for (toml::node& n : *terms)
+        out.push_back({prefix + ".twist." + n.as_table()->get_as<std::string>("inertia")->get(),
+                       n.as_table()->get_as<double>("gain")});
+  }
   const std::vector<toml::table*> xtabs = tables_of(root, "excitation");
   for (std::size_t i = 0; i < xtabs.size(); ++i) {
     const std::string prefix = "excitation." + std::to_string(i);

@@ -80,7 +80,8 @@ class Reader {
     return out;
   }
   // Tables of an array-of-tables key, or a single table.
-  std::vector<const toml::table*> tables(const toml::table& t, const char* key) const {
+  std::vector<const toml::table*> tables(const toml::table& t, const char* key, const std::string& path = "") const {
+    const std::string field = path.empty() ? std::string(key) : path + "." + key;
     std::vector<const toml::table*> out;
     const toml::node* n = t.get(key);
     if (!n) return out;
@@ -89,10 +90,10 @@ class Reader {
       return out;
     }
     const toml::array* a = n->as_array();
-    if (!a) fail(key, "must be a table or an array of tables");
+    if (!a) fail(field, "must be a table or an array of tables");
     for (std::size_t i = 0; i < a->size(); ++i) {
       const toml::table* e = a->get(i)->as_table();
-      if (!e) fail(std::string(key) + "[" + std::to_string(i + 1) + "]", "must be a table");
+      if (!e) fail(field + "[" + std::to_string(i + 1) + "]", "must be a table");
       out.push_back(e);
     }
     return out;
@@ -360,15 +361,43 @@ Scene scene_from_toml(const toml::table& root, const std::string& source) {
   for (std::size_t i = 0; i < etabs.size(); ++i) {
     const toml::table& t = *etabs[i];
     const std::string path = "element[" + std::to_string(i + 1) + "]";
-    r.only_keys(t, path, {"name", "from", "to", "k", "c", "clearance", "damper_in_gap"});
+    r.only_keys(t, path, {"name", "from", "to", "ratio", "twist", "k", "c", "clearance", "curve", "damper_in_gap"});
     Element el;
     el.name = checked_name(r, path + ".name", r.required_string(t, path, "name"));
-    el.a = inertia_index(r, inertias, path + ".from", r.required_string(t, path, "from"));
-    const std::string to = r.required_string(t, path, "to");
-    el.b = to == "ground" ? kGround : inertia_index(r, inertias, path + ".to", to);
-    el.k_N_m_per_rad = r.required_number(t, path, "k");
+    if (t.get("twist")) {
+      for (const char* k : {"from", "to", "ratio"})
+        if (t.get(k)) r.fail(path + "." + k, "an element has from/to (and ratio) or a twist list, not both");
+      const auto terms = r.tables(t, "twist", path);
+      if (terms.empty()) r.fail(path + ".twist", "needs at least one term");
+      for (std::size_t j = 0; j < terms.size(); ++j) {
+        const std::string tp = path + ".twist[" + std::to_string(j + 1) + "]";
+        r.only_keys(*terms[j], tp, {"inertia", "gain"});
+        el.twist.push_back({inertia_index(r, inertias, tp + ".inertia", r.required_string(*terms[j], tp, "inertia")),
+                            r.required_number(*terms[j], tp, "gain")});
+      }
+    } else {
+      el.a = inertia_index(r, inertias, path + ".from", r.required_string(t, path, "from"));
+      const std::string to = r.required_string(t, path, "to");
+      el.b = to == "ground" ? kGround : inertia_index(r, inertias, path + ".to", to);
+      el.ratio = r.number(t, path, "ratio").value_or(1.0);
+    }
+    if (const toml::node* cn = t.get("curve")) {
+      for (const char* k : {"k", "clearance"})
+        if (t.get(k)) r.fail(path + "." + k, "an element has k (and clearance) or a curve, not both");
+      const toml::table* ct = cn->as_table();
+      const std::string cp = path + ".curve";
+      if (!ct) r.fail(cp, "must be a table { twist = [...], torque = [...] }");
+      r.only_keys(*ct, cp, {"twist", "torque", "damping"});
+      SpringCurve cv;
+      cv.twist_rad = r.numbers(*ct, cp, "twist");
+      cv.torque_N_m = r.numbers(*ct, cp, "torque");
+      if (ct->get("damping")) cv.damping_N_m_s_per_rad = r.numbers(*ct, cp, "damping");
+      el.curve = std::move(cv);
+    } else {
+      el.k_N_m_per_rad = r.required_number(t, path, "k");
+      el.clearance_rad = r.number(t, path, "clearance").value_or(0.0);
+    }
     el.c_N_m_s_per_rad = r.number(t, path, "c").value_or(0.0);
-    el.clearance_rad = r.number(t, path, "clearance").value_or(0.0);
     el.damper_in_gap = r.boolean(t, path, "damper_in_gap").value_or(true);
     elements.push_back(el);
   }

@@ -165,19 +165,17 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
     ++st.steps;
     if (sys.mode == BdfEvents::step_over) {
       const Configuration now = model.configuration_for(y.head(n));
-      for (int e : model.clearance_elements()) {
+      for (int e : model.nonlinear_elements()) {
         const std::int8_t a = prev.state[static_cast<std::size_t>(e)], b = now.state[static_cast<std::size_t>(e)];
         if (a == b) continue;
-        const double half = 0.5 * model.element(e).clearance_rad;
         const double pa = model.twist(e, ya.head(n)), pb = model.twist(e, y.head(n));
-        // Boundaries crossed in order: a -> 0 -> b (a full crossing in one step gives two events).
-        std::vector<std::pair<std::int8_t, std::int8_t>> steps;
-        if (a != 0 && b != 0) steps = {{a, 0}, {0, b}};
-        else steps = {{a, b}};
-        for (auto [from, to] : steps) {
-          const double level = (from == 0 ? to : from) * half;
+        // Breakpoints crossed in order (a clearance crossed whole in one step gives two events: a -> 0 -> b).
+        const int dir = b > a ? 1 : -1;
+        for (int from = a; from != b; from += dir) {
+          const int to = from + dir;
+          const double level = model.breakpoints(e)[static_cast<std::size_t>(std::min(from, to) - model.min_state(e))];
           const double frac = pb != pa ? std::clamp((level - pa) / (pb - pa), 0.0, 1.0) : 1.0;
-          events.push_back({ta + frac * (t - ta), e, from, to});
+          events.push_back({ta + frac * (t - ta), e, static_cast<std::int8_t>(from), static_cast<std::int8_t>(to)});
         }
       }
       prev = now;
@@ -194,10 +192,10 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
         const Eigen::VectorXd x = h00 * ya + h10 * hh * fa + h01 * y + h11 * hh * fb;
         return model.twist(e, x.head(n));
       };
-      for (int e : model.clearance_elements()) {
+      for (int e : model.nonlinear_elements()) {
         // The exact solver's witnesses (model.hpp): >= 0 while the state holds.
         const std::int8_t s = sys.config.state[static_cast<std::size_t>(e)];
-        for (const BoundaryWitness& w : boundary_witnesses(model.element(e).clearance_rad, s)) {
+        for (const BoundaryWitness& w : model.witnesses(e, s)) {
           const double wa = w.value(model.twist(e, ya.head(n)));
           const double wb = w.value(model.twist(e, y.head(n)));
           if (!(wa >= 0.0 && wb < 0.0)) continue;

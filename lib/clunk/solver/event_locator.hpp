@@ -1,6 +1,6 @@
 // Certified location of clearance crossings within one segment.
 //
-// A witness is w(tau) = sigma * psi_e(tau) + kappa for one clearance element e, signed so that w >= 0 while
+// A witness is w(tau) = sigma * psi_e(tau) + kappa for one nonlinear element e, signed so that w >= 0 while
 // the current contact state holds (Drake-style witness with direction "positive then negative"). The event
 // is the first tau in (tau_a, tau_b] with w(tau) <= 0 (eq 5: |psi| >= delta/2 is contact, so an exact
 // tangential touch of the boundary is a contact).
@@ -34,7 +34,7 @@ struct Witness {
   double sigma = 1.0;  ///< +1 or -1
   double kappa = 0.0;  ///< constant offset, rad
   std::int8_t to = 0;  ///< state entered when the witness fires
-  int boundary = 1;    ///< which boundary it watches: +1 for psi = +delta/2, -1 for psi = -delta/2
+  int boundary = 1;    ///< which breakpoint it watches (index among the element's breakpoints)
   Eigen::RowVectorXcd p;  ///< psi_e = Re(p c)
 };
 

@@ -57,13 +57,11 @@ namespace {
 std::vector<Witness> witnesses_for(const Model& model, const SpectralPropagator& prop) {
   std::vector<Witness> out;
   const int n = model.n_inertias();
-  for (int e : model.clearance_elements()) {
-    const Element& el = model.element(e);
+  for (int e : model.nonlinear_elements()) {
     Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(2 * n);
-    g(el.a) = 1.0;
-    if (el.b != kGround) g(el.b) = -1.0;
+    g.head(n) = model.twist_row(e);
     const Eigen::RowVectorXcd p = prop.functional(g);
-    for (const BoundaryWitness& bw : boundary_witnesses(el.clearance_rad, prop.config().state[static_cast<std::size_t>(e)]))
+    for (const BoundaryWitness& bw : model.witnesses(e, prop.config().state[static_cast<std::size_t>(e)]))
       out.push_back({e, bw.sigma, bw.kappa_rad, bw.to, bw.boundary, p});
   }
   return out;
