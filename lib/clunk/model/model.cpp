@@ -91,7 +91,7 @@ Model::Model(std::vector<Inertia> inertias, std::vector<Element> elements, const
         throw InputError(source, field + ".to", "names no inertia of the model");
       if (el.a == el.b) throw InputError(source, field + ".to", "an element must join two different inertias");
       if (!std::isfinite(el.ratio) || el.ratio == 0.0)
-        throw InputError(source, field + ".ratio", "must be finite and non-zero, got " + number_text(el.ratio));
+        throw InputError(source, field + ".ratio", "must be finite and non-zero, got " + shortest_number_text(el.ratio));
       if (el.ratio != 1.0 && el.b == kGround)
         throw InputError(source, field + ".ratio", "needs an inertia on the 'to' side (a grounded element has no ratio)");
       terms.push_back({el.a, 1.0});
@@ -106,7 +106,7 @@ Model::Model(std::vector<Inertia> inertias, std::vector<Element> elements, const
         if (t.inertia < 0 || t.inertia >= n_inertias()) throw InputError(source, tf + ".inertia", "names no inertia of the model");
         if (!seen.insert(t.inertia).second)
           throw InputError(source, tf + ".inertia", "inertia '" + inertias_[static_cast<std::size_t>(t.inertia)].name + "' is listed twice");
-        if (!std::isfinite(t.gain)) throw InputError(source, tf + ".gain", "must be finite, got " + number_text(t.gain));
+        if (!std::isfinite(t.gain)) throw InputError(source, tf + ".gain", "must be finite, got " + shortest_number_text(t.gain));
         if (t.gain != 0.0) terms.push_back(t);
       }
       if (terms.empty()) throw InputError(source, field + ".twist", "every gain is zero: the element twists with nothing");
@@ -133,11 +133,11 @@ Model::Model(std::vector<Inertia> inertias, std::vector<Element> elements, const
         if (!std::isfinite(cv.twist_rad[j])) throw InputError(source, cf + ".twist" + idx, "must be finite");
         if (!std::isfinite(cv.torque_N_m[j])) throw InputError(source, cf + ".torque" + idx, "must be finite");
         if (j > 0 && !(cv.twist_rad[j] > cv.twist_rad[j - 1]))
-          throw InputError(source, cf + ".twist" + idx, "points must be strictly increasing, got " + number_text(cv.twist_rad[j]) +
-                                                            " after " + number_text(cv.twist_rad[j - 1]));
+          throw InputError(source, cf + ".twist" + idx, "points must be strictly increasing, got " + shortest_number_text(cv.twist_rad[j]) +
+                                                            " after " + shortest_number_text(cv.twist_rad[j - 1]));
         if (j > 0 && cv.torque_N_m[j] < cv.torque_N_m[j - 1])
           throw InputError(source, cf + ".torque" + idx, "must be non-decreasing (a spring has no negative stiffness), got " +
-                                                             number_text(cv.torque_N_m[j]) + " after " + number_text(cv.torque_N_m[j - 1]));
+                                                             shortest_number_text(cv.torque_N_m[j]) + " after " + shortest_number_text(cv.torque_N_m[j - 1]));
       }
       const std::size_t m = cv.twist_rad.size() - 1;
       if (!cv.damping_N_m_s_per_rad.empty()) {

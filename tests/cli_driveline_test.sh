@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Command-line behaviour on the driveline scene (gear ratios, a differential, a hard-stop curve): every
+# scene command runs on it, and its bad input (curves, twists, ratios, static starts) is one line, exit 2,
+# no output file.
+# Usage: cli_driveline_test.sh CLUNK_BINARY SOURCE_DIR
+set -u
+clunk=$1
+src=$2
+. "$(dirname "$0")/cli_lib.sh"
+scene="$src/doc/scenes/driveline.toml"
+
+check dl-modes 0 "" -- "$clunk" modes --scene "$scene" --at-start
+grep -q "configuration damper=+1 gearbox=+1 final_drive=+1 diff=+1" "$tmp/out" || { echo "FAIL dl-modes: static configuration"; fail=1; }
+check dl-modes-state 0 "" -- "$clunk" modes --scene "$scene" --state damper=2 --state gearbox=0
+grep -q "configuration damper=+2 gearbox=0 final_drive=+1 diff=+1" "$tmp/out" || { echo "FAIL dl-modes-state: configuration"; fail=1; }
+check dl-modes-bad-state 2 "clunk: --state: damper=3: the state must be a whole number from -2 to 2" -- "$clunk" modes --scene "$scene" --state damper=3
+check dl-modes-linear-state 2 "clunk: --state: propshaft=0: 'propshaft' has one piece only" -- "$clunk" modes --scene "$scene" --state propshaft=0
+check dl-simulate 0 "" -- "$clunk" simulate --scene "$scene" --json
+grep -q '"element": "gearbox"' "$tmp/out" || { echo "FAIL dl-simulate: no gearbox event"; fail=1; }
+grep -q '"element": "damper"' "$tmp/out" || { echo "FAIL dl-simulate: no damper stage change"; fail=1; }
+check dl-tipin 0 "" -- "$clunk" simulate --scene "$scene" --set excitation.0.Tm=-20 --set excitation.0.dTm=170 --json
+check dl-map 0 "" -- "$clunk" map --scene "$scene" --element final_drive --json --threads 2
+grep -q '"Q1": "D(m)"' "$tmp/out" || { echo "FAIL dl-map: no double-sided impact"; fail=1; }
+check dl-phase 0 "" -- "$clunk" phase --scene "$scene" --element gearbox --t0 0.35 --t1 0.6 --out "$tmp/phase"
+[ -s "$tmp/phase/phase.csv" ] || { echo "FAIL dl-phase: no phase.csv"; fail=1; }
+check dl-compare 0 "" -- "$clunk" simulate --scene "$scene" --compare --events located --rtol 1e-10 --atol 1e-12 --hmax 1e-4 --t-end 0.3
+
+# Bad input: one line naming the file and the field, exit 2, no output file.
+bad() {  # bad NAME SED_EXPRESSION EXPECTED_MESSAGE
+  sed "$2" "$scene" >"$tmp/$1.toml"
+  check "$1" 2 "$1.toml: $3" -- "$clunk" simulate --scene "$tmp/$1.toml" --csv "$tmp/$1.csv"
+  [ ! -e "$tmp/$1.csv" ] || { echo "FAIL $1: output file left behind"; fail=1; }
+}
+bad curve-order 's/twist = \[-0.30, -0.25,/twist = [-0.30, -0.35,/' "element.damper.curve.twist[2]: points must be strictly increasing, got -0.35 after -0.3"
+bad curve-one 's/^curve = .*/curve = { twist = [0.0], torque = [0.0] }/' "element.damper.curve.twist: needs at least two points (one piece)"
+bad curve-torque 's/torque = \[-2715.0, -215.0,/torque = [-2715.0, -3000.0,/' "element.damper.curve.torque[2]: must be non-decreasing (a spring has no negative stiffness), got -3000 after -2715"
+bad twist-unknown 's/inertia = "side_L", gain = -0.5/inertia = "side_X", gain = -0.5/' "element[5].twist[2].inertia: names no inertia: 'side_X'"
+bad twist-zero 's/gain = 1.0 }, { inertia = "side_L", gain = -0.5 }, { inertia = "side_R", gain = -0.5/gain = 0.0 }, { inertia = "side_L", gain = 0.0 }, { inertia = "side_R", gain = 0.0/' "element.diff.twist: every gain is zero: the element twists with nothing"
+bad ratio-zero 's/^ratio = 3.5/ratio = 0.0/' "element.gearbox.ratio: must be finite and non-zero, got 0"
+bad static-unique 's/^Tm = 150.0/Tm = 0.0/' "initial.type: the static state is not unique: inertias {engine, gb_in} float in the free piece of gearbox (state 0) with no load to place them; give initial.type = \"given\""
+sed 's/^to = "ground"/to = "vehicle"/; s/^from = "vehicle"/from = "wheel_L"/' "$scene" >"$tmp/floating.toml"
+check static-none 2 "floating.toml: initial.type: static twist needs a grounded model: inertia 'engine' has no path of springs (k > 0) to ground, so the linearised stiffness is singular" -- "$clunk" simulate --scene "$tmp/floating.toml"
+exit $fail
