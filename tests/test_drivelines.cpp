@@ -380,3 +380,25 @@ TEST_CASE("parameter paths reach ratios, twist gains and curve points") {
     CHECK(again.model->breakpoints(e) == sc.model->breakpoints(e));
   }
 }
+
+TEST_CASE("the decompositions' memory is capped: a run that would pass the cap stops before computing") {
+  const Scene sc = two_clearances_scene();
+  const Solution full = simulate(sc);
+  const std::size_t each = SpectralPropagator::memory_bytes(sc.model->n_inertias());
+  REQUIRE(full.summary().configurations >= 4);
+  CHECK(full.summary().decomposition_bytes == full.summary().configurations * each);
+  // Room for exactly three: the fourth configuration is refused, naming the cap.
+  SimulationOverrides ov;
+  ov.max_decomposition_bytes = 3 * each;
+  try {
+    (void)simulate(sc, ov);
+    FAIL("expected the cap to stop the run");
+  } catch (const NumericalError& e) {
+    CHECK(std::string(e.what()).find("decomposition memory cap: 3 configurations of a 5-inertia model hold " +
+                                     std::to_string(3 * each) + " bytes") != std::string::npos);
+  }
+  ov.max_decomposition_bytes = full.summary().configurations * each;
+  CHECK(simulate(sc, ov).events().size() == full.events().size());
+  ov.max_decomposition_bytes = 0;
+  CHECK_THROWS_AS(simulate(sc, ov), InputError);
+}

@@ -18,6 +18,7 @@ namespace clunk {
 struct SimulationOverrides {
   std::optional<double> t_end_s;                    ///< instead of the scene's time.t_end
   std::optional<std::size_t> max_scan_intervals;    ///< SimulationOptions::max_scan_intervals
+  std::optional<std::size_t> max_decomposition_bytes;  ///< SimulationOptions::max_decomposition_bytes
   std::optional<double> event_time_tol_s;           ///< SimulationOptions::event_time_tol_s
   std::optional<double> scan_step_s;                ///< SimulationOptions::scan_step_s
 };

@@ -63,6 +63,12 @@ class SpectralPropagator {
   double max_rate() const { return max_rate_; }
   /// 1-norm condition number of the basis T.
   double condition() const { return condition_; }
+  /// Memory a decomposition of an n-inertia model holds (bytes): the complex bases T and T^-1 (2n x 2n
+  /// each) dominate; the couplings and per-mode vectors are bounded by the same again over 2n.
+  static std::size_t memory_bytes(int n_inertias) {
+    const std::size_t m = 2 * static_cast<std::size_t>(n_inertias);
+    return 2 * m * m * sizeof(std::complex<double>) + m * m * sizeof(double) + 8 * m * sizeof(std::complex<double>) + 256;
+  }
 
   /// Coordinates of a balanced state.
   Eigen::VectorXcd project_state(const Eigen::VectorXd& x_scaled) const;

@@ -48,6 +48,7 @@ struct SolverSummary {
   std::size_t segments = 0;
   std::size_t events = 0;
   std::size_t configurations = 0;   ///< spectral decompositions computed (cache misses)
+  std::size_t decomposition_bytes = 0;  ///< memory the workspace's decompositions hold at the end (bytes)
   std::size_t evaluations = 0;      ///< exact state evaluations during event location
   std::size_t root_iterations = 0;  ///< Brent iterations
   std::size_t scan_intervals = 0;

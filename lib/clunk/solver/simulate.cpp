@@ -32,6 +32,8 @@ bool SimulationOptions::IsValid(std::string* error) const {
     return fail("scan_step = " + number_text(scan_step_s) + ". Violated constraint: scan_step >= 0");
   if (max_events == 0) return fail("max_events = 0. Violated constraint: max_events > 0");
   if (max_scan_intervals == 0) return fail("max_scan_intervals = 0. Violated constraint: max_scan_intervals > 0");
+  if (max_decomposition_bytes == 0)
+    return fail("max_decomposition_bytes = 0. Violated constraint: max_decomposition_bytes > 0");
   if (max_events_per_instant < 1)
     return fail("max_events_per_instant = " + std::to_string(max_events_per_instant) +
                 ". Violated constraint: max_events_per_instant >= 1");
@@ -42,13 +44,20 @@ Workspace::Workspace(const Model& model)
     : model_(&model), w0_(velocity_scale(model)), locator_(std::make_unique<EventLocator>()) {}
 Workspace::~Workspace() = default;
 
-std::shared_ptr<const SpectralPropagator> Workspace::propagator(const Configuration& config) {
+std::shared_ptr<const SpectralPropagator> Workspace::propagator(const Configuration& config, std::size_t max_bytes) {
   const std::uint64_t k = model_->key(config);
   auto it = cache_.find(k);
   if (it != cache_.end()) return it->second;
+  const std::size_t need = SpectralPropagator::memory_bytes(model_->n_inertias());
+  if (bytes_ + need > max_bytes)
+    throw NumericalError("decomposition memory cap: " + std::to_string(cache_.size()) + " configurations of a " +
+                         std::to_string(model_->n_inertias()) + "-inertia model hold " + std::to_string(bytes_) +
+                         " bytes, and configuration " + model_->describe(config) + " would need " + std::to_string(need) +
+                         " more than max_decomposition_bytes = " + std::to_string(max_bytes));
   ++decompositions_;
   auto p = std::make_shared<const SpectralPropagator>(*model_, config, w0_);
   cache_.emplace(k, p);
+  bytes_ += need;
   return p;
 }
 
@@ -198,7 +207,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     std::vector<StartClass> start;
     Sample s0;
     for (int k = 0;; ++k) {
-      seg.propagator = workspace->propagator(config);
+      seg.propagator = workspace->propagator(config, opt.max_decomposition_bytes);
       const SpectralPropagator& p = *seg.propagator;
       summary.max_condition = std::max(summary.max_condition, p.condition());
       seg.t_begin_s = t;
@@ -309,6 +318,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   summary.segments = segments.size();
   summary.events = events.size();
   summary.configurations = workspace->decompositions() - decomp0;
+  summary.decomposition_bytes = workspace->decomposition_bytes();
   summary.evaluations = loc.evaluations() - eval0;
   summary.root_iterations = loc.root_iterations() - iter0;
   summary.unresolved_tangencies = loc.unresolved() - unresolved0;

@@ -44,6 +44,12 @@ struct SimulationOptions {
   /// NumericalError that names the fastest mode (a very stiff or very light model, or a very long span),
   /// before it spends the work; the estimate assumes the largest certified scan interval.
   std::size_t max_scan_intervals = 20000000;
+  /// Memory cap (bytes) of the spectral decompositions a workspace keeps (every configuration visited has
+  /// one; a solution keeps those it used). A decomposition that would pass the cap is not computed: the run
+  /// stops with a NumericalError naming the model size and the count, before the memory is spent. It also
+  /// bounds the time spent on decompositions (a large model with many clearances visits many
+  /// configurations). Default 1 GiB.
+  std::size_t max_decomposition_bytes = std::size_t{1} << 30;
 
   /// Ceres-style check; the message names the option, its value and the violated constraint.
   bool IsValid(std::string* error) const;
@@ -57,10 +63,15 @@ class Workspace {
   ~Workspace();
   Workspace(const Workspace&) = delete;
   Workspace& operator=(const Workspace&) = delete;
-  std::shared_ptr<const SpectralPropagator> propagator(const Configuration& config);
+  /// The decomposition of `config`, cached. Throws NumericalError instead of computing one that would take
+  /// the cached decompositions beyond `max_bytes` (SimulationOptions::max_decomposition_bytes).
+  std::shared_ptr<const SpectralPropagator> propagator(const Configuration& config,
+                                                       std::size_t max_bytes = std::size_t{1} << 30);
   EventLocator& locator() { return *locator_; }
   double w0() const { return w0_; }
   std::size_t decompositions() const { return decompositions_; }
+  /// Memory held by the cached decompositions (bytes, SpectralPropagator::memory_bytes).
+  std::size_t decomposition_bytes() const { return bytes_; }
   const Model& model() const { return *model_; }
 
  private:
@@ -69,6 +80,7 @@ class Workspace {
   std::unordered_map<std::uint64_t, std::shared_ptr<const SpectralPropagator>> cache_;
   std::unique_ptr<EventLocator> locator_;
   std::size_t decompositions_ = 0;
+  std::size_t bytes_ = 0;
 };
 
 /// Runs the exact solver. Throws InputError for invalid options or initial state, NumericalError for an
