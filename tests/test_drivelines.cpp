@@ -402,3 +402,40 @@ TEST_CASE("the decompositions' memory is capped: a run that would pass the cap s
   ov.max_decomposition_bytes = 0;
   CHECK_THROWS_AS(simulate(sc, ov), InputError);
 }
+
+TEST_CASE("the open-question studies on geared and curved models") {
+  // Zero crossings of a geared pair's linear reference are those of the pair reflected by hand, with the
+  // same phase: the twist row carries the ratio.
+  const double n = 3.7, J1 = 0.2, J2 = 0.9, k = 3.2e5, c = 0.3, k2 = 2.0e4, c2 = 4.0;
+  const auto scene_of = [](std::shared_ptr<const Model> m) {
+    Scene sc;
+    sc.model = std::move(m);
+    sc.ramp = RampParameters{0, 80.0, -110.0, 0.01, 0.03};
+    sc.excitation = Excitation::ramp(0, 2, 80.0, -110.0, 0.01, 0.03);
+    sc.t_end_s = 0.3;
+    return sc;
+  };
+  const Scene geared = scene_of(std::make_shared<const Model>(
+      std::vector<Inertia>{{"J1", J1}, {"J2", J2}},
+      std::vector<Element>{plain("mesh", 0, 1, k, c, 0.002, n), plain("k2", 1, kGround, k2, c2)}));
+  const Scene reflected = scene_of(std::make_shared<const Model>(
+      std::vector<Inertia>{{"J1", J1}, {"J2", J2 / (n * n)}},
+      std::vector<Element>{plain("mesh", 0, 1, k, c, 0.002), plain("k2", 1, kGround, k2 / (n * n), c2 / (n * n))}));
+  const Solution lg = simulate(linear_reference_scene(geared)), lr = simulate(linear_reference_scene(reflected));
+  const std::vector<ZeroCrossing> zg = zero_crossings(lg, 0, 1, 0.0), zr = zero_crossings(lr, 0, 1, 0.0);
+  REQUIRE(zg.size() >= 2);
+  REQUIRE(zg.size() == zr.size());
+  for (std::size_t i = 0; i < zg.size(); ++i) {
+    CHECK(std::abs(zg[i].t_s - zr[i].t_s) < 1e-12);
+    CHECK(zg[i].phase_deg == doctest::Approx(zr[i].phase_deg).epsilon(1e-9));
+    CHECK(zg[i].amplitude_rad == doctest::Approx(zr[i].amplitude_rad).epsilon(1e-9));
+  }
+  // A curve keeps pieces with the clearances closed: no linear reference, said so; clearance placements
+  // skip it.
+  const Scene dl = driveline_scene();
+  CHECK_THROWS_WITH_AS(linear_reference_scene(dl), doctest::Contains("element.damper.curve: the linear reference needs every other element linear"),
+                       InputError);
+  for (const std::vector<int>& p : clearance_placements(*dl.model, true))
+    for (int e : p) CHECK_FALSE(dl.model->element(e).curve);
+  CHECK(clearance_placements(*dl.model, false).size() == static_cast<std::size_t>(dl.model->n_elements() - 1));
+}

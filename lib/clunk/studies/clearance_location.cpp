@@ -16,11 +16,14 @@ namespace clunk {
 
 std::vector<std::vector<int>> clearance_placements(const Model& model, bool pairs) {
   std::vector<std::vector<int>> out;
-  const int n = model.n_elements();
-  for (int e = 0; e < n; ++e) out.push_back({e});
+  // Every element that can take a clearance: not a curve (its curve is its characteristic).
+  std::vector<int> can;
+  for (int e = 0; e < model.n_elements(); ++e)
+    if (!model.element(e).curve) can.push_back(e);
+  for (int e : can) out.push_back({e});
   if (pairs)
-    for (int a = 0; a < n; ++a)
-      for (int b = a + 1; b < n; ++b) out.push_back({a, b});
+    for (std::size_t a = 0; a < can.size(); ++a)
+      for (std::size_t b = a + 1; b < can.size(); ++b) out.push_back({can[a], can[b]});
   return out;
 }
 

@@ -69,7 +69,7 @@ struct ClearanceLocationResult {
 };
 
 /// Every placement of the model: each element alone (element order), then every pair (i < j) if `pairs`.
-std::vector<std::vector<int>> clearance_placements(const Model& model, bool pairs);
+std::vector<std::vector<int>> clearance_placements(const Model& model, bool pairs);  // curve elements excluded
 /// The scene with clearances only at `elements` (zero_crossing.hpp's with_clearances): delta at the first,
 /// second_delta at the second. InputError for a clearance the model refuses.
 Scene placement_scene(const Scene& scene, const std::vector<int>& elements, double delta_rad, double second_delta_rad);

@@ -27,23 +27,32 @@ Scene with_clearances(const Scene& scene, const std::vector<double>& clearance_r
   if (static_cast<int>(clearance_rad.size()) != m.n_elements())
     throw InputError(scene.source, "element", "one clearance per element expected");
   std::vector<Element> elements = m.elements();
-  for (std::size_t e = 0; e < elements.size(); ++e) elements[e].clearance_rad = clearance_rad[e];
+  for (std::size_t e = 0; e < elements.size(); ++e) {
+    if (elements[e].curve && clearance_rad[e] != 0.0)
+      throw InputError(scene.source, "element." + elements[e].name + ".clearance",
+                       "a curve element has no clearance to place (its curve is its characteristic)");
+    elements[e].clearance_rad = clearance_rad[e];
+  }
   Scene out = scene;
   out.model = std::make_shared<const Model>(m.inertias(), std::move(elements), scene.source);
   return out;
 }
 
 Scene linear_reference_scene(const Scene& scene) {
-  return with_clearances(scene, std::vector<double>(static_cast<std::size_t>(scene.model->n_elements()), 0.0));
+  Scene out = with_clearances(scene, std::vector<double>(static_cast<std::size_t>(scene.model->n_elements()), 0.0));
+  // The phase is that of a mode of one linear system: a curve would still switch pieces.
+  for (int e : out.model->nonlinear_elements())
+    throw InputError(scene.source, "element." + out.model->element(e).name + ".curve",
+                     "the linear reference needs every other element linear, and this curve has " +
+                         std::to_string(out.model->pieces(e).size()) + " pieces; give the element a linear k for the study");
+  return out;
 }
 
 namespace {
 
 Eigen::RowVectorXcd twist_row(const Model& m, const SpectralPropagator& P, int element) {
   Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(P.n_state());
-  const Element& el = m.element(element);
-  g(el.a) += 1.0;
-  if (el.b != kGround) g(el.b) -= 1.0;
+  g.head(m.n_inertias()) = m.twist_row(element);  // with the element's gains (ratios, general twists)
   return P.functional(g);
 }
 
