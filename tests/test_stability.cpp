@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "clunk/simulation.hpp"
 #include "clunk/solution/compare.hpp"
 #include "clunk/solver/bdf.hpp"
 #include "clunk/studies/stability.hpp"
@@ -18,11 +19,7 @@ const StabilityScene& scene(const std::string& name) {
     if (s.name == name) return s;
   throw std::runtime_error("no scene " + name);
 }
-Solution run(const StabilityScene& s) {
-  SimulationOptions o;
-  o.t_end_s = s.t_end_s;
-  return simulate(s.model, s.excitation, s.initial, o);
-}
+Solution run(const StabilityScene& s) { return simulate(s.scene); }
 }  // namespace
 
 TEST_CASE("every stability scene: the exact solution conserves energy to 1e-9") {
@@ -77,13 +74,13 @@ TEST_CASE("stiff and soft contact: a tight BDF with located events finds the sam
     const double t_end = run_case.second;
     CAPTURE(name);
     StabilityScene s = scene(name);
-    s.t_end_s = t_end;
+    s.scene.t_end_s = t_end;
     const Solution ex = run(s);
     BdfOptions b;
     b.rtol = 1e-10;
     b.hmax_s = 1e-5;
     b.events = BdfEvents::located;
-    const BdfSolution bd = simulate_bdf(s.model, s.excitation, s.initial, 0.0, s.t_end_s, b);
+    const BdfSolution bd = simulate_bdf(s.scene.model, s.scene.excitation, s.scene.initial_state(), s.scene.t_begin_s, s.scene.t_end_s, b);
     const EventComparison c = compare_events(ex.events(), bd.events());
     CHECK(c.reference > 5);
     CHECK(c.same_sequence());

@@ -7,7 +7,7 @@
 #include "clunk/util/number_text.hpp"
 #include "clunk/metrics/impacts.hpp"
 #include "clunk/metrics/signals.hpp"
-#include "clunk/solver/simulate.hpp"
+#include "clunk/simulation.hpp"
 
 namespace clunk {
 
@@ -47,16 +47,20 @@ std::vector<ControlledResult> run_controlled_impacts(const Scene& scene, const s
       throw InputError("controlled", "case[" + std::to_string(c + 1) + "]",
                        "the torque of eq 20 overflows (impact velocity " + shortest_number_text(vd) + " rad/s, beta " +
                            shortest_number_text(cs.beta_rad_s) + " rad/s)");
-    InitialState init;
-    init.theta_rad = Eigen::VectorXd::Zero(m.n_inertias());
-    init.omega_rad_s = Eigen::VectorXd::Zero(m.n_inertias());
-    init.theta_rad(i2) = -cs.alpha_rad;
-    init.theta_rad(i1) = (r.Te_N_m - J1 * r.psi_ddot0_rad_s2) / k - cs.alpha_rad;
-    init.omega_rad_s(i1) = init.omega_rad_s(i2) = cs.beta_rad_s;
-    const Excitation ex = Excitation::constant(i1, m.n_inertias(), r.Te_N_m);
-    SimulationOptions so;
-    so.t_end_s = opt.t_end_s;
-    const Solution sol = simulate(scene.model, ex, init, so);
+    // The case as a scene of its own: the model, the constant torque Te on J1, the constructed initial state.
+    Scene run = scene;
+    run.excitation = Excitation::constant(i1, m.n_inertias(), r.Te_N_m);
+    run.ramp.reset();
+    run.excitation_ramps = {std::nullopt};
+    run.static_initial = false;
+    run.theta0_rad = Eigen::VectorXd::Zero(m.n_inertias());
+    run.omega0_rad_s = Eigen::VectorXd::Zero(m.n_inertias());
+    run.theta0_rad(i2) = -cs.alpha_rad;
+    run.theta0_rad(i1) = (r.Te_N_m - J1 * r.psi_ddot0_rad_s2) / k - cs.alpha_rad;
+    run.omega0_rad_s(i1) = run.omega0_rad_s(i2) = cs.beta_rad_s;
+    run.t_begin_s = 0.0;
+    run.t_end_s = opt.t_end_s;
+    const Solution sol = simulate(run);
     ImpactOptions io;
     io.element = opt.element;
     const ImpactAnalysis a = analyse_impacts(sol, io);

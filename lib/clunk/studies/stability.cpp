@@ -4,10 +4,10 @@
 #include <cstdio>
 
 #include "clunk/errors.hpp"
-#include "clunk/scene/scene.hpp"
+#include "clunk/scene/parameters.hpp"
+#include "clunk/simulation.hpp"
 #include "clunk/solution/compare.hpp"
 #include "clunk/solver/bdf.hpp"
-#include "clunk/solver/simulate.hpp"
 
 namespace clunk {
 namespace {
@@ -19,15 +19,36 @@ Eigen::VectorXd vec(std::initializer_list<double> v) {
   return out;
 }
 
+// The paper's scene with k23 scaled, its clearance set and every damper scaled, through the parameter paths
+// (so the static initial state follows, exactly as a scene file with those values).
 StabilityScene paper_variant(const std::string& name, const std::string& what, double k23_factor, double delta,
                              double c_factor, double t_end) {
-  const Scene sc = paper_scene();
-  std::vector<Element> els = sc.model->elements();
-  els[1].k_N_m_per_rad *= k23_factor;
-  els[1].clearance_rad = delta;
-  for (Element& e : els) e.c_N_m_s_per_rad *= c_factor;
-  auto m = std::make_shared<const Model>(sc.model->inertias(), els);
-  return {name, what, m, sc.excitation, static_initial_state(*m, sc.excitation, 0.0), t_end};
+  const Scene paper = paper_scene();
+  std::vector<std::pair<std::string, double>> set{{"element.k23.k", get_parameter(paper, "element.k23.k") * k23_factor},
+                                                  {"element.k23.clearance", delta},
+                                                  {"time.t_end", t_end}};
+  for (const Element& e : paper.model->elements())
+    set.emplace_back("element." + e.name + ".c", e.c_N_m_s_per_rad * c_factor);
+  Scene sc = with_parameters(paper, set);
+  sc.source = "<stability: " + name + ">";
+  sc.name = name;
+  return {name, what, sc};
+}
+
+// A scene built in code: the model, one excitation, a given initial state, 0 <= t <= t_end.
+StabilityScene given_scene(const std::string& name, const std::string& what, std::shared_ptr<const Model> model,
+                           Excitation excitation, Eigen::VectorXd theta0, Eigen::VectorXd omega0, double t_end) {
+  Scene sc;
+  sc.source = "<stability: " + name + ">";
+  sc.name = name;
+  sc.model = std::move(model);
+  sc.excitation = std::move(excitation);
+  sc.static_initial = false;
+  sc.theta0_rad = std::move(theta0);
+  sc.omega0_rad_s = std::move(omega0);
+  sc.t_begin_s = 0.0;
+  sc.t_end_s = t_end;
+  return {name, what, sc};
 }
 
 }  // namespace
@@ -44,43 +65,42 @@ std::vector<StabilityScene> stability_scenes() {
   {
     auto m = std::make_shared<const Model>(std::vector<Inertia>{{"J1", 1.0}},
                                            std::vector<Element>{{"k1", 0, kGround, 1e4, 0.0, 1.0, true}});
-    s.push_back({"grazing", "psi reaches delta/2 tangentially (touch at t = 1 s)", m, Excitation::constant(0, 1, -1.0),
-                 InitialState{vec({0.0}), vec({1.0}), std::nullopt}, 2.0});
-    s.push_back({"near-grazing", "peak 2e-9 rad short of delta/2: no impact", m, Excitation::constant(0, 1, -1.0),
-                 InitialState{vec({0.0}), vec({std::sqrt(1.0 - 4e-9)}), std::nullopt}, 2.0});
-    s.push_back({"shallow-impact", "peak 2e-9 rad beyond delta/2: one brief contact", m, Excitation::constant(0, 1, -1.0),
-                 InitialState{vec({0.0}), vec({std::sqrt(1.0 + 4e-9)}), std::nullopt}, 2.0});
+    s.push_back(given_scene("grazing", "psi reaches delta/2 tangentially (touch at t = 1 s)", m, Excitation::constant(0, 1, -1.0),
+                            vec({0.0}), vec({1.0}), 2.0));
+    s.push_back(given_scene("near-grazing", "peak 2e-9 rad short of delta/2: no impact", m, Excitation::constant(0, 1, -1.0),
+                            vec({0.0}), vec({std::sqrt(1.0 - 4e-9)}), 2.0));
+    s.push_back(given_scene("shallow-impact", "peak 2e-9 rad beyond delta/2: one brief contact", m,
+                            Excitation::constant(0, 1, -1.0), vec({0.0}), vec({std::sqrt(1.0 + 4e-9)}), 2.0));
   }
   {
     auto m = std::make_shared<const Model>(
         std::vector<Inertia>{{"J1", 0.2}, {"J2", 0.05}, {"J3", 0.008}},
         std::vector<Element>{{"k12", 0, 1, 7180.0, 0.15, 0.0}, {"k23", 1, 2, 3.23e5, 0.1, 1.0, false}, {"k3", 2, kGround, 1e4, 1.0, 0.0}});
-    s.push_back({"free-free", "J1-J2 accelerating freely in a wide gap under a ramp", m,
-                 Excitation({TorqueChannel{0, {{0.0, 2.0}, {0.2, 8.0}}}}, 3), InitialState{vec({0, 0, 0}), vec({0, 0, 0}), std::nullopt}, 0.2});
+    s.push_back(given_scene("free-free", "J1-J2 accelerating freely in a wide gap under a ramp", m,
+                            Excitation({TorqueChannel{0, {{0.0, 2.0}, {0.2, 8.0}}}}, 3), vec({0, 0, 0}), vec({0, 0, 0}), 0.2));
   }
   {
     auto m = std::make_shared<const Model>(std::vector<Inertia>{{"J1", 0.01}},
                                            std::vector<Element>{{"k1", 0, kGround, 4e4, 0.0, 1e-3, true}});
-    s.push_back({"corner-crossing", "a torque step exactly at the crossing time", m,
-                 Excitation({TorqueChannel{0, {{1e-3, 0.0}, {1e-3, 3.0}}}}, 1), InitialState{vec({0.0}), vec({0.5}), std::nullopt}, 0.02});
+    s.push_back(given_scene("corner-crossing", "a torque step exactly at the crossing time", m,
+                            Excitation({TorqueChannel{0, {{1e-3, 0.0}, {1e-3, 3.0}}}}, 1), vec({0.0}), vec({0.5}), 0.02));
   }
   {
     auto m = std::make_shared<const Model>(std::vector<Inertia>{{"a", 0.01}, {"b", 0.01}},
                                            std::vector<Element>{{"ka", 0, kGround, 4e4, 0.0, 2e-3}, {"kb", 1, kGround, 4e4, 0.0, 2e-3}});
-    s.push_back({"simultaneous", "two clearances switching at the same instant", m, Excitation({}, 2),
-                 InitialState{vec({0, 0}), vec({0.7, 0.7}), std::nullopt}, 0.02});
+    s.push_back(given_scene("simultaneous", "two clearances switching at the same instant", m, Excitation({}, 2), vec({0, 0}),
+                            vec({0.7, 0.7}), 0.02));
   }
   return s;
 }
 
 std::vector<StabilityOutcome> run_stability_matrix(std::size_t max_bdf_steps) {
   std::vector<StabilityOutcome> out;
-  for (const StabilityScene& sc : stability_scenes()) {
-    SimulationOptions o;
-    o.t_end_s = sc.t_end_s;
-    const Solution ex = simulate(sc.model, sc.excitation, sc.initial, o);
+  for (const StabilityScene& st : stability_scenes()) {
+    const Scene& sc = st.scene;
+    const Solution ex = simulate(sc);
     StabilityOutcome e;
-    e.scene = sc.name;
+    e.scene = st.name;
     e.method = "exact";
     e.events = ex.events().size();
     e.wall_time_s = ex.summary().wall_time_s;
@@ -91,20 +111,20 @@ std::vector<StabilityOutcome> run_stability_matrix(std::size_t max_bdf_steps) {
     out.push_back(e);
     for (BdfEvents mode : {BdfEvents::step_over, BdfEvents::located}) {
       StabilityOutcome r;
-      r.scene = sc.name;
+      r.scene = st.name;
       r.method = mode == BdfEvents::step_over ? "bdf step-over" : "bdf located";
       BdfOptions bo;
       bo.events = mode;
       bo.max_steps = max_bdf_steps;
       try {
-        const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial, 0.0, sc.t_end_s, bo);
-        const EventComparison c = compare_events(ex.events(), bd.events());
+        const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, bo);
+        const TrajectoryComparison tc = compare_trajectories(ex, bd, 1e4);
+        const EventComparison& c = tc.events;
         r.events = c.other;
         r.missing = c.missing;
         r.spurious = c.spurious;
         r.worst_event_error_s = c.max_time_error_s;
-        for (double t = 0.0; t <= sc.t_end_s; t += 1e-4)
-          r.max_theta_error_rad = std::max(r.max_theta_error_rad, (ex.state(t).theta_rad - bd.state(t).theta_rad).cwiseAbs().maxCoeff());
+        r.max_theta_error_rad = tc.max_theta_error_rad;
         r.wall_time_s = bd.summary().wall_time_s;
         char buf[160];
         if (c.missing || c.spurious) std::snprintf(buf, sizeof buf, "%zu missed, %zu spurious impacts", c.missing, c.spurious);

@@ -8,18 +8,15 @@
 #include <string>
 #include <vector>
 
-#include "clunk/model/excitation.hpp"
-#include "clunk/model/initial_state.hpp"
-#include "clunk/model/model.hpp"
+#include "clunk/scene/scene.hpp"
 
 namespace clunk {
 
+/// One case of the matrix: a scene (run by the scene-level simulate, clunk/simulation.hpp) with a short
+/// name and what makes it hard.
 struct StabilityScene {
   std::string name, what;
-  std::shared_ptr<const Model> model;
-  Excitation excitation;
-  InitialState initial;
-  double t_end_s = 0.5;
+  Scene scene;
 };
 
 /// The scenes of the matrix (issue "cross-check", section "Stability where methods fail").
@@ -31,7 +28,7 @@ struct StabilityOutcome {
   std::string failure;
   std::size_t events = 0, missing = 0, spurious = 0;
   double worst_event_error_s = 0.0;
-  double max_theta_error_rad = 0.0;  ///< against the exact solution on a 10 kHz grid
+  double max_theta_error_rad = 0.0;  ///< against the exact solution on a 10 kHz grid (compare_trajectories)
   double energy_residual_rel = 0.0;  ///< exact solver only: energy balance residual / dissipated
   double wall_time_s = 0.0;
   std::string verdict;          ///< one line: "ok", or how it fails
