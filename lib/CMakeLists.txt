@@ -6,7 +6,29 @@ configure_file(clunk/scene/paper_scene.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/paper_
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/doc/scenes/paper.toml
              ${PROJECT_SOURCE_DIR}/doc/scenes/two-clearances.toml)
 
+# The git commit of the source tree, for the provenance of every output (clunk/version.hpp). Configure-time,
+# and the build re-configures when HEAD moves (its reflog changes on every commit and checkout).
+set(CLUNK_GIT_COMMIT "unknown (not a git checkout)")
+find_package(Git QUIET)
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --abbrev=40
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE _describe RESULT_VARIABLE _describe_rc
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --absolute-git-dir
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} OUTPUT_VARIABLE _git_dir RESULT_VARIABLE _git_dir_rc
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(_describe_rc EQUAL 0 AND NOT _describe STREQUAL "")
+    set(CLUNK_GIT_COMMIT "${_describe}")
+  endif()
+  if(_git_dir_rc EQUAL 0 AND EXISTS "${_git_dir}/logs/HEAD")
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_git_dir}/HEAD" "${_git_dir}/logs/HEAD")
+  endif()
+endif()
+configure_file(clunk/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+
 add_library(clunk
+  ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
+  clunk/util/sha256.cpp
   clunk/util/brent.cpp
   clunk/model/model.cpp
   clunk/model/excitation.cpp
@@ -15,6 +37,7 @@ add_library(clunk
   clunk/model/initial_state.cpp
   clunk/scene/scene.cpp
   clunk/scene/parameters.cpp
+  clunk/scene/scene_writer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/paper_scene.cpp
   clunk/model/spectral_propagator.cpp
   clunk/solver/event_locator.cpp

@@ -18,6 +18,7 @@ add_executable(clunk_tests
   test_studies.cpp
   test_robustness.cpp
   test_api.cpp
+  test_provenance.cpp
 )
 target_link_libraries(clunk_tests PRIVATE clunk::clunk GSL::gsl doctest::doctest)  # GSL: the tests of the private event locator
 clunk_warnings(clunk_tests)
@@ -25,6 +26,7 @@ target_compile_definitions(clunk_tests PRIVATE CLUNK_SOURCE_DIR="${PROJECT_SOURC
 doctest_discover_tests(clunk_tests)
 
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_outputs_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_test.sh $<TARGET_FILE:clunk_cli>)
 
 # The installed package and an outside consumer (examples/) built against it. Release builds only: a

@@ -12,8 +12,9 @@ check simulate-json 0 "" -- "$clunk" simulate --json
 grep -q '"element": "k23"' "$tmp/out" || { echo "FAIL simulate-json: no k23 event"; fail=1; }
 check shipped-scene 0 "" -- "$clunk" simulate --scene "$src/doc/scenes/paper.toml" --json
 check csv 0 "" -- "$clunk" simulate --t-end 0.1 --csv "$tmp/a.csv" --rate 1000
-[ "$(wc -l <"$tmp/a.csv")" -eq 102 ] || { echo "FAIL csv: expected header + 101 rows"; fail=1; }
-head -1 "$tmp/a.csv" | grep -q '^t_s,theta_J1_rad,' || { echo "FAIL csv: header"; fail=1; }
+[ "$(grep -vc '^#' "$tmp/a.csv")" -eq 102 ] || { echo "FAIL csv: expected header + 101 rows after the provenance lines"; fail=1; }
+grep -v '^#' "$tmp/a.csv" | head -1 | grep -q '^t_s,theta_J1_rad,' || { echo "FAIL csv: header"; fail=1; }
+head -1 "$tmp/a.csv" | grep -q '^# clunk_version: ' || { echo "FAIL csv: no provenance lines"; fail=1; }
 check csv-no-overwrite 2 "exists already" -- "$clunk" simulate --t-end 0.1 --csv "$tmp/a.csv"
 check csv-force 0 "" -- "$clunk" simulate --t-end 0.1 --csv "$tmp/a.csv" --force
 
@@ -53,7 +54,8 @@ grep -q '"rhs_evaluations"' "$tmp/out" || { echo "FAIL bdf: no statistics"; fail
 # --set PATH=VALUE on every command that takes a scene; the changed scene is the one a file with that value gives.
 sed 's/^clearance = 0.001$/clearance = 0.002/' "$src/doc/scenes/paper.toml" >"$tmp/wide.toml"
 grep -q '^clearance = 0.002$' "$tmp/wide.toml" || { echo "FAIL set: sed did not change the clearance"; fail=1; }
-nowall() { grep -v -e '"wall_time_s"' -e '"scene"' "$1"; }
+# The JSON without wall times, the scene's source and the provenance (whose command line and source differ).
+nowall() { python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); j.pop("provenance"); j.pop("scene"); j["summary"].pop("wall_time_s"); print(json.dumps(j, indent=1))' "$1"; }
 check set-json 0 "" -- "$clunk" simulate --set element.k23.clearance=0.002 --json
 cp "$tmp/out" "$tmp/set.json"
 check set-file-json 0 "" -- "$clunk" simulate --scene "$tmp/wide.toml" --json
@@ -174,7 +176,7 @@ check two-modes 0 "" -- "$clunk" modes --scene "$two" --open k23 --open k45 --js
 # Sample times (issue 8 item 7): an interval of one ulp gives one row, never an empty list or a crash.
 sed 's/^t_end = 0.5$/t_begin = -1.0000000000000002\nt_end = -1.0/' "$src/doc/scenes/paper.toml" >"$tmp/ulp.toml"
 check csv-one-ulp 0 "" -- "$clunk" simulate --scene "$tmp/ulp.toml" --csv "$tmp/ulp.csv"
-[ "$(wc -l <"$tmp/ulp.csv")" -eq 2 ] || { echo "FAIL csv-one-ulp: expected header + 1 row"; fail=1; }
+[ "$(grep -vc '^#' "$tmp/ulp.csv")" -eq 2 ] || { echo "FAIL csv-one-ulp: expected header + 1 row"; fail=1; }
 # The scene refuses |t| > 1e6 s; within it, a sample interval below ulp(t) (1.16e-10 s at 1e6 s) is refused.
 sed 's/^t_end = 0.5$/t_begin = 999999.99999\nt_end = 1000000.0/' "$src/doc/scenes/paper.toml" >"$tmp/late.toml"
 check csv-below-resolution 2 "--rate: rate: 1/rate = 9.9999999999999994e-12 s is below the resolution of time at t = 999999.99999000004 s" -- \

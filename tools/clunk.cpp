@@ -1,11 +1,14 @@
 // clunk: exact simulation of torsional systems with clearances, and the impulsive-source metrics.
-// Exit codes: 0 success, 2 bad input (scene, option, file), 3 numerical or output (I/O) trouble, 1 anything else.
+// Exit codes: 0 success, 2 bad input (scene, option, file), 3 numerical or output (I/O) trouble (nothing
+// written), 4 data written but some figures failed (doc/outputs.md), 1 anything else.
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <vector>
 
 #include "clunk/errors.hpp"
 #include "commands.hpp"
+#include "output_dir.hpp"
+#include "provenance.hpp"
 #include "safe_file.hpp"
 
 int main(int argc, char** argv) {
@@ -17,6 +20,7 @@ int main(int argc, char** argv) {
                                            clunk::cli::register_stability(app),
                                            clunk::cli::register_controlled(app), clunk::cli::register_phase(app),
                                            clunk::cli::register_signal(app), clunk::cli::register_paper(app), clunk::cli::register_sweep(app)};
+  clunk::cli::set_command_line(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -33,6 +37,9 @@ int main(int argc, char** argv) {
   } catch (const clunk::NumericalError& e) {
     std::cerr << "clunk: " << e.what() << '\n';
     return 3;
+  } catch (const clunk::cli::FigureError& e) {  // the data were written, some figures were not
+    std::cerr << "clunk: " << e.what() << '\n';
+    return 4;
   } catch (const clunk::cli::OutputError& e) {  // writing a result failed
     std::cerr << "clunk: " << e.what() << '\n';
     return 3;

@@ -17,6 +17,7 @@
 #include "cli_checks.hpp"
 #include "common_options.hpp"
 #include "output.hpp"
+#include "provenance.hpp"
 
 namespace clunk::cli {
 
@@ -69,6 +70,7 @@ int run_modes(const ModesArgs& a) {
   const ModalAnalysis modes = analyse_modes(m, config);
   if (a.json) {
     nlohmann::json j = modes_json(m, config, modes);
+    j["provenance"] = provenance_json(sc, {{"analysis", "modal"}, {"configuration", m.describe(config)}});
     j["scene"] = sc.source;
     std::cout << j.dump(2) << '\n';
     return 0;
@@ -182,7 +184,9 @@ int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOverride
   const EventComparison& c = cmp.events;
   const double dtheta = cmp.max_theta_error_rad, domega = cmp.max_omega_error_rad_s;
   if (a.json) {
-    nlohmann::json j{{"scene", sc.source},
+    nlohmann::json j{{"provenance", provenance_json(sc, {{"exact", solver_settings_json(simulation_options(sc, ov))},
+                                                         {"bdf", bdf_settings_json(bdf_options(a))}})},
+                     {"scene", sc.source},
                      {"exact", summary_json(ex.summary())},
                      {"bdf", bdf_stats_json(bd)},
                      {"events", {{"exact", c.reference}, {"bdf", c.other}, {"matched", c.matched}, {"missing", c.missing},
@@ -224,11 +228,12 @@ int run_simulate(const SimulateArgs& a) {
     check_bdf_span(sc, bdf_options(a));
     const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, bdf_options(a));
     const Model& m = *sc.model;
+    const nlohmann::json prov = provenance_json(sc, bdf_settings_json(bdf_options(a)));
     if (!a.csv.empty())
       write_states_csv(a.csv, a.force, m, sc.t_begin_s, sc.t_end_s, a.rate, [&](double t) { return bd.state(t); },
                        [&](double, const State& s) { return m.configuration_for(s.theta_rad); },
-                       [&](double t) { return sc.excitation.torque(t); });
-    nlohmann::json j{{"scene", sc.source}, {"events", events_json(m, bd.events())}, {"summary", bdf_stats_json(bd)}};
+                       [&](double t) { return sc.excitation.torque(t); }, provenance_comment_lines(prov));
+    nlohmann::json j{{"provenance", prov}, {"scene", sc.source}, {"events", events_json(m, bd.events())}, {"summary", bdf_stats_json(bd)}};
     if (a.json) {
       std::cout << j.dump(2) << '\n';
     } else {
@@ -242,9 +247,11 @@ int run_simulate(const SimulateArgs& a) {
     return 0;
   }
   const Solution sol = simulate(sc, ov);
-  if (!a.csv.empty()) write_solution_csv(a.csv, a.force, sol, a.rate);
+  const nlohmann::json prov = provenance_json(sc, solver_settings_json(simulation_options(sc, ov)));
+  if (!a.csv.empty()) write_solution_csv(a.csv, a.force, sol, a.rate, provenance_comment_lines(prov));
   if (a.json) {
     nlohmann::json j;
+    j["provenance"] = prov;
     j["scene"] = sc.source;
     j["t_begin"] = sc.t_begin_s;
     j["t_end"] = sc.t_end_s;
@@ -296,7 +303,9 @@ int run_converge(const ConvergeArgs& a) {
     return nlohmann::json{{"name", st.name}, {"rows", rows}};
   };
   if (a.json) {
-    nlohmann::json j{{"Tm", r.Tm_N_m}, {"dTm", r.dTm_N_m}, {"exact_peak", r.exact_peak_rad_s2},
+    nlohmann::json j{{"provenance", provenance_json(sc, {{"exact", solver_settings_json(simulation_options(sc))},
+                                                         {"bdf", "the rows' rtol, atol and hmax (step-over events)"}})},
+                     {"Tm", r.Tm_N_m}, {"dTm", r.dTm_N_m}, {"exact_peak", r.exact_peak_rad_s2},
                      {"exact_peak_time", r.exact_peak_time_s}, {"exact_t_d", r.exact_t_d_s},
                      {"study1", rows_json(r.study1, kPaperTable1)}, {"study2", rows_json(r.study2, kPaperTable2)}};
     std::cout << j.dump(2) << '\n';
@@ -327,13 +336,23 @@ int run_converge(const ConvergeArgs& a) {
 int run_stability(bool json) {
   const std::vector<StabilityOutcome> rows = run_stability_matrix();
   if (json) {
+    BdfOptions paper_setting;  // as run_stability_matrix runs it, in both event modes
+    paper_setting.max_steps = 2'000'000;
+    nlohmann::json bdf = bdf_settings_json(paper_setting);
+    bdf["events"] = "step-over and located";
+    nlohmann::json prov = provenance_json({{"exact", "each scene's own span, default options"}, {"bdf", bdf}});
+    prov["scenes"] = nlohmann::json::array();
+    for (const StabilityScene& s : stability_scenes()) {
+      const nlohmann::json one = provenance_json(s.scene, nullptr);
+      prov["scenes"].push_back({{"name", s.name}, {"scene_sha256", one["scene_sha256"]}, {"scene_toml", one["scene_toml"]}});
+    }
     nlohmann::json j = nlohmann::json::array();
     for (const StabilityOutcome& r : rows)
       j.push_back({{"scene", r.scene}, {"method", r.method}, {"failed", r.failed}, {"events", r.events},
                    {"missing", r.missing}, {"spurious", r.spurious}, {"worst_event_error_s", r.worst_event_error_s},
                    {"max_theta_error_rad", r.max_theta_error_rad}, {"energy_residual_rel", r.energy_residual_rel},
                    {"wall_time_s", r.wall_time_s}, {"verdict", r.verdict}});
-    std::cout << j.dump(2) << '\n';
+    std::cout << nlohmann::json{{"provenance", prov}, {"rows", j}}.dump(2) << '\n';
     return 0;
   }
   std::printf("| scene | method | events | missed | spurious | worst event error (s) | max theta error (rad) | time (ms) | outcome |\n");

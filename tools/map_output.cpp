@@ -8,6 +8,7 @@
 
 #include "clunk/util/number_text.hpp"
 #include "output.hpp"
+#include "provenance.hpp"
 
 namespace clunk::cli {
 namespace {
@@ -23,8 +24,15 @@ nlohmann::json metrics_json(const ImpactMetrics& m) {
 
 }  // namespace
 
+nlohmann::json map_provenance(const Scene& sc, const MapOptions& o) {
+  nlohmann::json solver = solver_settings_json(o.simulation);
+  solver["threads"] = o.threads;
+  return provenance_json(sc, solver);
+}
+
 nlohmann::json map_json(const Scene& sc, const MapResult& r, const MapOptions& o) {
   nlohmann::json j;
+  j["provenance"] = map_provenance(sc, o);
   j["scene"] = sc.source;
   j["element"] = sc.model->element(o.impacts.element).name;
   j["body"] = sc.model->inertias()[static_cast<std::size_t>(o.metrics.body)].name;
@@ -173,6 +181,7 @@ void add_figures(OutputDir& out, const MapResult& r, const std::string& p, bool 
 }  // namespace
 
 void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots) {
+  out.set_provenance(provenance_comment_lines(map_provenance(sc, o)));
   out.add("map.json", map_json(sc, r, o).dump(1) + "\n");
   std::ostringstream q1, cases, dev;
   q1 << "j,k,Tm_N_m,dTm_N_m,Q1,primaries,secondaries,single_sided\n";

@@ -10,6 +10,8 @@
 namespace clunk::cli {
 
 /// The whole result as JSON (clunk map --json, map.json).
+/// The map's provenance block (the scene, the simulation options, the thread count).
+nlohmann::json map_provenance(const Scene& sc, const MapOptions& o);
 nlohmann::json map_json(const Scene& sc, const MapResult& r, const MapOptions& o);
 /// The text report: Q1 over the grid, Table 4 and the deviations.
 std::string map_text(const Scene& sc, const MapResult& r, const MapOptions& o);

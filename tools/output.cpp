@@ -90,16 +90,16 @@ std::vector<double> sample_times(double t0, double t1, double rate) {
   return times;
 }
 
-void write_solution_csv(const std::string& path, bool force, const Solution& sol, double rate) {
+void write_solution_csv(const std::string& path, bool force, const Solution& sol, double rate, const std::string& comment_lines) {
   write_states_csv(
       path, force, sol.model(), sol.t_begin(), sol.t_end(), rate, [&](double t) { return sol.state(t); },
-      [&](double t, const State&) { return sol.configuration(t); }, [&](double t) { return sol.torque(t); });
+      [&](double t, const State&) { return sol.configuration(t); }, [&](double t) { return sol.torque(t); }, comment_lines);
 }
 
 void write_states_csv(const std::string& path, bool force, const Model& m, double t0, double t1, double rate,
                       const std::function<State(double)>& state,
                       const std::function<Configuration(double, const State&)>& config,
-                      const std::function<Eigen::VectorXd(double)>& torque) {
+                      const std::function<Eigen::VectorXd(double)>& torque, const std::string& comment_lines) {
   const std::vector<double> times = sample_times(t0, t1, rate);
   AtomicFile file(path, force);
   std::ostringstream out;  // rows are formatted here and handed to the file in chunks of about 64 KiB
@@ -109,7 +109,7 @@ void write_states_csv(const std::string& path, bool force, const Model& m, doubl
     file.write(out.str());
     out.str("");
   };
-  out << "t_s";
+  out << comment_lines << "t_s";
   for (const Inertia& in : m.inertias()) out << ",theta_" << in.name << "_rad";
   for (const Inertia& in : m.inertias()) out << ",omega_" << in.name << "_rad_s";
   for (const Inertia& in : m.inertias()) out << ",alpha_" << in.name << "_rad_s2";

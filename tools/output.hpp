@@ -29,11 +29,13 @@ inline constexpr double kMaxSamples = 1e7;
 /// units. Rows are streamed to a temporary beside `path` that is renamed into place only when every write
 /// and the close succeeded (AtomicFile); throws InputError for a bad target or rate, OutputError for I/O
 /// trouble, and leaves no file then.
-void write_solution_csv(const std::string& path, bool force, const Solution& sol, double rate_Hz);
+/// `comment_lines` (provenance_comment_lines) are written first.
+void write_solution_csv(const std::string& path, bool force, const Solution& sol, double rate_Hz,
+                        const std::string& comment_lines = "");
 /// The same columns from any state function (used for the BDF's interpolated output).
 void write_states_csv(const std::string& path, bool force, const Model& m, double t0_s, double t1_s, double rate_Hz,
                       const std::function<State(double)>& state,
                       const std::function<Configuration(double, const State&)>& config,
-                      const std::function<Eigen::VectorXd(double)>& torque);
+                      const std::function<Eigen::VectorXd(double)>& torque, const std::string& comment_lines = "");
 
 }  // namespace clunk::cli

@@ -124,31 +124,63 @@ void OutputDir::stage(const std::string& name) {
 
 void OutputDir::add(const std::string& name, const std::string& content) {
   stage(name);
-  write_new_file(staging_ + "/" + name, content, path_ + "/" + name);
+  const auto ends_with = [&](std::string_view tail) { return name.size() >= tail.size() && name.compare(name.size() - tail.size(), tail.size(), tail) == 0; };
+  const bool table = ends_with(".csv") || ends_with(".dat");
+  write_new_file(staging_ + "/" + name, table ? provenance_ + content : content, path_ + "/" + name);
   files_.push_back(name);
 }
 
 void OutputDir::gnuplot(const std::string& script, const std::vector<std::string>& outputs) {
+  // Known before any work is spent: bad input (exit 2, nothing written), not a failed figure.
+  if (!have_gnuplot()) throw InputError("--out", "gnuplot", "gnuplot is not installed (not found on PATH; install gnuplot-nox)");
   for (const std::string& o : outputs) stage(o);
+  figures_.push_back({script, outputs});
+}
+
+std::string OutputDir::render(const Figure& f) {
   const std::optional<std::string> program = find_program("gnuplot");
-  if (!program) throw InputError("--out", "gnuplot", "gnuplot is not installed (not found on PATH; install gnuplot-nox)");
-  const std::string log = script + ".log";
+  if (!program) return "gnuplot is not installed (not found on PATH; install gnuplot-nox)";
+  const std::string log = f.script + ".log";
   file_cleanups_.emplace_back(staging_ + "/" + log, false);
-  const int status = run_in(staging_, *program, {"./" + script}, staging_ + "/" + log);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw InputError(path_ + "/" + script, "gnuplot", "rendering failed: " + last_line(staging_ + "/" + log));
-  for (const std::string& o : outputs) {
-    if (!is_regular(staging_ + "/" + o)) throw InputError(path_ + "/" + o, "gnuplot", "did not write the file");
-    files_.push_back(o);
+  const int status = run_in(staging_, *program, {"./" + f.script}, staging_ + "/" + log);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    const std::string why = last_line(staging_ + "/" + log);
+    return "rendering " + f.script + " failed: " + (why.empty() ? "no message" : why);
   }
+  for (const std::string& o : f.outputs)
+    if (!is_regular(staging_ + "/" + o)) return "rendering " + f.script + " did not write the file";
+  return "";
 }
 
 void OutputDir::commit() {
+  std::vector<std::string> failed, failed_targets;
+  for (const Figure& f : figures_) {
+    const std::string why = render(f);
+    for (const std::string& o : f.outputs) {
+      if (why.empty()) files_.push_back(o);
+      else failed.push_back(path_ + "/" + o + ": gnuplot: " + why), failed_targets.push_back(o);
+    }
+  }
+  figures_.clear();
   for (const std::string& f : files_) check_output_target(path_ + "/" + f, force_);  // all before any is moved
+  for (const std::string& f : failed_targets) check_output_target(path_ + "/" + f, force_);
   for (const std::string& f : files_)
     if (::rename((staging_ + "/" + f).c_str(), (path_ + "/" + f).c_str()) != 0)
       throw OutputError(path_ + "/" + f, std::string("cannot be moved into place: ") + std::strerror(errno));
   files_.clear();
+  // A figure that failed leaves no file of an earlier run beside the new data (only a regular file, which
+  // check_output_target allowed to be replaced).
+  for (const std::string& f : failed_targets)
+    if (::unlink((path_ + "/" + f).c_str()) != 0 && errno != ENOENT)
+      throw OutputError(path_ + "/" + f, std::string("an earlier figure cannot be removed: ") + std::strerror(errno));
+  if (!failed.empty()) {
+    std::string what = std::to_string(failed.size()) + " figure(s) failed, the data were written: ";
+    for (std::size_t i = 0; i < failed.size(); ++i) {
+      if (i) what += "; ";
+      what += failed[i];
+    }
+    throw FigureError(what);
+  }
 }
 
 }  // namespace clunk::cli

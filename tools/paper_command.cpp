@@ -18,6 +18,7 @@
 #include "common_options.hpp"
 #include "map_output.hpp"
 #include "output_dir.hpp"
+#include "provenance.hpp"
 #include "studies_output.hpp"
 
 namespace clunk::cli {
@@ -42,6 +43,8 @@ class Progress {
  private:
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
 };
+
+nlohmann::json scene_provenance(const Scene& sc) { return provenance_json(sc, solver_settings_json(simulation_options(sc))); }
 
 std::string fmt(const char* f, double v) {
   char b[64];
@@ -118,6 +121,7 @@ void map_section(std::ostream& rep, OutputDir& out, const Scene& sc, int threads
   mo.threads = threads;
   const MapResult map = run_map(sc, paper_map_grid(), mo);
   add_map_outputs(out, sc, map, mo, true);
+  out.set_provenance(provenance_comment_lines(scene_provenance(sc)));  // add_map_outputs set the map's
   MapOptions mo1 = mo;
   mo1.impacts.min_depth_fraction = 0.01;
   const MapResult map1 = run_map(sc, paper_map_grid(), mo1);
@@ -130,9 +134,10 @@ void map_section(std::ostream& rep, OutputDir& out, const Scene& sc, int threads
       << "![d](fig10_d.png) ![e](fig10_e.png)\n\n(also fig9_g, fig9_h, fig10_g, fig10_h; data in map.json, metrics.csv)\n\n";
 }
 
-void two_clearances_section(std::ostream& rep, OutputDir& out) {
+void two_clearances_section(std::ostream& rep, OutputDir& out, const Scene& paper) {
   const Scene two = two_clearances_scene();
   const Solution s2 = simulate(two);
+  out.set_provenance(provenance_comment_lines(scene_provenance(two)));  // fig12.csv is this scene's
   add_time_plot(out, "fig12", "Fig. 12: two clearances, Tm = 120 N m, dTm = -1.4 Tm", [&](double t) { return s2.state(t); }, 0.06, 0.2,
                 20000,
                 {{"psi45 (rad)", {"psi45"}, [&](const State& s, double) { return std::vector<double>{two.model->twist(3, s.theta_rad)}; }},
@@ -152,6 +157,7 @@ void two_clearances_section(std::ostream& rep, OutputDir& out) {
         last_t = std::max(last_t, im.t_s);
       }
   }
+  out.set_provenance(provenance_comment_lines(scene_provenance(paper)));
   ImpactOptions io23;
   const ImpactAnalysis a23 = analyse_impacts(s2, io23);
   const double td = a23.impacts.front().t_s;
@@ -178,12 +184,17 @@ void controlled_section(std::ostream& rep, OutputDir& out, const Scene& sc) {
          "psi_hat - delta/2.\n\n" << controlled_table(ctl, 0.0005) << "\n![Fig. 15](fig15.png)\n\n![Fig. 16](fig16.png)\n";
 }
 
+// The report's provenance: the embedded scene as run (Section 5.3's scene, used for Fig. 12, is embedded in
+// clunk too; fig12.csv carries its own provenance lines).
+std::string provenance_section(const Scene& sc) { return provenance_markdown(scene_provenance(sc)); }
+
 }  // namespace
 
 int run_paper(const PaperArgs& a) {
   Progress progress;
   const Scene sc = open_scene(SceneArgs{"", a.set});
   OutputDir out(a.out, a.force);
+  out.set_provenance(provenance_comment_lines(scene_provenance(sc)));
   std::ostringstream rep;
   rep << "# clunk: the paper reproduced\n\nCrowther & Singh, *Quantification of clearance-induced impulsive sources in a "
          "torsional system*, recomputed with clunk's exact solver on the embedded scene (`clunk paper`). Paper values are "
@@ -202,7 +213,7 @@ int run_paper(const PaperArgs& a) {
   map_section(rep, out, sc, a.threads);
 
   progress.step("two clearances (Section 5.3, Fig. 12)");
-  two_clearances_section(rep, out);
+  two_clearances_section(rep, out, sc);
 
   progress.step("phase plane (Fig. 13)");
   phase_section(rep, out, s35);
@@ -210,6 +221,7 @@ int run_paper(const PaperArgs& a) {
   progress.step("controlled impacts (Table 5, Figs. 15-16)");
   controlled_section(rep, out, sc);
 
+  rep << "\n" << provenance_section(sc);
   out.add("report.md", rep.str());
   progress.step("writing " + a.out + "/report.md and figures");
   out.commit();

@@ -4,6 +4,9 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "clunk/util/read_file.hpp"
+#include "clunk/util/sha256.hpp"
+#include "provenance.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/metrics/sampled_signal.hpp"
 #include "cli_checks.hpp"
@@ -42,7 +45,10 @@ int run_signal(const SignalArgs& a) {
     nlohmann::json j = nlohmann::json::array();
     for (const SampledMetrics& m : rows)
       j.push_back({{"t", m.t_p_s}, {"Q7", m.Q7}, {"Q7star", m.Q7star}, {"peak_to_peak", m.peak_to_peak}, {"rise", m.rise}, {"samples", m.samples}});
-    std::cout << nlohmann::json{{"file", a.file}, {"column", a.column}, {"tw1", a.tw1}, {"tw2", a.tw2}, {"impacts", j}}.dump(2) << '\n';
+    nlohmann::json prov = provenance_json({{"analysis", "sampled signal (trapezoidal windowed mean square)"}});
+    prov["input_file"] = a.file;
+    if (const auto text = read_whole_file(a.file)) prov["input_sha256"] = sha256_hex(*text);
+    std::cout << nlohmann::json{{"provenance", prov}, {"file", a.file}, {"column", a.column}, {"tw1", a.tw1}, {"tw2", a.tw2}, {"impacts", j}}.dump(2) << '\n';
     return 0;
   }
   std::printf("clunk signal: %s, column %s, %zu samples, window tw1 = %g s, tw2 = %g s\n", a.file.c_str(), a.column.c_str(),

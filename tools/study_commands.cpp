@@ -16,6 +16,7 @@
 #include "common_options.hpp"
 #include "output.hpp"
 #include "output_dir.hpp"
+#include "provenance.hpp"
 #include "studies_output.hpp"
 
 namespace clunk::cli {
@@ -60,13 +61,20 @@ int run_controlled(const ControlledArgs& a) {
   const auto cases = a.cases.empty() ? table5_cases() : parse_cases(a.cases);
   const auto rows = run_controlled_impacts(sc, cases, o);
   const double half = 0.5 * sc.model->element(o.element).clearance_rad;
+  SimulationOptions so;  // what run_controlled_impacts runs each case with
+  so.t_end_s = o.t_end_s;
+  nlohmann::json solver = solver_settings_json(so);
+  solver["element"] = sc.model->element(o.element).name;
+  solver["impact_velocity_rad_s"] = o.impact_velocity_rad_s;
+  const nlohmann::json prov = provenance_json(sc, solver);
   if (a.json) {
-    std::cout << controlled_json(rows, half).dump(2) << '\n';
+    std::cout << nlohmann::json{{"provenance", prov}, {"cases", controlled_json(rows, half)}}.dump(2) << '\n';
   } else {
     std::printf("%s", controlled_table(rows, half).c_str());
   }
   if (!a.out.empty()) {
     OutputDir out(a.out, a.force);
+    out.set_provenance(provenance_comment_lines(prov));
     add_controlled_figures(out, sc, rows, o);
     out.commit();
   }
@@ -89,6 +97,7 @@ int run_phase(const PhaseArgs& a) {
   if (a.out.empty()) throw InputError("--out", "out", "is required (the phase plane is written as CSV and figures)");
   const Solution sol = simulate(sc);
   OutputDir out(a.out, a.force);
+  out.set_provenance(provenance_comment_lines(provenance_json(sc, solver_settings_json(simulation_options(sc)))));
   const std::string summary = add_phase_plane(out, sol, e, a.t0, a.t1, "phase");
   out.commit();
   std::printf("%s", summary.c_str());

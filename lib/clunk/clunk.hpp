@@ -22,6 +22,7 @@
 #include "clunk/model/model.hpp"
 #include "clunk/scene/parameters.hpp"
 #include "clunk/scene/scene.hpp"
+#include "clunk/scene/scene_writer.hpp"
 #include "clunk/simulation.hpp"
 #include "clunk/solution/compare.hpp"
 #include "clunk/solution/solution.hpp"
@@ -30,3 +31,5 @@
 #include "clunk/studies/controlled_impact.hpp"
 #include "clunk/studies/convergence.hpp"
 #include "clunk/studies/stability.hpp"
+#include "clunk/util/sha256.hpp"
+#include "clunk/version.hpp"

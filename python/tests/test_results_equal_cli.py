@@ -27,7 +27,7 @@ def test_states_equal_cli_csv(cli, tmp_path):
     path = tmp_path / "s.csv"
     cli("simulate", "--t-end", "0.1", "--csv", path, "--rate", "1000")
     with open(path) as f:
-        rows = list(csv.DictReader(f))
+        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))  # after the provenance lines
     sol = clunk.simulate(clunk.paper_scene().with_parameters({"time.t_end": 0.1}))
     t = np.array([float(r["t_s"]) for r in rows])
     st = sol.states(t)

@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# Outputs a user can trust (doc/outputs.md): data first and figures after (a failed figure keeps the data,
+# exit 4), and the provenance block of every JSON and CSV output.
+# Usage: cli_outputs_test.sh CLUNK_BINARY SOURCE_DIR
+set -u
+clunk=$1
+src=$2
+. "$(dirname "$0")/cli_lib.sh"
+# Debian's python3 (pandas from python3-pandas), not a pyenv one earlier on PATH.
+py=python3
+[ -x /usr/bin/python3 ] && py=/usr/bin/python3
+prov="$py $(dirname "$0")/check_provenance.py"
+
+# --- data first, figures after ------------------------------------------------------------------------------
+# A gnuplot that fails on one script (the fig10 of point e) and renders every other one with the real gnuplot.
+real_gnuplot=$(command -v gnuplot)
+mkdir -p "$tmp/bin"
+cat >"$tmp/bin/gnuplot" <<FAKE
+#!/bin/sh
+case "\$1" in *fig10_e_png.gp) echo "line 7: x range is invalid" >&2; exit 1;; esac
+exec "$real_gnuplot" "\$@"
+FAKE
+chmod +x "$tmp/bin/gnuplot"
+check figure-fails 4 "map1/fig10_e.png: gnuplot: rendering fig10_e_png.gp failed: line 7: x range is invalid" -- \
+  env PATH="$tmp/bin:$PATH" "$clunk" map --tm 60,80 --ratios 1,1.2 --out "$tmp/map1"
+for f in map.json q1.csv metrics.csv deviations.csv map_e.dat fig10_e_png.gp fig9_e.png fig10_d.png fig10_e.svg; do
+  [ -s "$tmp/map1/$f" ] || { echo "FAIL figure-fails: $f missing (the data and the other figures must stay)"; fail=1; }
+done
+[ -e "$tmp/map1/fig10_e.png" ] && { echo "FAIL figure-fails: the failed figure exists"; fail=1; }
+ls -a "$tmp/map1" | grep -q clunk-staging && { echo "FAIL figure-fails: staging directory left behind"; fail=1; }
+# With --force over a complete earlier run, the failed figure of the new run does not leave the old one behind.
+check figure-ok 0 "" -- "$clunk" map --tm 60,80 --ratios 1,1.2 --out "$tmp/map2"
+[ -s "$tmp/map2/fig10_e.png" ] || { echo "FAIL figure-ok: fig10_e.png missing"; fail=1; }
+check figure-fails-force 4 "fig10_e.png: gnuplot" -- env PATH="$tmp/bin:$PATH" "$clunk" map --tm 60,80 --ratios 1,1.2 --out "$tmp/map2" --force
+[ -e "$tmp/map2/fig10_e.png" ] && { echo "FAIL figure-fails-force: an earlier run's figure sits beside the new data"; fail=1; }
+# A scene whose map has no impact at all: every normalised metric is NaN, which the real gnuplot refuses to plot.
+check figure-nan 4 "gnuplot: rendering" -- "$clunk" map --tm 10 --ratios 0.01 --out "$tmp/nan"
+for f in map.json q1.csv metrics.csv deviations.csv map_d.dat; do
+  [ -e "$tmp/nan/$f" ] || { echo "FAIL figure-nan: $f missing"; fail=1; }
+done
+
+# --- provenance ---------------------------------------------------------------------------------------------
+j=0
+json() { j=$((j + 1)); "$@" >"$tmp/p$j.json" 2>"$tmp/err" || { echo "FAIL provenance: $* exited $?"; cat "$tmp/err"; fail=1; }; }
+json "$clunk" simulate --json --set element.k23.clearance=0.002 --csv "$tmp/sim.csv" --rate 2000
+json "$clunk" simulate --json --solver bdf --t-end 0.1 --csv "$tmp/bdf.csv" --rate 2000
+json "$clunk" simulate --compare --t-end 0.1 --json
+json "$clunk" modes --json --scene "$src/doc/scenes/two-clearances.toml"
+json "$clunk" map --tm 60,80 --ratios 1 --json
+json "$clunk" converge --json
+json "$clunk" stability --json
+json "$clunk" controlled --json --cases 3e-4:0
+json "$clunk" signal "$tmp/sim.csv" --column alpha_J3_rad_s2 --impacts 0.08 --json
+check phase 0 "" -- "$clunk" phase --out "$tmp/phase"
+check controlled-out 0 "" -- "$clunk" controlled --cases 3e-4:0,0:-1 --out "$tmp/ctl"
+$prov json "$tmp"/p*.json "$tmp/map2/map.json" >"$tmp/out" || { cat "$tmp/out"; fail=1; }
+$prov csv "$tmp/sim.csv" "$tmp/bdf.csv" "$tmp/map2/"*.csv "$tmp/map2/"*.dat "$tmp/phase/"*.csv "$tmp/ctl/"*.csv "$tmp/ctl/"*.dat \
+  >"$tmp/out" || { cat "$tmp/out"; fail=1; }
+# The embedded scene text is the scene that ran: simulating it gives the same events.
+python3 -c 'import json,sys; sys.stdout.write(json.load(open(sys.argv[1]))["provenance"]["scene_toml"])' "$tmp/p1.json" >"$tmp/embedded.toml"
+check provenance-rerun 0 "" -- "$clunk" simulate --json --scene "$tmp/embedded.toml"
+python3 - "$tmp/p1.json" "$tmp/out" <<'PY' || fail=1
+import json, sys
+a, b = (json.load(open(f)) for f in sys.argv[1:])
+if a["events"] != b["events"]:
+    print("FAIL provenance-rerun: the embedded scene gives other events"); sys.exit(1)
+if a["provenance"]["scene_sha256"] != b["provenance"]["scene_sha256"]:
+    print("FAIL provenance-rerun: the re-read scene has another hash"); sys.exit(1)
+if "clearance = 0.002" not in a["provenance"]["scene_toml"]:
+    print("FAIL provenance-rerun: --set is not in the embedded scene"); sys.exit(1)
+print("ok   provenance-rerun-events")
+PY
+# The command line is recorded as given.
+python3 -c 'import json,sys; c=json.load(open(sys.argv[1]))["provenance"]["command_line"]; sys.exit(0 if c[1:4]==["simulate","--json","--set"] else 1)' "$tmp/p1.json" \
+  || { echo "FAIL provenance: command_line"; fail=1; }
+
+exit $fail
