@@ -74,4 +74,16 @@ PY
 python3 -c 'import json,sys; c=json.load(open(sys.argv[1]))["provenance"]["command_line"]; sys.exit(0 if c[1:4]==["simulate","--json","--set"] else 1)' "$tmp/p1.json" \
   || { echo "FAIL provenance: command_line"; fail=1; }
 
+# --- one naming scheme: the header of every CSV of every command -----------------------------------------------
+check paper-out 0 "" -- "$clunk" paper --out "$tmp/paper"
+check sweep-out 0 "" -- "$clunk" sweep --grid element.k23.clearance=0.001,0.002 --out "$tmp/sweep.csv"
+$py "$(dirname "$0")/check_columns.py" "$tmp/sim.csv" "$tmp/bdf.csv" "$tmp/map2" "$tmp/phase" "$tmp/ctl" "$tmp/paper" "$tmp/sweep.csv" \
+  >"$tmp/out" || { cat "$tmp/out"; fail=1; }
+n=$(grep -o 'checked [0-9]*' "$tmp/out" | cut -d' ' -f2)
+[ "${n:-0}" -ge 19 ] || { echo "FAIL columns: only ${n:-0} CSV files walked"; fail=1; }
+# ...and the checker refuses what the scheme does not allow (a unit-less quantity, as fig3.csv once had).
+printf 't_s,theta1\n0,1\n' >"$tmp/old.csv"
+$py "$(dirname "$0")/check_columns.py" "$tmp/old.csv" >/dev/null && { echo "FAIL columns: 'theta1' accepted"; fail=1; }
+grep -q ", 0 bad column(s)" "$tmp/out" && echo "ok   columns ($n files)"
+
 exit $fail

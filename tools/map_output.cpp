@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "clunk/util/number_text.hpp"
+#include "column_names.hpp"
 #include "output.hpp"
 #include "provenance.hpp"
 
@@ -185,7 +186,9 @@ void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const 
   out.add("map.json", map_json(sc, r, o).dump(1) + "\n");
   std::ostringstream q1, cases, dev;
   q1 << "j,k,Tm_N_m,dTm_N_m,Q1,primaries,secondaries,single_sided\n";
-  cases << "j,k,Tm_N_m,dTm_N_m,point,t_s,side,kind,depth,Q2,Q3,Q4,Q5,Q6,Q7,Q7star\n";
+  cases << "j,k,Tm_N_m,dTm_N_m,point,t_s,side,kind,depth_fraction";
+  for (const char* q : {column::kQ2, column::kQ3, column::kQ4, column::kQ5, column::kQ6, column::kQ7, column::kQ7star}) cases << ',' << q;
+  cases << '\n';
   for (const MapCase& c : r.cases) {
     q1 << c.j << ',' << c.k << ',' << num(c.Tm_N_m) << ',' << num(c.dTm_N_m) << ',' << c.impacts.Q1 << ','
        << c.impacts.primaries << ',' << c.impacts.secondaries << ',' << c.impacts.single_sided << '\n';

@@ -6,6 +6,7 @@
 
 #include "clunk/errors.hpp"
 #include "clunk/util/number_text.hpp"
+#include "column_names.hpp"
 #include "safe_file.hpp"
 
 namespace clunk::cli {
@@ -110,12 +111,12 @@ void write_states_csv(const std::string& path, bool force, const Model& m, doubl
     out.str("");
   };
   out << comment_lines << "t_s";
-  for (const Inertia& in : m.inertias()) out << ",theta_" << in.name << "_rad";
-  for (const Inertia& in : m.inertias()) out << ",omega_" << in.name << "_rad_s";
-  for (const Inertia& in : m.inertias()) out << ",alpha_" << in.name << "_rad_s2";
-  for (const Element& el : m.elements()) out << ",psi_" << el.name << "_rad";
-  for (const Element& el : m.elements()) out << ",torque_" << el.name << "_N_m";
-  for (const Inertia& in : m.inertias()) out << ",Te_" << in.name << "_N_m";
+  for (const Inertia& in : m.inertias()) out << ',' << column::theta(in.name);
+  for (const Inertia& in : m.inertias()) out << ',' << column::omega(in.name);
+  for (const Inertia& in : m.inertias()) out << ',' << column::alpha(in.name);
+  for (const Element& el : m.elements()) out << ',' << column::psi(el.name);
+  for (const Element& el : m.elements()) out << ',' << column::torque(el.name);
+  for (const Inertia& in : m.inertias()) out << ',' << column::external_torque(in.name);
   out << '\n';
   for (const double t : times) {
     const State s = state(t);

@@ -14,6 +14,7 @@
 #include "clunk/simulation.hpp"
 #include "clunk/studies/controlled_impact.hpp"
 #include "clunk/studies/convergence.hpp"
+#include "column_names.hpp"
 #include "commands.hpp"
 #include "common_options.hpp"
 #include "map_output.hpp"
@@ -72,18 +73,23 @@ Solution sample_section(std::ostream& rep, OutputDir& out, const Scene& sc) {
   const ImpactAnalysis i35 = analyse_impacts(s35, ImpactOptions{});
   const auto state35 = [&](double t) { return s35.state(t); };
   const auto p1 = [&](const State& s, double) { return std::vector<double>{m.twist(1, s.theta_rad)}; };
+  const auto name = [&](int i) { return m.inertias()[static_cast<std::size_t>(i)].name; };
+  const std::string k23 = m.element(1).name;
+  std::vector<std::string> thetas, theta_columns;
+  for (int i = 0; i < m.n_inertias(); ++i) thetas.push_back("theta " + name(i)), theta_columns.push_back(column::theta(name(i)));
+  const Panel psi_panel{"psi " + k23 + " (rad)", {"psi " + k23}, {column::psi(k23)}, p1};
+  const Panel omega_panel{"theta_dot " + name(2) + " (rad/s)", {"theta_dot " + name(2)}, {column::omega(name(2))},
+                          [](const State& s, double) { return std::vector<double>{s.omega_rad_s(2)}; }};
+  const Panel alpha_panel{"theta_ddot " + name(2) + " (rad/s^2)", {"theta_ddot " + name(2)}, {column::alpha(name(2))},
+                          [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }};
   add_time_plot(out, "fig3", "Fig. 3: M3,5, Tm = 80 N m, dTm = -Tm", state35, 0.0, 0.5, 20000,
-                {{"theta (rad)", {"theta1", "theta2", "theta3", "theta4", "theta5"},
-                  [](const State& s, double) { return std::vector<double>(s.theta_rad.data(), s.theta_rad.data() + 5); }},
-                 {"psi23 (rad)", {"psi23"}, p1},
-                 {"theta3_dot (rad/s)", {"omega3"}, [](const State& s, double) { return std::vector<double>{s.omega_rad_s(2)}; }},
-                 {"theta3_ddot (rad/s^2)", {"alpha3"}, [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }}});
-  add_time_plot(out, "fig4", "Fig. 4: M3,5 for 0.07 < t < 0.14 s", state35, 0.07, 0.14, 14000,
-                {{"psi23 (rad)", {"psi23"}, p1},
-                 {"theta3_dot (rad/s)", {"omega3"}, [](const State& s, double) { return std::vector<double>{s.omega_rad_s(2)}; }},
-                 {"theta3_ddot (rad/s^2)", {"alpha3"}, [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }}});
+                {{"theta (rad)", thetas, theta_columns,
+                  [](const State& s, double) { return std::vector<double>(s.theta_rad.data(), s.theta_rad.data() + s.theta_rad.size()); }},
+                 psi_panel, omega_panel, alpha_panel});
+  add_time_plot(out, "fig4", "Fig. 4: M3,5 for 0.07 < t < 0.14 s", state35, 0.07, 0.14, 14000, {psi_panel, omega_panel, alpha_panel});
   add_time_plot(out, "fig6", "Fig. 6: interfacial torque T23", [&](double t) { return s35.state(t); }, 0.0, 0.5, 20000,
-                {{"T23 (N m)", {"T23"}, [&](const State&, double t) { return std::vector<double>{s35.element_torque(1, t)}; }}});
+                {{"torque " + k23 + " (N m)", {"torque " + k23}, {column::torque(k23)},
+                  [&](const State&, double t) { return std::vector<double>{s35.element_torque(1, t)}; }}});
   rep << "## Sample simulation M3,5 (Section 3.3)\n\n![Fig. 3](fig3.png)\n\n![Fig. 4](fig4.png)\n\n![Fig. 6](fig6.png)\n\n"
       << "| point | paper (read from the figures) | clunk t (s) |\n|---|---|---|\n";
   const auto label_t = [&](const ImpactAnalysis& an, const std::string& l) {
@@ -140,9 +146,12 @@ void two_clearances_section(std::ostream& rep, OutputDir& out, const Scene& pape
   out.set_provenance(provenance_comment_lines(scene_provenance(two)));  // fig12.csv is this scene's
   add_time_plot(out, "fig12", "Fig. 12: two clearances, Tm = 120 N m, dTm = -1.4 Tm", [&](double t) { return s2.state(t); }, 0.06, 0.2,
                 20000,
-                {{"psi45 (rad)", {"psi45"}, [&](const State& s, double) { return std::vector<double>{two.model->twist(3, s.theta_rad)}; }},
-                 {"theta3_ddot (rad/s^2)", {"alpha3"}, [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }},
-                 {"theta4_ddot (rad/s^2)", {"alpha4"}, [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(3)}; }}});
+                {{"psi k45 (rad)", {"psi k45"}, {column::psi(two.model->element(3).name)},
+                  [&](const State& s, double) { return std::vector<double>{two.model->twist(3, s.theta_rad)}; }},
+                 {"theta_ddot J3 (rad/s^2)", {"theta_ddot J3"}, {column::alpha(two.model->inertias()[2].name)},
+                  [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }},
+                 {"theta_ddot J4 (rad/s^2)", {"theta_ddot J4"}, {column::alpha(two.model->inertias()[3].name)},
+                  [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(3)}; }}});
   rep << "## Two clearances (Section 5.3)\n\n![Fig. 12](fig12.png)\n\nPaper: k23 primary 0.06978 s, secondaries 0.0727 and "
          "0.07642 s; k45 primary 0.07293 s, secondaries 0.07739 and 0.08062 s.\n\n| element | t (s) | kind | gap depth (fraction of delta) |\n|---|---|---|---|\n";
   double last_t = 0.0;

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "clunk/metrics/impacts.hpp"
+#include "column_names.hpp"
 #include "clunk/metrics/signals.hpp"
 
 namespace clunk::cli {
@@ -27,7 +28,7 @@ void add_time_plot(OutputDir& out, const std::string& name, const std::string& t
   std::ostringstream d;
   d << "t_s";
   for (const Panel& p : panels)
-    for (const std::string& c : p.curves) d << ',' << c;
+    for (const std::string& c : p.columns) d << ',' << c;
   d << '\n';
   for (int i = 0; i <= n; ++i) {
     const double t = t0 + (t1 - t0) * i / n;
@@ -92,8 +93,9 @@ void add_controlled_figures(OutputDir& out, const Scene& scene, const std::vecto
                             const ControlledOptions& opt) {
   const double half = 0.5 * scene.model->element(opt.element).clearance_rad;
   std::ostringstream traj, pts;
-  traj << "# case t_s psi_rad psi_dot_rad_s (blocks separated by two blank lines)\n";
-  pts << "case,psi_ddot0_rad_s2,psi_hat_rad,gamma_deg,gamma_star_deg,impact_velocity_rad_s\n";
+  const std::string& el = scene.model->element(opt.element).name;
+  traj << "# case t_s " << column::psi(el) << ' ' << column::psi_dot(el) << " (blocks separated by two blank lines)\n";
+  pts << "case,psi_ddot0_" << el << "_rad_s2,psi_hat_" << el << "_rad,gamma_deg,gamma_star_deg,psi_dot_impact_" << el << "_rad_s\n";
   for (std::size_t i = 0; i < rows.size(); ++i) {
     for (const auto& p : rows[i].trajectory) traj << i + 1 << ' ' << number_text(p[0]) << ' ' << number_text(p[1]) << ' ' << number_text(p[2]) << '\n';
     traj << "\n\n";
@@ -126,7 +128,8 @@ std::string add_phase_plane(OutputDir& out, const Solution& sol, int element, do
   const Model& m = sol.model();
   const double half = 0.5 * m.element(element).clearance_rad;
   std::ostringstream d;
-  d << "t_s,psi_rad,psi_dot_rad_s\n";
+  const std::string& el_name = m.element(element).name;
+  d << "t_s," << column::psi(el_name) << ',' << column::psi_dot(el_name) << '\n';
   const int n = 20000;
   for (int i = 0; i <= n; ++i) {
     const double t = t0 + (t1 - t0) * i / n;
@@ -138,7 +141,7 @@ std::string add_phase_plane(OutputDir& out, const Solution& sol, int element, do
   io.element = element;
   const ImpactAnalysis a = analyse_impacts(sol, io);
   std::ostringstream p, summary, labels;
-  p << "label,t_s,psi_rad,psi_dot_rad_s\n";
+  p << "label,t_s," << column::psi(el_name) << ',' << column::psi_dot(el_name) << '\n';
   const auto point = [&](const std::string& l, double t) {
     const State s = sol.state_left(t);
     const double psi = m.twist(element, s.theta_rad), psid = m.twist(element, s.omega_rad_s);

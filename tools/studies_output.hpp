@@ -25,7 +25,8 @@ std::string add_phase_plane(OutputDir& out, const Solution& sol, int element, do
 /// One panel of a stacked time-history figure: a label and the plotted quantity (one or more curves).
 struct Panel {
   std::string ylabel;
-  std::vector<std::string> curves;  ///< curve titles
+  std::vector<std::string> curves;   ///< curve titles (the legend)
+  std::vector<std::string> columns;  ///< their CSV columns, named by the scheme of column_names.hpp
   std::function<std::vector<double>(const State&, double)> values;
 };
 /// name.csv (t and every curve) and name.png/.svg, the panels stacked over [t0, t1] sampled at n points.

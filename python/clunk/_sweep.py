@@ -201,12 +201,18 @@ def read_table(path):
     return df.set_index("case")
 
 
+# Q2-Q7 and Q7* with their units in the column names (doc/outputs.md, "Names"), as metrics.csv and the sweep.
+_METRIC_COLUMNS = (("Q2", "Q2_J"), ("Q3", "Q3_rad_s2"), ("Q4", "Q4_rad_s"), ("Q5", "Q5_N_m"), ("Q6", "Q6_rad_s2"),
+                   ("Q7", "Q7_rad2_s4"), ("Q7star", "Q7star_rad_s2"))
+
+
 @dataclass
 class MapResult:
     """The excitation map (paper eq 8) as `clunk map --json` has it.
 
     cases: one row per case (j, k, Tm_N_m, dTm_N_m, Q1, primaries, secondaries, single_sided, events).
-    points: one row per labelled impact (j, k, point, t_s, side, kind, depth, Q2 ... Q7star).
+    points: one row per labelled impact (j, k, point, t_s, side, kind, depth_fraction, Q2_J, Q3_rad_s2,
+    Q4_rad_s, Q5_N_m, Q6_rad_s2, Q7_rad2_s4, Q7star_rad_s2: the names of `clunk map`'s metrics.csv).
     deviations: Table 4, {point: {"cases": n, "Q5/Q4": value, ...}} (None where undefined).
     raw: the native result (cases with every impact)."""
 
@@ -243,7 +249,7 @@ def excitation_map(scene=None, Tm=None, ratios=None, threads=1):
             if im["label"]:
                 points.append(
                     {"j": c["j"], "k": c["k"], "point": im["label"], "t_s": im["t"], "side": im["side"],
-                     "kind": im["kind"], "depth": im["depth"]}
-                    | {q: im[q] for q in ("Q2", "Q3", "Q4", "Q5", "Q6", "Q7", "Q7star")}
+                     "kind": im["kind"], "depth_fraction": im["depth"]}
+                    | {col: im[q] for q, col in _METRIC_COLUMNS}
                 )
     return MapResult(pd.DataFrame(rows), pd.DataFrame(points), raw["deviations"], raw["element"], raw["body"], raw)

@@ -73,7 +73,8 @@ def test_map_equals_cli_json(cli_json):
             c["j"], c["k"], c["Tm"], c["dTm"], c["Q1"], c["primaries"], c["secondaries"], c["single_sided"], c["events"])
     want = [(c["j"], c["k"], im["label"], im["t"], im["Q2"], im["Q3"], im["Q4"], im["Q5"], im["Q6"], im["Q7"], im["Q7star"])
             for c in j["cases"] for im in c["impacts"] if "label" in im]
-    got = [(p.j, p.k, p.point, p.t_s, p.Q2, p.Q3, p.Q4, p.Q5, p.Q6, p.Q7, p.Q7star) for p in r.points.itertuples()]
+    got = [(p.j, p.k, p.point, p.t_s, p.Q2_J, p.Q3_rad_s2, p.Q4_rad_s, p.Q5_N_m, p.Q6_rad_s2, p.Q7_rad2_s4, p.Q7star_rad_s2)
+           for p in r.points.itertuples()]
     assert got == want and len(got) >= 4
     for p, t in j["deviations"].items():
         assert r.deviations[p] == t

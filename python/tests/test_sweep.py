@@ -57,7 +57,7 @@ def test_sweep_matches_the_map():
     assert df["events"].tolist() == m.cases["events"].tolist()
     d = m.points[m.points.point == "d"]
     assert df["t_d_s"].tolist() == d["t_s"].tolist()
-    assert df["Q7star_d_rad_s2"].tolist() == d["Q7star"].tolist()
+    assert df["Q7star_d_rad_s2"].tolist() == d["Q7star_rad_s2"].tolist()
 
 
 def test_thread_count_does_not_change_the_result():
