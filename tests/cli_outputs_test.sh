@@ -86,4 +86,22 @@ printf 't_s,theta1\n0,1\n' >"$tmp/old.csv"
 $py "$(dirname "$0")/check_columns.py" "$tmp/old.csv" >/dev/null && { echo "FAIL columns: 'theta1' accepted"; fail=1; }
 grep -q ", 0 bad column(s)" "$tmp/out" && echo "ok   columns ($n files)"
 
+# --- progress on a terminal only ------------------------------------------------------------------------------
+# In a pipe nothing but the result: stderr stays empty.
+"$clunk" map --tm 60,80 --ratios 1 >/dev/null 2>"$tmp/err" && [ ! -s "$tmp/err" ] || { echo "FAIL progress: map wrote to stderr in a pipe"; cat "$tmp/err"; fail=1; }
+"$clunk" paper --out "$tmp/paper-quiet" >"$tmp/out" 2>"$tmp/err" && [ ! -s "$tmp/err" ] \
+  || { echo "FAIL progress: paper wrote to stderr in a pipe"; cat "$tmp/err"; fail=1; }
+grep -qx "wrote $tmp/paper-quiet/report.md" "$tmp/out" || { echo "FAIL progress: paper's result line"; fail=1; }
+# On a terminal (script(1) gives the command a pseudo-terminal): the bar, and the steps of clunk paper.
+if command -v script >/dev/null; then
+  script -qec "'$clunk' map --tm 60,80 --ratios 1,1.2 >/dev/null" /dev/null >"$tmp/tty" 2>&1
+  grep -q "4/4 cases" "$tmp/tty" || { echo "FAIL progress: no map progress bar on a terminal"; cat "$tmp/tty"; fail=1; }
+  script -qec "'$clunk' simulate --scene '$src/fuzz/corpus/scene/two-inertias-table.toml' --t-end 0.5 --rate 200000 --csv '$tmp/long.csv'" \
+    /dev/null >"$tmp/tty" 2>&1
+  grep -q "100001/100001 rows" "$tmp/tty" || { echo "FAIL progress: no CSV progress bar on a terminal"; cat "$tmp/tty"; fail=1; }
+  echo "ok   progress"
+else
+  echo "skip progress on a terminal: script(1) is not installed"
+fi
+
 exit $fail

@@ -17,6 +17,7 @@
 #include "cli_checks.hpp"
 #include "common_options.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "provenance.hpp"
 
 namespace clunk::cli {
@@ -232,7 +233,7 @@ int run_simulate(const SimulateArgs& a) {
     if (!a.csv.empty())
       write_states_csv(a.csv, a.force, m, sc.t_begin_s, sc.t_end_s, a.rate, [&](double t) { return bd.state(t); },
                        [&](double, const State& s) { return m.configuration_for(s.theta_rad); },
-                       [&](double t) { return sc.excitation.torque(t); }, provenance_comment_lines(prov));
+                       [&](double t) { return sc.excitation.torque(t); }, provenance_comment_lines(prov), progress_on_terminal());
     nlohmann::json j{{"provenance", prov}, {"scene", sc.source}, {"events", events_json(m, bd.events())}, {"summary", bdf_stats_json(bd)}};
     if (a.json) {
       std::cout << j.dump(2) << '\n';
@@ -248,7 +249,7 @@ int run_simulate(const SimulateArgs& a) {
   }
   const Solution sol = simulate(sc, ov);
   const nlohmann::json prov = provenance_json(sc, solver_settings_json(simulation_options(sc, ov)));
-  if (!a.csv.empty()) write_solution_csv(a.csv, a.force, sol, a.rate, provenance_comment_lines(prov));
+  if (!a.csv.empty()) write_solution_csv(a.csv, a.force, sol, a.rate, provenance_comment_lines(prov), progress_on_terminal());
   if (a.json) {
     nlohmann::json j;
     j["provenance"] = prov;

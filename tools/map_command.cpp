@@ -14,6 +14,7 @@
 #include "common_options.hpp"
 #include "map_output.hpp"
 #include "output_dir.hpp"
+#include "progress.hpp"
 
 namespace clunk::cli {
 namespace {
@@ -57,6 +58,8 @@ int run_map_command(const MapArgs& a) {
     throw InputError("--min-depth", "min_depth", "must be within [0, 1]");
   o.simulation = simulation_options(sc);
   o.threads = a.threads;
+  ProgressBar bar(progress_on_terminal(), "cases");
+  o.progress = [&](std::size_t done, std::size_t total) { bar(done, total); };
   MapGrid grid = paper_map_grid();
   if (!sc.map_Tm_N_m.empty()) grid = {sc.map_Tm_N_m, sc.map_ratios};
   const bool tm = a.app->count("--tm") > 0, ratios = a.app->count("--ratios") > 0;

@@ -7,6 +7,7 @@
 #include "clunk/errors.hpp"
 #include "clunk/util/number_text.hpp"
 #include "column_names.hpp"
+#include "progress.hpp"
 #include "safe_file.hpp"
 
 namespace clunk::cli {
@@ -91,17 +92,20 @@ std::vector<double> sample_times(double t0, double t1, double rate) {
   return times;
 }
 
-void write_solution_csv(const std::string& path, bool force, const Solution& sol, double rate, const std::string& comment_lines) {
+void write_solution_csv(const std::string& path, bool force, const Solution& sol, double rate, const std::string& comment_lines,
+                        bool progress) {
   write_states_csv(
       path, force, sol.model(), sol.t_begin(), sol.t_end(), rate, [&](double t) { return sol.state(t); },
-      [&](double t, const State&) { return sol.configuration(t); }, [&](double t) { return sol.torque(t); }, comment_lines);
+      [&](double t, const State&) { return sol.configuration(t); }, [&](double t) { return sol.torque(t); }, comment_lines, progress);
 }
 
 void write_states_csv(const std::string& path, bool force, const Model& m, double t0, double t1, double rate,
                       const std::function<State(double)>& state,
                       const std::function<Configuration(double, const State&)>& config,
-                      const std::function<Eigen::VectorXd(double)>& torque, const std::string& comment_lines) {
+                      const std::function<Eigen::VectorXd(double)>& torque, const std::string& comment_lines,
+                      bool progress) {
   const std::vector<double> times = sample_times(t0, t1, rate);
+  ProgressBar bar(progress && times.size() >= kProgressRows, "rows");
   AtomicFile file(path, force);
   std::ostringstream out;  // rows are formatted here and handed to the file in chunks of about 64 KiB
   out.precision(17);
@@ -118,7 +122,8 @@ void write_states_csv(const std::string& path, bool force, const Model& m, doubl
   for (const Element& el : m.elements()) out << ',' << column::torque(el.name);
   for (const Inertia& in : m.inertias()) out << ',' << column::external_torque(in.name);
   out << '\n';
-  for (const double t : times) {
+  for (std::size_t row = 0; row < times.size(); ++row) {
+    const double t = times[row];
     const State s = state(t);
     const Configuration c = config(t, s);
     const Eigen::VectorXd Te = torque(t);
@@ -133,8 +138,9 @@ void write_states_csv(const std::string& path, bool force, const Model& m, doubl
     }
     for (Eigen::Index i = 0; i < Te.size(); ++i) out << ',' << Te(i);
     out << '\n';
-    if (out.tellp() > std::streamoff{1} << 16) flush();
+    if (out.tellp() > std::streamoff{1} << 16) flush(), bar(row + 1, times.size());
   }
+  bar(times.size(), times.size());
   flush();
   file.commit();
 }

@@ -23,6 +23,8 @@ nlohmann::json modes_json(const Model& model, const Configuration& config, const
 /// resolution of a double at these times (so the list could never end).
 std::vector<double> sample_times(double t0_s, double t1_s, double rate_Hz);
 inline constexpr double kMaxSamples = 1e7;
+/// A CSV of at least this many rows shows a progress bar on a terminal.
+inline constexpr std::size_t kProgressRows = 100000;
 
 /// Writes a solution sampled at `rate_Hz` (and at its end) to `path`: theta, theta_dot, theta_ddot of every
 /// inertia, psi and torque of every element and the external torque, with a header naming columns and
@@ -30,12 +32,14 @@ inline constexpr double kMaxSamples = 1e7;
 /// and the close succeeded (AtomicFile); throws InputError for a bad target or rate, OutputError for I/O
 /// trouble, and leaves no file then.
 /// `comment_lines` (provenance_comment_lines) are written first.
+/// `progress`: a bar of the rows written on stderr (progress.hpp), for a long CSV on a terminal.
 void write_solution_csv(const std::string& path, bool force, const Solution& sol, double rate_Hz,
-                        const std::string& comment_lines = "");
+                        const std::string& comment_lines = "", bool progress = false);
 /// The same columns from any state function (used for the BDF's interpolated output).
 void write_states_csv(const std::string& path, bool force, const Model& m, double t0_s, double t1_s, double rate_Hz,
                       const std::function<State(double)>& state,
                       const std::function<Configuration(double, const State&)>& config,
-                      const std::function<Eigen::VectorXd(double)>& torque, const std::string& comment_lines = "");
+                      const std::function<Eigen::VectorXd(double)>& torque, const std::string& comment_lines = "",
+                      bool progress = false);
 
 }  // namespace clunk::cli

@@ -19,6 +19,7 @@
 #include "common_options.hpp"
 #include "map_output.hpp"
 #include "output_dir.hpp"
+#include "progress.hpp"
 #include "provenance.hpp"
 #include "studies_output.hpp"
 
@@ -31,18 +32,6 @@ struct PaperArgs {
   std::string out = "clunk-paper";
   bool force = false;
   int threads = 2;
-};
-
-class Progress {
- public:
-  void step(const std::string& what) {
-    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-    std::printf("[%6.2f s] %s\n", t, what.c_str());
-    std::fflush(stdout);
-  }
-
- private:
-  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
 };
 
 nlohmann::json scene_provenance(const Scene& sc) { return provenance_json(sc, solver_settings_json(simulation_options(sc))); }
@@ -200,7 +189,7 @@ std::string provenance_section(const Scene& sc) { return provenance_markdown(sce
 }  // namespace
 
 int run_paper(const PaperArgs& a) {
-  Progress progress;
+  StepLog progress(progress_on_terminal());
   const Scene sc = open_scene(SceneArgs{"", a.set});
   OutputDir out(a.out, a.force);
   out.set_provenance(provenance_comment_lines(scene_provenance(sc)));
@@ -235,6 +224,7 @@ int run_paper(const PaperArgs& a) {
   progress.step("writing " + a.out + "/report.md and figures");
   out.commit();
   progress.step("done");
+  std::printf("wrote %s/report.md\n", a.out.c_str());
   return 0;
 }
 

@@ -12,6 +12,7 @@
 #include <iostream>
 #include <memory>
 
+#include "progress.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/sweeps/sweep.hpp"
 #include "clunk/util/read_file.hpp"
@@ -67,38 +68,6 @@ void write_table(const SweepTable& t, const std::string& out, const std::string&
   f.write(bytes);
   f.commit();
 }
-
-// The progress bar on stderr: cases done, rate, ETA; redrawn at most ten times a second.
-class Progress {
- public:
-  explicit Progress(bool on) : on_(on), t0_(std::chrono::steady_clock::now()) {}
-  void operator()(std::size_t done, std::size_t total) {
-    if (!on_) return;
-    if (first_) start_done_ = done, first_ = false;
-    const auto now = std::chrono::steady_clock::now();
-    if (done != total && now - last_ < std::chrono::milliseconds(100)) return;
-    last_ = now;
-    const double s = std::chrono::duration<double>(now - t0_).count();
-    const double rate = s > 0.0 ? static_cast<double>(done - start_done_) / s : 0.0;
-    const int width = 30;
-    const int fill = total ? static_cast<int>(width * static_cast<double>(done) / static_cast<double>(total)) : width;
-    std::string bar(static_cast<std::size_t>(fill), '#');
-    bar.resize(width, '.');
-    char eta[32] = "--";
-    if (rate > 0.0) {
-      const long r = static_cast<long>(static_cast<double>(total - done) / rate + 0.5);
-      std::snprintf(eta, sizeof eta, "%ld:%02ld:%02ld", r / 3600, r / 60 % 60, r % 60);
-    }
-    std::fprintf(stderr, "\r[%s] %zu/%zu cases  %.2f/s  ETA %s   ", bar.c_str(), done, total, rate, eta);
-    if (done == total) std::fprintf(stderr, "\n");
-    std::fflush(stderr);
-  }
-
- private:
-  bool on_, first_ = true;
-  std::size_t start_done_ = 0;
-  std::chrono::steady_clock::time_point t0_, last_{};
-};
 
 Design design_of(const SweepArgs& a, std::string* source) {
   const int kinds = (a.grid.empty() ? 0 : 1) + (a.lhs.empty() ? 0 : 1) + (a.random.empty() ? 0 : 1) + (a.cases.empty() ? 0 : 1);
@@ -167,7 +136,7 @@ int run_sweep_command(const SweepArgs& a) {
     ~Closer() { ::close(fd); }
   } closer{fd};
   o.on_row = [&](std::size_t i, const Row& r) { write_all(fd, journal_line(i, r), journal); };
-  Progress progress(!a.quiet && ::isatty(2));
+  ProgressBar progress(!a.quiet && progress_on_terminal(), "cases");
   o.progress = [&](std::size_t done, std::size_t total) { progress(done, total); };
 
   const SweepTable t = run_sweep(sc, design, o);

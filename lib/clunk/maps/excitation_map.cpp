@@ -97,6 +97,7 @@ MapResult run_map(const Scene& scene, const MapGrid& grid, const MapOptions& opt
   const std::size_t n = grid.Tm_N_m.size() * grid.ratios.size();
   out.cases.resize(n);
   std::atomic<std::size_t> next{0};
+  std::size_t done = 0;  // under failure_mutex, with the progress callback
   std::exception_ptr failure;
   std::mutex failure_mutex;
   const auto worker = [&] {
@@ -106,6 +107,10 @@ MapResult run_map(const Scene& scene, const MapGrid& grid, const MapOptions& opt
       if (i >= n) return;
       try {
         out.cases[i] = run_case(scene, grid, i, opt, ws);
+        if (opt.progress) {
+          std::lock_guard<std::mutex> lock(failure_mutex);
+          opt.progress(++done, n);
+        }
       } catch (...) {
         std::lock_guard<std::mutex> lock(failure_mutex);
         if (!failure) failure = std::current_exception();

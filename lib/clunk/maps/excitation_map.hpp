@@ -11,6 +11,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -38,6 +39,8 @@ struct MapOptions {
   MetricOptions metrics;
   SimulationOptions simulation;
   int threads = 1;
+  /// Called after each case (cases done, total), from the worker threads one at a time; optional.
+  std::function<void(std::size_t done, std::size_t total)> progress;
 };
 
 inline const std::array<const char*, 4> kMapPoints{"d", "e", "g", "h"};
