@@ -86,6 +86,22 @@ printf 't_s,theta1\n0,1\n' >"$tmp/old.csv"
 $py "$(dirname "$0")/check_columns.py" "$tmp/old.csv" >/dev/null && { echo "FAIL columns: 'theta1' accepted"; fail=1; }
 grep -q ", 0 bad column(s)" "$tmp/out" && echo "ok   columns ($n files)"
 
+# --- figures and tables: the paper's values only for the paper's scene, to the paper's digits -----------------
+check controlled-paper 0 "" -- "$clunk" controlled
+grep -q '| 55.3 \[55.2\] |' "$tmp/out" || { echo "FAIL controlled-paper: no gamma* beside the paper's 55.2"; fail=1; }
+grep -q '00000000' "$tmp/out" && { echo "FAIL controlled-paper: a number with every binary digit"; fail=1; }
+check controlled-own 0 "" -- "$clunk" controlled --set element.k23.k=300000
+grep -q 'paper' "$tmp/out" && { echo "FAIL controlled-own: paper columns for another scene"; fail=1; }
+check controlled-own-out 0 "" -- "$clunk" controlled --set element.k23.k=300000 --out "$tmp/ctl-own"
+[ -e "$tmp/ctl-own/fig16_paper.csv" ] && { echo "FAIL controlled-own: the paper's values overlaid on another scene"; fail=1; }
+grep -q "Fig. 16" "$tmp/ctl-own/fig16_png.gp" && { echo "FAIL controlled-own: a paper figure number on another scene"; fail=1; }
+[ -s "$tmp/paper/fig16_paper.csv" ] && grep -q "fig16_paper.csv" "$tmp/paper/fig16_png.gp" || { echo "FAIL paper: Table 5 not overlaid on Fig. 16"; fail=1; }
+# Titles name the scene.
+for f in "$tmp/paper/fig3_png.gp" "$tmp/paper/fig9_d_png.gp" "$tmp/paper/fig13_png.gp" "$tmp/phase/phase_png.gp" "$tmp/ctl/fig15_png.gp"; do
+  grep -q "scene paper" "$f" || { echo "FAIL titles: $f does not name the scene"; fail=1; }
+done
+grep -q "scene two-clearances" "$tmp/paper/fig12_png.gp" || { echo "FAIL titles: fig12 does not name its scene"; fail=1; }
+
 # --- progress on a terminal only ------------------------------------------------------------------------------
 # In a pipe nothing but the result: stderr stays empty.
 "$clunk" map --tm 60,80 --ratios 1 >/dev/null 2>"$tmp/err" && [ ! -s "$tmp/err" ] || { echo "FAIL progress: map wrote to stderr in a pipe"; cat "$tmp/err"; fail=1; }

@@ -13,6 +13,7 @@ inline std::string alpha(const std::string& inertia) { return "alpha_" + inertia
 inline std::string external_torque(const std::string& inertia) { return "Te_" + inertia + "_N_m"; }
 inline std::string psi(const std::string& element) { return "psi_" + element + "_rad"; }
 inline std::string psi_dot(const std::string& element) { return "psi_dot_" + element + "_rad_s"; }
+inline std::string psi_hat(const std::string& element) { return "psi_hat_" + element + "_rad"; }
 inline std::string torque(const std::string& element) { return "torque_" + element + "_N_m"; }
 
 /// Q2-Q7 and Q7* with their units (impulse_metrics.hpp): kinetic energy, acceleration, velocity, torque,

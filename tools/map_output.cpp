@@ -89,6 +89,12 @@ void appendf(std::string& out, const char* fmt, ...) {
   va_end(again);
 }
 
+std::string appendf_to_string(const char* fmt, double v) {
+  std::string s;
+  appendf(s, fmt, v);
+  return s;
+}
+
 std::string text_of(const Scene& sc, const MapResult& r, const MapOptions& o) {
   std::string out;
   appendf(out, "clunk map: scene %s, %zu cases, element %s, body %s, min depth %g of delta\n", sc.name.c_str(),
@@ -123,18 +129,39 @@ std::string text_of(const Scene& sc, const MapResult& r, const MapOptions& o) {
 }
 
 // Figs. 9-10 data and scripts for one point.
-void add_figures(OutputDir& out, const MapResult& r, const std::string& p, bool plots) {
+void add_figures(OutputDir& out, const Scene& sc, const MapResult& r, const std::string& p, bool plots) {
+  const std::string scene = sc.name.empty() ? sc.source : sc.name;
   const std::size_t nk = r.grid.ratios.size();
   std::map<std::string, std::vector<double>> norm;
   for (const char* q : kMetricNames) norm[q] = r.normalised(p, q);
+  // The cell of a grid value in Fig. 9: from the midpoint to its next lower value to the midpoint to its
+  // next higher one (at an end, as far out as in), so that the cells tile a non-uniform grid.
+  const auto cells = [](const std::vector<double>& v, double alone) {
+    std::vector<std::pair<double, double>> c(v.size());
+    for (std::size_t a = 0; a < v.size(); ++a) {
+      double below = -INFINITY, above = INFINITY;
+      for (const double x : v) {
+        if (x < v[a]) below = std::max(below, x);
+        if (x > v[a]) above = std::min(above, x);
+      }
+      const double lo = std::isfinite(below) ? 0.5 * (v[a] - below) : std::isfinite(above) ? 0.5 * (above - v[a]) : alone;
+      const double hi = std::isfinite(above) ? 0.5 * (above - v[a]) : lo;
+      c[a] = {v[a] - lo, v[a] + hi};
+    }
+    return c;
+  };
+  std::vector<double> x_ratio;
+  for (const double k : r.grid.ratios) x_ratio.push_back(-k);
+  const auto cell_Tm = cells(r.grid.Tm_N_m, 5.0), cell_ratio = cells(x_ratio, 0.05);
   std::ostringstream dat;
-  dat << "# point " << p << ": Tm_N_m dTm_over_Tm normalised Q2 Q3 Q4 Q5 Q6 Q7 Q7*\n";
+  dat << "# point " << p << ": Tm_N_m dTm_over_Tm normalised Q2 Q3 Q4 Q5 Q6 Q7 Q7*, then the cell's dTm/Tm low, high, Tm_N_m low, high\n";
   for (std::size_t j = 0; j < r.grid.Tm_N_m.size(); ++j) {
     for (std::size_t k = 0; k < nk; ++k) {
       const std::size_t i = j * nk + k;
       dat << num(r.grid.Tm_N_m[j]) << ' ' << num(-r.grid.ratios[k]);
       for (const char* q : kMetricNames) dat << ' ' << num(norm[q][i]);
-      dat << '\n';
+      dat << ' ' << num(cell_ratio[k].first) << ' ' << num(cell_ratio[k].second) << ' ' << num(cell_Tm[j].first) << ' '
+          << num(cell_Tm[j].second) << '\n';
     }
     dat << '\n';
   }
@@ -147,12 +174,18 @@ void add_figures(OutputDir& out, const MapResult& r, const std::string& p, bool 
     const std::string ext = fmt;
     const std::string term = ext == "png" ? "pngcairo size 1400,1500 font 'DejaVu Sans,10'" : "svg size 1400,1500 font 'DejaVu Sans,10'";
     std::ostringstream gp;
+    // A heat map per metric (the value in colour, a colour bar of the normalised value 0..1): easier to read
+    // than the paper's surfaces, and every grid point is visible.
     gp << "set terminal " << term << "\nset output 'fig9_" << p << "." << ext << "'\n"
-       << "set datafile missing 'NaN'\nset multiplot layout 3,2 title 'Fig. 9: normalised metrics at point " << p
-       << " over the excitation map'\nset xlabel 'dTm/Tm'\nset ylabel 'Tm (N m)'\nset zlabel 'Q^' rotate\n"
-       << "set view 60,40\nset hidden3d\nset pm3d\nunset colorbox\n";
+       << "set datafile missing 'NaN'\nset multiplot layout 3,2 title "
+       << gnuplot_string("Fig. 9: normalised metrics at point " + p + " over the excitation map, scene " + scene)
+       << "\nset xlabel 'dTm/Tm'\nset ylabel 'Tm (N m)'\n"
+       << "set palette rgbformulae 33,13,10\nset cbrange [0:1]\nset colorbox\nset cblabel 'Q^ (normalised; white: no such point)'\n"
+       << "set style fill solid 1.0 noborder\nset autoscale fix\n";
+    // One cell per grid point, centred on it (the grid need not be uniform), coloured by its value.
     for (int q = 0; q < 6; ++q)
-      gp << "set title '" << titles[q] << "'\nsplot '" << data << "' using 2:1:" << q + 3 << " with lines notitle\n";
+      gp << "set title '" << titles[q] << "'\nplot '" << data << "' using 2:1:10:11:12:13:" << q + 3 << " with boxxy fc palette notitle, '"
+         << data << "' using 2:1 with points pt 7 ps 0.5 lc rgb 'black' notitle\n";
     gp << "unset multiplot\n";
     if (r.grid.Tm_N_m.size() >= 2 && nk >= 2) {  // a surface needs two values of each parameter
       out.add("fig9_" + p + "_" + ext + ".gp", gp.str());
@@ -162,7 +195,7 @@ void add_figures(OutputDir& out, const MapResult& r, const std::string& p, bool 
     std::ostringstream g10;
     g10 << "set terminal " << (ext == "png" ? "pngcairo size 1400,1100 font 'DejaVu Sans,10'" : "svg size 1400,1100 font 'DejaVu Sans,10'")
         << "\nset output 'fig10_" << p << "." << ext << "'\nset datafile missing 'NaN'\n"
-        << "set multiplot layout 3,2 title 'Fig. 10: normalised metrics at point " << p << " against dTm/Tm'\n"
+        << "set multiplot layout 3,2 title " << gnuplot_string("Fig. 10: normalised metrics at point " + p + " against dTm/Tm, scene " + scene) << "\n"
         << "set xlabel 'dTm/Tm'\nset ylabel 'Q^'\nset key outside right\n";
     for (std::size_t j = 0; j < r.grid.Tm_N_m.size(); ++j) {
       g10 << "set title 'Tm = " << r.grid.Tm_N_m[j] << " N m'\nplot ";
@@ -207,7 +240,36 @@ void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const 
   out.add("q1.csv", q1.str());
   out.add("metrics.csv", cases.str());
   out.add("deviations.csv", dev.str());
-  for (const char* p : kMapPoints) add_figures(out, r, p, plots);
+  for (const char* p : kMapPoints) add_figures(out, sc, r, p, plots);
+}
+
+std::string map_markdown(const MapResult& r, const std::map<std::string, std::vector<std::string>>* paper) {
+  std::string out = "Q1 (rows Tm in N m, columns -dTm/Tm):\n\n| Tm |";
+  const std::size_t nk = r.grid.ratios.size();
+  for (double k : r.grid.ratios) appendf(out, " %.3f |", k);
+  out += "\n|---|";
+  for (std::size_t k = 0; k < nk; ++k) out += "---|";
+  out += "\n";
+  for (std::size_t j = 0; j < r.grid.Tm_N_m.size(); ++j) {
+    appendf(out, "| %g |", r.grid.Tm_N_m[j]);
+    for (std::size_t k = 0; k < nk; ++k) appendf(out, " %s |", r.cases[j * nk + k].impacts.Q1.c_str());
+    out += "\n";
+  }
+  const char* ratios[] = {"Q5/Q4", "Q6/Q4", "Q6/Q5", "Q7/Q4", "Q7/Q5", "Q7/Q6", "Q7*/Q4", "Q7*/Q5", "Q7*/Q6"};
+  for (const auto& [p, t] : r.deviations) {
+    const std::vector<std::string>* pv = nullptr;
+    if (paper && paper->count(p)) pv = &paper->at(p);
+    appendf(out, "\nTable 4, point %s: mean deviation over the %d cases where it occurs\n\n| ratio | clunk |%s\n|---|---|%s\n",
+            p.c_str(), t.cases, pv ? " paper |" : "", pv ? "---|" : "");
+    for (std::size_t i = 0; i < 9; ++i) {
+      auto it = t.value.find(ratios[i]);
+      const double v = it == t.value.end() ? NAN : it->second;
+      appendf(out, "| %s | %s |", ratios[i], std::isnan(v) ? "-" : (appendf_to_string("%.2f", v)).c_str());
+      if (pv && i < pv->size()) appendf(out, " %s |", (*pv)[i].c_str());
+      out += "\n";
+    }
+  }
+  return out;
 }
 
 std::string map_text(const Scene& sc, const MapResult& r, const MapOptions& o) { return text_of(sc, r, o); }

@@ -14,6 +14,10 @@ namespace clunk::cli {
 nlohmann::json map_provenance(const Scene& sc, const MapOptions& o);
 nlohmann::json map_json(const Scene& sc, const MapResult& r, const MapOptions& o);
 /// The text report: Q1 over the grid, Table 4 and the deviations.
+/// Q1 over the grid and Table 4 at each point as Markdown tables, to the paper's two decimals; with
+/// `paper_table4` (point -> the nine values as the paper prints them, in the order Q5/Q4, Q6/Q4, Q6/Q5,
+/// Q7/Q4, Q7/Q5, Q7/Q6, Q7*/Q4, Q7*/Q5, Q7*/Q6) a column of the paper's values beside clunk's.
+std::string map_markdown(const MapResult& r, const std::map<std::string, std::vector<std::string>>* paper_table4);
 std::string map_text(const Scene& sc, const MapResult& r, const MapOptions& o);
 /// map.json, q1.csv, metrics.csv, deviations.csv and Figs. 9-10 (gnuplot run when `plots`).
 void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots);

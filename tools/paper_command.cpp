@@ -21,6 +21,7 @@
 #include "output_dir.hpp"
 #include "progress.hpp"
 #include "provenance.hpp"
+#include "clunk/scene/scene_writer.hpp"
 #include "studies_output.hpp"
 
 namespace clunk::cli {
@@ -66,17 +67,18 @@ Solution sample_section(std::ostream& rep, OutputDir& out, const Scene& sc) {
   const std::string k23 = m.element(1).name;
   std::vector<std::string> thetas, theta_columns;
   for (int i = 0; i < m.n_inertias(); ++i) thetas.push_back("theta " + name(i)), theta_columns.push_back(column::theta(name(i)));
-  const Panel psi_panel{"psi " + k23 + " (rad)", {"psi " + k23}, {column::psi(k23)}, p1};
+  const Panel psi_panel{"psi " + k23 + " (rad)", {"psi " + k23}, {column::psi(k23)}, p1, 0.5 * m.element(1).clearance_rad};
   const Panel omega_panel{"theta_dot " + name(2) + " (rad/s)", {"theta_dot " + name(2)}, {column::omega(name(2))},
                           [](const State& s, double) { return std::vector<double>{s.omega_rad_s(2)}; }};
   const Panel alpha_panel{"theta_ddot " + name(2) + " (rad/s^2)", {"theta_ddot " + name(2)}, {column::alpha(name(2))},
                           [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }};
-  add_time_plot(out, "fig3", "Fig. 3: M3,5, Tm = 80 N m, dTm = -Tm", state35, 0.0, 0.5, 20000,
+  const std::string of = ", scene " + scene_label(sc);
+  add_time_plot(out, "fig3", "Fig. 3: M3,5, Tm = 80 N m, dTm = -Tm" + of, state35, 0.0, 0.5, 20000,
                 {{"theta (rad)", thetas, theta_columns,
                   [](const State& s, double) { return std::vector<double>(s.theta_rad.data(), s.theta_rad.data() + s.theta_rad.size()); }},
                  psi_panel, omega_panel, alpha_panel});
-  add_time_plot(out, "fig4", "Fig. 4: M3,5 for 0.07 < t < 0.14 s", state35, 0.07, 0.14, 14000, {psi_panel, omega_panel, alpha_panel});
-  add_time_plot(out, "fig6", "Fig. 6: interfacial torque T23", [&](double t) { return s35.state(t); }, 0.0, 0.5, 20000,
+  add_time_plot(out, "fig4", "Fig. 4: M3,5 for 0.07 < t < 0.14 s" + of, state35, 0.07, 0.14, 14000, {psi_panel, omega_panel, alpha_panel});
+  add_time_plot(out, "fig6", "Fig. 6: interfacial torque of " + k23 + of, [&](double t) { return s35.state(t); }, 0.0, 0.5, 20000,
                 {{"torque " + k23 + " (N m)", {"torque " + k23}, {column::torque(k23)},
                   [&](const State&, double t) { return std::vector<double>{s35.element_torque(1, t)}; }}});
   rep << "## Sample simulation M3,5 (Section 3.3)\n\n![Fig. 3](fig3.png)\n\n![Fig. 4](fig4.png)\n\n![Fig. 6](fig6.png)\n\n"
@@ -120,23 +122,29 @@ void map_section(std::ostream& rep, OutputDir& out, const Scene& sc, int threads
   MapOptions mo1 = mo;
   mo1.impacts.min_depth_fraction = 0.01;
   const MapResult map1 = run_map(sc, paper_map_grid(), mo1);
-  rep << "## Excitation map (Section 5.1): Q1 and Table 4\n\nPaper: D(1) for every M(j,1), D(m) elsewhere; Table 4(a) d: "
-         "1.05, 1.06, 1.01, 0.70, 0.67, 0.67, 1.06, 1.01, 1; (c) g: 1.05, 1.02, 0.98, 0.59, 0.57, 0.57, 1.07, 0.98, 1; "
-         "(b) e: 0.97, 0.83, 0.85, 0.51, 0.56, 0.56, 0.85, 0.88, 0.92; (d) h: 1.13, 0.94, 0.97, 0.54, 0.62, 0.57, 0.99, 1.1, 1.07 "
-         "(rows Q5/Q4, Q6/Q4, Q6/Q5, Q7/Q4, Q7/Q5, Q7/Q6, Q7*/Q4, Q7*/Q5, Q7*/Q6).\n\nclunk, every rebound labelled:\n\n```\n"
-      << map_text(sc, map, mo) << "```\n\nclunk, secondary impacts e and h labelled only if at least 1 % of delta deep:\n\n```\n"
-      << map_text(sc, map1, mo1) << "```\n\nFig. 9 (surfaces): ![d](fig9_d.png) ![e](fig9_e.png)\n\nFig. 10 (lines): "
-      << "![d](fig10_d.png) ![e](fig10_e.png)\n\n(also fig9_g, fig9_h, fig10_g, fig10_h; data in map.json, metrics.csv)\n\n";
+  // Table 4 of the paper, (a) d, (b) e, (c) g, (d) h, as printed; only beside the paper's own scene.
+  const std::map<std::string, std::vector<std::string>> table4{
+      {"d", {"1.05", "1.06", "1.01", "0.70", "0.67", "0.67", "1.06", "1.01", "1"}},
+      {"e", {"0.97", "0.83", "0.85", "0.51", "0.56", "0.56", "0.85", "0.88", "0.92"}},
+      {"g", {"1.05", "1.02", "0.98", "0.59", "0.57", "0.57", "1.07", "0.98", "1"}},
+      {"h", {"1.13", "0.94", "0.97", "0.54", "0.62", "0.57", "0.99", "1.1", "1.07"}}};
+  const bool paper = scene_to_toml(sc) == scene_to_toml(paper_scene());
+  rep << "## Excitation map (Section 5.1): Q1 and Table 4\n\n" << (paper ? "Paper: D(1) for every M(j,1), D(m) elsewhere.\n\n" : "")
+      << "clunk, every rebound labelled:\n\n" << map_markdown(map, paper ? &table4 : nullptr)
+      << "\nclunk, secondary impacts e and h labelled only if at least 1 % of delta deep:\n\n" << map_markdown(map1, paper ? &table4 : nullptr)
+      << "\nFig. 9 (heat maps) at d, e, g, h:\n\n![d](fig9_d.png) ![e](fig9_e.png) ![g](fig9_g.png) ![h](fig9_h.png)\n\n"
+      << "Fig. 10 (lines) at d, e, g, h:\n\n![d](fig10_d.png) ![e](fig10_e.png) ![g](fig10_g.png) ![h](fig10_h.png)\n\n(data in map.json, metrics.csv)\n\n";
 }
 
 void two_clearances_section(std::ostream& rep, OutputDir& out, const Scene& paper) {
   const Scene two = two_clearances_scene();
   const Solution s2 = simulate(two);
   out.set_provenance(provenance_comment_lines(scene_provenance(two)));  // fig12.csv is this scene's
-  add_time_plot(out, "fig12", "Fig. 12: two clearances, Tm = 120 N m, dTm = -1.4 Tm", [&](double t) { return s2.state(t); }, 0.06, 0.2,
+  add_time_plot(out, "fig12", "Fig. 12: two clearances, Tm = 120 N m, dTm = -1.4 Tm, scene " + scene_label(two), [&](double t) { return s2.state(t); }, 0.06, 0.2,
                 20000,
                 {{"psi k45 (rad)", {"psi k45"}, {column::psi(two.model->element(3).name)},
-                  [&](const State& s, double) { return std::vector<double>{two.model->twist(3, s.theta_rad)}; }},
+                  [&](const State& s, double) { return std::vector<double>{two.model->twist(3, s.theta_rad)}; },
+                  0.5 * two.model->element(3).clearance_rad},
                  {"theta_ddot J3 (rad/s^2)", {"theta_ddot J3"}, {column::alpha(two.model->inertias()[2].name)},
                   [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }},
                  {"theta_ddot J4 (rad/s^2)", {"theta_ddot J4"}, {column::alpha(two.model->inertias()[3].name)},
@@ -168,8 +176,10 @@ void two_clearances_section(std::ostream& rep, OutputDir& out, const Scene& pape
       << fmt("%.4g", q7(2)) << ", Q7(theta4_ddot) = " << fmt("%.4g", q7(3)) << " rad^2/s^4.\n\n";
 }
 
-void phase_section(std::ostream& rep, OutputDir& out, const Solution& s35) {
-  const std::string pts = add_phase_plane(out, s35, 1, 0.07, 0.14, "fig13");
+void phase_section(std::ostream& rep, OutputDir& out, const Scene& sc, const Solution& s35) {
+  const std::string pts = add_phase_plane(out, s35, 1, 0.07, 0.14, "fig13",
+                                          "Fig. 13: relative phase plane of " + s35.model().element(1).name + " for 0.07 < t < 0.14 s, scene " +
+                                              scene_label(sc));
   rep << "## Phase plane (Section 6, Fig. 13)\n\n![Fig. 13](fig13.png)\n\n```\n" << pts
       << "```\n\nAs the paper finds, |psi_hat| after the secondary impact e exceeds that after the primary d.\n\n";
 }
@@ -177,9 +187,10 @@ void phase_section(std::ostream& rep, OutputDir& out, const Solution& s35) {
 void controlled_section(std::ostream& rep, OutputDir& out, const Scene& sc) {
   ControlledOptions co;
   const auto ctl = run_controlled_impacts(sc, table5_cases(), co);
-  add_controlled_figures(out, sc, ctl, co);
+  const bool paper = is_paper_table5(sc, table5_cases(), co);
+  add_controlled_figures(out, sc, ctl, co, paper);
   rep << "## Controlled impacts (Section 6, Table 5)\n\nThe paper's psi_hat is measured from the far boundary: it equals clunk's "
-         "psi_hat - delta/2.\n\n" << controlled_table(ctl, 0.0005) << "\n![Fig. 15](fig15.png)\n\n![Fig. 16](fig16.png)\n";
+         "psi_hat - delta/2.\n\n" << controlled_table(ctl, 0.5 * sc.model->element(co.element).clearance_rad, paper) << "\n![Fig. 15](fig15.png)\n\n![Fig. 16](fig16.png)\n";
 }
 
 // The report's provenance: the embedded scene as run (Section 5.3's scene, used for Fig. 12, is embedded in
@@ -214,7 +225,7 @@ int run_paper(const PaperArgs& a) {
   two_clearances_section(rep, out, sc);
 
   progress.step("phase plane (Fig. 13)");
-  phase_section(rep, out, s35);
+  phase_section(rep, out, sc, s35);
 
   progress.step("controlled impacts (Table 5, Figs. 15-16)");
   controlled_section(rep, out, sc);

@@ -61,6 +61,7 @@ int run_controlled(const ControlledArgs& a) {
   const auto cases = a.cases.empty() ? table5_cases() : parse_cases(a.cases);
   const auto rows = run_controlled_impacts(sc, cases, o);
   const double half = 0.5 * sc.model->element(o.element).clearance_rad;
+  const bool paper = is_paper_table5(sc, cases, o);
   SimulationOptions so;  // what run_controlled_impacts runs each case with
   so.t_end_s = o.t_end_s;
   nlohmann::json solver = solver_settings_json(so);
@@ -70,12 +71,12 @@ int run_controlled(const ControlledArgs& a) {
   if (a.json) {
     std::cout << nlohmann::json{{"provenance", prov}, {"cases", controlled_json(rows, half)}}.dump(2) << '\n';
   } else {
-    std::printf("%s", controlled_table(rows, half).c_str());
+    std::printf("%s", controlled_table(rows, half, paper).c_str());
   }
   if (!a.out.empty()) {
     OutputDir out(a.out, a.force);
     out.set_provenance(provenance_comment_lines(prov));
-    add_controlled_figures(out, sc, rows, o);
+    add_controlled_figures(out, sc, rows, o, paper);
     out.commit();
   }
   return 0;
@@ -98,7 +99,9 @@ int run_phase(const PhaseArgs& a) {
   const Solution sol = simulate(sc);
   OutputDir out(a.out, a.force);
   out.set_provenance(provenance_comment_lines(provenance_json(sc, solver_settings_json(simulation_options(sc)))));
-  const std::string summary = add_phase_plane(out, sol, e, a.t0, a.t1, "phase");
+  const std::string title = "Relative phase plane of " + sc.model->element(e).name + " for " + shortest_number_text(a.t0) + " < t < " +
+                            shortest_number_text(a.t1) + " s, scene " + scene_label(sc);
+  const std::string summary = add_phase_plane(out, sol, e, a.t0, a.t1, "phase", title);
   out.commit();
   std::printf("%s", summary.c_str());
   return 0;
