@@ -1,7 +1,7 @@
 set terminal pngcairo size 1400,1100 font 'DejaVu Sans,10'
 set output 'fig10_g.png'
 set datafile missing 'NaN'
-set multiplot layout 3,2 title 'Fig. 10: normalised metrics at point g against dTm/Tm'
+set multiplot layout 3,2 title 'Fig. 10: normalised metrics at point g against dTm/Tm, scene paper'
 set xlabel 'dTm/Tm'
 set ylabel 'Q^'
 set key outside right

@@ -1,7 +1,7 @@
 set terminal svg size 1400,1100 font 'DejaVu Sans,10'
 set output 'fig10_h.svg'
 set datafile missing 'NaN'
-set multiplot layout 3,2 title 'Fig. 10: normalised metrics at point h against dTm/Tm'
+set multiplot layout 3,2 title 'Fig. 10: normalised metrics at point h against dTm/Tm, scene paper'
 set xlabel 'dTm/Tm'
 set ylabel 'Q^'
 set key outside right
