@@ -102,6 +102,22 @@ for f in "$tmp/paper/fig3_png.gp" "$tmp/paper/fig9_d_png.gp" "$tmp/paper/fig13_p
 done
 grep -q "scene two-clearances" "$tmp/paper/fig12_png.gp" || { echo "FAIL titles: fig12 does not name its scene"; fail=1; }
 
+# --- HDF5: read back with h5py, equal to the CSV and JSON of the same run ------------------------------------------
+check hdf5-simulate 0 "" -- "$clunk" simulate --csv "$tmp/s.h5" --format hdf5 --rate 2000 --json
+cp "$tmp/out" "$tmp/s.json"
+check hdf5-simulate-csv 0 "" -- "$clunk" simulate --csv "$tmp/s.csv" --rate 2000
+$py "$(dirname "$0")/check_hdf5.py" simulate "$tmp/s.h5" "$tmp/s.csv" "$tmp/s.json" || fail=1
+check hdf5-bdf 0 "" -- "$clunk" simulate --solver bdf --t-end 0.2 --csv "$tmp/b.h5" --format hdf5 --rate 2000 --json
+cp "$tmp/out" "$tmp/b.json"
+check hdf5-bdf-csv 0 "" -- "$clunk" simulate --solver bdf --t-end 0.2 --csv "$tmp/b.csv" --rate 2000
+$py "$(dirname "$0")/check_hdf5.py" simulate "$tmp/b.h5" "$tmp/b.csv" "$tmp/b.json" || fail=1
+check hdf5-map 0 "" -- "$clunk" map --tm 60,80 --ratios 1,1.2 --out "$tmp/mh" --format hdf5
+[ -e "$tmp/mh/q1.csv" ] && { echo "FAIL hdf5-map: CSV tables written beside map.h5"; fail=1; }
+$py "$(dirname "$0")/check_hdf5.py" map "$tmp/mh/map.h5" "$tmp/map2" || fail=1
+check hdf5-needs-csv 2 "--format: --csv: applies only with --csv" -- "$clunk" simulate --format hdf5
+check hdf5-needs-out 2 "--format: --out: applies only with --out" -- "$clunk" map --format hdf5
+echo "ok   hdf5 read back"
+
 # --- progress on a terminal only ------------------------------------------------------------------------------
 # In a pipe nothing but the result: stderr stays empty.
 "$clunk" map --tm 60,80 --ratios 1 >/dev/null 2>"$tmp/err" && [ ! -s "$tmp/err" ] || { echo "FAIL progress: map wrote to stderr in a pipe"; cat "$tmp/err"; fail=1; }

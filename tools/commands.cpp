@@ -13,6 +13,7 @@
 #include "clunk/simulation.hpp"
 #include "clunk/studies/convergence.hpp"
 #include "clunk/studies/stability.hpp"
+#include "clunk/sweeps/hdf5_table.hpp"
 #include "clunk/util/number_text.hpp"
 #include "cli_checks.hpp"
 #include "common_options.hpp"
@@ -102,6 +103,7 @@ struct SimulateArgs {
   std::optional<double> Tm, dTm, t_end;
   bool json = false;
   std::string csv;
+  std::string format = "csv";
   double rate = 10000.0;
   bool force = false;
   std::string solver = "exact";
@@ -139,6 +141,9 @@ void check_simulate_flags(const SimulateArgs& a) {
   needs_flag(app, "--rate", !a.csv.empty() || a.compare, "--csv", "applies only with --csv or --compare (it is their sample rate)");
   needs_flag(app, "--force", !a.csv.empty(), "--csv", "applies only with --csv (it replaces an existing CSV file)");
   needs_flag(app, "--max-output-bytes", !a.csv.empty(), "--csv", "applies only with --csv");
+  needs_flag(app, "--format", !a.csv.empty(), "--csv", "applies only with --csv (it is that file's format)");
+  if (a.format == "hdf5" && !hdf5_available())
+    throw InputError("--format", "hdf5", "this clunk was built without HDF5 (install libhdf5-dev and rebuild)");
 }
 
 // The BDF stores every step: refuse spans that need more steps than its storage cap before starting.
@@ -230,10 +235,14 @@ int run_simulate(const SimulateArgs& a) {
     const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, bdf_options(a));
     const Model& m = *sc.model;
     const nlohmann::json prov = provenance_json(sc, bdf_settings_json(bdf_options(a)));
-    if (!a.csv.empty())
-      write_states_csv(a.csv, a.force, m, sc.t_begin_s, sc.t_end_s, a.rate, [&](double t) { return bd.state(t); },
-                       [&](double, const State& s) { return m.configuration_for(s.theta_rad); },
-                       [&](double t) { return sc.excitation.torque(t); }, provenance_comment_lines(prov), progress_on_terminal());
+    const auto state = [&](double t) { return bd.state(t); };
+    const auto config = [&](double, const State& s) { return m.configuration_for(s.theta_rad); };
+    const auto torque = [&](double t) { return sc.excitation.torque(t); };
+    if (!a.csv.empty() && a.format == "hdf5")
+      write_states_hdf5(a.csv, a.force, m, sc.t_begin_s, sc.t_end_s, a.rate, state, config, torque, bd.events(), prov);
+    else if (!a.csv.empty())
+      write_states_csv(a.csv, a.force, m, sc.t_begin_s, sc.t_end_s, a.rate, state, config, torque, provenance_comment_lines(prov),
+                       progress_on_terminal());
     nlohmann::json j{{"provenance", prov}, {"scene", sc.source}, {"events", events_json(m, bd.events())}, {"summary", bdf_stats_json(bd)}};
     if (a.json) {
       std::cout << j.dump(2) << '\n';
@@ -249,7 +258,12 @@ int run_simulate(const SimulateArgs& a) {
   }
   const Solution sol = simulate(sc, ov);
   const nlohmann::json prov = provenance_json(sc, solver_settings_json(simulation_options(sc, ov)));
-  if (!a.csv.empty()) write_solution_csv(a.csv, a.force, sol, a.rate, provenance_comment_lines(prov), progress_on_terminal());
+  if (!a.csv.empty() && a.format == "hdf5")
+    write_states_hdf5(a.csv, a.force, sol.model(), sol.t_begin(), sol.t_end(), a.rate, [&](double t) { return sol.state(t); },
+                      [&](double t, const State&) { return sol.configuration(t); }, [&](double t) { return sol.torque(t); },
+                      sol.events(), prov);
+  else if (!a.csv.empty())
+    write_solution_csv(a.csv, a.force, sol, a.rate, provenance_comment_lines(prov), progress_on_terminal());
   if (a.json) {
     nlohmann::json j;
     j["provenance"] = prov;
@@ -409,6 +423,8 @@ Command register_simulate(CLI::App& app) {
   sub->add_option("--t-end", args->t_end, "End time (s)")->check(finite_number());
   add_json_flag(*sub, args->json, "Print the events and solver summary as JSON");
   sub->add_option("--csv", args->csv, "Write sampled time histories to this CSV file");
+  sub->add_option("--format", args->format, "Format of the --csv file: csv (default) or hdf5 (groups samples and events)")
+      ->check(CLI::IsMember({"csv", "hdf5"}));
   sub->add_option("--rate", args->rate, "CSV (or --compare grid) sample rate (Hz), default 10000")->check(positive_number());
   sub->add_option("--max-output-bytes", args->max_output_bytes,
                   "Refuse a CSV estimated above this size (bytes, default 1073741824 = 1 GiB)")

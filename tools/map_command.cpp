@@ -8,6 +8,7 @@
 #include "clunk/util/number_text.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/maps/excitation_map.hpp"
+#include "clunk/sweeps/hdf5_table.hpp"
 #include "clunk/simulation.hpp"
 #include "cli_checks.hpp"
 #include "commands.hpp"
@@ -23,21 +24,24 @@ struct MapArgs {
   SceneArgs scene;
   std::string out, element, body;
   bool json = false, force = false, no_plots = false;
+  std::string format = "csv";
   int threads = 1;
   std::string Tm, ratios;  ///< comma-separated lists, parsed strictly
   std::optional<double> tw1, tw2, min_depth;
   const CLI::App* app = nullptr;  ///< for which flags were given
 };
 
-void write_outputs(const std::string& dir, bool force, bool plots, const Scene& sc, const MapResult& r, const MapOptions& o) {
+void write_outputs(const std::string& dir, bool force, bool plots, bool hdf5, const Scene& sc, const MapResult& r, const MapOptions& o) {
   OutputDir out(dir, force);
-  add_map_outputs(out, sc, r, o, plots);
+  add_map_outputs(out, sc, r, o, plots, hdf5);
   out.commit();
 }
 
 int run_map_command(const MapArgs& a) {
-  for (const char* f : {"--force", "--no-plots"})
+  for (const char* f : {"--force", "--no-plots", "--format"})
     needs_flag(*a.app, f, !a.out.empty(), "--out", "applies only with --out (it concerns the output directory)");
+  if (a.format == "hdf5" && !hdf5_available())
+    throw InputError("--format", "hdf5", "this clunk was built without HDF5 (install libhdf5-dev and rebuild)");
   const Scene sc = open_scene(a.scene);
   const Model& m = *sc.model;
   MapOptions o;
@@ -72,7 +76,7 @@ int run_map_command(const MapArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const MapResult r = run_map(sc, grid, o);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!a.out.empty()) write_outputs(a.out, a.force, !a.no_plots, sc, r, o);
+  if (!a.out.empty()) write_outputs(a.out, a.force, !a.no_plots, a.format == "hdf5", sc, r, o);
   if (a.json) std::cout << map_json(sc, r, o).dump(2) << '\n';
   else std::printf("%s\n%zu simulations and metrics in %.1f ms\n", map_text(sc, r, o).c_str(), r.cases.size(), 1e3 * wall);
   if (!a.out.empty() && !a.json) std::printf("wrote %s/{map.json,q1.csv,metrics.csv,deviations.csv,fig9_*,fig10_*}\n", a.out.c_str());
@@ -99,6 +103,8 @@ Command register_map(CLI::App& app) {
       ->check(number_check("within [0, 1]", [](double v) { return v >= 0.0 && v <= 1.0; }));
   add_force_flag(*sub, a->force);
   sub->add_flag("--no-plots", a->no_plots, "Write data and scripts but do not run gnuplot");
+  sub->add_option("--format", a->format, "Tables of --out: csv (q1.csv, metrics.csv, deviations.csv; default) or hdf5 (map.h5)")
+      ->check(CLI::IsMember({"csv", "hdf5"}));
   return {sub, [a] { return run_map_command(*a); }};
 }
 

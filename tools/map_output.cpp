@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "clunk/util/number_text.hpp"
+#include "clunk/sweeps/hdf5_table.hpp"
 #include "column_names.hpp"
 #include "output.hpp"
 #include "provenance.hpp"
@@ -214,32 +215,66 @@ void add_figures(OutputDir& out, const Scene& sc, const MapResult& r, const std:
 
 }  // namespace
 
-void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots) {
-  out.set_provenance(provenance_comment_lines(map_provenance(sc, o)));
-  out.add("map.json", map_json(sc, r, o).dump(1) + "\n");
-  std::ostringstream q1, cases, dev;
-  q1 << "j,k,Tm_N_m,dTm_N_m,Q1,primaries,secondaries,single_sided\n";
-  cases << "j,k,Tm_N_m,dTm_N_m,point,t_s,side,kind,depth_fraction";
-  for (const char* q : {column::kQ2, column::kQ3, column::kQ4, column::kQ5, column::kQ6, column::kQ7, column::kQ7star}) cases << ',' << q;
-  cases << '\n';
+namespace {
+
+// A table as CSV: reals with every digit (NaN where missing), integers, text as it is.
+std::string table_csv(const SweepTable& t) {
+  std::ostringstream o;
+  for (std::size_t c = 0; c < t.columns.size(); ++c) o << (c ? "," : "") << t.columns[c].name;
+  o << '\n';
+  for (const Row& r : t.rows) {
+    for (std::size_t c = 0; c < r.size(); ++c) {
+      if (c) o << ',';
+      if (const auto* x = std::get_if<double>(&r[c])) o << num(*x);
+      else if (const auto* i = std::get_if<std::int64_t>(&r[c])) o << *i;
+      else if (const auto* s = std::get_if<std::string>(&r[c])) o << *s;
+      else o << "NaN";
+    }
+    o << '\n';
+  }
+  return o.str();
+}
+
+}  // namespace
+
+MapTables map_tables(const MapResult& r) {
+  MapTables t;
+  using CT = ColumnType;
+  t.q1.columns = {{"j", CT::integer}, {"k", CT::integer}, {"Tm_N_m", CT::real}, {"dTm_N_m", CT::real}, {"Q1", CT::text},
+                  {"primaries", CT::integer}, {"secondaries", CT::integer}, {"single_sided", CT::integer}};
+  t.metrics.columns = {{"j", CT::integer}, {"k", CT::integer}, {"Tm_N_m", CT::real}, {"dTm_N_m", CT::real}, {"point", CT::text},
+                       {"t_s", CT::real}, {"side", CT::integer}, {"kind", CT::text}, {"depth_fraction", CT::real}};
+  for (const char* q : {column::kQ2, column::kQ3, column::kQ4, column::kQ5, column::kQ6, column::kQ7, column::kQ7star})
+    t.metrics.columns.push_back({q, CT::real});
+  t.deviations.columns = {{"point", CT::text}, {"ratio", CT::text}, {"mean_deviation", CT::real}, {"cases", CT::integer}};
+  const auto i64 = [](auto v) { return Cell{static_cast<std::int64_t>(v)}; };
   for (const MapCase& c : r.cases) {
-    q1 << c.j << ',' << c.k << ',' << num(c.Tm_N_m) << ',' << num(c.dTm_N_m) << ',' << c.impacts.Q1 << ','
-       << c.impacts.primaries << ',' << c.impacts.secondaries << ',' << c.impacts.single_sided << '\n';
+    t.q1.rows.push_back({i64(c.j), i64(c.k), c.Tm_N_m, c.dTm_N_m, c.impacts.Q1, i64(c.impacts.primaries), i64(c.impacts.secondaries),
+                         i64(c.impacts.single_sided)});
     for (const Impact& im : c.impacts.impacts) {
       if (im.label.empty()) continue;
       const ImpactMetrics& m = c.metrics.at(im.label);
-      cases << c.j << ',' << c.k << ',' << num(c.Tm_N_m) << ',' << num(c.dTm_N_m) << ',' << im.label << ',' << num(im.t_s)
-            << ',' << int(im.side) << ',' << to_string(im.kind) << ',' << num(im.depth_fraction) << ',' << num(m.Q2) << ','
-            << num(m.Q3) << ',' << num(m.Q4) << ',' << num(m.Q5) << ',' << num(m.Q6) << ',' << num(m.Q7) << ','
-            << num(m.Q7star) << '\n';
+      t.metrics.rows.push_back({i64(c.j), i64(c.k), c.Tm_N_m, c.dTm_N_m, im.label, im.t_s, i64(im.side), std::string(to_string(im.kind)),
+                                im.depth_fraction, m.Q2, m.Q3, m.Q4, m.Q5, m.Q6, m.Q7, m.Q7star});
     }
   }
-  dev << "point,ratio,mean_deviation,cases\n";
-  for (const auto& [p, t] : r.deviations)
-    for (const auto& [k, v] : t.value) dev << p << ',' << k << ',' << num(v) << ',' << t.cases << '\n';
-  out.add("q1.csv", q1.str());
-  out.add("metrics.csv", cases.str());
-  out.add("deviations.csv", dev.str());
+  for (const auto& [p, d] : r.deviations)
+    for (const auto& [k, v] : d.value) t.deviations.rows.push_back({p, k, v, i64(d.cases)});
+  return t;
+}
+
+void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots, bool hdf5) {
+  const nlohmann::json prov = map_provenance(sc, o);
+  out.set_provenance(provenance_comment_lines(prov));
+  out.add("map.json", map_json(sc, r, o).dump(1) + "\n");
+  const MapTables t = map_tables(r);
+  if (hdf5) {
+    out.add("map.h5", hdf5_groups_image({{"q1", t.q1}, {"metrics", t.metrics}, {"deviations", t.deviations}}, provenance_attributes(prov)));
+  } else {
+    out.add("q1.csv", table_csv(t.q1));
+    out.add("metrics.csv", table_csv(t.metrics));
+    out.add("deviations.csv", table_csv(t.deviations));
+  }
   for (const char* p : kMapPoints) add_figures(out, sc, r, p, plots);
 }
 

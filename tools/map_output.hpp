@@ -5,6 +5,7 @@
 #include <string>
 
 #include "clunk/maps/excitation_map.hpp"
+#include "clunk/sweeps/sweep.hpp"
 #include "output_dir.hpp"
 
 namespace clunk::cli {
@@ -20,6 +21,13 @@ nlohmann::json map_json(const Scene& sc, const MapResult& r, const MapOptions& o
 std::string map_markdown(const MapResult& r, const std::map<std::string, std::vector<std::string>>* paper_table4);
 std::string map_text(const Scene& sc, const MapResult& r, const MapOptions& o);
 /// map.json, q1.csv, metrics.csv, deviations.csv and Figs. 9-10 (gnuplot run when `plots`).
-void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots);
+/// The map's tables: q1 (one row per case), metrics (one row per labelled impact), deviations (Table 4).
+struct MapTables {
+  SweepTable q1, metrics, deviations;
+};
+MapTables map_tables(const MapResult& r);
+/// map.json, the tables (q1.csv, metrics.csv, deviations.csv; or map.h5 with one group per table and the
+/// provenance as root attributes when `hdf5`), and Figs. 9-10 with their data.
+void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots, bool hdf5 = false);
 
 }  // namespace clunk::cli

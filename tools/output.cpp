@@ -7,7 +7,9 @@
 #include "clunk/errors.hpp"
 #include "clunk/util/number_text.hpp"
 #include "column_names.hpp"
+#include "clunk/sweeps/hdf5_table.hpp"
 #include "progress.hpp"
+#include "provenance.hpp"
 #include "safe_file.hpp"
 
 namespace clunk::cli {
@@ -92,6 +94,52 @@ std::vector<double> sample_times(double t0, double t1, double rate) {
   return times;
 }
 
+std::vector<std::string> sample_columns(const Model& m) {
+  std::vector<std::string> c{"t_s"};
+  for (const Inertia& in : m.inertias()) c.push_back(column::theta(in.name));
+  for (const Inertia& in : m.inertias()) c.push_back(column::omega(in.name));
+  for (const Inertia& in : m.inertias()) c.push_back(column::alpha(in.name));
+  for (const Element& el : m.elements()) c.push_back(column::psi(el.name));
+  for (const Element& el : m.elements()) c.push_back(column::torque(el.name));
+  for (const Inertia& in : m.inertias()) c.push_back(column::external_torque(in.name));
+  return c;
+}
+
+std::vector<double> sample_values(const Model& m, double t, const State& s, const Configuration& c, const Eigen::VectorXd& Te) {
+  std::vector<double> v{t};
+  for (Eigen::Index i = 0; i < s.theta_rad.size(); ++i) v.push_back(s.theta_rad(i));
+  for (Eigen::Index i = 0; i < s.omega_rad_s.size(); ++i) v.push_back(s.omega_rad_s(i));
+  for (Eigen::Index i = 0; i < s.alpha_rad_s2.size(); ++i) v.push_back(s.alpha_rad_s2(i));
+  for (int e = 0; e < m.n_elements(); ++e) v.push_back(m.twist(e, s.theta_rad));
+  for (int e = 0; e < m.n_elements(); ++e) v.push_back(m.element_torque(e, c.state[static_cast<std::size_t>(e)], s.theta_rad, s.omega_rad_s));
+  for (Eigen::Index i = 0; i < Te.size(); ++i) v.push_back(Te(i));
+  return v;
+}
+
+void write_states_hdf5(const std::string& path, bool force, const Model& m, double t0, double t1, double rate,
+                       const std::function<State(double)>& state,
+                       const std::function<Configuration(double, const State&)>& config,
+                       const std::function<Eigen::VectorXd(double)>& torque, const std::vector<Event>& events,
+                       const nlohmann::json& provenance) {
+  const std::vector<double> times = sample_times(t0, t1, rate);
+  SweepTable samples;
+  for (const std::string& n : sample_columns(m)) samples.columns.push_back({n, ColumnType::real});
+  samples.rows.reserve(times.size());
+  for (const double t : times) {
+    const State s = state(t);
+    const std::vector<double> v = sample_values(m, t, s, config(t, s), torque(t));
+    samples.rows.emplace_back(v.begin(), v.end());
+  }
+  SweepTable ev;
+  ev.columns = {{"t_s", ColumnType::real}, {"element", ColumnType::text}, {"from", ColumnType::integer}, {"to", ColumnType::integer}};
+  for (const Event& e : events)
+    ev.rows.push_back({e.t_s, m.element(e.element).name, std::int64_t{e.from}, std::int64_t{e.to}});
+  const std::string image = hdf5_groups_image({{"samples", samples}, {"events", ev}}, provenance_attributes(provenance));
+  AtomicFile file(path, force);
+  file.write(image);
+  file.commit();
+}
+
 void write_solution_csv(const std::string& path, bool force, const Solution& sol, double rate, const std::string& comment_lines,
                         bool progress) {
   write_states_csv(
@@ -114,29 +162,15 @@ void write_states_csv(const std::string& path, bool force, const Model& m, doubl
     file.write(out.str());
     out.str("");
   };
-  out << comment_lines << "t_s";
-  for (const Inertia& in : m.inertias()) out << ',' << column::theta(in.name);
-  for (const Inertia& in : m.inertias()) out << ',' << column::omega(in.name);
-  for (const Inertia& in : m.inertias()) out << ',' << column::alpha(in.name);
-  for (const Element& el : m.elements()) out << ',' << column::psi(el.name);
-  for (const Element& el : m.elements()) out << ',' << column::torque(el.name);
-  for (const Inertia& in : m.inertias()) out << ',' << column::external_torque(in.name);
+  out << comment_lines;
+  const std::vector<std::string> names = sample_columns(m);
+  for (std::size_t c = 0; c < names.size(); ++c) out << (c ? "," : "") << names[c];
   out << '\n';
   for (std::size_t row = 0; row < times.size(); ++row) {
     const double t = times[row];
     const State s = state(t);
-    const Configuration c = config(t, s);
-    const Eigen::VectorXd Te = torque(t);
-    out << t;
-    for (Eigen::Index i = 0; i < s.theta_rad.size(); ++i) out << ',' << s.theta_rad(i);
-    for (Eigen::Index i = 0; i < s.omega_rad_s.size(); ++i) out << ',' << s.omega_rad_s(i);
-    for (Eigen::Index i = 0; i < s.alpha_rad_s2.size(); ++i) out << ',' << s.alpha_rad_s2(i);
-    for (int e = 0; e < m.n_elements(); ++e) out << ',' << m.twist(e, s.theta_rad);
-    for (int e = 0; e < m.n_elements(); ++e) {
-      const std::int8_t st = c.state[static_cast<std::size_t>(e)];
-      out << ',' << m.element_torque(e, st, s.theta_rad, s.omega_rad_s);
-    }
-    for (Eigen::Index i = 0; i < Te.size(); ++i) out << ',' << Te(i);
+    const std::vector<double> v = sample_values(m, t, s, config(t, s), torque(t));
+    for (std::size_t c = 0; c < v.size(); ++c) out << (c ? "," : "") << v[c];
     out << '\n';
     if (out.tellp() > std::streamoff{1} << 16) flush(), bar(row + 1, times.size());
   }

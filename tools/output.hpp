@@ -31,6 +31,20 @@ inline constexpr std::size_t kProgressRows = 100000;
 /// units. Rows are streamed to a temporary beside `path` that is renamed into place only when every write
 /// and the close succeeded (AtomicFile); throws InputError for a bad target or rate, OutputError for I/O
 /// trouble, and leaves no file then.
+/// The columns of a sampled time history (the scheme of column_names.hpp): t_s, theta, omega, alpha of every
+/// inertia, psi and torque of every element, Te of every inertia; and one row of values.
+std::vector<std::string> sample_columns(const Model& m);
+std::vector<double> sample_values(const Model& m, double t_s, const State& s, const Configuration& c, const Eigen::VectorXd& Te);
+
+/// The samples of write_states_csv and the events as one HDF5 file (doc/outputs.md, "HDF5"): groups
+/// /samples (one float64 dataset per column) and /events (t_s, element, from, to), the provenance as root
+/// attributes. Built in memory, then written through AtomicFile.
+void write_states_hdf5(const std::string& path, bool force, const Model& m, double t0_s, double t1_s, double rate_Hz,
+                       const std::function<State(double)>& state,
+                       const std::function<Configuration(double, const State&)>& config,
+                       const std::function<Eigen::VectorXd(double)>& torque, const std::vector<Event>& events,
+                       const nlohmann::json& provenance);
+
 /// `comment_lines` (provenance_comment_lines) are written first.
 /// `progress`: a bar of the rows written on stderr (progress.hpp), for a long CSV on a terminal.
 void write_solution_csv(const std::string& path, bool force, const Solution& sol, double rate_Hz,

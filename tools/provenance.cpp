@@ -74,6 +74,12 @@ std::string provenance_comment_lines(const nlohmann::json& p) {
   return o.str();
 }
 
+std::vector<std::pair<std::string, std::string>> provenance_attributes(const nlohmann::json& p) {
+  std::vector<std::pair<std::string, std::string>> a;
+  for (const auto& [k, v] : p.items()) a.emplace_back(k, v.is_string() ? v.get<std::string>() : v.dump());
+  return a;
+}
+
 std::string provenance_markdown(const nlohmann::json& p) {
   std::ostringstream o;
   o << "## Provenance\n\n| | |\n|---|---|\n| clunk version | " << p.at("clunk_version").get<std::string>() << " |\n"

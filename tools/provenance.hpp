@@ -32,6 +32,9 @@ nlohmann::json provenance_json(const nlohmann::json& solver);
 /// command_line (a JSON array), scene_source (a JSON string), scene_sha256, solver (compact JSON), and the
 /// scene text as lines "# scene_toml| LINE" (the text is the lines joined by '\n', each ended by one).
 std::string provenance_comment_lines(const nlohmann::json& provenance);
+/// The block as HDF5 root attributes (name, text): clunk_version, git_commit, scene_source, scene_sha256,
+/// scene_toml as they are; command_line and solver as JSON text.
+std::vector<std::pair<std::string, std::string>> provenance_attributes(const nlohmann::json& provenance);
 /// The block as a Markdown section "## Provenance" (a table and the scene in a ```toml block).
 std::string provenance_markdown(const nlohmann::json& provenance);
 

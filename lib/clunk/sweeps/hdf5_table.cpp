@@ -14,6 +14,10 @@ namespace clunk {
 #ifndef CLUNK_HAVE_HDF5
 
 bool hdf5_available() { return false; }
+std::string hdf5_groups_image(const std::vector<std::pair<std::string, SweepTable>>&,
+                              const std::vector<std::pair<std::string, std::string>>&) {
+  throw InputError("--format", "hdf5", "this clunk was built without HDF5 (install libhdf5-dev and rebuild)");
+}
 std::string hdf5_table_image(const SweepTable&) {
   throw InputError("--format", "hdf5", "this clunk was built without HDF5 (install libhdf5-dev and rebuild)");
 }
@@ -52,19 +56,12 @@ H string_type() {
 
 bool hdf5_available() { return true; }
 
-std::string hdf5_table_image(const SweepTable& t) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  H fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  check(fapl >= 0 && H5Pset_fapl_core(fapl, 1 << 16, 0) >= 0, "core driver");
-  H fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
-  check(fcpl >= 0 && H5Pset_obj_track_times(fcpl, false) >= 0, "file creation properties");
-  H file(H5Fcreate("clunk-sweep.h5", H5F_ACC_TRUNC, fcpl, fapl), H5Fclose);
-  check(file >= 0, "creating the file image");
-  H dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-  check(dcpl >= 0 && H5Pset_obj_track_times(dcpl, false) >= 0, "dataset properties");
+namespace {
+
+// The datasets of a table and its `columns` attribute, in the group or file `loc`.
+void write_table(hid_t loc, const SweepTable& t, hid_t dcpl, hid_t str) {
   const hsize_t n = t.rows.size();
   H space(H5Screate_simple(1, &n, nullptr), H5Sclose);
-  H str = string_type();
   for (std::size_t c = 0; c < t.columns.size(); ++c) {
     const Column& col = t.columns[c];
     herr_t ok = -1;
@@ -72,21 +69,21 @@ std::string hdf5_table_image(const SweepTable& t) {
       std::vector<std::int64_t> v(n, -1);
       for (std::size_t r = 0; r < n; ++r)
         if (const auto* x = std::get_if<std::int64_t>(&t.rows[r][c])) v[r] = *x;
-      H ds(H5Dcreate2(file, col.name.c_str(), H5T_STD_I64LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
+      H ds(H5Dcreate2(loc, col.name.c_str(), H5T_STD_I64LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
       check(ds >= 0, "creating a dataset");
       ok = H5Dwrite(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
     } else if (col.type == ColumnType::real) {
       std::vector<double> v(n, std::numeric_limits<double>::quiet_NaN());
       for (std::size_t r = 0; r < n; ++r)
         if (const auto* x = std::get_if<double>(&t.rows[r][c]); x && std::isfinite(*x)) v[r] = *x;
-      H ds(H5Dcreate2(file, col.name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
+      H ds(H5Dcreate2(loc, col.name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
       check(ds >= 0, "creating a dataset");
       ok = H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
     } else {
       std::vector<const char*> v(n, "");
       for (std::size_t r = 0; r < n; ++r)
         if (const auto* x = std::get_if<std::string>(&t.rows[r][c])) v[r] = x->c_str();
-      H ds(H5Dcreate2(file, col.name.c_str(), str, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
+      H ds(H5Dcreate2(loc, col.name.c_str(), str, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
       check(ds >= 0, "creating a dataset");
       ok = H5Dwrite(ds, str, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
     }
@@ -96,14 +93,55 @@ std::string hdf5_table_image(const SweepTable& t) {
   H aspace(H5Screate_simple(1, &nc, nullptr), H5Sclose);
   std::vector<const char*> names;
   for (const Column& col : t.columns) names.push_back(col.name.c_str());
-  H attr(H5Acreate2(file, "columns", str, aspace, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  H attr(H5Acreate2(loc, "columns", str, aspace, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
   check(attr >= 0 && H5Awrite(attr, str, names.data()) >= 0, "writing the columns attribute");
+}
+
+// An in-memory file (core driver, no timestamps); `fill` writes into it; returns its bytes.
+template <class Fill>
+std::string file_image(Fill fill) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  H fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  check(fapl >= 0 && H5Pset_fapl_core(fapl, 1 << 16, 0) >= 0, "core driver");
+  H fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+  check(fcpl >= 0 && H5Pset_obj_track_times(fcpl, false) >= 0, "file creation properties");
+  H file(H5Fcreate("clunk-sweep.h5", H5F_ACC_TRUNC, fcpl, fapl), H5Fclose);
+  check(file >= 0, "creating the file image");
+  H dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  check(dcpl >= 0 && H5Pset_obj_track_times(dcpl, false) >= 0, "dataset properties");
+  H str = string_type();
+  fill(file, dcpl, str);
   check(H5Fflush(file, H5F_SCOPE_GLOBAL) >= 0, "flushing the file image");
   const ssize_t size = H5Fget_file_image(file, nullptr, 0);
   check(size > 0, "sizing the file image");
   std::string image(static_cast<std::size_t>(size), '\0');
   check(H5Fget_file_image(file, image.data(), image.size()) == size, "copying the file image");
   return image;
+}
+
+}  // namespace
+
+std::string hdf5_table_image(const SweepTable& t) {
+  return file_image([&](hid_t file, hid_t dcpl, hid_t str) { write_table(file, t, dcpl, str); });
+}
+
+std::string hdf5_groups_image(const std::vector<std::pair<std::string, SweepTable>>& groups,
+                              const std::vector<std::pair<std::string, std::string>>& attributes) {
+  return file_image([&](hid_t file, hid_t dcpl, hid_t str) {
+    for (const auto& [name, table] : groups) {
+      H gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+      check(gcpl >= 0 && H5Pset_obj_track_times(gcpl, false) >= 0, "group properties");
+      H g(H5Gcreate2(file, name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT), H5Gclose);
+      check(g >= 0, "creating a group");
+      write_table(g, table, dcpl, str);
+    }
+    H scalar(H5Screate(H5S_SCALAR), H5Sclose);
+    for (const auto& [name, value] : attributes) {
+      const char* text = value.c_str();
+      H attr(H5Acreate2(file, name.c_str(), str, scalar, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+      check(attr >= 0 && H5Awrite(attr, str, &text) >= 0, "writing an attribute");
+    }
+  });
 }
 
 SweepTable hdf5_table_read(std::string_view bytes, const std::string& source) {

@@ -7,6 +7,8 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "clunk/sweeps/sweep.hpp"
 
@@ -15,6 +17,10 @@ namespace clunk {
 bool hdf5_available();
 /// The bytes of an HDF5 file holding the table (built in memory with the core driver).
 std::string hdf5_table_image(const SweepTable& table);
+/// The bytes of an HDF5 file with one group per (name, table), each laid out as hdf5_table_image's root,
+/// and scalar string attributes on the root (the provenance of doc/outputs.md).
+std::string hdf5_groups_image(const std::vector<std::pair<std::string, SweepTable>>& groups,
+                              const std::vector<std::pair<std::string, std::string>>& attributes);
 /// Reads such a file's bytes back; InputError naming `source` for a file that is not one.
 SweepTable hdf5_table_read(std::string_view bytes, const std::string& source);
 
