@@ -27,6 +27,7 @@ doctest_discover_tests(clunk_tests)
 
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_outputs_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
+add_test(NAME report_render COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_render_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_test.sh $<TARGET_FILE:clunk_cli>)
 
 # The installed package and an outside consumer (examples/) built against it. Release builds only: a

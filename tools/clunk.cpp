@@ -19,7 +19,8 @@ int main(int argc, char** argv) {
                                            clunk::cli::register_map(app), clunk::cli::register_converge(app),
                                            clunk::cli::register_stability(app),
                                            clunk::cli::register_controlled(app), clunk::cli::register_phase(app),
-                                           clunk::cli::register_signal(app), clunk::cli::register_paper(app), clunk::cli::register_sweep(app)};
+                                           clunk::cli::register_signal(app), clunk::cli::register_paper(app), clunk::cli::register_sweep(app),
+                                           clunk::cli::register_report(app)};
   clunk::cli::set_command_line(argc, argv);
   try {
     app.parse(argc, argv);

@@ -26,6 +26,7 @@ Command register_phase(CLI::App& app);
 Command register_signal(CLI::App& app);
 Command register_paper(CLI::App& app);
 Command register_sweep(CLI::App& app);
+Command register_report(CLI::App& app);
 
 /// The scene at `path`, or the embedded paper scene when `path` is empty.
 Scene load_scene_or_default(const std::string& path);

@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# clunk report on any scene: a self-contained report.html (inline SVG, HTML tables, the provenance) and
+# report.md, rendered by headless Chromium (Debian's chromium) to a PNG that must show the page.
+# Usage: report_render_test.sh CLUNK_BINARY SOURCE_DIR
+set -u
+clunk=$1
+src=$2
+here=$(dirname "$0")
+. "$here/cli_lib.sh"
+py=python3
+[ -x /usr/bin/python3 ] && py=/usr/bin/python3
+
+check report-paper 0 "" -- "$clunk" report --out "$tmp/paper"
+check report-table-scene 0 "" -- "$clunk" report --scene "$src/fuzz/corpus/scene/two-inertias-table.toml" --out "$tmp/table"
+check report-two 0 "" -- "$clunk" report --scene "$src/doc/scenes/two-clearances.toml" --set excitation.0.Tm=100 --out "$tmp/two"
+check report-needs-out 2 "--out is required" -- "$clunk" report
+for d in paper table two; do
+  h="$tmp/$d/report.html"
+  [ -s "$h" ] && [ -s "$tmp/$d/report.md" ] || { echo "FAIL report-$d: report.html or report.md missing"; fail=1; continue; }
+  grep -Eq '(src|href)=' "$h" && { echo "FAIL report-$d: report.html refers to other files"; fail=1; }
+  [ "$(grep -c '<svg' "$h")" -ge 3 ] || { echo "FAIL report-$d: fewer than 3 inline figures"; fail=1; }
+  [ "$(grep -c '<table' "$h")" -ge 3 ] || { echo "FAIL report-$d: fewer than 3 tables"; fail=1; }
+  # The provenance: the scene text shown is the one hashed.
+  $py - "$h" <<'PY' || fail=1
+import hashlib, html, re, sys
+t = open(sys.argv[1], encoding="utf-8").read()
+toml = html.unescape(re.search(r"<pre>(.*?)</pre>", t, re.S).group(1))
+sha = re.search(r"<td>scene_sha256</td><td>([0-9a-f]{64})</td>", t).group(1)
+if hashlib.sha256(toml.encode()).hexdigest() != sha:
+    print("FAIL report: the scene text in report.html does not hash to its scene_sha256"); sys.exit(1)
+PY
+done
+grep -q "Excitation map" "$tmp/paper/report.md" && grep -q "| 1 | 1 | 40 |" "$tmp/paper/report.md" || { echo "FAIL report-paper: no map table"; fail=1; }
+grep -q "Not applicable" "$tmp/table/report.md" || { echo "FAIL report-table-scene: a map of a table excitation"; fail=1; }
+grep -q "k45" "$tmp/two/report.md" || { echo "FAIL report-two: no phase plane of k45"; fail=1; }
+
+if ! command -v chromium >/dev/null; then
+  echo "skip chromium rendering: chromium is not installed (scripts/install-deps.sh installs it)"
+  exit $fail
+fi
+render() {  # render HTML PNG: headless Chromium, 1100 x 4000 pixels; console messages to $tmp/console
+  chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --enable-logging=stderr --v=0 \
+    --user-data-dir="$tmp/chromium-profile" --window-size=1100,4000 --screenshot="$2" "file://$1" >/dev/null 2>"$tmp/console"
+}
+for d in paper table; do
+  render "$tmp/$d/report.html" "$tmp/$d.png"
+  $py "$here/check_png.py" "$tmp/$d.png" 1100 4000 || fail=1
+  grep -q "CONSOLE" "$tmp/console" && { echo "FAIL report-$d: console messages:"; grep CONSOLE "$tmp/console"; fail=1; }
+done
+# The check tells a blank page from a report.
+printf '<!DOCTYPE html><html><body></body></html>\n' >"$tmp/blank.html"
+render "$tmp/blank.html" "$tmp/blank.png"
+$py "$here/check_png.py" "$tmp/blank.png" 1100 4000 >/dev/null && { echo "FAIL check_png: a blank page passed"; fail=1; }
+echo "ok   chromium rendering"
+exit $fail
