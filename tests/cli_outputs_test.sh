@@ -118,6 +118,10 @@ check hdf5-needs-csv 2 "--format: --csv: applies only with --csv" -- "$clunk" si
 check hdf5-needs-out 2 "--format: --out: applies only with --out" -- "$clunk" map --format hdf5
 echo "ok   hdf5 read back"
 
+# --version names the build's commit, as the provenance does.
+check version 0 "" -- "$clunk" --version
+grep -Eq '^clunk 0\.1\.0 \(git [^)]+\)$' "$tmp/out" || { echo "FAIL version: $(cat "$tmp/out")"; fail=1; }
+
 # --- progress on a terminal only ------------------------------------------------------------------------------
 # In a pipe nothing but the result: stderr stays empty.
 "$clunk" map --tm 60,80 --ratios 1 >/dev/null 2>"$tmp/err" && [ ! -s "$tmp/err" ] || { echo "FAIL progress: map wrote to stderr in a pipe"; cat "$tmp/err"; fail=1; }

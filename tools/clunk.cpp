@@ -3,9 +3,11 @@
 // written), 4 data written but some figures failed (doc/outputs.md), 1 anything else.
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include "clunk/errors.hpp"
+#include "clunk/version.hpp"
 #include "commands.hpp"
 #include "output_dir.hpp"
 #include "provenance.hpp"
@@ -14,7 +16,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"clunk: exact event-driven simulation of torsional systems with clearances"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "clunk 0.1.0");
+  app.set_version_flag("--version", "clunk " + std::string(clunk::version()) + " (git " + std::string(clunk::git_commit()) + ")");
   std::vector<clunk::cli::Command> commands{clunk::cli::register_modes(app), clunk::cli::register_simulate(app),
                                            clunk::cli::register_map(app), clunk::cli::register_converge(app),
                                            clunk::cli::register_stability(app),
