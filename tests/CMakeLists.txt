@@ -20,6 +20,7 @@ add_executable(clunk_tests
   test_api.cpp
   test_open_questions.cpp
   test_drivelines.cpp
+  test_provenance.cpp
 )
 target_link_libraries(clunk_tests PRIVATE clunk::clunk GSL::gsl doctest::doctest)  # GSL: the tests of the private event locator
 clunk_warnings(clunk_tests)
@@ -27,6 +28,8 @@ target_compile_definitions(clunk_tests PRIVATE CLUNK_SOURCE_DIR="${PROJECT_SOURC
 doctest_discover_tests(clunk_tests)
 
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_outputs_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
+add_test(NAME report_render COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_render_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_test.sh $<TARGET_FILE:clunk_cli>)
 add_test(NAME cli_study COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_study_test.sh $<TARGET_FILE:clunk_cli>)
 add_test(NAME cli_driveline COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_driveline_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})

@@ -1,23 +1,30 @@
 // clunk: exact simulation of torsional systems with clearances, and the impulsive-source metrics.
-// Exit codes: 0 success, 2 bad input (scene, option, file), 3 numerical or output (I/O) trouble, 1 anything else.
+// Exit codes: 0 success, 2 bad input (scene, option, file), 3 numerical or output (I/O) trouble (nothing
+// written), 4 data written but some figures failed (doc/outputs.md), 1 anything else.
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include "clunk/errors.hpp"
+#include "clunk/version.hpp"
 #include "commands.hpp"
+#include "output_dir.hpp"
+#include "provenance.hpp"
 #include "safe_file.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"clunk: exact event-driven simulation of torsional systems with clearances"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "clunk 0.1.0");
+  app.set_version_flag("--version", "clunk " + std::string(clunk::version()) + " (git " + std::string(clunk::git_commit()) + ")");
   std::vector<clunk::cli::Command> commands{clunk::cli::register_modes(app), clunk::cli::register_simulate(app),
                                            clunk::cli::register_map(app), clunk::cli::register_converge(app),
                                            clunk::cli::register_stability(app),
                                            clunk::cli::register_controlled(app), clunk::cli::register_phase(app),
                                            clunk::cli::register_signal(app), clunk::cli::register_paper(app), clunk::cli::register_sweep(app),
-                                           clunk::cli::register_study(app)};
+                                           clunk::cli::register_study(app),
+                                           clunk::cli::register_report(app)};
+  clunk::cli::set_command_line(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -34,6 +41,9 @@ int main(int argc, char** argv) {
   } catch (const clunk::NumericalError& e) {
     std::cerr << "clunk: " << e.what() << '\n';
     return 3;
+  } catch (const clunk::cli::FigureError& e) {  // the data were written, some figures were not
+    std::cerr << "clunk: " << e.what() << '\n';
+    return 4;
   } catch (const clunk::cli::OutputError& e) {  // writing a result failed
     std::cerr << "clunk: " << e.what() << '\n';
     return 3;

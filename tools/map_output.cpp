@@ -7,7 +7,10 @@
 #include <sstream>
 
 #include "clunk/util/number_text.hpp"
+#include "clunk/sweeps/hdf5_table.hpp"
+#include "column_names.hpp"
 #include "output.hpp"
+#include "provenance.hpp"
 
 namespace clunk::cli {
 namespace {
@@ -23,8 +26,15 @@ nlohmann::json metrics_json(const ImpactMetrics& m) {
 
 }  // namespace
 
+nlohmann::json map_provenance(const Scene& sc, const MapOptions& o) {
+  nlohmann::json solver = solver_settings_json(o.simulation);
+  solver["threads"] = o.threads;
+  return provenance_json(sc, solver);
+}
+
 nlohmann::json map_json(const Scene& sc, const MapResult& r, const MapOptions& o) {
   nlohmann::json j;
+  j["provenance"] = map_provenance(sc, o);
   j["scene"] = sc.source;
   j["element"] = sc.model->element(o.impacts.element).name;
   j["body"] = sc.model->inertias()[static_cast<std::size_t>(o.metrics.body)].name;
@@ -80,6 +90,12 @@ void appendf(std::string& out, const char* fmt, ...) {
   va_end(again);
 }
 
+std::string appendf_to_string(const char* fmt, double v) {
+  std::string s;
+  appendf(s, fmt, v);
+  return s;
+}
+
 std::string text_of(const Scene& sc, const MapResult& r, const MapOptions& o) {
   std::string out;
   appendf(out, "clunk map: scene %s, %zu cases, element %s, body %s, min depth %g of delta\n", sc.name.c_str(),
@@ -114,18 +130,39 @@ std::string text_of(const Scene& sc, const MapResult& r, const MapOptions& o) {
 }
 
 // Figs. 9-10 data and scripts for one point.
-void add_figures(OutputDir& out, const MapResult& r, const std::string& p, bool plots) {
+void add_figures(OutputDir& out, const Scene& sc, const MapResult& r, const std::string& p, bool plots) {
+  const std::string scene = sc.name.empty() ? sc.source : sc.name;
   const std::size_t nk = r.grid.ratios.size();
   std::map<std::string, std::vector<double>> norm;
   for (const char* q : kMetricNames) norm[q] = r.normalised(p, q);
+  // The cell of a grid value in Fig. 9: from the midpoint to its next lower value to the midpoint to its
+  // next higher one (at an end, as far out as in), so that the cells tile a non-uniform grid.
+  const auto cells = [](const std::vector<double>& v, double alone) {
+    std::vector<std::pair<double, double>> c(v.size());
+    for (std::size_t a = 0; a < v.size(); ++a) {
+      double below = -INFINITY, above = INFINITY;
+      for (const double x : v) {
+        if (x < v[a]) below = std::max(below, x);
+        if (x > v[a]) above = std::min(above, x);
+      }
+      const double lo = std::isfinite(below) ? 0.5 * (v[a] - below) : std::isfinite(above) ? 0.5 * (above - v[a]) : alone;
+      const double hi = std::isfinite(above) ? 0.5 * (above - v[a]) : lo;
+      c[a] = {v[a] - lo, v[a] + hi};
+    }
+    return c;
+  };
+  std::vector<double> x_ratio;
+  for (const double k : r.grid.ratios) x_ratio.push_back(-k);
+  const auto cell_Tm = cells(r.grid.Tm_N_m, 5.0), cell_ratio = cells(x_ratio, 0.05);
   std::ostringstream dat;
-  dat << "# point " << p << ": Tm_N_m dTm_over_Tm normalised Q2 Q3 Q4 Q5 Q6 Q7 Q7*\n";
+  dat << "# point " << p << ": Tm_N_m dTm_over_Tm normalised Q2 Q3 Q4 Q5 Q6 Q7 Q7*, then the cell's dTm/Tm low, high, Tm_N_m low, high\n";
   for (std::size_t j = 0; j < r.grid.Tm_N_m.size(); ++j) {
     for (std::size_t k = 0; k < nk; ++k) {
       const std::size_t i = j * nk + k;
       dat << num(r.grid.Tm_N_m[j]) << ' ' << num(-r.grid.ratios[k]);
       for (const char* q : kMetricNames) dat << ' ' << num(norm[q][i]);
-      dat << '\n';
+      dat << ' ' << num(cell_ratio[k].first) << ' ' << num(cell_ratio[k].second) << ' ' << num(cell_Tm[j].first) << ' '
+          << num(cell_Tm[j].second) << '\n';
     }
     dat << '\n';
   }
@@ -138,12 +175,18 @@ void add_figures(OutputDir& out, const MapResult& r, const std::string& p, bool 
     const std::string ext = fmt;
     const std::string term = ext == "png" ? "pngcairo size 1400,1500 font 'DejaVu Sans,10'" : "svg size 1400,1500 font 'DejaVu Sans,10'";
     std::ostringstream gp;
+    // A heat map per metric (the value in colour, a colour bar of the normalised value 0..1): easier to read
+    // than the paper's surfaces, and every grid point is visible.
     gp << "set terminal " << term << "\nset output 'fig9_" << p << "." << ext << "'\n"
-       << "set datafile missing 'NaN'\nset multiplot layout 3,2 title 'Fig. 9: normalised metrics at point " << p
-       << " over the excitation map'\nset xlabel 'dTm/Tm'\nset ylabel 'Tm (N m)'\nset zlabel 'Q^' rotate\n"
-       << "set view 60,40\nset hidden3d\nset pm3d\nunset colorbox\n";
+       << "set datafile missing 'NaN'\nset multiplot layout 3,2 title "
+       << gnuplot_string("Fig. 9: normalised metrics at point " + p + " over the excitation map, scene " + scene)
+       << "\nset xlabel 'dTm/Tm'\nset ylabel 'Tm (N m)'\n"
+       << "set palette rgbformulae 33,13,10\nset cbrange [0:1]\nset colorbox\nset cblabel 'Q^ (normalised; white: no such point)'\n"
+       << "set style fill solid 1.0 noborder\nset autoscale fix\n";
+    // One cell per grid point, centred on it (the grid need not be uniform), coloured by its value.
     for (int q = 0; q < 6; ++q)
-      gp << "set title '" << titles[q] << "'\nsplot '" << data << "' using 2:1:" << q + 3 << " with lines notitle\n";
+      gp << "set title '" << titles[q] << "'\nplot '" << data << "' using 2:1:10:11:12:13:" << q + 3 << " with boxxy fc palette notitle, '"
+         << data << "' using 2:1 with points pt 7 ps 0.5 lc rgb 'black' notitle\n";
     gp << "unset multiplot\n";
     if (r.grid.Tm_N_m.size() >= 2 && nk >= 2) {  // a surface needs two values of each parameter
       out.add("fig9_" + p + "_" + ext + ".gp", gp.str());
@@ -153,7 +196,7 @@ void add_figures(OutputDir& out, const MapResult& r, const std::string& p, bool 
     std::ostringstream g10;
     g10 << "set terminal " << (ext == "png" ? "pngcairo size 1400,1100 font 'DejaVu Sans,10'" : "svg size 1400,1100 font 'DejaVu Sans,10'")
         << "\nset output 'fig10_" << p << "." << ext << "'\nset datafile missing 'NaN'\n"
-        << "set multiplot layout 3,2 title 'Fig. 10: normalised metrics at point " << p << " against dTm/Tm'\n"
+        << "set multiplot layout 3,2 title " << gnuplot_string("Fig. 10: normalised metrics at point " + p + " against dTm/Tm, scene " + scene) << "\n"
         << "set xlabel 'dTm/Tm'\nset ylabel 'Q^'\nset key outside right\n";
     for (std::size_t j = 0; j < r.grid.Tm_N_m.size(); ++j) {
       g10 << "set title 'Tm = " << r.grid.Tm_N_m[j] << " N m'\nplot ";
@@ -172,30 +215,96 @@ void add_figures(OutputDir& out, const MapResult& r, const std::string& p, bool 
 
 }  // namespace
 
-void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots) {
-  out.add("map.json", map_json(sc, r, o).dump(1) + "\n");
-  std::ostringstream q1, cases, dev;
-  q1 << "j,k,Tm_N_m,dTm_N_m,Q1,primaries,secondaries,single_sided\n";
-  cases << "j,k,Tm_N_m,dTm_N_m,point,t_s,side,kind,depth,Q2,Q3,Q4,Q5,Q6,Q7,Q7star\n";
+namespace {
+
+// A table as CSV: reals with every digit (NaN where missing), integers, text as it is.
+std::string table_csv(const SweepTable& t) {
+  std::ostringstream o;
+  for (std::size_t c = 0; c < t.columns.size(); ++c) o << (c ? "," : "") << t.columns[c].name;
+  o << '\n';
+  for (const Row& r : t.rows) {
+    for (std::size_t c = 0; c < r.size(); ++c) {
+      if (c) o << ',';
+      if (const auto* x = std::get_if<double>(&r[c])) o << num(*x);
+      else if (const auto* i = std::get_if<std::int64_t>(&r[c])) o << *i;
+      else if (const auto* s = std::get_if<std::string>(&r[c])) o << *s;
+      else o << "NaN";
+    }
+    o << '\n';
+  }
+  return o.str();
+}
+
+}  // namespace
+
+MapTables map_tables(const MapResult& r) {
+  MapTables t;
+  using CT = ColumnType;
+  t.q1.columns = {{"j", CT::integer}, {"k", CT::integer}, {"Tm_N_m", CT::real}, {"dTm_N_m", CT::real}, {"Q1", CT::text},
+                  {"primaries", CT::integer}, {"secondaries", CT::integer}, {"single_sided", CT::integer}};
+  t.metrics.columns = {{"j", CT::integer}, {"k", CT::integer}, {"Tm_N_m", CT::real}, {"dTm_N_m", CT::real}, {"point", CT::text},
+                       {"t_s", CT::real}, {"side", CT::integer}, {"kind", CT::text}, {"depth_fraction", CT::real}};
+  for (const char* q : {column::kQ2, column::kQ3, column::kQ4, column::kQ5, column::kQ6, column::kQ7, column::kQ7star})
+    t.metrics.columns.push_back({q, CT::real});
+  t.deviations.columns = {{"point", CT::text}, {"ratio", CT::text}, {"mean_deviation", CT::real}, {"cases", CT::integer}};
+  const auto i64 = [](auto v) { return Cell{static_cast<std::int64_t>(v)}; };
   for (const MapCase& c : r.cases) {
-    q1 << c.j << ',' << c.k << ',' << num(c.Tm_N_m) << ',' << num(c.dTm_N_m) << ',' << c.impacts.Q1 << ','
-       << c.impacts.primaries << ',' << c.impacts.secondaries << ',' << c.impacts.single_sided << '\n';
+    t.q1.rows.push_back({i64(c.j), i64(c.k), c.Tm_N_m, c.dTm_N_m, c.impacts.Q1, i64(c.impacts.primaries), i64(c.impacts.secondaries),
+                         i64(c.impacts.single_sided)});
     for (const Impact& im : c.impacts.impacts) {
       if (im.label.empty()) continue;
       const ImpactMetrics& m = c.metrics.at(im.label);
-      cases << c.j << ',' << c.k << ',' << num(c.Tm_N_m) << ',' << num(c.dTm_N_m) << ',' << im.label << ',' << num(im.t_s)
-            << ',' << int(im.side) << ',' << to_string(im.kind) << ',' << num(im.depth_fraction) << ',' << num(m.Q2) << ','
-            << num(m.Q3) << ',' << num(m.Q4) << ',' << num(m.Q5) << ',' << num(m.Q6) << ',' << num(m.Q7) << ','
-            << num(m.Q7star) << '\n';
+      t.metrics.rows.push_back({i64(c.j), i64(c.k), c.Tm_N_m, c.dTm_N_m, im.label, im.t_s, i64(im.side), std::string(to_string(im.kind)),
+                                im.depth_fraction, m.Q2, m.Q3, m.Q4, m.Q5, m.Q6, m.Q7, m.Q7star});
     }
   }
-  dev << "point,ratio,mean_deviation,cases\n";
-  for (const auto& [p, t] : r.deviations)
-    for (const auto& [k, v] : t.value) dev << p << ',' << k << ',' << num(v) << ',' << t.cases << '\n';
-  out.add("q1.csv", q1.str());
-  out.add("metrics.csv", cases.str());
-  out.add("deviations.csv", dev.str());
-  for (const char* p : kMapPoints) add_figures(out, r, p, plots);
+  for (const auto& [p, d] : r.deviations)
+    for (const auto& [k, v] : d.value) t.deviations.rows.push_back({p, k, v, i64(d.cases)});
+  return t;
+}
+
+void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots, bool hdf5) {
+  const nlohmann::json prov = map_provenance(sc, o);
+  out.set_provenance(provenance_comment_lines(prov));
+  out.add("map.json", map_json(sc, r, o).dump(1) + "\n");
+  const MapTables t = map_tables(r);
+  if (hdf5) {
+    out.add("map.h5", hdf5_groups_image({{"q1", t.q1}, {"metrics", t.metrics}, {"deviations", t.deviations}}, provenance_attributes(prov)));
+  } else {
+    out.add("q1.csv", table_csv(t.q1));
+    out.add("metrics.csv", table_csv(t.metrics));
+    out.add("deviations.csv", table_csv(t.deviations));
+  }
+  for (const char* p : kMapPoints) add_figures(out, sc, r, p, plots);
+}
+
+std::string map_markdown(const MapResult& r, const std::map<std::string, std::vector<std::string>>* paper) {
+  std::string out = "Q1 (rows Tm in N m, columns -dTm/Tm):\n\n| Tm |";
+  const std::size_t nk = r.grid.ratios.size();
+  for (double k : r.grid.ratios) appendf(out, " %.3f |", k);
+  out += "\n|---|";
+  for (std::size_t k = 0; k < nk; ++k) out += "---|";
+  out += "\n";
+  for (std::size_t j = 0; j < r.grid.Tm_N_m.size(); ++j) {
+    appendf(out, "| %g |", r.grid.Tm_N_m[j]);
+    for (std::size_t k = 0; k < nk; ++k) appendf(out, " %s |", r.cases[j * nk + k].impacts.Q1.c_str());
+    out += "\n";
+  }
+  const char* ratios[] = {"Q5/Q4", "Q6/Q4", "Q6/Q5", "Q7/Q4", "Q7/Q5", "Q7/Q6", "Q7*/Q4", "Q7*/Q5", "Q7*/Q6"};
+  for (const auto& [p, t] : r.deviations) {
+    const std::vector<std::string>* pv = nullptr;
+    if (paper && paper->count(p)) pv = &paper->at(p);
+    appendf(out, "\nTable 4, point %s: mean deviation over the %d cases where it occurs\n\n| ratio | clunk |%s\n|---|---|%s\n",
+            p.c_str(), t.cases, pv ? " paper |" : "", pv ? "---|" : "");
+    for (std::size_t i = 0; i < 9; ++i) {
+      auto it = t.value.find(ratios[i]);
+      const double v = it == t.value.end() ? NAN : it->second;
+      appendf(out, "| %s | %s |", ratios[i], std::isnan(v) ? "-" : (appendf_to_string("%.2f", v)).c_str());
+      if (pv && i < pv->size()) appendf(out, " %s |", (*pv)[i].c_str());
+      out += "\n";
+    }
+  }
+  return out;
 }
 
 std::string map_text(const Scene& sc, const MapResult& r, const MapOptions& o) { return text_of(sc, r, o); }

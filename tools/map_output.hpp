@@ -5,15 +5,29 @@
 #include <string>
 
 #include "clunk/maps/excitation_map.hpp"
+#include "clunk/sweeps/sweep.hpp"
 #include "output_dir.hpp"
 
 namespace clunk::cli {
 
 /// The whole result as JSON (clunk map --json, map.json).
+/// The map's provenance block (the scene, the simulation options, the thread count).
+nlohmann::json map_provenance(const Scene& sc, const MapOptions& o);
 nlohmann::json map_json(const Scene& sc, const MapResult& r, const MapOptions& o);
 /// The text report: Q1 over the grid, Table 4 and the deviations.
+/// Q1 over the grid and Table 4 at each point as Markdown tables, to the paper's two decimals; with
+/// `paper_table4` (point -> the nine values as the paper prints them, in the order Q5/Q4, Q6/Q4, Q6/Q5,
+/// Q7/Q4, Q7/Q5, Q7/Q6, Q7*/Q4, Q7*/Q5, Q7*/Q6) a column of the paper's values beside clunk's.
+std::string map_markdown(const MapResult& r, const std::map<std::string, std::vector<std::string>>* paper_table4);
 std::string map_text(const Scene& sc, const MapResult& r, const MapOptions& o);
 /// map.json, q1.csv, metrics.csv, deviations.csv and Figs. 9-10 (gnuplot run when `plots`).
-void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots);
+/// The map's tables: q1 (one row per case), metrics (one row per labelled impact), deviations (Table 4).
+struct MapTables {
+  SweepTable q1, metrics, deviations;
+};
+MapTables map_tables(const MapResult& r);
+/// map.json, the tables (q1.csv, metrics.csv, deviations.csv; or map.h5 with one group per table and the
+/// provenance as root attributes when `hdf5`), and Figs. 9-10 with their data.
+void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots, bool hdf5 = false);
 
 }  // namespace clunk::cli

@@ -14,11 +14,15 @@
 #include "clunk/simulation.hpp"
 #include "clunk/studies/controlled_impact.hpp"
 #include "clunk/studies/convergence.hpp"
+#include "column_names.hpp"
 #include "commands.hpp"
 #include "common_options.hpp"
 #include "map_output.hpp"
 #include "open_questions_output.hpp"
 #include "output_dir.hpp"
+#include "progress.hpp"
+#include "provenance.hpp"
+#include "clunk/scene/scene_writer.hpp"
 #include "studies_output.hpp"
 
 namespace clunk::cli {
@@ -32,17 +36,7 @@ struct PaperArgs {
   int threads = 2;
 };
 
-class Progress {
- public:
-  void step(const std::string& what) {
-    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-    std::printf("[%6.2f s] %s\n", t, what.c_str());
-    std::fflush(stdout);
-  }
-
- private:
-  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
-};
+nlohmann::json scene_provenance(const Scene& sc) { return provenance_json(sc, solver_settings_json(simulation_options(sc))); }
 
 std::string fmt(const char* f, double v) {
   char b[64];
@@ -70,18 +64,24 @@ Solution sample_section(std::ostream& rep, OutputDir& out, const Scene& sc) {
   const ImpactAnalysis i35 = analyse_impacts(s35, ImpactOptions{});
   const auto state35 = [&](double t) { return s35.state(t); };
   const auto p1 = [&](const State& s, double) { return std::vector<double>{m.twist(1, s.theta_rad)}; };
-  add_time_plot(out, "fig3", "Fig. 3: M3,5, Tm = 80 N m, dTm = -Tm", state35, 0.0, 0.5, 20000,
-                {{"theta (rad)", {"theta1", "theta2", "theta3", "theta4", "theta5"},
-                  [](const State& s, double) { return std::vector<double>(s.theta_rad.data(), s.theta_rad.data() + 5); }},
-                 {"psi23 (rad)", {"psi23"}, p1},
-                 {"theta3_dot (rad/s)", {"omega3"}, [](const State& s, double) { return std::vector<double>{s.omega_rad_s(2)}; }},
-                 {"theta3_ddot (rad/s^2)", {"alpha3"}, [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }}});
-  add_time_plot(out, "fig4", "Fig. 4: M3,5 for 0.07 < t < 0.14 s", state35, 0.07, 0.14, 14000,
-                {{"psi23 (rad)", {"psi23"}, p1},
-                 {"theta3_dot (rad/s)", {"omega3"}, [](const State& s, double) { return std::vector<double>{s.omega_rad_s(2)}; }},
-                 {"theta3_ddot (rad/s^2)", {"alpha3"}, [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }}});
-  add_time_plot(out, "fig6", "Fig. 6: interfacial torque T23", [&](double t) { return s35.state(t); }, 0.0, 0.5, 20000,
-                {{"T23 (N m)", {"T23"}, [&](const State&, double t) { return std::vector<double>{s35.element_torque(1, t)}; }}});
+  const auto name = [&](int i) { return m.inertias()[static_cast<std::size_t>(i)].name; };
+  const std::string k23 = m.element(1).name;
+  std::vector<std::string> thetas, theta_columns;
+  for (int i = 0; i < m.n_inertias(); ++i) thetas.push_back("theta " + name(i)), theta_columns.push_back(column::theta(name(i)));
+  const Panel psi_panel{"psi " + k23 + " (rad)", {"psi " + k23}, {column::psi(k23)}, p1, 0.5 * m.element(1).clearance_rad};
+  const Panel omega_panel{"theta_dot " + name(2) + " (rad/s)", {"theta_dot " + name(2)}, {column::omega(name(2))},
+                          [](const State& s, double) { return std::vector<double>{s.omega_rad_s(2)}; }};
+  const Panel alpha_panel{"theta_ddot " + name(2) + " (rad/s^2)", {"theta_ddot " + name(2)}, {column::alpha(name(2))},
+                          [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }};
+  const std::string of = ", scene " + scene_label(sc);
+  add_time_plot(out, "fig3", "Fig. 3: M3,5, Tm = 80 N m, dTm = -Tm" + of, state35, 0.0, 0.5, 20000,
+                {{"theta (rad)", thetas, theta_columns,
+                  [](const State& s, double) { return std::vector<double>(s.theta_rad.data(), s.theta_rad.data() + s.theta_rad.size()); }},
+                 psi_panel, omega_panel, alpha_panel});
+  add_time_plot(out, "fig4", "Fig. 4: M3,5 for 0.07 < t < 0.14 s" + of, state35, 0.07, 0.14, 14000, {psi_panel, omega_panel, alpha_panel});
+  add_time_plot(out, "fig6", "Fig. 6: interfacial torque of " + k23 + of, [&](double t) { return s35.state(t); }, 0.0, 0.5, 20000,
+                {{"torque " + k23 + " (N m)", {"torque " + k23}, {column::torque(k23)},
+                  [&](const State&, double t) { return std::vector<double>{s35.element_torque(1, t)}; }}});
   rep << "## Sample simulation M3,5 (Section 3.3)\n\n![Fig. 3](fig3.png)\n\n![Fig. 4](fig4.png)\n\n![Fig. 6](fig6.png)\n\n"
       << "| point | paper (read from the figures) | clunk t (s) |\n|---|---|---|\n";
   const auto label_t = [&](const ImpactAnalysis& an, const std::string& l) {
@@ -119,26 +119,37 @@ void map_section(std::ostream& rep, OutputDir& out, const Scene& sc, int threads
   mo.threads = threads;
   const MapResult map = run_map(sc, paper_map_grid(), mo);
   add_map_outputs(out, sc, map, mo, true);
+  out.set_provenance(provenance_comment_lines(scene_provenance(sc)));  // add_map_outputs set the map's
   MapOptions mo1 = mo;
   mo1.impacts.min_depth_fraction = 0.01;
   const MapResult map1 = run_map(sc, paper_map_grid(), mo1);
-  rep << "## Excitation map (Section 5.1): Q1 and Table 4\n\nPaper: D(1) for every M(j,1), D(m) elsewhere; Table 4(a) d: "
-         "1.05, 1.06, 1.01, 0.70, 0.67, 0.67, 1.06, 1.01, 1; (c) g: 1.05, 1.02, 0.98, 0.59, 0.57, 0.57, 1.07, 0.98, 1; "
-         "(b) e: 0.97, 0.83, 0.85, 0.51, 0.56, 0.56, 0.85, 0.88, 0.92; (d) h: 1.13, 0.94, 0.97, 0.54, 0.62, 0.57, 0.99, 1.1, 1.07 "
-         "(rows Q5/Q4, Q6/Q4, Q6/Q5, Q7/Q4, Q7/Q5, Q7/Q6, Q7*/Q4, Q7*/Q5, Q7*/Q6).\n\nclunk, every rebound labelled:\n\n```\n"
-      << map_text(sc, map, mo) << "```\n\nclunk, secondary impacts e and h labelled only if at least 1 % of delta deep:\n\n```\n"
-      << map_text(sc, map1, mo1) << "```\n\nFig. 9 (surfaces): ![d](fig9_d.png) ![e](fig9_e.png)\n\nFig. 10 (lines): "
-      << "![d](fig10_d.png) ![e](fig10_e.png)\n\n(also fig9_g, fig9_h, fig10_g, fig10_h; data in map.json, metrics.csv)\n\n";
+  // Table 4 of the paper, (a) d, (b) e, (c) g, (d) h, as printed; only beside the paper's own scene.
+  const std::map<std::string, std::vector<std::string>> table4{
+      {"d", {"1.05", "1.06", "1.01", "0.70", "0.67", "0.67", "1.06", "1.01", "1"}},
+      {"e", {"0.97", "0.83", "0.85", "0.51", "0.56", "0.56", "0.85", "0.88", "0.92"}},
+      {"g", {"1.05", "1.02", "0.98", "0.59", "0.57", "0.57", "1.07", "0.98", "1"}},
+      {"h", {"1.13", "0.94", "0.97", "0.54", "0.62", "0.57", "0.99", "1.1", "1.07"}}};
+  const bool paper = scene_to_toml(sc) == scene_to_toml(paper_scene());
+  rep << "## Excitation map (Section 5.1): Q1 and Table 4\n\n" << (paper ? "Paper: D(1) for every M(j,1), D(m) elsewhere.\n\n" : "")
+      << "clunk, every rebound labelled:\n\n" << map_markdown(map, paper ? &table4 : nullptr)
+      << "\nclunk, secondary impacts e and h labelled only if at least 1 % of delta deep:\n\n" << map_markdown(map1, paper ? &table4 : nullptr)
+      << "\nFig. 9 (heat maps) at d, e, g, h:\n\n![d](fig9_d.png) ![e](fig9_e.png) ![g](fig9_g.png) ![h](fig9_h.png)\n\n"
+      << "Fig. 10 (lines) at d, e, g, h:\n\n![d](fig10_d.png) ![e](fig10_e.png) ![g](fig10_g.png) ![h](fig10_h.png)\n\n(data in map.json, metrics.csv)\n\n";
 }
 
-void two_clearances_section(std::ostream& rep, OutputDir& out) {
+void two_clearances_section(std::ostream& rep, OutputDir& out, const Scene& paper) {
   const Scene two = two_clearances_scene();
   const Solution s2 = simulate(two);
-  add_time_plot(out, "fig12", "Fig. 12: two clearances, Tm = 120 N m, dTm = -1.4 Tm", [&](double t) { return s2.state(t); }, 0.06, 0.2,
+  out.set_provenance(provenance_comment_lines(scene_provenance(two)));  // fig12.csv is this scene's
+  add_time_plot(out, "fig12", "Fig. 12: two clearances, Tm = 120 N m, dTm = -1.4 Tm, scene " + scene_label(two), [&](double t) { return s2.state(t); }, 0.06, 0.2,
                 20000,
-                {{"psi45 (rad)", {"psi45"}, [&](const State& s, double) { return std::vector<double>{two.model->twist(3, s.theta_rad)}; }},
-                 {"theta3_ddot (rad/s^2)", {"alpha3"}, [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }},
-                 {"theta4_ddot (rad/s^2)", {"alpha4"}, [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(3)}; }}});
+                {{"psi k45 (rad)", {"psi k45"}, {column::psi(two.model->element(3).name)},
+                  [&](const State& s, double) { return std::vector<double>{two.model->twist(3, s.theta_rad)}; },
+                  0.5 * two.model->element(3).clearance_rad},
+                 {"theta_ddot J3 (rad/s^2)", {"theta_ddot J3"}, {column::alpha(two.model->inertias()[2].name)},
+                  [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }},
+                 {"theta_ddot J4 (rad/s^2)", {"theta_ddot J4"}, {column::alpha(two.model->inertias()[3].name)},
+                  [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(3)}; }}});
   rep << "## Two clearances (Section 5.3)\n\n![Fig. 12](fig12.png)\n\nPaper: k23 primary 0.06978 s, secondaries 0.0727 and "
          "0.07642 s; k45 primary 0.07293 s, secondaries 0.07739 and 0.08062 s.\n\n| element | t (s) | kind | gap depth (fraction of delta) |\n|---|---|---|---|\n";
   double last_t = 0.0;
@@ -153,6 +164,7 @@ void two_clearances_section(std::ostream& rep, OutputDir& out) {
         last_t = std::max(last_t, im.t_s);
       }
   }
+  out.set_provenance(provenance_comment_lines(scene_provenance(paper)));
   ImpactOptions io23;
   const ImpactAnalysis a23 = analyse_impacts(s2, io23);
   const double td = a23.impacts.front().t_s;
@@ -165,8 +177,10 @@ void two_clearances_section(std::ostream& rep, OutputDir& out) {
       << fmt("%.4g", q7(2)) << ", Q7(theta4_ddot) = " << fmt("%.4g", q7(3)) << " rad^2/s^4.\n\n";
 }
 
-void phase_section(std::ostream& rep, OutputDir& out, const Solution& s35) {
-  const std::string pts = add_phase_plane(out, s35, 1, 0.07, 0.14, "fig13");
+void phase_section(std::ostream& rep, OutputDir& out, const Scene& sc, const Solution& s35) {
+  const std::string pts = add_phase_plane(out, s35, 1, 0.07, 0.14, "fig13",
+                                          "Fig. 13: relative phase plane of " + s35.model().element(1).name + " for 0.07 < t < 0.14 s, scene " +
+                                              scene_label(sc));
   rep << "## Phase plane (Section 6, Fig. 13)\n\n![Fig. 13](fig13.png)\n\n```\n" << pts
       << "```\n\nAs the paper finds, |psi_hat| after the secondary impact e exceeds that after the primary d.\n\n";
 }
@@ -174,17 +188,23 @@ void phase_section(std::ostream& rep, OutputDir& out, const Solution& s35) {
 void controlled_section(std::ostream& rep, OutputDir& out, const Scene& sc) {
   ControlledOptions co;
   const auto ctl = run_controlled_impacts(sc, table5_cases(), co);
-  add_controlled_figures(out, sc, ctl, co);
+  const bool paper = is_paper_table5(sc, table5_cases(), co);
+  add_controlled_figures(out, sc, ctl, co, paper);
   rep << "## Controlled impacts (Section 6, Table 5)\n\nThe paper's psi_hat is measured from the far boundary: it equals clunk's "
-         "psi_hat - delta/2.\n\n" << controlled_table(ctl, 0.0005) << "\n![Fig. 15](fig15.png)\n\n![Fig. 16](fig16.png)\n";
+         "psi_hat - delta/2.\n\n" << controlled_table(ctl, 0.5 * sc.model->element(co.element).clearance_rad, paper) << "\n![Fig. 15](fig15.png)\n\n![Fig. 16](fig16.png)\n";
 }
+
+// The report's provenance: the embedded scene as run (Section 5.3's scene, used for Fig. 12, is embedded in
+// clunk too; fig12.csv carries its own provenance lines).
+std::string provenance_section(const Scene& sc) { return provenance_markdown(scene_provenance(sc)); }
 
 }  // namespace
 
 int run_paper(const PaperArgs& a) {
-  Progress progress;
+  StepLog progress(progress_on_terminal());
   const Scene sc = open_scene(SceneArgs{"", a.set});
   OutputDir out(a.out, a.force);
+  out.set_provenance(provenance_comment_lines(scene_provenance(sc)));
   std::ostringstream rep;
   rep << "# clunk: the paper reproduced\n\nCrowther & Singh, *Quantification of clearance-induced impulsive sources in a "
          "torsional system*, recomputed with clunk's exact solver on the embedded scene (`clunk paper`). Paper values are "
@@ -203,10 +223,10 @@ int run_paper(const PaperArgs& a) {
   map_section(rep, out, sc, a.threads);
 
   progress.step("two clearances (Section 5.3, Fig. 12)");
-  two_clearances_section(rep, out);
+  two_clearances_section(rep, out, sc);
 
   progress.step("phase plane (Fig. 13)");
-  phase_section(rep, out, s35);
+  phase_section(rep, out, sc, s35);
 
   progress.step("controlled impacts (Table 5, Figs. 15-16)");
   controlled_section(rep, out, sc);
@@ -214,10 +234,12 @@ int run_paper(const PaperArgs& a) {
   progress.step("open questions: zero-crossing phase and clearance location (doc/open-questions.md)");
   rep << open_questions_section(sc, a.threads);
 
+  rep << "\n" << provenance_section(sc);
   out.add("report.md", rep.str());
   progress.step("writing " + a.out + "/report.md and figures");
   out.commit();
   progress.step("done");
+  std::printf("wrote %s/report.md\n", a.out.c_str());
   return 0;
 }
 

@@ -1,6 +1,5 @@
 // clunk study zero-crossing | clearance-location: the paper's open questions (issue 14). The studies are in
 // lib/clunk/studies (zero_crossing.hpp, clearance_location.hpp); this file is their command line.
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -20,7 +19,7 @@
 #include "common_options.hpp"
 #include "open_questions_output.hpp"
 #include "output_dir.hpp"
-#include "progress_bar.hpp"
+#include "progress.hpp"
 
 namespace clunk::cli {
 namespace {
@@ -142,7 +141,7 @@ int run_zero_crossing_command(const StudyArgs& a) {
       throw InputError("--ramp-times", "'" + shortest_number_text(T) + "'", "the ramp would end at or after the scene's time.t_end (" +
                                                                     shortest_number_text(sc.t_end_s) + " s)");
   check_plots(a);
-  ProgressBar bar(!a.quiet && ::isatty(2));
+  ProgressBar bar(!a.quiet && progress_on_terminal(), "cases");
   o.progress = [&](std::size_t done, std::size_t total) { bar(done, total); };
   const auto t0 = std::chrono::steady_clock::now();
   const ZeroCrossingMap map = run_zero_crossing_map(sc, g, o);
@@ -182,7 +181,7 @@ int run_clearance_location_command(const StudyArgs& a) {
   o.grid.validate(a.Tm.empty() && a.ratios.empty() ? sc.source : "--tm/--ratios");
   if (a.singles && a.second_delta) throw InputError("--second-delta", "--singles", "applies only to pairs (drop --singles)");
   check_plots(a);
-  ProgressBar bar(!a.quiet && ::isatty(2));
+  ProgressBar bar(!a.quiet && progress_on_terminal(), "cases");
   o.progress = [&](std::size_t done, std::size_t total) { bar(done, total); };
   const auto t0 = std::chrono::steady_clock::now();
   const ClearanceLocationResult r = run_clearance_location(sc, o);

@@ -12,12 +12,12 @@
 #include <iostream>
 #include <memory>
 
+#include "progress.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/sweeps/sweep.hpp"
 #include "clunk/util/read_file.hpp"
 #include "cli_checks.hpp"
 #include "commands.hpp"
-#include "progress_bar.hpp"
 #include "safe_file.hpp"
 
 namespace clunk::cli {
@@ -136,7 +136,7 @@ int run_sweep_command(const SweepArgs& a) {
     ~Closer() { ::close(fd); }
   } closer{fd};
   o.on_row = [&](std::size_t i, const Row& r) { write_all(fd, journal_line(i, r), journal); };
-  ProgressBar progress(!a.quiet && ::isatty(2));
+  ProgressBar progress(!a.quiet && progress_on_terminal(), "cases");
   o.progress = [&](std::size_t done, std::size_t total) { progress(done, total); };
 
   const SweepTable t = run_sweep(sc, design, o);

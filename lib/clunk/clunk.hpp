@@ -22,6 +22,7 @@
 #include "clunk/model/model.hpp"
 #include "clunk/scene/parameters.hpp"
 #include "clunk/scene/scene.hpp"
+#include "clunk/scene/scene_writer.hpp"
 #include "clunk/simulation.hpp"
 #include "clunk/solution/compare.hpp"
 #include "clunk/solution/solution.hpp"
@@ -32,3 +33,5 @@
 #include "clunk/studies/clearance_location.hpp"
 #include "clunk/studies/stability.hpp"
 #include "clunk/studies/zero_crossing.hpp"
+#include "clunk/util/sha256.hpp"
+#include "clunk/version.hpp"
