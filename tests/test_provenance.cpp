@@ -59,6 +59,18 @@ void check_same_scene(const Scene& a, const Scene& b) {
     CHECK(same(x.c_N_m_s_per_rad, y.c_N_m_s_per_rad));
     CHECK(same(x.clearance_rad, y.clearance_rad));
     CHECK(x.damper_in_gap == y.damper_in_gap);
+    CHECK(same(x.ratio, y.ratio));
+    REQUIRE(x.twist.size() == y.twist.size());
+    for (std::size_t j = 0; j < x.twist.size(); ++j) {
+      CHECK(x.twist[j].inertia == y.twist[j].inertia);
+      CHECK(same(x.twist[j].gain, y.twist[j].gain));
+    }
+    REQUIRE(x.curve.has_value() == y.curve.has_value());
+    if (x.curve) {
+      CHECK(x.curve->twist_rad == y.curve->twist_rad);
+      CHECK(x.curve->torque_N_m == y.curve->torque_N_m);
+      CHECK(x.curve->damping_N_m_s_per_rad == y.curve->damping_N_m_s_per_rad);
+    }
   }
   const auto &ca = a.excitation.channels(), &cb = b.excitation.channels();
   REQUIRE(ca.size() == cb.size());
@@ -112,7 +124,8 @@ void check_round_trip(const Scene& sc) {
 TEST_CASE("scene_to_toml parses back to the same scene: embedded, doc/scenes, fuzz seeds, stability scenes") {
   check_round_trip(paper_scene());
   check_round_trip(two_clearances_scene());
-  for (const char* f : {"/doc/scenes/paper.toml", "/doc/scenes/two-clearances.toml", "/fuzz/corpus/scene/chatter-k5-to-J2.toml",
+  for (const char* f : {"/doc/scenes/paper.toml", "/doc/scenes/two-clearances.toml", "/doc/scenes/driveline.toml",
+                        "/fuzz/corpus/scene/geared-curve.toml", "/fuzz/corpus/scene/chatter-k5-to-J2.toml",
                         "/fuzz/corpus/scene/free-free.toml", "/fuzz/corpus/scene/stall-two-clearances.toml",
                         "/fuzz/corpus/scene/two-inertias-table.toml"}) {
     CAPTURE(f);

@@ -53,11 +53,29 @@ std::string scene_to_toml(const Scene& sc) {
   if (!sc.reference.empty()) o << "reference = " << toml_string(sc.reference) << '\n';
   for (const Inertia& in : m.inertias())
     o << "\n[[inertia]]\nname = " << toml_string(in.name) << "\nJ = " << toml_number(in.J_kg_m2) << '\n';
-  for (const Element& e : m.elements())
-    o << "\n[[element]]\nname = " << toml_string(e.name) << "\nfrom = " << toml_string(inertia_name(e.a))
-      << "\nto = " << toml_string(e.b == kGround ? std::string("ground") : inertia_name(e.b)) << "\nk = " << toml_number(e.k_N_m_per_rad)
-      << "\nc = " << toml_number(e.c_N_m_s_per_rad) << "\nclearance = " << toml_number(e.clearance_rad)
-      << "\ndamper_in_gap = " << (e.damper_in_gap ? "true" : "false") << '\n';
+  for (const Element& e : m.elements()) {
+    o << "\n[[element]]\nname = " << toml_string(e.name);
+    if (e.twist.empty()) {
+      o << "\nfrom = " << toml_string(inertia_name(e.a))
+        << "\nto = " << toml_string(e.b == kGround ? std::string("ground") : inertia_name(e.b));
+      if (e.ratio != 1.0) o << "\nratio = " << toml_number(e.ratio);
+    } else {
+      o << "\ntwist = [";
+      for (std::size_t j = 0; j < e.twist.size(); ++j)
+        o << (j ? ", " : "") << "{ inertia = " << toml_string(inertia_name(e.twist[j].inertia))
+          << ", gain = " << toml_number(e.twist[j].gain) << " }";
+      o << "]";
+    }
+    if (e.curve) {
+      o << "\ncurve = { twist = " << toml_array(e.curve->twist_rad) << ", torque = " << toml_array(e.curve->torque_N_m);
+      if (!e.curve->damping_N_m_s_per_rad.empty()) o << ", damping = " << toml_array(e.curve->damping_N_m_s_per_rad);
+      o << " }\nc = " << toml_number(e.c_N_m_s_per_rad);
+    } else {
+      o << "\nk = " << toml_number(e.k_N_m_per_rad) << "\nc = " << toml_number(e.c_N_m_s_per_rad)
+        << "\nclearance = " << toml_number(e.clearance_rad);
+    }
+    o << "\ndamper_in_gap = " << (e.damper_in_gap ? "true" : "false") << '\n';
+  }
   const std::vector<TorqueChannel>& channels = sc.excitation.channels();
   for (std::size_t i = 0; i < channels.size(); ++i) {
     std::optional<RampParameters> ramp;
