@@ -88,7 +88,10 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
     if (es.info() != Eigen::Success)
       throw NumericalError("eigensolver failed in configuration " + model.describe(config));
     lambda_ = es.eigenvalues();
-    modal_basis = Q.cast<cd>() * es.eigenvectors();
+    // Q real: two real products instead of one complex one.
+    const Eigen::MatrixXcd& V = es.eigenvectors();
+    modal_basis.real() = Q * V.real();
+    modal_basis.imag() = Q * V.imag();
   }
   // Conjugate pairs (EigenSolver lists them adjacent): make the second column exactly the conjugate of the
   // first, so that the coordinates of a real state come in exact conjugate pairs.
@@ -134,17 +137,20 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
         // on the bordered system for (d, dkappa, dl) brings it back to rounding level.
         Eigen::VectorXd e2 = w / sigma, kappa = lambda_(k).real() * rho / sigma;
         double l = lambda_(k).real();
+        // The bordered matrix is factorised once (partial pivoting: it is regular by construction) and
+        // reused by each step (a chord iteration: e2 and l move by rounding only, so it converges as fast).
+        Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n_ + mr_ + 1, n_ + mr_ + 1);
+        B.topLeftCorner(n_, n_) = A - l * Eigen::MatrixXd::Identity(n_, n_);
+        B.block(0, n_, n_, mr_) = -Rb;
+        B.block(0, n_ + mr_, n_, 1) = -e2;
+        B.block(n_, 0, mr_, n_) = Rb.transpose();
+        B.block(n_ + mr_, 0, 1, n_) = e2.transpose();
+        const Eigen::PartialPivLU<Eigen::MatrixXd> blu(B);
         for (int it = 0; it < 3; ++it) {
           const Eigen::VectorXd res = A * e2 - l * e2 - Rb * kappa;
-          Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n_ + mr_ + 1, n_ + mr_ + 1);
-          B.topLeftCorner(n_, n_) = A - l * Eigen::MatrixXd::Identity(n_, n_);
-          B.block(0, n_, n_, mr_) = -Rb;
-          B.block(0, n_ + mr_, n_, 1) = -e2;
-          B.block(n_, 0, mr_, n_) = Rb.transpose();
-          B.block(n_ + mr_, 0, 1, n_) = e2.transpose();
           Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n_ + mr_ + 1);
           rhs.head(n_) = -res;
-          const Eigen::VectorXd d = B.fullPivLu().solve(rhs);
+          const Eigen::VectorXd d = blu.solve(rhs);
           if (!d.allFinite()) break;
           e2 += d.head(n_);
           kappa += d.segment(n_, mr_);
@@ -166,8 +172,8 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
     for (int j = 0; j < mr_; ++j) T_.col(j).head(n) = R.col(j).cast<cd>();
     for (int j = 0; j < ms_; ++j) T_.col(mr_ + j).tail(n) = S.col(j).cast<cd>();
     T_.rightCols(nm) = modal_basis;
-    Eigen::FullPivLU<Eigen::MatrixXcd> lu(T_);
-    Tinv_ = lu.inverse();
+    // Partial pivoting: T's conditioning is checked below, and project_state refines every product.
+    Tinv_ = Eigen::PartialPivLU<Eigen::MatrixXcd>(T_).inverse();
     // Rows of T^-1 inherit the structure of the columns of T: real for real columns, conjugate in pairs.
     for (int j = 0; j < m; ++j) Tinv_.row(j) = Tinv_.row(j).real().cast<cd>();
     for (int k = 0; k < nm; ++k) {
@@ -182,12 +188,16 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
       continue;
     }
     // Verify A~ T = T A_bar: the decomposition must reproduce A~.
-    Eigen::MatrixXcd Abar = Eigen::MatrixXcd::Zero(n_, n_);
-    Abar.block(0, mr_, mr_, ms_) = N_.cast<cd>();
-    for (int k = 0; k < nm; ++k) Abar(m + k, m + k) = lambda_(k);
-    Abar.block(0, m, mr_, nm) = K_.cast<cd>();
-    const double resid = norm1(A.cast<cd>() * T_ - T_ * Abar);
-    const double scale = norm1(A.cast<cd>()) * norm1(T_) + 1.0;
+    // A_bar is zero but for the chain couplings N, the slow-mode couplings K and the eigenvalues, so T A_bar
+    // is formed from those blocks; A real: A T as two real products.
+    Eigen::MatrixXcd res_mat = Eigen::MatrixXcd::Zero(n_, n_);
+    res_mat.real() = A * T_.real();
+    res_mat.imag() = A * T_.imag();
+    if (mr_ > 0 && ms_ > 0) res_mat.middleCols(mr_, ms_) -= T_.leftCols(mr_) * N_.cast<cd>();
+    if (mr_ > 0 && nm > 0) res_mat.rightCols(nm) -= T_.leftCols(mr_) * K_.cast<cd>();
+    for (int k = 0; k < nm; ++k) res_mat.col(m + k) -= lambda_(k) * T_.col(m + k);
+    const double resid = norm1(res_mat);
+    const double scale = A.cwiseAbs().colwise().sum().maxCoeff() * norm1(T_) + 1.0;
     if (!(resid <= 1e-9 * scale)) {
       failure = "modal decomposition residual " + std::to_string(resid / scale) + " in configuration " + model.describe(config);
       continue;
