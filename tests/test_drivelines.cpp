@@ -439,3 +439,42 @@ TEST_CASE("the open-question studies on geared and curved models") {
     for (int e : p) CHECK_FALSE(dl.model->element(e).curve);
   CHECK(clearance_placements(*dl.model, false).size() == static_cast<std::size_t>(dl.model->n_elements() - 1));
 }
+
+TEST_CASE("a load beyond what a saturating curve can hold has no static state, and the message says which group") {
+  // The curve's end pieces are flat at +-10 N m: under 50 N m nothing holds the engine side, the potential
+  // falls without bound along the free direction, and the search says so instead of returning numbers.
+  const std::string text = R"(
+[[inertia]]
+name = "engine"
+J = 0.25
+[[inertia]]
+name = "hub"
+J = 0.01
+[[element]]
+name = "slip"
+from = "engine"
+to = "hub"
+ratio = 2.0
+curve = { twist = [-0.2, -0.1, 0.1, 0.2], torque = [-10.0, -10.0, 10.0, 10.0] }
+[[element]]
+name = "shaft"
+from = "hub"
+to = "ground"
+k = 5000.0
+[excitation]
+type = "ramp"
+inertia = "engine"
+Tm = 50.0
+dTm = -50.0
+ta = 0.01
+tb = 0.02
+)";
+  CHECK(error_of(text) ==
+        "d.toml: initial.type: no static equilibrium: inertias {engine} float in the free piece of slip (state 1) and a "
+        "net torque drives them without bound; give initial.type = \"given\"");
+  // Under 8 N m the middle piece (100 N m/rad) holds it: psi = 8/100 on the engine side.
+  std::string held = text;
+  held.replace(held.find("Tm = 50.0"), 9, "Tm = 8.0");
+  const Scene sc = parse_scene(held, "d.toml");
+  CHECK(sc.model->twist(0, sc.initial_state().theta_rad) == doctest::Approx(0.08).epsilon(1e-13));
+}
