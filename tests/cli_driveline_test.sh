@@ -25,6 +25,10 @@ check dl-phase 0 "" -- "$clunk" phase --scene "$scene" --element gearbox --t0 0.
 [ -s "$tmp/phase/phase.csv" ] || { echo "FAIL dl-phase: no phase.csv"; fail=1; }
 check dl-compare 0 "" -- "$clunk" simulate --scene "$scene" --compare --events located --rtol 1e-10 --atol 1e-12 --hmax 1e-4 --t-end 0.3
 
+check dl-decomposition-cap 3 "decomposition memory cap: 2 configurations of a 10-inertia model hold 37632 bytes" -- "$clunk" simulate --scene "$scene" --max-decomposition-bytes 40000
+check dl-decomposition-cap-bdf 2 "--max-decomposition-bytes" -- "$clunk" simulate --scene "$scene" --solver bdf --max-decomposition-bytes 10000
+check dl-decomposition-cap-bad 2 "--max-decomposition-bytes" -- "$clunk" simulate --scene "$scene" --max-decomposition-bytes 0
+
 # Bad input: one line naming the file and the field, exit 2, no output file.
 bad() {  # bad NAME SED_EXPRESSION EXPECTED_MESSAGE
   sed "$2" "$scene" >"$tmp/$1.toml"

@@ -137,6 +137,7 @@ struct SimulateArgs {
   double max_output_bytes = kDefaultMaxOutputBytes;
   double bdf_max_bytes = static_cast<double>(BdfOptions{}.max_stored_bytes);
   std::optional<std::size_t> max_scan_intervals;
+  std::optional<std::size_t> max_decomposition_bytes;
   const CLI::App* app = nullptr;  ///< for which flags were given
 };
 
@@ -156,8 +157,9 @@ void check_simulate_flags(const SimulateArgs& a) {
   const bool bdf = a.solver == "bdf" || a.compare;
   for (const char* f : {"--events", "--rtol", "--atol", "--hmax", "--bdf-max-bytes"})
     needs_flag(app, f, bdf, "--solver", "applies only with --solver bdf or --compare (the exact solver has no such setting)");
-  needs_flag(app, "--max-scan-intervals", a.solver == "exact" || a.compare, "--solver",
-             "applies only to the exact solver (its work cap), not with --solver bdf");
+  for (const char* f : {"--max-scan-intervals", "--max-decomposition-bytes"})
+    needs_flag(app, f, a.solver == "exact" || a.compare, "--solver",
+               "applies only to the exact solver (its work cap), not with --solver bdf");
   if (a.compare) needs_flag(app, "--solver", false, "--compare", "conflicts: --compare always runs both solvers");
   needs_flag(app, "--csv", !a.compare, "--compare", "conflicts: --compare writes no CSV");
   needs_flag(app, "--rate", !a.csv.empty() || a.compare, "--csv", "applies only with --csv or --compare (it is their sample rate)");
@@ -249,6 +251,7 @@ int run_simulate(const SimulateArgs& a) {
   }
   SimulationOverrides ov;
   ov.max_scan_intervals = a.max_scan_intervals;
+  ov.max_decomposition_bytes = a.max_decomposition_bytes;
   if (!a.csv.empty())
     check_output_size("--rate", grid_points(sc.t_begin_s, sc.t_end_s, a.rate), csv_columns(*sc.model), a.max_output_bytes);
   if (a.compare) return run_compare(sc, a, ov);
@@ -467,6 +470,10 @@ Command register_simulate(CLI::App& app) {
       ->check(number_check("within [1e3, 1e18]", [](double v) { return v >= 1e3 && v <= 1e18; }));
   sub->add_option("--max-scan-intervals", args->max_scan_intervals,
                   "Work cap of the exact solver: scan intervals in the whole run (integer > 0, default 20000000)")
+      ->check(positive_integer());
+  sub->add_option("--max-decomposition-bytes", args->max_decomposition_bytes,
+                  "Memory cap of the exact solver's decompositions (bytes, integer > 0, default 1073741824 = 1 GiB; "
+                  "a run that needs more stops with exit 3)")
       ->check(positive_integer());
   sub->add_flag("--compare", args->compare, "Run the exact solver and the BDF and report their differences");
   return {sub, [args] { return run_simulate(*args); }};

@@ -29,6 +29,7 @@ nlohmann::json summary_json(const SolverSummary& s) {
           {"segments", s.segments},
           {"events", s.events},
           {"configurations", s.configurations},
+          {"decomposition_bytes", s.decomposition_bytes},
           {"evaluations", s.evaluations},
           {"root_iterations", s.root_iterations},
           {"scan_intervals", s.scan_intervals},

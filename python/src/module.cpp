@@ -164,7 +164,8 @@ py::dict fields(const T& x, Rest... rest) {
 py::dict summary_dict(const clunk::SolverSummary& s) {
   using S = clunk::SolverSummary;
   return fields(s, "solver", &S::solver, "termination", &S::termination, "segments", &S::segments, "events", &S::events,
-                "configurations", &S::configurations, "evaluations", &S::evaluations, "root_iterations",
+                "configurations", &S::configurations, "decomposition_bytes", &S::decomposition_bytes, "evaluations",
+                &S::evaluations, "root_iterations",
                 &S::root_iterations, "scan_intervals", &S::scan_intervals, "max_condition", &S::max_condition,
                 "wall_time_s", &S::wall_time_s);
 }
