@@ -1,5 +1,6 @@
 // libFuzzer target: bytes -> parse_signal_csv (time column t_s, value column the header's last one), then
-// impact detection and the windowed metrics at every detected impact.
+// impact detection and the windowed metrics at every detected impact. InputError and NumericalError (a metric
+// that overflows a double) are the documented outcomes; any other exception, crash or sanitizer report is a finding.
 #include <cstddef>
 #include <cstdint>
 #include <sstream>
@@ -21,6 +22,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       try {
         (void)clunk::sampled_metrics(s, tp, w, "fuzz.csv");
       } catch (const clunk::InputError&) {
+      } catch (const clunk::NumericalError&) {  // Q7 or the peaks overflow a double: reported, not a finding
       }
     }
   } catch (const clunk::InputError&) {
