@@ -62,7 +62,7 @@ check set-file-json 0 "" -- "$clunk" simulate --scene "$tmp/wide.toml" --json
 if ! diff <(nowall "$tmp/set.json") <(nowall "$tmp/out") >/dev/null; then echo "FAIL set-json: differs from the scene file"; fail=1; fi
 cmp -s "$tmp/set.json" "$tmp/out" && { echo "FAIL set-json: identical with the scene field (not compared?)"; fail=1; }
 [ "$(grep -c '"from"' "$tmp/set.json")" -ne 94 ] || { echo "FAIL set-json: same 94 events as the 0.001 clearance"; fail=1; }
-check set-unknown 2 "clunk: <paper scene> (--set): element.k99.clearance: unknown parameter path; valid paths: inertia.{J1,J2,J3,J4,J5}.J, element.{k12,k23,k34,k45}.{k,c,clearance,ratio}, element.k5.{k,c,clearance}, excitation.0.{Tm,dTm,ta,tb}, time.{t_begin,t_end}, metrics.{tw1,tw2,min_depth}" -- "$clunk" simulate --set element.k99.clearance=1
+check set-unknown 2 "clunk: <paper scene> (--set): element.k99.clearance: unknown parameter path; valid paths: inertia.{J1,J2,J3,J4,J5}.J, element.{k12,k23,k34,k45}.{k,c,clearance,friction,ratio}, element.k5.{k,c,clearance,friction}, excitation.0.{Tm,dTm,ta,tb}, time.{t_begin,t_end}, metrics.{tw1,tw2,min_depth}" -- "$clunk" simulate --set element.k99.clearance=1
 check set-negative 2 "clunk: <paper scene> (--set): element.k23.clearance: must be finite and >= 0, got -0.001" -- "$clunk" simulate --set element.k23.clearance=-0.001
 check set-no-equals 2 "clunk: --set: foo: expected PATH=VALUE, got no '='" -- "$clunk" simulate --set foo
 check set-file-source 2 "wide.toml (--set): time.t_end: " -- "$clunk" simulate --scene "$tmp/wide.toml" --set time.t_end=-1

@@ -100,17 +100,19 @@ void check_same_events(const Scene& a, const Scene& b) {
 
 // doc/scenes/paper.toml, value by value, in file order (defaults where the file gives none).
 const std::vector<std::pair<std::string, double>> kPaperValues = {
-    {"inertia.J1.J", 0.2},        {"inertia.J2.J", 0.05},       {"inertia.J3.J", 0.008},
-    {"inertia.J4.J", 0.0158},     {"inertia.J5.J", 0.05},       {"element.k12.k", 7180.0},
-    {"element.k12.c", 0.15},      {"element.k12.clearance", 0}, {"element.k12.ratio", 1.0},
-    {"element.k23.k", 323000.0},  {"element.k23.c", 0.1},       {"element.k23.clearance", 0.001},
-    {"element.k23.ratio", 1.0},   {"element.k34.k", 102000.0},  {"element.k34.c", 2.2},
-    {"element.k34.clearance", 0}, {"element.k34.ratio", 1.0},   {"element.k45.k", 450000.0},
-    {"element.k45.c", 3.5},       {"element.k45.clearance", 0}, {"element.k45.ratio", 1.0},
-    {"element.k5.k", 1400.0},     {"element.k5.c", 2.95},       {"element.k5.clearance", 0},
-    {"excitation.0.Tm", 80.0},    {"excitation.0.dTm", -80.0},  {"excitation.0.ta", 0.025},
-    {"excitation.0.tb", 0.075},   {"time.t_begin", 0.0},        {"time.t_end", 0.5},
-    {"metrics.tw1", 0.002},       {"metrics.tw2", 0.002},       {"metrics.min_depth", 0.0},
+    {"inertia.J1.J", 0.2},         {"inertia.J2.J", 0.05},       {"inertia.J3.J", 0.008},
+    {"inertia.J4.J", 0.0158},      {"inertia.J5.J", 0.05},       {"element.k12.k", 7180.0},
+    {"element.k12.c", 0.15},       {"element.k12.clearance", 0}, {"element.k12.friction", 0},
+    {"element.k12.ratio", 1.0},    {"element.k23.k", 323000.0},  {"element.k23.c", 0.1},
+    {"element.k23.clearance", 0.001}, {"element.k23.friction", 0}, {"element.k23.ratio", 1.0},
+    {"element.k34.k", 102000.0},   {"element.k34.c", 2.2},       {"element.k34.clearance", 0},
+    {"element.k34.friction", 0},   {"element.k34.ratio", 1.0},   {"element.k45.k", 450000.0},
+    {"element.k45.c", 3.5},        {"element.k45.clearance", 0}, {"element.k45.friction", 0},
+    {"element.k45.ratio", 1.0},    {"element.k5.k", 1400.0},     {"element.k5.c", 2.95},
+    {"element.k5.clearance", 0},   {"element.k5.friction", 0},   {"excitation.0.Tm", 80.0},
+    {"excitation.0.dTm", -80.0},   {"excitation.0.ta", 0.025},   {"excitation.0.tb", 0.075},
+    {"time.t_begin", 0.0},         {"time.t_end", 0.5},          {"metrics.tw1", 0.002},
+    {"metrics.tw2", 0.002},        {"metrics.min_depth", 0.0},
 };
 
 // The paper's scene with the other kinds of paths: a ramp and a table channel, a given initial state, a
@@ -196,7 +198,7 @@ TEST_CASE("a ramp value set keeps the ramp and the excitation consistent: excita
 TEST_CASE("table channels, a given initial state and a map have paths too, and match their scene file") {
   const Scene sc = parse_scene(table_scene_text(), "t.toml");
   CHECK(compact_paths(parameter_paths(sc)) ==
-        "inertia.{J1,J2,J3,J4,J5}.J, element.{k12,k23,k34,k45}.{k,c,clearance,ratio}, element.k5.{k,c,clearance}, excitation.0.{Tm,dTm,ta,tb}, "
+        "inertia.{J1,J2,J3,J4,J5}.J, element.{k12,k23,k34,k45}.{k,c,clearance,friction,ratio}, element.k5.{k,c,clearance,friction}, excitation.0.{Tm,dTm,ta,tb}, "
         "excitation.1.{t,torque}.{0..2}, initial.{theta,omega}.{J1,J2,J3,J4,J5}, time.{t_begin,t_end}, "
         "metrics.{tw1,tw2,min_depth}, map.Tm.{0,1}, map.ratio.0");
   CHECK(get_parameter(sc, "excitation.1.torque.2") == -5.0);
@@ -219,7 +221,7 @@ TEST_CASE("table channels, a given initial state and a map have paths too, and m
 
 TEST_CASE("parameter errors: one line naming the scene (--set), the path and the reason") {
   const Scene sc = paper_scene();
-  const std::string valid = "inertia.{J1,J2,J3,J4,J5}.J, element.{k12,k23,k34,k45}.{k,c,clearance,ratio}, element.k5.{k,c,clearance}, "
+  const std::string valid = "inertia.{J1,J2,J3,J4,J5}.J, element.{k12,k23,k34,k45}.{k,c,clearance,friction,ratio}, element.k5.{k,c,clearance,friction}, "
                             "excitation.0.{Tm,dTm,ta,tb}, time.{t_begin,t_end}, metrics.{tw1,tw2,min_depth}";
   CHECK(error_of([&] { get_parameter(sc, "element.k99.k"); }) ==
         "<paper scene> (--set): element.k99.k: unknown parameter path; valid paths: " + valid);

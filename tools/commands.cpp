@@ -276,8 +276,8 @@ int run_simulate(const SimulateArgs& a) {
                   bd.events().size(), bd.statistics().steps, bd.statistics().rhs_evaluations,
                   bd.statistics().jacobian_evaluations, bd.statistics().rejected_steps, 1e3 * bd.summary().wall_time_s);
       for (const Event& e : bd.events())
-        std::printf("%22.15f  %-8s %s -> %s\n", e.t_s, m.element(e.element).name.c_str(), state_name(e.from).c_str(),
-                    state_name(e.to).c_str());
+        std::printf("%22.15f  %-8s %s -> %s\n", e.t_s, m.element(e.element).name.c_str(), state_name(e.from, e.friction).c_str(),
+                    state_name(e.to, e.friction).c_str());
     }
     return 0;
   }
@@ -307,8 +307,8 @@ int run_simulate(const SimulateArgs& a) {
   std::printf("%zu events:\n", sol.events().size());
   std::printf("%22s  %-8s %s\n", "t (s)", "element", "state");
   for (const Event& e : sol.events())
-    std::printf("%22.15f  %-8s %s -> %s\n", e.t_s, m.element(e.element).name.c_str(), state_name(e.from).c_str(),
-                state_name(e.to).c_str());
+    std::printf("%22.15f  %-8s %s -> %s\n", e.t_s, m.element(e.element).name.c_str(), state_name(e.from, e.friction).c_str(),
+                state_name(e.to, e.friction).c_str());
   const SolverSummary& s = sol.summary();
   std::printf("\nexact solver: %zu segments, %zu configurations, %zu evaluations, %zu root iterations, %.3f ms\n",
               s.segments, s.configurations, s.evaluations, s.root_iterations, 1e3 * s.wall_time_s);

@@ -14,12 +14,17 @@
 
 namespace clunk::cli {
 
-std::string state_name(int s) { return s > 0 ? "+1" : s < 0 ? "-1" : "0"; }
+std::string state_name(int s, bool friction) {
+  if (friction) return friction_state_name(static_cast<std::int8_t>(s));
+  return s > 0 ? "+1" : s < 0 ? "-1" : "0";
+}
 
 nlohmann::json events_json(const Model& model, const std::vector<Event>& events) {
   nlohmann::json ev = nlohmann::json::array();
-  for (const Event& e : events)
+  for (const Event& e : events) {
     ev.push_back({{"t", e.t_s}, {"element", model.element(e.element).name}, {"from", e.from}, {"to", e.to}});
+    if (e.friction) ev.back()["friction"] = true;  // from/to are friction states: -1 slip-, 0 stick, +1 slip+
+  }
   return ev;
 }
 

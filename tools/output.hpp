@@ -12,7 +12,8 @@
 
 namespace clunk::cli {
 
-std::string state_name(int s);
+/// An event's state: a piece label ("+1", "0", "-1") or, for a friction event, "slip+", "stick", "slip-".
+std::string state_name(int s, bool friction = false);
 nlohmann::json events_json(const Model& model, const std::vector<Event>& events);
 nlohmann::json summary_json(const SolverSummary& s);
 nlohmann::json modes_json(const Model& model, const Configuration& config, const ModalAnalysis& m);

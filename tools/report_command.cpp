@@ -110,7 +110,7 @@ Section simulation_section(OutputDir& out, const Scene& sc, const Solution& sol)
   const std::size_t shown = std::min<std::size_t>(sol.events().size(), 30);
   for (std::size_t i = 0; i < shown; ++i) {
     const Event& e = sol.events()[i];
-    ev.rows.push_back({fmt("%.9f", e.t_s), m.element(e.element).name, state_name(e.from), state_name(e.to)});
+    ev.rows.push_back({fmt("%.9f", e.t_s), m.element(e.element).name, state_name(e.from, e.friction), state_name(e.to, e.friction)});
   }
   if (!ev.rows.empty()) s.table(ev);
   if (shown < sol.events().size()) s.text("(the first " + std::to_string(shown) + " of " + std::to_string(sol.events().size()) + " events)");

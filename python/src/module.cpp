@@ -143,6 +143,7 @@ struct EventRecord {
   std::int32_t element;
   std::int8_t from;
   std::int8_t to;
+  bool friction;  ///< from/to are friction states (-1 slip-, 0 stick, +1 slip+)
 };
 
 // fields(x, "key", &T::member, ...): a dict of named members of x.
@@ -385,7 +386,7 @@ PYBIND11_MODULE(_clunk, m) {
 
   py::register_exception<clunk::InputError>(m, "InputError", PyExc_ValueError);
   py::register_exception<clunk::NumericalError>(m, "NumericalError", PyExc_RuntimeError);
-  PYBIND11_NUMPY_DTYPE(EventRecord, t_s, element, from, to);
+  PYBIND11_NUMPY_DTYPE(EventRecord, t_s, element, from, to, friction);
 
   py::class_<PyScene>(m, "Scene", R"doc(A validated scene: model, excitation, initial state, time span, metric settings.
 
@@ -454,16 +455,17 @@ file would refuse (a negative clearance, tb < ta, ...) raises InputError with th
 
   py::class_<PySolution>(m, "Solution", R"doc(The exact piecewise solution of one simulation.
 
-events: numpy structured array (t_s f8, element i4, from i1, to i1); element indexes Scene.elements, states
-are -1 (contact, negative side), 0 (in the gap), +1 (contact, positive side).)doc")
+events: numpy structured array (t_s f8, element i4, from i1, to i1, friction ?); element indexes
+Scene.elements, states are -1 (contact, negative side), 0 (in the gap), +1 (contact, positive side), or
+where friction is true the friction states -1 (slip-), 0 (stick), +1 (slip+).)doc")
       .def_property_readonly("events", [](const PySolution& s) {
             const auto& ev = s.solution->events();
             py::array_t<EventRecord> a(static_cast<py::ssize_t>(ev.size()));
             auto w = a.mutable_unchecked<1>();
             for (std::size_t i = 0; i < ev.size(); ++i)
-              w(static_cast<py::ssize_t>(i)) = {ev[i].t_s, ev[i].element, ev[i].from, ev[i].to};
+              w(static_cast<py::ssize_t>(i)) = {ev[i].t_s, ev[i].element, ev[i].from, ev[i].to, ev[i].friction};
             return a;
-          }, "Every contact event, in time order: structured array t_s (s), element (index into elements), from, to.")
+          }, "Every event, in time order: structured array t_s (s), element (index into elements), from, to, friction.")
       .def_property_readonly("elements", [](const PySolution& s) {
             std::vector<std::string> v;
             for (const auto& el : s.solution->model().elements()) v.push_back(el.name);

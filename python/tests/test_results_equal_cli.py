@@ -11,10 +11,10 @@ def test_events_and_summary_equal_cli_json(cli_json):
     j = cli_json("simulate", "--tm", "100", "--dtm", "-120")
     sol = clunk.simulate(clunk.paper_scene().with_parameters({"excitation.0.Tm": 100.0, "excitation.0.dTm": -120.0}))
     ev = sol.events
-    assert ev.dtype.names == ("t_s", "element", "from", "to")
+    assert ev.dtype.names == ("t_s", "element", "from", "to", "friction")
     assert len(ev) == len(j["events"]) > 10
-    assert [(float(e["t_s"]), sol.elements[e["element"]], int(e["from"]), int(e["to"])) for e in ev] == [
-        (e["t"], e["element"], e["from"], e["to"]) for e in j["events"]
+    assert [(float(e["t_s"]), sol.elements[e["element"]], int(e["from"]), int(e["to"]), bool(e["friction"])) for e in ev] == [
+        (e["t"], e["element"], e["from"], e["to"], e.get("friction", False)) for e in j["events"]
     ]
     s, c = sol.summary, j["summary"]
     assert set(s) == set(c)

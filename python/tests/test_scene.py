@@ -63,7 +63,7 @@ def test_unknown_path_message():
         clunk.paper_scene().with_parameters({"element.k99.k": 1.0})
     msg = str(e.value)
     assert msg.startswith("<paper scene> (--set): element.k99.k: ")
-    assert "element.{k12,k23,k34,k45}.{k,c,clearance,ratio}, element.k5.{k,c,clearance}" in msg
+    assert "element.{k12,k23,k34,k45}.{k,c,clearance,friction,ratio}, element.k5.{k,c,clearance,friction}" in msg
     with pytest.raises(clunk.InputError) as e2:
         clunk.paper_scene().get("nope")
     assert str(e2.value).startswith("<paper scene> (--set): nope: ")

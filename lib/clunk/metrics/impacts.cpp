@@ -77,7 +77,7 @@ ImpactAnalysis analyse_impacts(const Solution& sol, const ImpactOptions& opt) {
     entry_slow = true;
   }
   for (const Event& ev : sol.events()) {
-    if (ev.element != opt.element) continue;
+    if (ev.element != opt.element || ev.friction) continue;
     if (ev.to == 0) {
       entry_t = ev.t_s;
       entry_from = ev.from;
@@ -135,7 +135,7 @@ ImpactAnalysis analyse_impacts(const Solution& sol, const ImpactOptions& opt) {
   }
   // c is the first gap entry of the run even if it did not lead to d.
   for (const Event& ev : sol.events())
-    if (ev.element == opt.element && ev.to == 0) {
+    if (ev.element == opt.element && !ev.friction && ev.to == 0) {
       out.t_c_s = ev.t_s;
       break;
     }

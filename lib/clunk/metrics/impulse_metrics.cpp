@@ -40,7 +40,7 @@ double windowed_mean_square(const Solution& sol, const std::function<double(std:
 
 double contact_end(const Solution& sol, const Impact& im, int element) {
   for (const Event& ev : sol.events())
-    if (ev.element == element && ev.t_s > im.t_s && ev.to == 0) return ev.t_s;
+    if (ev.element == element && !ev.friction && ev.t_s > im.t_s && ev.to == 0) return ev.t_s;
   return sol.t_end();
 }
 

@@ -115,6 +115,15 @@ Model::Model(std::vector<Inertia> inertias, std::vector<Element> elements, const
       el.b = terms.size() > 1 ? terms[1].inertia : kGround;
       el.ratio = 1.0;
     }
+    require_finite_nonneg(source, field + ".friction", el.friction_N_m);
+    if (el.has_friction()) {
+      if (terms.size() > 2)
+        throw InputError(source, field + ".friction",
+                         "friction acts on a twist of one or two inertias (a brake, a clutch, a damper), not on this " +
+                             std::to_string(terms.size()) + "-term twist");
+      friction_elements_.push_back(e);
+      key_range *= 3.0;
+    }
     terms_.push_back(std::move(terms));
     require_finite_nonneg(source, field + ".c", el.c_N_m_s_per_rad);
     std::vector<Piece> pieces;
@@ -194,10 +203,37 @@ Model::Model(std::vector<Inertia> inertias, std::vector<Element> elements, const
     breaks_.push_back(std::move(breaks));
     energy_at_anchor_.push_back(std::move(energy));
   }
+  {
+    // Friction elements may not close a loop (ground is one node): stuck constraints stay independent.
+    std::vector<int> parent(static_cast<std::size_t>(n_inertias() + 1));
+    for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+    const auto find = [&](int i) {
+      while (parent[static_cast<std::size_t>(i)] != i) i = parent[static_cast<std::size_t>(i)];
+      return i;
+    };
+    for (int e : friction_elements_) {
+      const std::vector<TwistTerm>& t = terms_[static_cast<std::size_t>(e)];
+      const int a = find(t[0].inertia), b = find(t.size() > 1 ? t[1].inertia : n_inertias());
+      if (a == b)
+        throw InputError(source, "element." + elements_[static_cast<std::size_t>(e)].name + ".friction",
+                         "friction elements close a loop (ground counts as one node): their stuck constraints would not be independent");
+      parent[static_cast<std::size_t>(a)] = b;
+    }
+  }
   if (clearance_elements_.size() > 40)
     throw InputError(source, "element", "at most 40 clearance elements are supported");
   if (key_range > 9.2e18)
-    throw InputError(source, "element", "too many pieces in all: the product of the piece counts of the nonlinear elements must stay below 9.2e18");
+    throw InputError(source, "element", "too many pieces in all: the product of the piece counts of the nonlinear elements "
+                                        "(and 3 per friction element) must stay below 9.2e18");
+}
+
+const char* friction_state_name(std::int8_t s) { return s > 0 ? "slip+" : s < 0 ? "slip-" : "stick"; }
+
+std::vector<int> Model::stuck_elements(const Configuration& config) const {
+  std::vector<int> out;
+  for (int e : friction_elements_)
+    if (friction_state(config, e) == kStick) out.push_back(e);
+  return out;
 }
 
 std::optional<int> Model::find_inertia(const std::string& name) const {
@@ -307,6 +343,12 @@ Eigen::VectorXd Model::offsets(const Configuration& config) const {
       for (const TwistTerm& t : terms(e)) f(t.inertia) -= t.gain * o;
     }
   }
+  for (int e : friction_elements_) {
+    const std::int8_t s = friction_state(config, e);
+    if (s == kStick) continue;
+    const double o = s > 0 ? element(e).friction_N_m : -element(e).friction_N_m;
+    for (const TwistTerm& t : terms(e)) f(t.inertia) -= t.gain * o;
+  }
   return f;
 }
 
@@ -324,6 +366,7 @@ Configuration Model::all_contact() const {
   Configuration c{std::vector<std::int8_t>(static_cast<std::size_t>(n_elements()), 1)};
   for (int e : nonlinear_elements_)
     if (!element(e).has_clearance()) c.state[static_cast<std::size_t>(e)] = 0;
+  if (!friction_elements_.empty()) c.friction.assign(static_cast<std::size_t>(n_elements()), kStick);
   return c;
 }
 
@@ -348,6 +391,7 @@ std::uint64_t Model::key(const Configuration& config) const {
   for (int e : nonlinear_elements_)
     k = static_cast<std::uint64_t>(pieces(e).size()) * k +
         static_cast<std::uint64_t>(config.state[static_cast<std::size_t>(e)] + zero_[static_cast<std::size_t>(e)]);
+  for (int e : friction_elements_) k = 3 * k + static_cast<std::uint64_t>(friction_state(config, e) + 1);
   return k;
 }
 
@@ -377,7 +421,7 @@ double Model::spring_energy(int e, std::int8_t s, double psi) const {
 }
 
 std::string Model::describe(const Configuration& config) const {
-  if (nonlinear_elements_.empty()) return "linear";
+  if (nonlinear_elements_.empty() && friction_elements_.empty()) return "linear";
   std::string out;
   for (int e : nonlinear_elements_) {
     if (!out.empty()) out += ' ';
@@ -385,6 +429,12 @@ std::string Model::describe(const Configuration& config) const {
     out += element(e).name;
     out += s > 0 ? "=+" : "=";
     out += std::to_string(s);
+  }
+  for (int e : friction_elements_) {
+    if (!out.empty()) out += ' ';
+    out += element(e).name;
+    out += '=';
+    out += friction_state_name(friction_state(config, e));
   }
   return out;
 }

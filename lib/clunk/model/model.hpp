@@ -22,6 +22,17 @@
 // c psi_dot acts in every piece (the paper's constant C of eq 1 and 14) unless `damper_in_gap` is false, in
 // which case it acts only in pieces of non-zero stiffness; a curve may instead give one damping per piece.
 //
+// Friction. An element may carry Coulomb friction T_f (N m, `friction`) acting on its twist rate, in parallel
+// with its spring and damper (k = 0 makes a pure friction washer). Its friction state is one of
+//   +1 slip+  psi_dot > 0, friction torque +T_f (resisting)
+//    0 stick  psi_dot = 0, the friction torque is whatever holds the constraint, |T| <= T_f
+//   -1 slip-  psi_dot < 0, friction torque -T_f
+// While slipping the friction torque is a constant offset like eq 6's; while sticking the twist is a linear
+// constraint g . theta = const that removes one degree of freedom (SpectralPropagator reduces the
+// configuration exactly). Friction acts on twists of one or two inertias (a brake to ground, a clutch or a
+// damper between two shafts, with any ratio), and friction elements may not close a loop (ground counts
+// as one node): the stuck constraints are then always independent.
+//
 // A Model is validated on construction and immutable afterwards (the Pinocchio Model/Data split): every
 // per-run buffer and cache lives in the solver's workspace.
 #pragma once
@@ -46,6 +57,9 @@ struct BoundaryWitness {
   int boundary;         ///< index of the breakpoint among the element's breakpoints (0 = lowest)
   double value(double psi_rad) const { return sigma * psi_rad + kappa_rad; }
 };
+
+/// Name of a friction state: "slip+", "stick", "slip-".
+const char* friction_state_name(std::int8_t s);
 
 /// Largest |t| (s) of a run: beyond it double precision cannot resolve event times to 1e-10 s.
 inline constexpr double kMaxAbsTime_s = 1e6;
@@ -81,7 +95,9 @@ struct Element {
   double ratio = 1.0;          ///< psi = theta_a - ratio theta_b
   std::vector<TwistTerm> twist = {};  ///< if not empty: psi = sum gain theta_inertia (replaces a, b, ratio)
   std::optional<SpringCurve> curve = std::nullopt;  ///< if set: the spring characteristic (replaces k, clearance)
+  double friction_N_m = 0.0;   ///< Coulomb friction torque T_f on the twist rate; 0 means none
   bool has_clearance() const { return clearance_rad > 0.0; }
+  bool has_friction() const { return friction_N_m > 0.0; }
 };
 
 /// One linear piece of a characteristic: spring torque T = torque + slope (psi - anchor).
@@ -95,10 +111,16 @@ struct Piece {
   double offset_N_m() const { return torque_N_m - slope_N_m_per_rad * anchor_rad; }
 };
 
+/// Friction states (see above).
+inline constexpr std::int8_t kSlipNegative = -1, kStick = 0, kSlipPositive = 1;
+
 /// Contact state of every element: the signed piece label of each nonlinear element (see above: -1, 0,
 /// +1 for a clearance); linear elements have one piece and their entry is ignored (all_contact sets +1).
+/// `friction` holds the friction state of every element (entries of elements without friction are 0); it
+/// is empty for a model without friction, and an empty one reads as every friction element stuck.
 struct Configuration {
   std::vector<std::int8_t> state;
+  std::vector<std::int8_t> friction = {};
   bool operator==(const Configuration&) const = default;
 };
 
@@ -118,6 +140,14 @@ class Model {
   /// Indices of the elements with more than one piece (clearances and curves), in element order: the
   /// elements whose state the solvers track.
   const std::vector<int>& nonlinear_elements() const { return nonlinear_elements_; }
+  /// Indices of the elements with friction, in element order.
+  const std::vector<int>& friction_elements() const { return friction_elements_; }
+  /// Friction state of element e in `config` (kStick for an empty friction vector).
+  static std::int8_t friction_state(const Configuration& config, int e) {
+    return config.friction.empty() ? kStick : config.friction[static_cast<std::size_t>(e)];
+  }
+  /// The friction elements stuck in `config`, in element order.
+  std::vector<int> stuck_elements(const Configuration& config) const;
   /// Whether every element is a plain one (psi = theta_a - theta_b or theta_a, no ratio): the paper's kind.
   bool plain() const { return plain_; }
   /// The largest angle (rad) at which a twist still resolves a millionth of the smallest clearance (of 1 rad
@@ -134,21 +164,23 @@ class Model {
   Eigen::MatrixXd stiffness(const Configuration& config) const;
   /// Damping matrix of a configuration.
   Eigen::MatrixXd damping(const Configuration& config) const;
-  /// Constant torque vector of the piece offsets in a configuration (eq 6), N m.
+  /// Constant torque vector of the piece offsets in a configuration (eq 6) and of the slipping friction
+  /// elements (-g T_f in slip+, +g T_f in slip-), N m.
   Eigen::VectorXd offsets(const Configuration& config) const;
   /// The linearised system: every element with its stiffest piece, clearances engaged with zero
   /// clearance (eq 9's K).
   Eigen::MatrixXd linearised_stiffness() const;
 
-  /// Every clearance element in contact on the positive side, every curve in its piece 0 (the "all
-  /// contact" configuration).
+  /// Every clearance element in contact on the positive side, every curve in its piece 0, every friction
+  /// element stuck (the "all contact" configuration).
   Configuration all_contact() const;
   /// State that a twist psi implies for element e (|psi| >= delta/2 is contact, eq 5; a breakpoint
   /// belongs to the piece further from piece 0).
   std::int8_t state_for_twist(int e, double psi_rad) const;
   /// Configuration implied by a displacement vector.
   Configuration configuration_for(const Eigen::VectorXd& theta_rad) const;
-  /// A compact key for a configuration (mixed radix over the nonlinear elements; base 3 for clearances).
+  /// A compact key for a configuration (mixed radix over the nonlinear elements, base 3 for clearances,
+  /// then base 3 over the friction states).
   std::uint64_t key(const Configuration& config) const;
 
   /// The twist terms (inertia, gain) of element e; a grounded side has no term.
@@ -181,13 +213,14 @@ class Model {
   bool spring_active(int e, std::int8_t s) const;
   bool damper_active(int e, std::int8_t s) const;
 
-  /// Human-readable name of a configuration, e.g. "k23=+1 k45=0"; "linear" when there is no clearance.
+  /// Human-readable name of a configuration, e.g. "k23=+1 k45=0 fric=stick"; "linear" when there is
+  /// neither a nonlinear element nor friction.
   std::string describe(const Configuration& config) const;
 
  private:
   std::vector<Inertia> inertias_;
   std::vector<Element> elements_;
-  std::vector<int> clearance_elements_, nonlinear_elements_;
+  std::vector<int> clearance_elements_, nonlinear_elements_, friction_elements_;
   std::vector<std::vector<TwistTerm>> terms_;
   std::vector<std::vector<Piece>> pieces_;
   std::vector<std::vector<double>> breaks_;

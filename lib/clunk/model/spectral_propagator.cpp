@@ -48,16 +48,155 @@ cd phi3(cd z, cd p2) {
 
 SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& config, double w0)
     : w0_(w0), config_(config) {
-  const int n = model.n_inertias();
-  n_ = 2 * n;
   offsets_ = model.offsets(config);
-  const Eigen::MatrixXd A = state_matrix(model, config, w0);
-  const Eigen::MatrixXd K = model.stiffness(config);
-  const Eigen::MatrixXd C = model.damping(config);
+  stuck_ = model.stuck_elements(config);
+  if (stuck_.empty()) {
+    // Graph components: engaged springs (R), engaged springs or active dampers (S).
+    decompose(model.J(), model.stiffness(config), model.damping(config), floating_groups(model, config, false),
+              floating_groups(model, config, true), model.describe(config));
+    return;
+  }
+  reduce_and_decompose(model, config);
+}
 
-  // Graph components: engaged springs (R), engaged springs or active dampers (S).
-  const Eigen::MatrixXd R = floating_groups(model, config, false);
-  const Eigen::MatrixXd S = floating_groups(model, config, true);
+void SpectralPropagator::reduce_and_decompose(const Model& model, const Configuration& config) {
+  // Stuck friction elements. Each is a constraint g . theta = psi_s on one or two inertias, and they form
+  // a forest (Model checks it), so a weighted union-find expresses every inertia as theta_i = f_i q_r(i) +
+  // const over the reduced coordinates q (one per tree without ground): theta = E q + V a_c. E has one entry
+  // per row, so the reduced inertia E^T J E is diagonal: the stuck groups merge (J_a n^2 + J_b for a ratio).
+  const int n = model.n_inertias();
+  std::vector<int> parent(static_cast<std::size_t>(n + 1));
+  std::vector<double> factor(static_cast<std::size_t>(n + 1), 1.0);
+  for (int i = 0; i <= n; ++i) parent[static_cast<std::size_t>(i)] = i;
+  const auto find = [&](int i) {
+    double f = 1.0;
+    while (parent[static_cast<std::size_t>(i)] != i) {
+      f *= factor[static_cast<std::size_t>(i)];
+      i = parent[static_cast<std::size_t>(i)];
+    }
+    return std::make_pair(i, i == n ? 0.0 : f);
+  };
+  for (int e : stuck_) {
+    const std::vector<TwistTerm>& t = model.terms(e);
+    auto [ra, fa] = find(t[0].inertia);
+    double ga = t[0].gain;
+    auto [rb, fb] = t.size() > 1 ? find(t[1].inertia) : std::make_pair(n, 0.0);
+    double gb = t.size() > 1 ? t[1].gain : 0.0;
+    if (ra == n) {  // keep the grounded side as the parent
+      std::swap(ra, rb);
+      std::swap(fa, fb);
+      std::swap(ga, gb);
+    }
+    // g_a f_a q_ra + g_b f_b q_rb = const: q_ra = -(g_b f_b)/(g_a f_a) q_rb + const (0 q_rb for ground).
+    parent[static_cast<std::size_t>(ra)] = rb;
+    factor[static_cast<std::size_t>(ra)] = rb == n ? 0.0 : -(gb * fb) / (ga * fa);
+  }
+  std::vector<int> column(static_cast<std::size_t>(n), -1);
+  std::vector<double> gain(static_cast<std::size_t>(n), 0.0);
+  std::vector<int> roots;
+  for (int i = 0; i < n; ++i) {
+    const auto [r, f] = find(i);
+    if (r == n) continue;
+    auto it = std::find(roots.begin(), roots.end(), r);
+    if (it == roots.end()) it = roots.insert(roots.end(), r);
+    column[static_cast<std::size_t>(i)] = static_cast<int>(it - roots.begin());
+    gain[static_cast<std::size_t>(i)] = f;
+  }
+  const int nr = static_cast<int>(roots.size());
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, nr);
+  Eigen::VectorXd Jr = Eigen::VectorXd::Zero(nr);
+  for (int i = 0; i < n; ++i) {
+    const int c = column[static_cast<std::size_t>(i)];
+    if (c < 0) continue;
+    E(i, c) = gain[static_cast<std::size_t>(i)];
+    Jr(c) += model.J()(i) * E(i, c) * E(i, c);
+  }
+  // Every other element's twist row in q, g E; a term whose gains cancel (an element across a stuck group:
+  // the spring beside the stuck friction) is a structural zero, dropped rather than left at rounding level.
+  Eigen::MatrixXd Kr = Eigen::MatrixXd::Zero(nr, nr), Cr = Eigen::MatrixXd::Zero(nr, nr);
+  std::vector<std::vector<TwistTerm>> springs, tying;
+  bool plain = true;
+  for (int e = 0; e < model.n_elements(); ++e) {
+    if (std::find(stuck_.begin(), stuck_.end(), e) != stuck_.end()) continue;
+    std::vector<TwistTerm> row;
+    std::vector<double> size;
+    for (const TwistTerm& t : model.terms(e)) {
+      const int c = column[static_cast<std::size_t>(t.inertia)];
+      if (c < 0) continue;
+      const double g = t.gain * gain[static_cast<std::size_t>(t.inertia)];
+      auto it = std::find_if(row.begin(), row.end(), [&](const TwistTerm& x) { return x.inertia == c; });
+      if (it == row.end()) {
+        row.push_back({c, g});
+        size.push_back(std::abs(g));
+      } else {
+        it->gain += g;
+        size[static_cast<std::size_t>(it - row.begin())] += std::abs(g);
+      }
+    }
+    std::vector<TwistTerm> kept;
+    for (std::size_t j = 0; j < row.size(); ++j)
+      if (std::abs(row[j].gain) > 1e-12 * size[j]) kept.push_back(row[j]);
+    if (kept.empty()) continue;
+    const bool unit = kept[0].gain == 1.0 && (kept.size() == 1 || (kept.size() == 2 && kept[1].gain == -1.0));
+    const std::int8_t s = config.state[static_cast<std::size_t>(e)];
+    const double k = model.spring_active(e, s) ? model.piece(e, s).slope_N_m_per_rad : 0.0;
+    const double c = model.damper_active(e, s) ? model.piece(e, s).damping_N_m_s_per_rad : 0.0;
+    for (const TwistTerm& a : kept)
+      for (const TwistTerm& b : kept) {
+        Kr(a.inertia, b.inertia) += k * a.gain * b.gain;
+        Cr(a.inertia, b.inertia) += c * a.gain * b.gain;
+      }
+    if (k > 0.0 || c > 0.0) plain = plain && unit;
+    if (k > 0.0) springs.push_back(kept);
+    if (k > 0.0 || c > 0.0) tying.push_back(kept);
+  }
+  const std::string where = model.describe(config);
+  decompose(Jr, Kr, Cr, null_space_of_rows(nr, springs, plain, where), null_space_of_rows(nr, tying, plain, where), where);
+
+  // Embed: x~ = [E 0; 0 E] T_r c_r + [V; 0] a_c + [0; V] a_v with V = J^-1 G (G^T J^-1 G)^-1, so that
+  // G^T V = I and the mass-weighted projection P = Jr^-1 E^T J annihilates V (E^T G = 0). The frozen
+  // coordinates are the stuck twists a_c = G^T theta (constant) and their rates a_v = G^T theta_dot / w0 (0).
+  const int s = static_cast<int>(stuck_.size());
+  const int nc = n_;  // reduced coordinates
+  Eigen::MatrixXd G(n, s);
+  for (int j = 0; j < s; ++j) G.col(j) = model.twist_row(stuck_[static_cast<std::size_t>(j)]).transpose();
+  const Eigen::VectorXd Jinv = model.J().cwiseInverse();
+  const Eigen::MatrixXd JG = Jinv.asDiagonal() * G;
+  V_ = JG * (G.transpose() * JG).inverse();
+  const Eigen::MatrixXd P = Jr.cwiseInverse().asDiagonal() * (E.transpose() * model.J().asDiagonal());
+  Eigen::MatrixXcd T = Eigen::MatrixXcd::Zero(2 * n, 2 * n), Ti = Eigen::MatrixXcd::Zero(2 * n, 2 * n);
+  T.topLeftCorner(n, nc) = E.cast<cd>() * T_.topRows(nr);
+  T.block(n, 0, n, nc) = E.cast<cd>() * T_.bottomRows(nr);
+  T.block(0, nc, n, s) = V_.cast<cd>();
+  T.block(n, nc + s, n, s) = V_.cast<cd>();
+  Ti.topLeftCorner(nc, n) = Tinv_.leftCols(nr) * P.cast<cd>();
+  Ti.block(0, n, nc, n) = Tinv_.rightCols(nr) * P.cast<cd>();
+  Ti.block(nc, 0, s, n) = G.transpose().cast<cd>();
+  Ti.block(nc + s, n, s, n) = G.transpose().cast<cd>();
+  T_ = std::move(T);
+  Tinv_ = std::move(Ti);
+  n_ = 2 * n;
+  nf_ = 2 * s;
+  const auto norm1 = [](const Eigen::MatrixXcd& M) { return M.cwiseAbs().colwise().sum().maxCoeff(); };
+  condition_ = norm1(T_) * norm1(Tinv_);
+  if (!std::isfinite(condition_) || condition_ > 1e11)
+    throw NumericalError("stuck basis is ill-conditioned (condition " + std::to_string(condition_) + ") in configuration " + where);
+  // The friction torque that holds the stuck constraints: lambda = V^T (u + f - K theta - C theta_dot).
+  const Eigen::MatrixXd K = model.stiffness(config), C = model.damping(config);
+  KV_ = K * V_;
+  Eigen::MatrixXd h(s, 2 * n);
+  h.leftCols(n) = -(V_.transpose() * K);
+  h.rightCols(n) = -w0_ * (V_.transpose() * C);
+  stick_rows_ = h.cast<cd>() * T_;
+}
+
+void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::MatrixXd& K, const Eigen::MatrixXd& C,
+                                   const Eigen::MatrixXd& R, const Eigen::MatrixXd& S, const std::string& where) {
+  const double w0 = w0_;
+  const int n = static_cast<int>(J.size());
+  n_ = 2 * n;
+  ne_ = n_;
+  const Eigen::MatrixXd A = state_matrix(J, K, C, w0);
   mr_ = static_cast<int>(R.cols());
   ms_ = static_cast<int>(S.cols());
   N_ = w0 * (R.transpose() * S);
@@ -70,9 +209,9 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
     Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n_, m);
     for (int j = 0; j < mr_; ++j) {
       L.col(j).head(n) = C * R.col(j);
-      L.col(j).tail(n) = w0 * (model.J().asDiagonal() * R.col(j));
+      L.col(j).tail(n) = w0 * (J.asDiagonal() * R.col(j));
     }
-    for (int j = 0; j < ms_; ++j) L.col(mr_ + j).head(n) = model.J().asDiagonal() * S.col(j);
+    for (int j = 0; j < ms_; ++j) L.col(mr_ + j).head(n) = J.asDiagonal() * S.col(j);
     Eigen::HouseholderQR<Eigen::MatrixXd> qr(L);
     const Eigen::MatrixXd Qfull = qr.householderQ();
     Q = Qfull.rightCols(nm);
@@ -86,7 +225,7 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
     const Eigen::MatrixXd Ar = Q.transpose() * A * Q;
     Eigen::EigenSolver<Eigen::MatrixXd> es(Ar);
     if (es.info() != Eigen::Success)
-      throw NumericalError("eigensolver failed in configuration " + model.describe(config));
+      throw NumericalError("eigensolver failed in configuration " + where);
     lambda_ = es.eigenvalues();
     // Q real: two real products instead of one complex one.
     const Eigen::MatrixXcd& V = es.eigenvectors();
@@ -105,7 +244,7 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
   }
   for (int k = 0; k < nm; ++k)
     if (pair_[static_cast<std::size_t>(k)] == 0) {
-      if (lambda_(k).imag() != 0.0) throw NumericalError("unpaired complex eigenvalue in configuration " + model.describe(config));
+      if (lambda_(k).imag() != 0.0) throw NumericalError("unpaired complex eigenvalue in configuration " + where);
       modal_basis.col(k) = modal_basis.col(k).real().cast<cd>();
     }
   // A real mode whose eigenvector lies close to the rigid vectors [r; 0] (the slow decay -c/J_eff of a
@@ -184,7 +323,7 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
     condition_ = norm1(T_) * norm1(Tinv_);
     if (!std::isfinite(condition_) || condition_ > 1e11) {
       failure = "modal basis is ill-conditioned (condition " + std::to_string(condition_) + ") in configuration " +
-                model.describe(config) + ": near-defective eigenstructure (e.g. a tiny damper across an open clearance)";
+                where + ": near-defective eigenstructure (e.g. a tiny damper across an open clearance)";
       continue;
     }
     // Verify A~ T = T A_bar: the decomposition must reproduce A~.
@@ -199,7 +338,7 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
     const double resid = norm1(res_mat);
     const double scale = A.cwiseAbs().colwise().sum().maxCoeff() * norm1(T_) + 1.0;
     if (!(resid <= 1e-9 * scale)) {
-      failure = "modal decomposition residual " + std::to_string(resid / scale) + " in configuration " + model.describe(config);
+      failure = "modal decomposition residual " + std::to_string(resid / scale) + " in configuration " + where;
       continue;
     }
     failure.clear();
@@ -217,24 +356,38 @@ Eigen::VectorXcd SpectralPropagator::project_state(const Eigen::VectorXd& x) con
   const Eigen::VectorXcd xc = x.cast<cd>();
   Eigen::VectorXcd c = Tinv_ * xc;
   c += Tinv_ * (xc - T_ * c);
+  // Stuck: the rates of the stuck twists are zero by the constraint (at the stick event they are zero to
+  // the event tolerance; the mass-weighted projection removes what is left, conserving momentum).
+  if (nf_ > 0) c.tail(nf_ / 2).setZero();
   return c;
 }
 
 Eigen::VectorXcd SpectralPropagator::project_accel(const Eigen::VectorXd& accel) const {
   const int n = n_ / 2;
-  return Tinv_.rightCols(n) * (accel / w0_).cast<cd>();
+  Eigen::VectorXcd c = Tinv_.rightCols(n) * (accel / w0_).cast<cd>();
+  if (nf_ > 0) c.tail(nf_).setZero();  // the stuck twists do not move: their input is taken by the constraint
+  return c;
+}
+
+Eigen::VectorXd SpectralPropagator::frozen_torque(const Eigen::VectorXcd& c) const {
+  return -(KV_ * c.segment(ne_, nf_ / 2).real());
+}
+
+double SpectralPropagator::constraint_torque(int j, const Eigen::VectorXcd& c, const Eigen::VectorXd& u_N_m) const {
+  return real_dot(stick_rows_.row(j), c) + V_.col(j).dot(u_N_m + offsets_);
 }
 
 void SpectralPropagator::derivative(const ModalCoeffs& k, double tau, const Eigen::VectorXcd& c,
                                     Eigen::VectorXcd& cdot) const {
   const int m = mr_ + ms_;
   cdot.resize(n_);
-  for (int j = m; j < n_; ++j) cdot(j) = lambda_(j - m) * c(j) + k.b0(j) + tau * k.b1(j);
+  for (int j = m; j < ne_; ++j) cdot(j) = lambda_(j - m) * c(j) + k.b0(j) + tau * k.b1(j);
+  for (int j = ne_; j < n_; ++j) cdot(j) = 0.0;
   for (int j = mr_; j < m; ++j) cdot(j) = k.b0(j) + tau * k.b1(j);
   for (int i = 0; i < mr_; ++i) {
     cd v = k.b0(i) + tau * k.b1(i);
     for (int j = 0; j < ms_; ++j) v += N_(i, j) * c(mr_ + j);
-    for (int q = 0; q < n_ - m; ++q)
+    for (int q = 0; q < ne_ - m; ++q)
       if (coupled_(q)) v += K_(i, q) * c(m + q);
     cdot(i) = v;
   }
@@ -244,7 +397,7 @@ void SpectralPropagator::evaluate(const ModalCoeffs& k, double tau, Eigen::Vecto
   const int m = mr_ + ms_;
   c.resize(n_);
   cdot.resize(n_);
-  for (int j = m; j < n_; ++j) {
+  for (int j = m; j < ne_; ++j) {
     const int q = j - m;
     const std::int8_t kind = pair_[static_cast<std::size_t>(q)];
     if (kind == 2) {
@@ -266,13 +419,14 @@ void SpectralPropagator::evaluate(const ModalCoeffs& k, double tau, Eigen::Vecto
     }
     c(j) = v;
   }
+  for (int j = ne_; j < n_; ++j) c(j) = k.c0(j);
   const double t2 = 0.5 * tau * tau, t3 = tau * tau * tau / 6.0;
   for (int j = mr_; j < m; ++j) c(j) = k.c0(j) + tau * k.b0(j) + t2 * k.b1(j);
   for (int i = 0; i < mr_; ++i) {
     cd v = k.c0(i) + tau * k.b0(i) + t2 * k.b1(i);
     for (int j = 0; j < ms_; ++j)
       v += N_(i, j) * (tau * k.c0(mr_ + j) + t2 * k.b0(mr_ + j) + t3 * k.b1(mr_ + j));
-    for (int q = 0; q < n_ - m; ++q)
+    for (int q = 0; q < ne_ - m; ++q)
       if (coupled_(q)) v += K_(i, q) * cdot(m + q);
     c(i) = v;
   }
@@ -283,12 +437,13 @@ void SpectralPropagator::second_derivative(const ModalCoeffs& k, const Eigen::Ve
                                            Eigen::VectorXcd& cddot) const {
   const int m = mr_ + ms_;
   cddot.resize(n_);
-  for (int j = m; j < n_; ++j) cddot(j) = lambda_(j - m) * cdot(j) + k.b1(j);
+  for (int j = m; j < ne_; ++j) cddot(j) = lambda_(j - m) * cdot(j) + k.b1(j);
+  for (int j = ne_; j < n_; ++j) cddot(j) = 0.0;
   for (int j = mr_; j < m; ++j) cddot(j) = k.b1(j);
   for (int i = 0; i < mr_; ++i) {
     cd v = k.b1(i);
     for (int j = 0; j < ms_; ++j) v += N_(i, j) * cdot(mr_ + j);
-    for (int q = 0; q < n_ - m; ++q)
+    for (int q = 0; q < ne_ - m; ++q)
       if (coupled_(q)) v += K_(i, q) * cdot(m + q);
     cddot(i) = v;
   }
@@ -297,12 +452,13 @@ void SpectralPropagator::second_derivative(const ModalCoeffs& k, const Eigen::Ve
 void SpectralPropagator::next_derivative(const Eigen::VectorXcd& ck, Eigen::VectorXcd& ck1) const {
   const int m = mr_ + ms_;
   ck1.resize(n_);
-  for (int j = m; j < n_; ++j) ck1(j) = lambda_(j - m) * ck(j);
+  for (int j = m; j < ne_; ++j) ck1(j) = lambda_(j - m) * ck(j);
+  for (int j = ne_; j < n_; ++j) ck1(j) = 0.0;
   for (int j = mr_; j < m; ++j) ck1(j) = 0.0;
   for (int i = 0; i < mr_; ++i) {
     cd v = 0.0;
     for (int j = 0; j < ms_; ++j) v += N_(i, j) * ck(mr_ + j);
-    for (int q = 0; q < n_ - m; ++q)
+    for (int q = 0; q < ne_ - m; ++q)
       if (coupled_(q)) v += K_(i, q) * ck(m + q);
     ck1(i) = v;
   }
@@ -329,7 +485,7 @@ void SpectralPropagator::derivative_bounds(const Eigen::RowVectorXcd& p, const M
   const int m = mr_ + ms_;
   M2 = 0.0;
   M3 = 0.0;
-  for (int j = m; j < n_; ++j) {
+  for (int j = m; j < ne_; ++j) {
     const double pj = std::sqrt(std::norm(p(j)));
     if (pj == 0.0) continue;
     const double re = lambda_(j - m).real();
@@ -344,7 +500,7 @@ void SpectralPropagator::derivative_bounds(const Eigen::RowVectorXcd& p, const M
     double d3 = 0.0;
     for (int j = 0; j < ms_; ++j) d3 += std::abs(N_(i, j)) * std::abs(k.b1(mr_ + j));
     // a coupled slow mode adds kappa xi'' to a_r''', with |xi''| <= e^{max(0, Re l) h} |xi''(tau0)|
-    for (int q = 0; q < n_ - m; ++q)
+    for (int q = 0; q < ne_ - m; ++q)
       if (coupled_(q)) {
         const double re = lambda_(q).real();
         d3 += std::abs(K_(i, q)) * (re > 0.0 ? std::exp(re * h) : 1.0) * std::sqrt(std::norm(cddot(m + q)));

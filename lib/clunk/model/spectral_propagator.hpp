@@ -21,6 +21,9 @@
 //   a_s(tau)  = a_s0 + tau b0_s + tau^2/2 b1_s                                           integrals, stable
 //   a_r(tau)  = a_r0 + tau (b0_r + N a_s0) + tau^2/2 (b1_r + N b0_s) + tau^3/6 N b1_s     near 0)
 //               + kappa * integral_0^tau xi_k   (for slow real modes, see below)
+// A configuration with stuck friction elements is decomposed in its reduced coordinates (the stuck groups
+// merged, Model's friction note) and embedded back: c then ends with frozen coordinates, the stuck twists
+// and their rates, constant on a segment (doc/design.md, "Friction").
 // with N = w0 R^T S the coupling of the Jordan chains. A real mode whose eigenvector is nearly a rigid
 // vector (a group tied to the rest only by a small damper across an open gap: eigenvalues 0 and -c/J_eff
 // close together) is replaced by its part orthogonal to the rigid vectors; it then drives the rigid
@@ -30,6 +33,7 @@
 
 #include <Eigen/Dense>
 #include <complex>
+#include <string>
 #include <vector>
 
 #include "clunk/model/model.hpp"
@@ -52,7 +56,21 @@ class SpectralPropagator {
   int n_state() const { return n_; }
   int n_rigid() const { return mr_; }
   int n_free() const { return ms_; }
-  int n_modal() const { return n_ - mr_ - ms_; }
+  int n_modal() const { return ne_ - mr_ - ms_; }
+  /// Frozen coordinates of a stuck configuration: the stuck twists and their rates (2 per stuck element).
+  int n_frozen() const { return nf_; }
+  /// The stuck friction elements of this configuration, in element order (empty: nothing stuck).
+  const std::vector<int>& stuck() const { return stuck_; }
+  /// The constant torque (N m per inertia) that the stuck twists a_c of coordinates c exert through the
+  /// springs, -K V a_c: part of a stuck segment's constant input. Only for n_frozen() > 0.
+  Eigen::VectorXd frozen_torque(const Eigen::VectorXcd& c) const;
+  /// The friction torque (N m) that holds stuck element stuck()[j] at coordinates c under external torque
+  /// u: lambda = V^T (u + f - K theta - C theta_dot), V = J^-1 G (G^T J^-1 G)^-1. Linear in c and u, so it
+  /// is a witness like any other (Re(stick_row(j) c) plus an affine function of time).
+  double constraint_torque(int j, const Eigen::VectorXcd& c, const Eigen::VectorXd& u_N_m) const;
+  const Eigen::RowVectorXcd stick_row(int j) const { return stick_rows_.row(j); }
+  /// Row j of V^T (N m of friction per N m of external torque on each inertia).
+  Eigen::RowVectorXd stick_input(int j) const { return V_.col(j).transpose(); }
   double w0() const { return w0_; }
   const Configuration& config() const { return config_; }
   /// Constant clearance offset torques of this configuration (eq 6), N m.
@@ -99,7 +117,16 @@ class SpectralPropagator {
                          double h_s, double& M2, double& M3) const;
 
  private:
+  void decompose(const Eigen::VectorXd& J, const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, const Eigen::MatrixXd& R,
+                 const Eigen::MatrixXd& S, const std::string& where);
+  void reduce_and_decompose(const Model& model, const Configuration& config);
+
   int n_ = 0, mr_ = 0, ms_ = 0;
+  int ne_ = 0;  ///< end of the modal coordinates; [ne_, n_) are the frozen ones (stuck twists, then rates)
+  int nf_ = 0;
+  std::vector<int> stuck_;
+  Eigen::MatrixXd V_, KV_;
+  Eigen::MatrixXcd stick_rows_;
   double w0_ = 1.0;
   Configuration config_;
   Eigen::VectorXd offsets_;

@@ -10,12 +10,16 @@
 namespace clunk {
 
 Eigen::MatrixXd state_matrix(const Model& model, const Configuration& config, double w0) {
-  const int n = model.n_inertias();
-  const Eigen::VectorXd Jinv = model.J().cwiseInverse();
+  return state_matrix(model.J(), model.stiffness(config), model.damping(config), w0);
+}
+
+Eigen::MatrixXd state_matrix(const Eigen::VectorXd& J, const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, double w0) {
+  const auto n = J.size();
+  const Eigen::VectorXd Jinv = J.cwiseInverse();
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * n, 2 * n);
   A.topRightCorner(n, n) = w0 * Eigen::MatrixXd::Identity(n, n);
-  A.bottomLeftCorner(n, n) = -(Jinv.asDiagonal() * model.stiffness(config)) / w0;
-  A.bottomRightCorner(n, n) = -(Jinv.asDiagonal() * model.damping(config));
+  A.bottomLeftCorner(n, n) = -(Jinv.asDiagonal() * K) / w0;
+  A.bottomRightCorner(n, n) = -(Jinv.asDiagonal() * C);
   return A;
 }
 
@@ -51,21 +55,25 @@ Eigen::MatrixXd groups_of(int n, Components& comp) {
 }  // namespace
 
 Eigen::MatrixXd floating_groups(const Model& model, const Configuration& config, bool with_dampers) {
-  const int n = model.n_inertias();
   // The rows g of the elements that tie what they twist: an engaged spring (slope > 0), and with_dampers an
   // active damper. The null space of K (of K and C) is the null space of these rows.
-  std::vector<int> tying;
+  std::vector<std::vector<TwistTerm>> rows;
   for (int e = 0; e < model.n_elements(); ++e) {
     const std::int8_t s = config.state[static_cast<std::size_t>(e)];
     const bool spring = model.spring_active(e, s) && model.piece(e, s).slope_N_m_per_rad > 0.0;
     const bool damper = model.damper_active(e, s) && model.piece(e, s).damping_N_m_s_per_rad > 0.0;
-    if (spring || (with_dampers && damper)) tying.push_back(e);
+    if (spring || (with_dampers && damper)) rows.push_back(model.terms(e));
   }
-  if (model.plain()) {
+  return null_space_of_rows(model.n_inertias(), rows, model.plain(), model.describe(config));
+}
+
+Eigen::MatrixXd null_space_of_rows(int n, const std::vector<std::vector<TwistTerm>>& rows, bool plain,
+                                   const std::string& where) {
+  if (plain) {
     // Every row is theta_a - theta_b or theta_a: the null space is spanned by the indicator vectors of the
     // graph components without ground, known combinatorially (the paper's models).
     Components comp(n);
-    for (int e : tying) comp.join(model.element(e).a, model.element(e).b == kGround ? n : model.element(e).b);
+    for (const std::vector<TwistTerm>& r : rows) comp.join(r[0].inertia, r.size() > 1 ? r[1].inertia : n);
     return groups_of(n, comp);
   }
   // Geared or general twists: the components of the element graph (the inertias each row touches), and in
@@ -73,10 +81,8 @@ Eigen::MatrixXd floating_groups(const Model& model, const Configuration& config,
   // a singular value below 1e-9 of the largest is a structural zero (a gear loop whose ratios multiply to
   // one, a differential's free spin), not rounding; the null vectors are checked against every row.
   Components comp(n);
-  for (int e : tying) {
-    const std::vector<TwistTerm>& t = model.terms(e);
+  for (const std::vector<TwistTerm>& t : rows)
     for (std::size_t j = 1; j < t.size(); ++j) comp.join(t[0].inertia, t[j].inertia);
-  }
   std::vector<int> roots;
   for (int i = 0; i < n; ++i)
     if (std::find(roots.begin(), roots.end(), comp.find(i)) == roots.end()) roots.push_back(comp.find(i));
@@ -85,13 +91,13 @@ Eigen::MatrixXd floating_groups(const Model& model, const Configuration& config,
     std::vector<int> members;
     for (int i = 0; i < n; ++i)
       if (comp.find(i) == root) members.push_back(i);
-    std::vector<int> rows;
-    for (int e : tying)
-      if (comp.find(model.terms(e)[0].inertia) == root) rows.push_back(e);
+    std::vector<const std::vector<TwistTerm>*> block;
+    for (const std::vector<TwistTerm>& t : rows)
+      if (comp.find(t[0].inertia) == root) block.push_back(&t);
     const auto nm = static_cast<Eigen::Index>(members.size());
-    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(std::max<Eigen::Index>(1, static_cast<Eigen::Index>(rows.size())), nm);
-    for (std::size_t r = 0; r < rows.size(); ++r)
-      for (const TwistTerm& t : model.terms(rows[r])) {
+    Eigen::MatrixXd G = Eigen::MatrixXd::Zero(std::max<Eigen::Index>(1, static_cast<Eigen::Index>(block.size())), nm);
+    for (std::size_t r = 0; r < block.size(); ++r)
+      for (const TwistTerm& t : *block[r]) {
         const auto c = std::find(members.begin(), members.end(), t.inertia) - members.begin();
         G(static_cast<Eigen::Index>(r), c) = t.gain;
       }
@@ -104,8 +110,7 @@ Eigen::MatrixXd floating_groups(const Model& model, const Configuration& config,
     for (Eigen::Index k = rank; k < nm; ++k) {
       const Eigen::VectorXd v = svd.matrixV().col(k);
       if (!((G * v).cwiseAbs().maxCoeff() <= 1e-12 * std::max(1.0, G.cwiseAbs().maxCoeff())))
-        throw NumericalError("rigid mode of a geared group does not satisfy its twist constraints in configuration " +
-                             model.describe(config));
+        throw NumericalError("rigid mode of a geared group does not satisfy its twist constraints in configuration " + where);
       Eigen::VectorXd full = Eigen::VectorXd::Zero(n);
       for (Eigen::Index c = 0; c < nm; ++c) full(members[static_cast<std::size_t>(c)]) = v(c);
       cols.push_back(full);

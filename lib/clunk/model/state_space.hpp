@@ -10,6 +10,8 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <string>
+#include <vector>
 
 #include "clunk/model/model.hpp"
 
@@ -17,6 +19,9 @@ namespace clunk {
 
 /// A~ for a configuration (w0 = 1 gives the unscaled A of eq 3).
 Eigen::MatrixXd state_matrix(const Model& model, const Configuration& config, double w0_rad_s = 1.0);
+
+/// The same from the diagonal inertias J, stiffness K and damping C (a reduced, stuck configuration).
+Eigen::MatrixXd state_matrix(const Eigen::VectorXd& J_kg_m2, const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, double w0_rad_s);
 
 /// An orthonormal basis (one column each) of the null space of the engaged springs' twist rows
 /// (`with_dampers`: of the engaged springs' and active dampers' rows): the rigid displacements of a
@@ -26,6 +31,11 @@ Eigen::MatrixXd state_matrix(const Model& model, const Configuration& config, do
 /// zero singular values are structural: the gains are the scene's numbers), checked against every row. So
 /// the zero eigenvalues of a configuration are never decided by a threshold on a computed matrix.
 Eigen::MatrixXd floating_groups(const Model& model, const Configuration& config, bool with_dampers);
+
+/// The null space of sparse twist rows over n coordinates (each row one or more (coordinate, gain) terms),
+/// as floating_groups computes it; `plain`: every row is theta_a - theta_b or theta_a. `where` names the
+/// configuration in a NumericalError.
+Eigen::MatrixXd null_space_of_rows(int n, const std::vector<std::vector<TwistTerm>>& rows, bool plain, const std::string& where);
 
 /// A velocity scale for the balanced state: sqrt(max_i sum_e k_e / J_i) over the linearised model, or 1.
 double velocity_scale(const Model& model);

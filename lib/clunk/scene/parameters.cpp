@@ -70,6 +70,7 @@ toml::table scene_table(const Scene& sc) {
     }
     t.insert("c", el.c_N_m_s_per_rad);
     t.insert("damper_in_gap", el.damper_in_gap);
+    t.insert("friction", el.friction_N_m);
     elements.push_back(std::move(t));
   }
   if (!elements.empty()) root.insert("element", std::move(elements));
@@ -151,9 +152,9 @@ std::vector<Slot> slots(toml::table& root) {
       add_array(out, prefix + ".curve", cv, "twist");
       add_array(out, prefix + ".curve", cv, "torque");
       if (cv.get("damping")) add_array(out, prefix + ".curve", cv, "damping");
-      add_keys(out, prefix, el, {"c"});
+      add_keys(out, prefix, el, {"c", "friction"});
     } else {
-      add_keys(out, prefix, el, {"k", "c", "clearance"});
+      add_keys(out, prefix, el, {"k", "c", "clearance", "friction"});
     }
     if (el.get("ratio")) add_keys(out, prefix, el, {"ratio"});
     if (toml::array* terms = el.get_as<toml::array>("twist"))

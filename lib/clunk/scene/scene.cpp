@@ -361,7 +361,7 @@ Scene scene_from_toml(const toml::table& root, const std::string& source) {
   for (std::size_t i = 0; i < etabs.size(); ++i) {
     const toml::table& t = *etabs[i];
     const std::string path = "element[" + std::to_string(i + 1) + "]";
-    r.only_keys(t, path, {"name", "from", "to", "ratio", "twist", "k", "c", "clearance", "curve", "damper_in_gap"});
+    r.only_keys(t, path, {"name", "from", "to", "ratio", "twist", "k", "c", "clearance", "curve", "damper_in_gap", "friction"});
     Element el;
     el.name = checked_name(r, path + ".name", r.required_string(t, path, "name"));
     if (t.get("twist")) {
@@ -399,6 +399,7 @@ Scene scene_from_toml(const toml::table& root, const std::string& source) {
     }
     el.c_N_m_s_per_rad = r.number(t, path, "c").value_or(0.0);
     el.damper_in_gap = r.boolean(t, path, "damper_in_gap").value_or(true);
+    el.friction_N_m = r.number(t, path, "friction").value_or(0.0);
     elements.push_back(el);
   }
   sc.model = std::make_shared<const Model>(inertias, elements, source);

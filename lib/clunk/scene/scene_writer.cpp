@@ -74,7 +74,9 @@ std::string scene_to_toml(const Scene& sc) {
       o << "\nk = " << toml_number(e.k_N_m_per_rad) << "\nc = " << toml_number(e.c_N_m_s_per_rad)
         << "\nclearance = " << toml_number(e.clearance_rad);
     }
-    o << "\ndamper_in_gap = " << (e.damper_in_gap ? "true" : "false") << '\n';
+    o << "\ndamper_in_gap = " << (e.damper_in_gap ? "true" : "false");
+    if (e.has_friction()) o << "\nfriction = " << toml_number(e.friction_N_m);
+    o << '\n';
   }
   const std::vector<TorqueChannel>& channels = sc.excitation.channels();
   for (std::size_t i = 0; i < channels.size(); ++i) {

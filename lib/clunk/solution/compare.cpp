@@ -16,7 +16,7 @@ EventComparison compare_events(const std::vector<Event>& ref, const std::vector<
     for (std::size_t j = start; j < other.size(); ++j) {
       if (used[j]) continue;
       if (other[j].t_s > r.t_s + window) break;
-      if (other[j].element == r.element && other[j].from == r.from && other[j].to == r.to &&
+      if (other[j].element == r.element && other[j].friction == r.friction && other[j].from == r.from && other[j].to == r.to &&
           std::abs(other[j].t_s - r.t_s) <= window) {
         used[j] = true;
         ++c.matched;

@@ -60,7 +60,21 @@ double Solution::twist(int e, double t) const { return model_->twist(e, state(t)
 double Solution::element_torque(int e, double t) const {
   const State st = state(t);
   const std::int8_t s = configuration(t).state[static_cast<std::size_t>(e)];
-  return model_->element_torque(e, s, st.theta_rad, st.omega_rad_s);
+  const double T = model_->element_torque(e, s, st.theta_rad, st.omega_rad_s);
+  return model_->element(e).has_friction() ? T + friction_torque(e, t) : T;
+}
+
+double Solution::friction_torque(int e, double t) const {
+  const Element& el = model_->element(e);
+  if (!el.has_friction()) return 0.0;
+  const Segment& s = segments_[segment_index(t)];
+  const SpectralPropagator& p = *s.propagator;
+  const std::int8_t fs = Model::friction_state(p.config(), e);
+  if (fs != kStick) return fs > 0 ? el.friction_N_m : -el.friction_N_m;
+  const auto j = static_cast<int>(std::find(p.stuck().begin(), p.stuck().end(), e) - p.stuck().begin());
+  Eigen::VectorXcd c, cd;
+  p.evaluate(s.coeffs, t - s.t_begin_s, c, cd);
+  return p.constraint_torque(j, c, torque(t));
 }
 
 double kinetic_energy(const Model& model, const Eigen::VectorXd& omega) {
@@ -132,6 +146,15 @@ EnergyBalance energy_balance(const Solution& sol) {
   }
   gsl_integration_workspace_free(ws);
   const Model& m = sol.model();
+  // Friction work: on a slipping segment psi_dot keeps its sign, so the integral of T_f |psi_dot| is exact.
+  if (!m.friction_elements().empty())
+    for (std::size_t i = 0; i < sol.segments().size(); ++i) {
+      const Segment& s = sol.segments()[i];
+      const State a = sol.state_in(i, s.t_begin_s), z = sol.state_in(i, s.t_end_s);
+      for (int e : m.friction_elements())
+        if (Model::friction_state(s.propagator->config(), e) != kStick)
+          b.friction_J += m.element(e).friction_N_m * std::abs(m.twist(e, z.theta_rad) - m.twist(e, a.theta_rad));
+    }
   const State s0 = sol.state(sol.t_begin());
   const State s1 = sol.state(sol.t_end());
   b.kinetic_begin_J = kinetic_energy(m, s0.omega_rad_s);

@@ -16,13 +16,15 @@
 
 namespace clunk {
 
-/// A change of contact state of one clearance element. States: -1 contact on the negative side, 0 in the
-/// gap, +1 contact on the positive side.
+/// A change of state of one element: of its contact state (a clearance: -1 contact on the negative side,
+/// 0 in the gap, +1 contact on the positive side; a curve: its piece label) or, with `friction`, of its
+/// friction state (kSlipNegative, kStick, kSlipPositive).
 struct Event {
   double t_s = 0.0;
   int element = 0;
   std::int8_t from = 0;
   std::int8_t to = 0;
+  bool friction = false;
 };
 
 struct Segment {
@@ -107,8 +109,11 @@ class Solution final : public Trajectory {
   /// External torque vector at t, N m.
   Eigen::VectorXd torque(double t_s) const;
   double twist(int element, double t_s) const;
-  /// Element torque (spring + damper, eq 14 for k23), N m.
+  /// Element torque (spring + damper, eq 14 for k23, + friction where the element has it), N m.
   double element_torque(int element, double t_s) const;
+  /// Friction torque of element e at t (N m): +-T_f while slipping, the torque that holds it while stuck
+  /// (|T| <= T_f), 0 for an element without friction.
+  double friction_torque(int element, double t_s) const;
 
  private:
   std::shared_ptr<const Model> model_;
@@ -117,17 +122,19 @@ class Solution final : public Trajectory {
   SolverSummary summary_;
 };
 
-/// Energy balance of a solution (J): work of the external torques, dissipation in the dampers, and the
+/// Energy balance of a solution (J): work of the external torques, dissipation in the dampers and the
+/// friction elements, and the
 /// kinetic and potential energy at the start and end. Integrals by adaptive Gauss-Kronrod quadrature on
 /// each exact segment (relative accuracy ~1e-12).
 struct EnergyBalance {
   double work_in_J = 0.0;
-  double dissipated_J = 0.0;
+  double dissipated_J = 0.0;  ///< in the dampers
+  double friction_J = 0.0;    ///< in the friction elements: T_f |psi(t1) - psi(t0)| per slipping segment, exact
   double kinetic_begin_J = 0.0, kinetic_end_J = 0.0;
   double potential_begin_J = 0.0, potential_end_J = 0.0;
   /// work_in - (delta kinetic + delta potential + dissipated)
   double residual_J() const {
-    return work_in_J - (kinetic_end_J - kinetic_begin_J + potential_end_J - potential_begin_J + dissipated_J);
+    return work_in_J - (kinetic_end_J - kinetic_begin_J + potential_end_J - potential_begin_J + dissipated_J + friction_J);
   }
 };
 EnergyBalance energy_balance(const Solution& solution);

@@ -62,8 +62,8 @@ double brent_fn(double tau, void* params) {
   const auto* ctx = static_cast<const BrentContext*>(params);
   Eigen::VectorXcd c, cd;
   ctx->prop->evaluate(*ctx->coeffs, tau, c, cd);
-  return ctx->derivative ? ctx->w->sigma * real_dot(ctx->w->p, cd)
-                         : ctx->w->sigma * real_dot(ctx->w->p, c) + ctx->w->kappa;
+  return ctx->derivative ? ctx->w->sigma * real_dot(ctx->w->p, cd) + ctx->w->kappa1
+                         : ctx->w->sigma * real_dot(ctx->w->p, c) + ctx->w->kappa + ctx->w->kappa1 * tau;
 }
 }  // namespace
 

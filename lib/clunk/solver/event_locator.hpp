@@ -1,7 +1,9 @@
 // Certified location of clearance crossings within one segment.
 //
-// A witness is w(tau) = sigma * psi_e(tau) + kappa for one nonlinear element e, signed so that w >= 0 while
-// the current contact state holds (Drake-style witness with direction "positive then negative"). The event
+// A witness is w(tau) = sigma * psi_e(tau) + kappa for one nonlinear element e (or a friction element's
+// twist rate, or its torque against the friction limit plus an affine function of time, which leaves the
+// bounds on the second and third derivatives unchanged), signed so that w >= 0 while the current contact
+// state holds (Drake-style witness with direction "positive then negative"). The event
 // is the first tau in (tau_a, tau_b] with w(tau) <= 0 (eq 5: |psi| >= delta/2 is contact, so an exact
 // tangential touch of the boundary is a contact).
 //
@@ -29,13 +31,23 @@
 
 namespace clunk {
 
+/// What a witness watches.
+enum class WitnessKind : std::int8_t {
+  piece,      ///< a breakpoint of the spring characteristic: w = sigma psi + kappa (rad)
+  slip_end,   ///< a slipping friction element's twist rate: w = sigma psi_dot (rad/s); its new state is decided
+              ///< when it fires (stick, or slip the other way), by the torque that sticking would need
+  breakaway,  ///< a stuck friction element's torque against its limit: w = T_f -+ lambda (N m), `to` slip+-
+};
+
 struct Witness {
   int element = 0;
   double sigma = 1.0;  ///< +1 or -1
-  double kappa = 0.0;  ///< constant offset, rad
-  std::int8_t to = 0;  ///< state entered when the witness fires
-  int boundary = 1;    ///< which breakpoint it watches (index among the element's breakpoints)
-  Eigen::RowVectorXcd p;  ///< psi_e = Re(p c)
+  double kappa = 0.0;  ///< constant offset (rad, rad/s or N m by kind)
+  double kappa1 = 0.0;  ///< its rate per second of segment time (the external torque's slope in a breakaway)
+  std::int8_t to = 0;  ///< state entered when the witness fires (for slip_end: decided then)
+  int boundary = 1;    ///< which breakpoint it watches (index among the element's breakpoints; -1 for friction)
+  WitnessKind kind = WitnessKind::piece;
+  Eigen::RowVectorXcd p;  ///< the watched quantity is Re(p c) (+ the affine part for a breakaway)
 };
 
 /// The exact state of a segment at one local time, in modal coordinates.
@@ -54,8 +66,8 @@ class EventLocator {
   /// Binds the segment (propagator and coefficients); tol_s is the event-time tolerance.
   void bind(const SpectralPropagator* prop, const ModalCoeffs* coeffs, double tol_s);
   Sample sample(double tau) const;
-  static double value(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.c) + w.kappa; }
-  static double rate(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.cdot); }
+  static double value(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.c) + w.kappa + w.kappa1 * s.tau; }
+  static double rate(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.cdot) + w.kappa1; }
   static double curvature(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.cddot); }
 
   /// First root of w in (a.tau, b.tau]; requires w(a) > 0 (the solver shifts a witness that starts on its

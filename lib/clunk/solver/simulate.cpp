@@ -63,7 +63,14 @@ std::shared_ptr<const SpectralPropagator> Workspace::propagator(const Configurat
 
 namespace {
 
-std::vector<Witness> witnesses_for(const Model& model, const SpectralPropagator& prop) {
+// Boundary ids of the friction witnesses, for the "crossed at this instant" bookkeeping.
+constexpr int kSlipEnd = -1, kBreakPositive = -2, kBreakNegative = -3;
+
+// The witnesses of a segment: the breakpoints of every nonlinear element's piece, and for every friction
+// element either its twist rate (slipping) or its stuck torque against +-T_f (u0, u1: the segment's
+// external torque and its slope, N m and N m/s).
+std::vector<Witness> witnesses_for(const Model& model, const SpectralPropagator& prop, const Eigen::VectorXd& u0,
+                                   const Eigen::VectorXd& u1) {
   std::vector<Witness> out;
   const int n = model.n_inertias();
   for (int e : model.nonlinear_elements()) {
@@ -71,9 +78,54 @@ std::vector<Witness> witnesses_for(const Model& model, const SpectralPropagator&
     g.head(n) = model.twist_row(e);
     const Eigen::RowVectorXcd p = prop.functional(g);
     for (const BoundaryWitness& bw : model.witnesses(e, prop.config().state[static_cast<std::size_t>(e)]))
-      out.push_back({e, bw.sigma, bw.kappa_rad, bw.to, bw.boundary, p});
+      out.push_back({e, bw.sigma, bw.kappa_rad, 0.0, bw.to, bw.boundary, WitnessKind::piece, p});
+  }
+  for (int e : model.friction_elements()) {
+    const std::int8_t s = Model::friction_state(prop.config(), e);
+    const double Tf = model.element(e).friction_N_m;
+    if (s != kStick) {
+      // psi_dot = w0 g . (theta_dot / w0): the velocity half of the balanced state.
+      Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(2 * n);
+      g.tail(n) = prop.w0() * model.twist_row(e);
+      out.push_back({e, s > 0 ? 1.0 : -1.0, 0.0, 0.0, kStick, kSlipEnd, WitnessKind::slip_end, prop.functional(g)});
+      continue;
+    }
+    const auto j = static_cast<int>(std::find(prop.stuck().begin(), prop.stuck().end(), e) - prop.stuck().begin());
+    const Eigen::RowVectorXd v = prop.stick_input(j);
+    const double l0 = v.dot(u0 + prop.offsets()), l1 = v.dot(u1);
+    const Eigen::RowVectorXcd p = prop.stick_row(j);
+    out.push_back({e, -1.0, Tf - l0, -l1, kSlipPositive, kBreakPositive, WitnessKind::breakaway, p});
+    out.push_back({e, 1.0, Tf + l0, l1, kSlipNegative, kBreakNegative, WitnessKind::breakaway, p});
   }
   return out;
+}
+
+// Fires witness w of element e at time t: the configuration `next` takes its new state and the event is
+// recorded, with the crossed boundaries. A friction element that sticks and breaks away again at the same
+// instant (slip+ -> stick -> slip-: the torque to stick exceeds T_f) is one event, slip+ -> slip-; a
+// round trip to the same state is none.
+void fire(const Witness& w, double t, const Configuration& before, Configuration& next, std::vector<Event>& events,
+          std::vector<std::pair<int, int>>& crossed) {
+  const int e = w.element;
+  const auto i = static_cast<std::size_t>(e);
+  crossed.emplace_back(e, w.boundary);
+  if (w.kind == WitnessKind::piece) {
+    events.push_back({t, e, before.state[i], w.to});
+    next.state[i] = w.to;
+    return;
+  }
+  if (next.friction.empty()) next.friction.assign(before.state.size(), kStick);
+  const std::int8_t from = Model::friction_state(before, e);
+  next.friction[i] = w.to;
+  // A stuck element that breaks away starts its slip with psi_dot = 0: its slip witness starts on its boundary.
+  if (w.kind == WitnessKind::breakaway) crossed.emplace_back(e, kSlipEnd);
+  if (!events.empty() && events.back().friction && events.back().element == e && events.back().t_s == t &&
+      events.back().to == kStick) {
+    if (events.back().from == w.to) events.pop_back();
+    else events.back().to = w.to;
+    return;
+  }
+  events.push_back({t, e, from, w.to, true});
 }
 
 enum class StartClass { safe, clamped, immediate };
@@ -184,6 +236,16 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   Configuration config = initial.config ? *initial.config : model.configuration_for(initial.theta_rad);
   if (static_cast<int>(config.state.size()) != model.n_elements())
     throw InputError("initial", "config", "must have one state per element");
+  if (!model.friction_elements().empty()) {
+    if (config.friction.empty()) config.friction.assign(config.state.size(), kStick);
+    if (config.friction.size() != config.state.size())
+      throw InputError("initial", "config", "must have one friction state per element");
+    // A friction element starts stuck unless its initial twist rate is not zero: then it slips that way.
+    for (int e : model.friction_elements()) {
+      const double rate = model.twist(e, initial.omega_rad_s);
+      if (rate != 0.0) config.friction[static_cast<std::size_t>(e)] = rate > 0.0 ? kSlipPositive : kSlipNegative;
+    }
+  }
 
   std::vector<Segment> segments;
   std::vector<Event> events;
@@ -213,11 +275,14 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       seg.t_begin_s = t;
       excitation.affine_on_piece(piece_start, t, seg.u0_N_m, seg.u1_N_m_s);
       seg.coeffs.c0 = p.project_state(to_scaled(x, w0));
-      seg.coeffs.b0 = p.project_accel(Jinv.cwiseProduct(seg.u0_N_m + p.offsets()));
+      if (p.n_frozen() > 0)  // stuck: the stuck twists' spring torques are part of the constant input
+        seg.coeffs.b0 = p.project_accel(Jinv.cwiseProduct(seg.u0_N_m + p.offsets() + p.frozen_torque(seg.coeffs.c0)));
+      else
+        seg.coeffs.b0 = p.project_accel(Jinv.cwiseProduct(seg.u0_N_m + p.offsets()));
       seg.coeffs.b1 = p.project_accel(Jinv.cwiseProduct(seg.u1_N_m_s));
       if (!seg.coeffs.c0.allFinite() || !seg.coeffs.b0.allFinite() || !seg.coeffs.b1.allFinite())
         throw NumericalError("non-finite state or input at t = " + number_text(t));
-      wits = witnesses_for(model, p);
+      wits = witnesses_for(model, p, seg.u0_N_m, seg.u1_N_m_s);
       loc.bind(&p, &seg.coeffs, tol);
       s0 = loc.sample(0.0);
       start.assign(wits.size(), StartClass::safe);
@@ -226,11 +291,11 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       for (std::size_t i = 0; i < wits.size(); ++i) {
         start[i] = classify_start(wits[i], s0, p, tol, on_boundary(wits[i]), 2 * n + 2);
         if (start[i] != StartClass::immediate) continue;
-        const int e = wits[i].element;
-        if (next.state[static_cast<std::size_t>(e)] != config.state[static_cast<std::size_t>(e)]) continue;
-        next.state[static_cast<std::size_t>(e)] = wits[i].to;
-        events.push_back({t, e, config.state[static_cast<std::size_t>(e)], wits[i].to});
-        crossed.emplace_back(e, wits[i].boundary);
+        const auto e = static_cast<std::size_t>(wits[i].element);
+        // One change per element per pass: its other witness is of the state it leaves.
+        if (wits[i].kind == WitnessKind::piece ? next.state[e] != config.state[e] : next.friction[e] != config.friction[e])
+          continue;
+        fire(wits[i], t, config, next, events, crossed);
         any = true;
       }
       if (!any) break;
@@ -304,11 +369,9 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     segments.push_back(std::move(seg));
     t = segments.back().t_end_s;
     if (first) {
-      const Witness& w = wits[first_w];
-      const int e = w.element;
-      events.push_back({t, e, config.state[static_cast<std::size_t>(e)], w.to});
-      config.state[static_cast<std::size_t>(e)] = w.to;
-      crossed.emplace_back(e, w.boundary);
+      Configuration next = config;
+      fire(wits[first_w], t, config, next, events, crossed);
+      config = std::move(next);
       if (events.size() > opt.max_events)
         throw NumericalError("event storm: more than " + std::to_string(opt.max_events) + " events before t = " + number_text(t));
     }

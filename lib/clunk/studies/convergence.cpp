@@ -22,7 +22,7 @@ ConvergenceRow bdf_row(const Scene& sc, int element, int body, const BdfOptions&
   double td = -1.0;
   std::int8_t entered = 0;
   for (const Event& e : s.events()) {
-    if (e.element != element) continue;
+    if (e.element != element || e.friction) continue;
     if (e.to == 0) entered = e.from;
     else if (entered != 0 && e.to != entered) {
       td = e.t_s;
