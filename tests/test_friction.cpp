@@ -190,3 +190,21 @@ theta = [0.01]
     CHECK(std::string(e.what()).find("element.k1.friction") != std::string::npos);
   }
 }
+
+TEST_CASE("the driveline with clutch-damper friction: stick-slip events, and the energy balance closes with the friction work") {
+  Scene sc = load_scene(std::string(CLUNK_SOURCE_DIR) + "/doc/scenes/driveline.toml");
+  sc = with_parameters(sc, {{"element.damper.friction", 20.0}});
+  const Solution sol = test::run_scene(sc);
+  int stick = 0, slip = 0;
+  for (const Event& e : sol.events())
+    if (e.friction) (e.to == kStick ? stick : slip) += 1;
+  CHECK(slip >= 2);  // it breaks away on the tip-out and again as the shuffle reverses
+  CHECK(stick >= 1);
+  const EnergyBalance b = energy_balance(sol);
+  CHECK(b.friction_J > 0.0);
+  // Scale: the work in and the largest energy stored; the exact solver closes the balance to rounding.
+  const double scale = std::abs(b.work_in_J) + b.potential_begin_J + b.kinetic_begin_J;
+  CHECK(std::abs(b.residual_J()) < 1e-9 * scale);
+  // While stuck, the friction torque never exceeds T_f; while slipping it is +-T_f.
+  for (double t = sc.t_begin_s; t <= sc.t_end_s; t += 1e-3) CHECK(std::abs(sol.friction_torque(0, t)) <= 20.0 * (1.0 + 1e-9));
+}

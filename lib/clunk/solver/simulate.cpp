@@ -256,6 +256,10 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   const auto on_boundary = [&](const Witness& w) {
     return std::find(crossed.begin(), crossed.end(), std::make_pair(w.element, w.boundary)) != crossed.end();
   };
+  const auto broke_away = [&](int e) {
+    return std::find(crossed.begin(), crossed.end(), std::make_pair(e, kBreakPositive)) != crossed.end() ||
+           std::find(crossed.begin(), crossed.end(), std::make_pair(e, kBreakNegative)) != crossed.end();
+  };
 
   std::size_t scan_budget = opt.max_scan_intervals;
   while (true) {
@@ -289,6 +293,16 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       bool any = false;
       Configuration next = config;
       for (std::size_t i = 0; i < wits.size(); ++i) {
+        if (wits[i].kind == WitnessKind::slip_end && broke_away(wits[i].element)) {
+          // A slip that starts at this instant by a breakaway holds: psi_dot = 0 and psi_ddot is the excess of
+          // the torque over T_f, zero at the breakaway and growing in the slip's direction (the breakaway
+          // witness's derivative decided it). Its sign here is rounding of that cancellation, not a reason to
+          // stick again. The witness is shifted by its rounding scale, as any witness held on its boundary.
+          wits[i].kappa += 64.0 * std::numeric_limits<double>::epsilon() * std::abs(wits[i].kappa) + rounding_scale(wits[i].p, s0.c) +
+                           std::max(0.0, -EventLocator::value(wits[i], s0));
+          start[i] = StartClass::clamped;
+          continue;
+        }
         start[i] = classify_start(wits[i], s0, p, tol, on_boundary(wits[i]), 2 * n + 2);
         if (start[i] != StartClass::immediate) continue;
         const auto e = static_cast<std::size_t>(wits[i].element);
