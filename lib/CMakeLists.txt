@@ -59,6 +59,7 @@ add_library(clunk
   clunk/studies/controlled_impact.cpp
   clunk/studies/zero_crossing.cpp
   clunk/studies/clearance_location.cpp
+  clunk/studies/friction.cpp
   clunk/simulation.cpp
 )
 add_library(clunk::clunk ALIAS clunk)

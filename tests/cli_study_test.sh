@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# clunk study zero-crossing | clearance-location on the command line: the outputs, the same bytes for any
+# clunk study zero-crossing | clearance-location | friction on the command line: the outputs, the same bytes for any
 # thread count, quiet in a pipe (no progress bar), bad input a one-line error with exit 2 and no output.
 # Usage: cli_study_test.sh CLUNK_BINARY
 set -u
@@ -78,4 +78,22 @@ if command -v script >/dev/null 2>&1; then
 else
   echo "skip progress-on-terminal: script(1) is not installed"
 fi
+# clunk study friction: the paper's k12 given friction (it has none): the outputs, the same bytes for any
+# thread count, and at T_f = 0 the first impact of the plain paper scene (doc/paper.md: d at 0.078901423875394 s)
+fr=(study friction --element k12 --friction 0,20,400)
+check fr-out 0 "" -- "$clunk" "${fr[@]}" --out "$tmp/fr1" --threads 1
+for f in friction.json friction.csv friction.dat friction.png friction.svg; do
+  [ -s "$tmp/fr1/$f" ] || { echo "FAIL fr-out: $f missing"; fail=1; }
+done
+[ "$(grep -vc '^#' "$tmp/fr1/friction.csv")" -eq 4 ] || { echo "FAIL fr-out: friction.csv rows"; fail=1; }
+grep -q "^0,.*,0.078901423875394" "$tmp/fr1/friction.csv" || { echo "FAIL fr-out: T_f = 0 is not the paper's d"; grep -v '^#' "$tmp/fr1/friction.csv"; fail=1; }
+check fr-threads 0 "" -- "$clunk" "${fr[@]}" --out "$tmp/fr2" --threads 3 --no-plots
+grep -v '^#' "$tmp/fr1/friction.csv" >"$tmp/fr1.rows"; grep -v '^#' "$tmp/fr2/friction.csv" >"$tmp/fr2.rows"
+same fr-threads-csv "$tmp/fr1.rows" "$tmp/fr2.rows"  # the provenance differs by the command line only
+check fr-bad-value 2 "--friction: '-1': every value must be >= 0" -- "$clunk" study friction --element k12 --friction -1,2 --out "$tmp/frbad"
+[ -e "$tmp/frbad" ] && { echo "FAIL fr-bad-value: output left behind"; fail=1; }
+check fr-no-element 2 "--element: element: 'nope' is no element of the scene" -- "$clunk" study friction --element nope
+check fr-default-element 2 "is required: the scene has no friction element" -- "$clunk" study friction
+check fr-body 2 "--body" -- "$clunk" study friction --element k12 --body J3
+
 exit $fail

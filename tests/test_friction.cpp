@@ -208,3 +208,51 @@ TEST_CASE("the driveline with clutch-damper friction: stick-slip events, and the
   // While stuck, the friction torque never exceeds T_f; while slipping it is +-T_f.
   for (double t = sc.t_begin_s; t <= sc.t_end_s; t += 1e-3) CHECK(std::abs(sol.friction_torque(0, t)) <= 20.0 * (1.0 + 1e-9));
 }
+
+TEST_CASE("the friction study: T_f = 0 is the frictionless scene, a T_f above the locked torque never slips") {
+  const Scene sc = load_scene(std::string(CLUNK_SOURCE_DIR) + "/doc/scenes/driveline.toml");
+  const int damper = *sc.model->find_element("damper");
+  FrictionStudyOptions o;
+  o.element = damper;
+  o.friction_N_m = {0.0};
+  const FrictionStudy first = run_friction_study(sc, o);
+  const double lock = first.lock_torque_N_m;
+  // The damper holds at least its own spring's preload (150 N m under 150 N m of drive) once the drive goes.
+  CHECK(lock > 150.0);
+  o.friction_N_m = {0.0, 0.99 * lock, 1.01 * lock};
+  o.threads = 2;
+  const FrictionStudy s = run_friction_study(sc, o);
+  CHECK(s.lock_torque_N_m == lock);
+  REQUIRE(s.cases.size() == 3);
+  // T_f = 0: the metrics of the scene as it is (it has no friction), from the map's own analysis.
+  {
+    const Solution sol = test::run_scene(sc);
+    ImpactOptions io;
+    io.element = *sc.metrics.element;
+    MetricOptions mo;
+    mo.element = io.element;
+    mo.body = *sc.metrics.body;
+    mo.window = {sc.metrics.tw1_s, sc.metrics.tw2_s};
+    const CaseAnalysis a = analyse_case(sol, io, mo);
+    REQUIRE(a.impacts.at("d"));
+    REQUIRE(s.cases[0].metrics);
+    CHECK(s.cases[0].d->t_s == a.impacts.at("d")->t_s);
+    CHECK(s.cases[0].metrics->Q6 == a.metrics.at("d").Q6);
+    CHECK(s.cases[0].metrics->Q7star == a.metrics.at("d").Q7star);
+    CHECK(s.cases[0].breakaways == 0);
+    CHECK(s.cases[0].friction_work_J == 0.0);
+  }
+  // Just below the largest torque the locked damper holds it slips (at least once); just above, never,
+  // and its first impact is that of the locked damper (T_f = 1e12).
+  CHECK(s.cases[1].breakaways >= 1);
+  CHECK(s.cases[1].friction_work_J > 0.0);
+  CHECK(s.cases[2].breakaways == 0);
+  CHECK(s.cases[2].friction_work_J == 0.0);
+  const Solution locked = test::run_scene(with_parameters(sc, {{"element.damper.friction", 1e12}}));
+  const Solution above = test::run_scene(with_parameters(sc, {{"element.damper.friction", 1.01 * lock}}));
+  REQUIRE(locked.events().size() == above.events().size());
+  for (std::size_t i = 0; i < locked.events().size(); ++i) CHECK(locked.events()[i].t_s == above.events()[i].t_s);
+  // Bad input.
+  o.friction_N_m = {-1.0};
+  CHECK_THROWS_AS(run_friction_study(sc, o), InputError);
+}

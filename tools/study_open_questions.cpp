@@ -1,5 +1,6 @@
-// clunk study zero-crossing | clearance-location: the paper's open questions (issue 14). The studies are in
-// lib/clunk/studies (zero_crossing.hpp, clearance_location.hpp); this file is their command line.
+// clunk study zero-crossing | clearance-location: the paper's open questions (issue 14); clunk study friction:
+// the first impact against a friction element's T_f (issue 11). The studies are in lib/clunk/studies
+// (zero_crossing.hpp, clearance_location.hpp, friction.hpp); this file is their command line.
 
 #include <chrono>
 #include <cmath>
@@ -12,14 +13,17 @@
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/simulation.hpp"
 #include "clunk/studies/clearance_location.hpp"
+#include "clunk/studies/friction.hpp"
 #include "clunk/studies/zero_crossing.hpp"
 #include "clunk/util/number_text.hpp"
 #include "cli_checks.hpp"
 #include "commands.hpp"
 #include "common_options.hpp"
+#include "friction_output.hpp"
 #include "open_questions_output.hpp"
 #include "output_dir.hpp"
 #include "progress.hpp"
+#include "provenance.hpp"
 
 namespace clunk::cli {
 namespace {
@@ -27,12 +31,13 @@ namespace {
 struct StudyArgs {
   SceneArgs scene;
   std::string out, element, body, direction = "both";
-  std::string Tm, ratios, ramp_times;
+  std::string Tm, ratios, ramp_times, friction = "0:100:21";
   std::optional<double> delta, second_delta;
   int mode = 1, threads = 1;
   bool json = false, force = false, no_plots = false, quiet = false, singles = false, reference = false;
   CLI::App* zc = nullptr;
   CLI::App* cl = nullptr;
+  CLI::App* fr = nullptr;
 };
 
 // "a:b:n" (n >= 1 values from a to b, both included) or "v1,v2,...", each value strict.
@@ -204,6 +209,41 @@ int run_clearance_location_command(const StudyArgs& a) {
   return 0;
 }
 
+int run_friction_command(const StudyArgs& a) {
+  const Scene sc = open_scene(a.scene);
+  const Model& m = *sc.model;
+  FrictionStudyOptions o;
+  if (a.element.empty()) {
+    if (m.friction_elements().empty())
+      throw InputError("--element", "element", "is required: the scene has no friction element to take it from");
+    o.element = m.friction_elements().front();
+  } else {
+    const std::optional<int> e = m.find_element(a.element);
+    if (!e) throw InputError("--element", "element", "'" + a.element + "' is no element of the scene");
+    o.element = *e;
+  }
+  if (!a.body.empty()) throw InputError("--body", "body", "the friction study uses the scene's metrics body (metrics.body)");
+  o.friction_N_m = values_of("--friction", a.friction);
+  require_all("--friction", o.friction_N_m, [](double x) { return x >= 0.0; }, ">= 0 (T_f in N m)");
+  o.threads = a.threads;
+  check_plots(a);
+  ProgressBar bar(!a.quiet && progress_on_terminal(), "cases");
+  o.progress = [&](std::size_t done, std::size_t total) { bar(done, total); };
+  const auto t0 = std::chrono::steady_clock::now();
+  const FrictionStudy r = run_friction_study(sc, o);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const nlohmann::json prov = provenance_json(sc, {{"exact", solver_settings_json(simulation_options(sc))}});
+  if (!a.out.empty()) {
+    OutputDir out(a.out, a.force);
+    add_friction_study_outputs(out, r, prov, !a.no_plots);
+    out.commit();
+  }
+  if (a.json) std::cout << friction_study_json(r, prov).dump(2) << '\n';
+  else if (!a.quiet) std::printf("%s%zu cases in %.1f s on %d thread(s)\n", friction_study_text(r).c_str(), r.cases.size(), wall, a.threads);
+  if (!a.out.empty() && !a.json && !a.quiet) std::printf("wrote %s/{friction.json,friction.csv,friction.dat,friction.png,friction.svg}\n", a.out.c_str());
+  return 0;
+}
+
 void add_common(CLI::App* sub, StudyArgs& a) {
   add_scene_options(*sub, a.scene);
   add_json_flag(*sub, a.json, "Print the settings and the summary as JSON");
@@ -219,7 +259,7 @@ void add_common(CLI::App* sub, StudyArgs& a) {
 
 Command register_study(CLI::App& app) {
   auto a = std::make_shared<StudyArgs>();
-  CLI::App* study = app.add_subcommand("study", "The paper's open questions: zero-crossing phase, clearance location");
+  CLI::App* study = app.add_subcommand("study", "The paper's open questions (zero-crossing phase, clearance location) and friction");
   study->require_subcommand(1);
   CLI::App* zc = study->add_subcommand("zero-crossing",
                                        "Severity of the first impact against the phase of the lowest mode at the linear zero crossing");
@@ -245,12 +285,18 @@ Command register_study(CLI::App& app) {
   cl->add_flag("--singles", a->singles, "Single placements only (no pairs)");
   cl->add_option("--tm", a->Tm, "Tm values of the map (N m): a:b:n or a list (default: the scene's [map], else eq 8)");
   cl->add_option("--ratios", a->ratios, "Ratios r of the map, dTm = -r Tm: a:b:n or a list");
+  CLI::App* fr = study->add_subcommand("friction", "The first impact (Q4, Q6, Q7 at d) against the friction T_f of one element");
+  a->fr = fr;
+  add_common(fr, *a);
+  fr->add_option("--element", a->element, "Friction element (default: the scene's first)");
+  fr->add_option("--friction", a->friction, "T_f values (N m): a:b:n or a list (default 0:100:21)");
   return {study, [a] {
             const StudyArgs& s = *a;
-            const CLI::App* sub = s.zc->parsed() ? s.zc : s.cl;
+            const CLI::App* sub = s.zc->parsed() ? s.zc : s.cl->parsed() ? s.cl : s.fr;
             for (const char* f : {"--force", "--no-plots"})
               needs_flag(*sub, f, !s.out.empty(), "--out", "applies only with --out (it concerns the output directory)");
             if (s.json && s.quiet) throw InputError("--json", "--quiet", "conflict: --quiet prints nothing");
+            if (s.fr->parsed()) return run_friction_command(s);
             return s.zc->parsed() ? run_zero_crossing_command(s) : run_clearance_location_command(s);
           }};
 }

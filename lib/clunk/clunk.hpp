@@ -31,6 +31,7 @@
 #include "clunk/studies/controlled_impact.hpp"
 #include "clunk/studies/convergence.hpp"
 #include "clunk/studies/clearance_location.hpp"
+#include "clunk/studies/friction.hpp"
 #include "clunk/studies/stability.hpp"
 #include "clunk/studies/zero_crossing.hpp"
 #include "clunk/util/sha256.hpp"
