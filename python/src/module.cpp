@@ -521,12 +521,12 @@ where friction is true the friction states -1 (slip-), 0 (stick), +1 (slip+).)do
               e = clunk::energy_balance(*s.solution);
             }
             using E = clunk::EnergyBalance;
-            py::dict d = fields(e, "work_in_J", &E::work_in_J, "dissipated_J", &E::dissipated_J, "kinetic_begin_J",
+            py::dict d = fields(e, "work_in_J", &E::work_in_J, "dissipated_J", &E::dissipated_J, "friction_J", &E::friction_J, "kinetic_begin_J",
                                 &E::kinetic_begin_J, "kinetic_end_J", &E::kinetic_end_J, "potential_begin_J",
                                 &E::potential_begin_J, "potential_end_J", &E::potential_end_J);
             d["residual_J"] = e.residual_J();
             return d;
-          }, "Work in, dissipation and energies (J).")
+          }, "Work in, dissipation in the dampers and in friction, energies (J).")
       .def("impacts",
            [](const PySolution& s, const std::string& element, const std::string& body) {
              const CaseSettings set = settings_of(*s.scene, element, body);
