@@ -94,14 +94,29 @@ TEST_CASE("on a boundary, a load that pulls away opens the contact at once; one 
   CHECK(push.events().empty());
 }
 
-TEST_CASE("every run ends: a scan that would exceed the cap is refused before the work") {
-  // J = 1e-18 on a linear k = 100: a 1.6 GHz mode; 0.5 s would need 2e8 scan intervals even at 16 times
-  // the quarter period, above the default cap of 2e7.
+TEST_CASE("every run ends: the scan is capped, and a quiet span costs a handful of intervals") {
+  // J = 1e-18 on k = 100: a 1.6 GHz mode. Without a witness (a linear element) nothing can happen, and the
+  // scan interval doubles without bound while whole intervals are certified at once (issue 12): 0.5 s
+  // costs about log2(0.5 s / quarter period) ~ 31 intervals, where 5e9 quarter periods fit. The undamped
+  // oscillator keeps its energy (k A^2 / 2 at rest) to rounding of a phase of 5e9 rad.
+  const double A = 0.001;
   const auto light = oscillator(1e-18, 100.0, 0.0, 0.0);
+  const Solution quiet = simulate(light, Excitation::constant(0, 1, 0.0), given({A}, {0.0}), span(0.5));
+  CHECK(quiet.summary().scan_intervals < 64);
+  const State end = quiet.state(0.5);
+  const double energy = 0.5 * 1e-18 * end.omega_rad_s(0) * end.omega_rad_s(0) + 0.5 * 100.0 * end.theta_rad(0) * end.theta_rad(0);
+  CHECK(std::abs(energy / (0.5 * 100.0 * A * A) - 1.0) < 1e-5);
+  // With a clearance it oscillates on the contact side, 1 mrad from its boundary, under a torque that
+  // holds it there: the witness is real, each interval is certified only near the quarter period, and
+  // the run stops at the cap (here 1e5 intervals) instead of spending ~1e10.
+  const double delta = 0.01;
+  const auto lash = oscillator(1e-18, 100.0, 0.0, delta);
+  SimulationOptions capped = span(0.5);
+  capped.max_scan_intervals = 100000;
   const std::string msg = numerical_message([&] {
-    simulate(light, Excitation::constant(0, 1, 0.0), given({0.001}, {0.0}), span(0.5));
+    simulate(lash, Excitation::constant(0, 1, 100.0 * 0.002), given({0.5 * delta + 0.003}, {0.0}), capped);
   });
-  CHECK(msg.find("scan limit") != std::string::npos);
+  CHECK(msg.find("scan limit: more than 100000 scan intervals") != std::string::npos);
   CHECK(msg.find("max_scan_intervals") != std::string::npos);
   // The cap is configurable: a smaller one refuses the paper scene's 0.5 s, a larger one runs it.
   const Scene sc = paper_scene();

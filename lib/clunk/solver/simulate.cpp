@@ -325,14 +325,16 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     const double t_stop = next_bp < bps.size() ? bps[next_bp] : opt.t_end_s;
     const double tau_stop = t_stop - t;
     const SpectralPropagator& p = *seg.propagator;
-    // Scan interval: a quarter period of the fastest mode, doubled (up to 16 times) while whole intervals
-    // are certified root-free at once. Only the cost depends on it; the scan is certified for any length.
+    // Scan interval: a quarter period of the fastest mode, doubled while whole intervals are certified
+    // root-free at once, without a cap (issue 12: a quiet span, where the bounds decide at once, costs a
+    // number of intervals logarithmic in its length), halved again (not below the quarter period) when one
+    // is not. Only the cost depends on it; the scan is certified for any length. A fixed scan_step is
+    // used as given, and a segment that would exceed the cap at it is refused before the work.
     const double H0 = opt.scan_step_s > 0.0 ? opt.scan_step_s
                       : p.max_rate() > 0.0 ? 0.5 * std::numbers::pi / p.max_rate()
                                            : tau_stop;
-    const double Hmax = opt.scan_step_s > 0.0 ? opt.scan_step_s : 16.0 * H0;
-    // Fail before spending the work: even at the largest interval this segment would exceed the cap.
-    if (tau_stop / Hmax > static_cast<double>(scan_budget))
+    const double Hmax = opt.scan_step_s > 0.0 ? opt.scan_step_s : std::max(H0, tau_stop);
+    if (opt.scan_step_s > 0.0 && tau_stop / Hmax > static_cast<double>(scan_budget))
       throw NumericalError("scan limit: " + number_text(t_stop - t) + " s at scan intervals of " + number_text(Hmax) +
                            " s (fastest mode " + number_text(p.max_rate() / (2.0 * std::numbers::pi)) +
                            " Hz) would need more than the " + std::to_string(opt.max_scan_intervals) +

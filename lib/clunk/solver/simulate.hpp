@@ -40,9 +40,9 @@ struct SimulationOptions {
   double scan_step_s = 0.0;
   std::size_t max_events = 1000000;
   int max_events_per_instant = 16;
-  /// Work cap: scan intervals in the whole run. A run that would need more stops at once with a
-  /// NumericalError that names the fastest mode (a very stiff or very light model, or a very long span),
-  /// before it spends the work; the estimate assumes the largest certified scan interval.
+  /// Work cap: scan intervals in the whole run. A run that needs more stops with a NumericalError when
+  /// the cap is reached (a very stiff or very light model whose witnesses certify only near its fastest
+  /// period); with a fixed scan_step, a segment that would exceed it is refused before the work.
   std::size_t max_scan_intervals = 20000000;
   /// Memory cap (bytes) of the spectral decompositions a workspace keeps (every configuration visited has
   /// one; a solution keeps those it used). A decomposition that would pass the cap is not computed: the run
