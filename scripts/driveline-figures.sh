@@ -19,10 +19,10 @@ first = {}
 for e in ev:
     first.setdefault(e["element"], e)
 for name, e in first.items():
-    print(f"  first {name}: t = {e.get('t_s', e.get('t')):.6f} s  {e['from']} -> {e['to']}")
+    print(f"  first {name}: t = {e['t_s']:.6f} s  {e['from']} -> {e['to']}")
 PY
 "$clunk" simulate --scene "$scene" --set excitation.0.Tm=-20 --set excitation.0.dTm=170 --json >"$tmp/tipin.json"
-python3 -c "import json,sys; ev=json.load(open(sys.argv[1]))['events']; print('tip-in:', len(ev), 'events, first', ev[0]['element'], ev[0].get('t_s', ev[0].get('t')))" "$tmp/tipin.json"
+python3 -c "import json,sys; ev=json.load(open(sys.argv[1]))['events']; print('tip-in:', len(ev), 'events, first', ev[0]['element'], ev[0]['t_s'])" "$tmp/tipin.json"
 for e in gearbox final_drive diff; do "$clunk" map --scene "$scene" --element "$e" --threads 2 | sed -n '1,8p'; done
 for e in gearbox final_drive; do
   "$clunk" phase --scene "$scene" --element "$e" --t0 0.15 --t1 0.45 --out "$tmp/phase_$e" >/dev/null

@@ -27,11 +27,17 @@ QUANTITY = [
     rf"Q7{POINT}_rad2_s4", rf"Q7star{POINT}_rad_s2",
     rf"psi_ddot0_{NAME}_rad_s2", rf"psi_hat_{NAME}_rad", rf"psi_dot_impact_{NAME}_rad_s",
     r"gamma_deg", r"gamma_star_deg", r"Tm_N_m", r"dTm_N_m", r"peak_alpha_rad_s2", r"dissipated_J",
+    # the open-question studies (clunk study): the linear zero crossing and the placements' means
+    r"t_zero_s", r"ramp_time_s", r"phase_deg", r"phase_lo_deg", r"phase_hi_deg", rf"amplitude_{NAME}_rad",
+    rf"mode_psi_dot_{NAME}_rad_s", r"mean_abs_Q4_rad_s", r"mean_abs_Q5_N_m", r"mean_Q6_rad_s2", r"mean_Q7star_rad_s2",
+    r"max_Q7star_rad_s2", r"mean_t_d_s",
 ]
 DIMENSIONLESS = {
     "case", "j", "k", "point", "label", "side", "kind", "depth_fraction", "Q1", "primaries", "secondaries",
     "single_sided", "ratio", "mean_deviation", "cases", "error", "events", "peak_alpha_body", "termination",
     "segments", "configurations", "evaluations", "root_iterations", "scan_intervals", "max_condition",
+    "direction", "zero_direction", "during_ramp", "side_d", "placement", "first_element", "rank", "with_impact",
+    "median_Q4_normalised", "median_Q7star_normalised", "median_Q7star_cell_normalised",
 }
 PARAMETER_PATH = re.compile(r"(inertia|element|excitation|initial|time|metrics|map)\.[A-Za-z0-9_.-]+")
 PATTERN = re.compile("|".join(f"(?:{q})" for q in QUANTITY))
@@ -49,13 +55,19 @@ def ok(col):
     return PATTERN.fullmatch(col) or col in DIMENSIONLESS or PARAMETER_PATH.fullmatch(col)
 
 
-def main():
+def files_of(args, ext):
+    """The files given, directories walked for files ending in ext."""
     files = []
-    for a in sys.argv[1:]:
+    for a in args:
         if os.path.isdir(a):
-            files += sorted(os.path.join(d, f) for d, _, fs in os.walk(a) for f in fs if f.endswith(".csv"))
+            files += sorted(os.path.join(d, f) for d, _, fs in os.walk(a) for f in fs if f.endswith(ext))
         else:
             files.append(a)
+    return files
+
+
+def main():
+    files = files_of(sys.argv[1:], ".csv")
     bad = [(f, c) for f in files for c in header(f) if not ok(c)]
     for f, c in bad:
         print(f"FAIL columns: {f}: '{c}' does not follow the naming scheme")

@@ -58,7 +58,7 @@ def main():
             e = f["events"]
             got = [(float(t), n.decode() if isinstance(n, bytes) else n, int(a), int(b))
                    for t, n, a, b in zip(e["t_s"][:], e["element"][:], e["from"][:], e["to"][:])]
-            want = [(x["t"], x["element"], x["from"], x["to"]) for x in ev]
+            want = [(x["t_s"], x["element"], x["from"], x["to"]) for x in ev]
             if got != want:
                 errors.append(f"/events differ from the JSON's ({len(got)} against {len(want)})")
             if len(want) < 10:

@@ -86,6 +86,27 @@ printf 't_s,theta1\n0,1\n' >"$tmp/old.csv"
 $py "$(dirname "$0")/check_columns.py" "$tmp/old.csv" >/dev/null && { echo "FAIL columns: 'theta1' accepted"; fail=1; }
 grep -q ", 0 bad column(s)" "$tmp/out" && echo "ok   columns ($n files)"
 
+# --- the same scheme for JSON keys: every number of every JSON output of the commands ----------------------------
+json "$clunk" modes --json --open k23
+json "$clunk" simulate --json --solver bdf --t-end 0.05
+json "$clunk" study zero-crossing --reference --json
+json "$clunk" study zero-crossing --tm 60 --ratios 1 --ramp-times 0.02 --json
+json "$clunk" study clearance-location --tm 60 --ratios 1 --singles --json
+check study-zc-out 0 "" -- "$clunk" study zero-crossing --tm 60 --ratios 1,1.2 --ramp-times 0.02 --out "$tmp/zc" --no-plots --quiet
+check study-cl-out 0 "" -- "$clunk" study clearance-location --tm 60 --ratios 1 --singles --out "$tmp/cl" --no-plots --quiet
+$py "$(dirname "$0")/check_json_keys.py" "$tmp"/p*.json "$tmp/map2" "$tmp/paper" "$tmp/zc" "$tmp/cl" >"$tmp/out" || { cat "$tmp/out"; fail=1; }
+n=$(grep -o 'checked [0-9]*' "$tmp/out" | cut -d' ' -f2)
+[ "${n:-0}" -ge 18 ] || { echo "FAIL json keys: only ${n:-0} JSON files walked"; fail=1; }
+# ...every JSON output carries the provenance, the studies' too, and so do their CSVs
+$prov json "$tmp"/p*.json "$tmp/zc/zero_crossing.json" "$tmp/cl/clearance_location.json" >"$tmp/prov" || { cat "$tmp/prov"; fail=1; }
+$prov csv "$tmp/zc/"*.csv "$tmp/cl/"*.csv >"$tmp/prov" || { cat "$tmp/prov"; fail=1; }
+$py "$(dirname "$0")/check_columns.py" "$tmp/zc" "$tmp/cl" >"$tmp/prov" || { cat "$tmp/prov"; fail=1; }
+# ...and the checker refuses a number without a unit (the map's "t" and "Tm" before the scheme).
+printf '{"cases": [{"Tm": 80, "events": 3}], "impacts": [{"t": 0.1}]}\n' >"$tmp/old.json"
+$py "$(dirname "$0")/check_json_keys.py" "$tmp/old.json" >"$tmp/old" && { echo "FAIL json keys: 'Tm' and 't' accepted"; fail=1; }
+[ "$(grep -c "^FAIL json keys" "$tmp/old")" -eq 2 ] || { echo "FAIL json keys: expected exactly 'Tm' and 't' refused"; cat "$tmp/old"; fail=1; }
+grep -q ", 0 bad key(s)" "$tmp/out" && echo "ok   json keys ($n files)"
+
 # --- figures and tables: the paper's values only for the paper's scene, to the paper's digits -----------------
 check controlled-paper 0 "" -- "$clunk" controlled
 grep -q '| 55.3 \[55.2\] |' "$tmp/out" || { echo "FAIL controlled-paper: no gamma* beside the paper's 55.2"; fail=1; }

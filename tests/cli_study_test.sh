@@ -5,8 +5,14 @@
 set -u
 clunk=$1
 . "$(dirname "$0")/cli_lib.sh"
-same() {  # same NAME FILE1 FILE2
-  if cmp -s "$2" "$3"; then echo "ok   $1"; else echo "FAIL $1: $2 and $3 differ"; fail=1; fi
+same() {  # same NAME FILE1 FILE2: the same bytes but for the provenance's command line (the thread count)
+  if cmp -s <(grep -v '^# command_line: ' "$2") <(grep -v '^# command_line: ' "$3"); then echo "ok   $1"; else
+    echo "FAIL $1: $2 and $3 differ"; fail=1; fi
+}
+same-json() {  # same-json NAME FILE1 FILE2: the same JSON text but for provenance.command_line
+  local strip='import json,sys; j=json.load(open(sys.argv[1])); del j["provenance"]["command_line"]; print(json.dumps(j))'
+  if cmp -s <(python3 -c "$strip" "$2") <(python3 -c "$strip" "$3"); then echo "ok   $1"; else
+    echo "FAIL $1: $2 and $3 differ"; fail=1; fi
 }
 zc=(study zero-crossing --tm 60,100 --ratios 0.8,1.2 --ramp-times 0.01:0.05:3)
 
@@ -16,10 +22,10 @@ for f in zero_crossing.json cases.csv phase_bins.csv zc_severity_tip-out.png zc_
 done
 [ -s "$tmp/err" ] && { echo "FAIL zc-out: stderr not empty in a pipe (progress bar?)"; cat "$tmp/err"; fail=1; }
 grep -q "tip-out: 12 cases" "$tmp/out" || { echo "FAIL zc-out: summary"; cat "$tmp/out"; fail=1; }
-[ "$(wc -l <"$tmp/zc1/cases.csv")" -eq 25 ] || { echo "FAIL zc-out: cases.csv rows"; fail=1; }
+[ "$(grep -vc "^#" "$tmp/zc1/cases.csv")" -eq 25 ] || { echo "FAIL zc-out: cases.csv rows"; fail=1; }
 check zc-threads 0 "" -- "$clunk" "${zc[@]}" --out "$tmp/zc2" --threads 3 --no-plots
 same zc-threads-cases "$tmp/zc1/cases.csv" "$tmp/zc2/cases.csv"
-same zc-threads-json "$tmp/zc1/zero_crossing.json" "$tmp/zc2/zero_crossing.json"
+same-json zc-threads-json "$tmp/zc1/zero_crossing.json" "$tmp/zc2/zero_crossing.json"
 check zc-json 0 "" -- "$clunk" "${zc[@]}" --direction tip-out --json
 grep -q '"direction": "tip-out"' "$tmp/out" || { echo "FAIL zc-json: no summary"; fail=1; }
 grep -q '"tip-in"' "$tmp/out" && { echo "FAIL zc-json: tip-in not asked for"; fail=1; }
@@ -55,7 +61,7 @@ check cl-out 0 "" -- "$clunk" "${cl[@]}" --out "$tmp/cl1" --threads 1
 for f in clearance_location.json ranking.csv cases.csv location_ranking.png location_ranking.svg; do
   [ -s "$tmp/cl1/$f" ] || { echo "FAIL cl-out: $f missing"; fail=1; }
 done
-[ "$(wc -l <"$tmp/cl1/ranking.csv")" -eq 16 ] || { echo "FAIL cl-out: 15 placements expected"; fail=1; }
+[ "$(grep -vc "^#" "$tmp/cl1/ranking.csv")" -eq 16 ] || { echo "FAIL cl-out: 15 placements expected"; fail=1; }
 grep -q "k23+k45" "$tmp/cl1/ranking.csv" || { echo "FAIL cl-out: no k23+k45 row"; fail=1; }
 check cl-threads 0 "" -- "$clunk" "${cl[@]}" --out "$tmp/cl2" --threads 2 --no-plots
 same cl-threads-cases "$tmp/cl1/cases.csv" "$tmp/cl2/cases.csv"

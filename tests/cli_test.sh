@@ -7,7 +7,7 @@ src=$2
 . "$(dirname "$0")/cli_lib.sh"
 
 check modes-json 0 "" -- "$clunk" modes --json
-grep -q '"undamped_hz"' "$tmp/out" || { echo "FAIL modes-json: no undamped_hz"; fail=1; }
+grep -q '"undamped_f_Hz"' "$tmp/out" || { echo "FAIL modes-json: no undamped_f_Hz"; fail=1; }
 check simulate-json 0 "" -- "$clunk" simulate --json
 grep -q '"element": "k23"' "$tmp/out" || { echo "FAIL simulate-json: no k23 event"; fail=1; }
 check shipped-scene 0 "" -- "$clunk" simulate --scene "$src/doc/scenes/paper.toml" --json
@@ -35,7 +35,7 @@ check bad-tend 2 "t_end" -- "$clunk" simulate --t-end -1
 check bad-option 2 "" -- "$clunk" simulate --no-such-option
 check map-json 0 "" -- "$clunk" map --tm 60 --ratios 1,1.2 --json
 grep -q '"Q1": "D(m)"' "$tmp/out" || { echo "FAIL map-json: no Q1"; fail=1; }
-grep -q '"Q7star"' "$tmp/out" || { echo "FAIL map-json: no Q7star"; fail=1; }
+grep -q '"Q7star_rad_s2"' "$tmp/out" || { echo "FAIL map-json: no Q7star_rad_s2"; fail=1; }
 check map-out 0 "" -- "$clunk" map --tm 60,80 --ratios 1,1.2 --out "$tmp/map" --threads 2
 for f in map.json q1.csv metrics.csv deviations.csv fig9_d.png fig9_d.svg fig10_e.png; do
   [ -s "$tmp/map/$f" ] || { echo "FAIL map-out: $f missing"; fail=1; }
@@ -67,7 +67,7 @@ check set-negative 2 "clunk: <paper scene> (--set): element.k23.clearance: must 
 check set-no-equals 2 "clunk: --set: foo: expected PATH=VALUE, got no '='" -- "$clunk" simulate --set foo
 check set-file-source 2 "wide.toml (--set): time.t_end: " -- "$clunk" simulate --scene "$tmp/wide.toml" --set time.t_end=-1
 check set-modes 0 "" -- "$clunk" modes --set element.k23.k=100000 --json
-grep -q '"undamped_hz"' "$tmp/out" || { echo "FAIL set-modes: no modes"; fail=1; }
+grep -q '"undamped_f_Hz"' "$tmp/out" || { echo "FAIL set-modes: no modes"; fail=1; }
 check set-modes-bad 2 "(--set): inertia.J9.J: unknown parameter path" -- "$clunk" modes --set inertia.J9.J=1
 check set-map-bad 2 "(--set): inertia.J9.J: unknown parameter path" -- "$clunk" map --tm 60 --ratios 1 --set inertia.J9.J=1
 check set-phase-bad 2 "(--set): element.k23.clearance: must be finite" -- "$clunk" phase --out "$tmp/ph" --set element.k23.clearance=-1
@@ -98,7 +98,7 @@ grep -q '"gamma_deg"' "$tmp/out" || { echo "FAIL controlled: json"; fail=1; }
 check controlled-bad 2 "inside the clearance" -- "$clunk" controlled --cases 0.001:0
 check signal-csv 0 "" -- "$clunk" simulate --t-end 0.2 --csv "$tmp/sig.csv" --rate 50000
 check signal 0 "" -- "$clunk" signal "$tmp/sig.csv" --column alpha_J3_rad_s2 --json
-grep -q '"Q7star"' "$tmp/out" || { echo "FAIL signal: json"; fail=1; }
+grep -q '"Q7star_signal"' "$tmp/out" || { echo "FAIL signal: json"; fail=1; }
 check signal-given 0 "" -- "$clunk" signal "$tmp/sig.csv" --column alpha_J3_rad_s2 --impacts 0.0789014,0.0829642
 check signal-column 2 "no column 'nope'" -- "$clunk" signal "$tmp/sig.csv" --column nope
 printf 't_s,a\n0,1\n0.2,2\n0.1,3\n' >"$tmp/bad.csv"

@@ -219,11 +219,11 @@ int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOverride
                      {"scene", sc.source},
                      {"exact", summary_json(ex.summary())},
                      {"bdf", bdf_stats_json(bd)},
-                     {"events", {{"exact", c.reference}, {"bdf", c.other}, {"matched", c.matched}, {"missing", c.missing},
+                     {"events", {{"exact_events", c.reference}, {"bdf_events", c.other}, {"matched", c.matched}, {"missing", c.missing},
                                  {"spurious", c.spurious}, {"max_time_error_s", c.max_time_error_s}}},
                      {"max_theta_error_rad", dtheta},
                      {"max_omega_error_rad_s", domega},
-                     {"grid_rate_hz", a.rate}};
+                     {"grid_rate_Hz", a.rate}};
     std::cout << j.dump(2) << '\n';
     return 0;
   }
@@ -293,9 +293,9 @@ int run_simulate(const SimulateArgs& a) {
     nlohmann::json j;
     j["provenance"] = prov;
     j["scene"] = sc.source;
-    j["t_begin"] = sc.t_begin_s;
-    j["t_end"] = sc.t_end_s;
-    if (sc.ramp) j["excitation"] = {{"Tm", sc.ramp->Tm_N_m}, {"dTm", sc.ramp->dTm_N_m}, {"ta", sc.ramp->ta_s}, {"tb", sc.ramp->tb_s}};
+    j["t_begin_s"] = sc.t_begin_s;
+    j["t_end_s"] = sc.t_end_s;
+    if (sc.ramp) j["excitation"] = {{"Tm_N_m", sc.ramp->Tm_N_m}, {"dTm_N_m", sc.ramp->dTm_N_m}, {"ta_s", sc.ramp->ta_s}, {"tb_s", sc.ramp->tb_s}};
     j["events"] = events_json(sol.model(), sol.events());
     j["summary"] = summary_json(sol.summary());
     std::cout << j.dump(2) << '\n';
@@ -335,9 +335,9 @@ int run_converge(const ConvergeArgs& a) {
     nlohmann::json rows = nlohmann::json::array();
     for (std::size_t i = 0; i < st.rows.size(); ++i) {
       const ConvergenceRow& w = st.rows[i];
-      rows.push_back({{"case", i + 1}, {"rtol", w.rtol}, {"atol", w.atol}, {"hmax", w.hmax_s}, {"peak", w.peak_rad_s2},
+      rows.push_back({{"case", i + 1}, {"rtol", w.rtol}, {"atol", w.atol}, {"hmax_s", w.hmax_s}, {"peak_rad_s2", w.peak_rad_s2},
                       {"gamma_percent", w.gamma_percent}, {"true_error_percent", w.true_error_percent},
-                      {"paper_peak", i < paper.size() ? nlohmann::json(paper[i]) : nlohmann::json(nullptr)},
+                      {"paper_peak_rad_s2", i < paper.size() ? nlohmann::json(paper[i]) : nlohmann::json(nullptr)},
                       {"steps", w.steps}, {"wall_time_s", w.wall_time_s}});
     }
     return nlohmann::json{{"name", st.name}, {"rows", rows}};
@@ -345,8 +345,8 @@ int run_converge(const ConvergeArgs& a) {
   if (a.json) {
     nlohmann::json j{{"provenance", provenance_json(sc, {{"exact", solver_settings_json(simulation_options(sc))},
                                                          {"bdf", "the rows' rtol, atol and hmax (step-over events)"}})},
-                     {"Tm", r.Tm_N_m}, {"dTm", r.dTm_N_m}, {"exact_peak", r.exact_peak_rad_s2},
-                     {"exact_peak_time", r.exact_peak_time_s}, {"exact_t_d", r.exact_t_d_s},
+                     {"Tm_N_m", r.Tm_N_m}, {"dTm_N_m", r.dTm_N_m}, {"exact_peak_rad_s2", r.exact_peak_rad_s2},
+                     {"exact_peak_time_s", r.exact_peak_time_s}, {"exact_t_d_s", r.exact_t_d_s},
                      {"study1", rows_json(r.study1, kPaperTable1)}, {"study2", rows_json(r.study2, kPaperTable2)}};
     std::cout << j.dump(2) << '\n';
     return 0;

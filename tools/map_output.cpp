@@ -17,13 +17,6 @@ namespace {
 
 std::string num(double v) { return std::isnan(v) ? std::string("NaN") : number_text(v); }
 
-nlohmann::json metrics_json(const ImpactMetrics& m) {
-  return {{"Q2", m.Q2},         {"Q3", m.Q3},         {"Q4", m.Q4},           {"Q5", m.Q5},
-          {"Q6", m.Q6},         {"Q7", m.Q7},         {"Q7star", m.Q7star},   {"t_peak_Q4", m.t_peak_Q4_s},
-          {"t_peak_Q5", m.t_peak_Q5_s}, {"interrupted_Q4", m.interrupted_Q4}, {"interrupted_Q5", m.interrupted_Q5},
-          {"interrupted_Q6", m.interrupted_Q6}};
-}
-
 }  // namespace
 
 nlohmann::json map_provenance(const Scene& sc, const MapOptions& o) {
@@ -38,25 +31,25 @@ nlohmann::json map_json(const Scene& sc, const MapResult& r, const MapOptions& o
   j["scene"] = sc.source;
   j["element"] = sc.model->element(o.impacts.element).name;
   j["body"] = sc.model->inertias()[static_cast<std::size_t>(o.metrics.body)].name;
-  j["tw1"] = o.metrics.window.tw1_s;
-  j["tw2"] = o.metrics.window.tw2_s;
-  j["min_depth"] = o.impacts.min_depth_fraction;
-  j["Tm"] = r.grid.Tm_N_m;
+  j["tw1_s"] = o.metrics.window.tw1_s;
+  j["tw2_s"] = o.metrics.window.tw2_s;
+  j["min_depth_fraction"] = o.impacts.min_depth_fraction;
+  j["Tm_N_m"] = r.grid.Tm_N_m;
   j["ratios"] = r.grid.ratios;
   j["cases"] = nlohmann::json::array();
   for (const MapCase& c : r.cases) {
-    nlohmann::json cj{{"j", c.j}, {"k", c.k}, {"Tm", c.Tm_N_m}, {"dTm", c.dTm_N_m}, {"Q1", c.impacts.Q1},
+    nlohmann::json cj{{"j", c.j}, {"k", c.k}, {"Tm_N_m", c.Tm_N_m}, {"dTm_N_m", c.dTm_N_m}, {"Q1", c.impacts.Q1},
                       {"primaries", c.impacts.primaries}, {"secondaries", c.impacts.secondaries},
                       {"single_sided", c.impacts.single_sided}, {"events", c.events}};
-    if (c.impacts.t_c_s) cj["t_c"] = *c.impacts.t_c_s;
-    if (c.impacts.t_f_s) cj["t_f"] = *c.impacts.t_f_s;
+    if (c.impacts.t_c_s) cj["t_c_s"] = *c.impacts.t_c_s;
+    if (c.impacts.t_f_s) cj["t_f_s"] = *c.impacts.t_f_s;
     cj["impacts"] = nlohmann::json::array();
     for (const Impact& im : c.impacts.impacts) {
-      nlohmann::json ij{{"t", im.t_s}, {"t_entry", im.t_entry_s}, {"side", im.side}, {"kind", to_string(im.kind)},
-                        {"depth", im.depth_fraction}};
+      nlohmann::json ij{{"t_s", im.t_s}, {"t_entry_s", im.t_entry_s}, {"side", im.side}, {"kind", to_string(im.kind)},
+                        {"depth_fraction", im.depth_fraction}};
       if (!im.label.empty()) {
         ij["label"] = im.label;
-        ij.update(metrics_json(c.metrics.at(im.label)));
+        ij.update(impact_metrics_json(c.metrics.at(im.label)));
       }
       cj["impacts"].push_back(ij);
     }

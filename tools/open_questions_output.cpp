@@ -8,6 +8,9 @@
 #include <sstream>
 
 #include "clunk/util/number_text.hpp"
+#include "column_names.hpp"
+#include "output.hpp"
+#include "provenance.hpp"
 
 namespace clunk::cli {
 namespace {
@@ -22,17 +25,12 @@ std::string fmt(const char* f, double a) {
   return buf;
 }
 
-nlohmann::json metrics_json(const ImpactMetrics& m) {
-  return {{"Q2", m.Q2}, {"Q3", m.Q3}, {"Q4", m.Q4}, {"Q5", m.Q5}, {"Q6", m.Q6}, {"Q7", m.Q7}, {"Q7star", m.Q7star},
-          {"interrupted_Q4", m.interrupted_Q4}, {"interrupted_Q5", m.interrupted_Q5}, {"interrupted_Q6", m.interrupted_Q6}};
-}
-
 nlohmann::json summary_json(const ZeroCrossingSummary& s) {
   nlohmann::json bins = nlohmann::json::array();
   for (const PhaseBin& b : s.bins)
     bins.push_back({{"lo_deg", b.lo_deg}, {"hi_deg", b.hi_deg}, {"cases", b.cases}, {"median_Q4_normalised", jnum(b.median_Q4)},
                     {"median_Q7star_normalised", jnum(b.median_Q7star)},
-                    {"median_Q7star_cell_normalised", jnum(b.median_Q7star_cell)}, {"median_mode_share_of_rate", jnum(b.median_mode_share)}});
+                    {"median_Q7star_cell_normalised", jnum(b.median_Q7star_cell)}, {"median_mode_share_fraction", jnum(b.median_mode_share)}});
   nlohmann::json ramps = nlohmann::json::array();
   for (const RampRow& r : s.ramps)
     ramps.push_back({{"ramp_time_s", r.ramp_time_s}, {"cases", r.cases}, {"mean_phase_deg", jnum(r.mean_phase_deg)},
@@ -57,7 +55,7 @@ std::vector<int> directions_of(const ZeroCrossingMap& m) {
 }  // namespace
 
 nlohmann::json zero_crossing_json(const ZeroCrossingRun& run, const ZeroCrossingMap& map, bool with_cases) {
-  nlohmann::json j{{"scene", run.scene}, {"element", run.element}, {"body", run.body}, {"mode", run.mode},
+  nlohmann::json j{{"provenance", run.provenance}, {"scene", run.scene}, {"element", run.element}, {"body", run.body}, {"mode", run.mode},
                    {"mode_f_n_Hz", map.mode_f_Hz}, {"mode_zeta", map.mode_zeta}, {"ta_s", run.ta_s},
                    {"Tm_N_m", map.grid.Tm_N_m}, {"ratios", map.grid.ratios}, {"ramp_times_s", map.grid.ramp_times_s},
                    {"phase_definition", "arg(-s z): z the lowest mode's transient phasor in the element twist, s the crossing direction; "
@@ -68,15 +66,15 @@ nlohmann::json zero_crossing_json(const ZeroCrossingRun& run, const ZeroCrossing
   if (!with_cases) return j;
   j["cases"] = nlohmann::json::array();
   for (const ZeroCrossingCase& c : map.cases) {
-    nlohmann::json cj{{"direction", direction_name(c.direction)}, {"Tm", c.Tm_N_m}, {"dTm", c.dTm_N_m},
-                      {"ramp_time", c.ramp_time_s}, {"events", c.events}};
+    nlohmann::json cj{{"direction", direction_name(c.direction)}, {"Tm_N_m", c.Tm_N_m}, {"dTm_N_m", c.dTm_N_m},
+                      {"ramp_time_s", c.ramp_time_s}, {"events", c.events}};
     if (c.crossing)
-      cj["crossing"] = {{"t", c.crossing->t_s}, {"direction", c.crossing->direction}, {"phase_deg", c.crossing->phase_deg},
+      cj["crossing"] = {{"t_s", c.crossing->t_s}, {"direction", c.crossing->direction}, {"phase_deg", c.crossing->phase_deg},
                         {"amplitude_rad", c.crossing->amplitude_rad}, {"psi_dot_rad_s", c.crossing->psi_dot_rad_s},
                         {"mode_psi_dot_rad_s", c.crossing->mode_psi_dot_rad_s}, {"during_ramp", c.crossing->during_ramp}};
     if (c.d) {
-      cj["d"] = {{"t", c.d->t_s}, {"side", c.d->side}};
-      cj["d"].update(metrics_json(*c.metrics));
+      cj["d"] = {{"t_s", c.d->t_s}, {"side", c.d->side}};
+      cj["d"].update(impact_metrics_json(*c.metrics));
     }
     j["cases"].push_back(cj);
   }
@@ -125,10 +123,13 @@ std::string zero_crossing_text(const ZeroCrossingRun& run, const ZeroCrossingMap
 }
 
 void add_zero_crossing_outputs(OutputDir& out, const ZeroCrossingRun& run, const ZeroCrossingMap& map, bool plots) {
+  out.set_provenance(provenance_comment_lines(run.provenance));
   out.add("zero_crossing.json", zero_crossing_json(run, map, true).dump() + "\n");
   std::ostringstream csv;
-  csv << "direction,Tm_N_m,dTm_N_m,ratio,ramp_time_s,t_zero_s,zero_direction,phase_deg,amplitude_rad,psi_dot_rad_s,"
-         "mode_psi_dot_rad_s,during_ramp,t_d_s,side_d,Q2,Q3,Q4,Q5,Q6,Q7,Q7star\n";
+  // The twist and its rates are the study element's (column_names.hpp: psi_dot_k23_rad_s).
+  csv << "direction,Tm_N_m,dTm_N_m,ratio,ramp_time_s,t_zero_s,zero_direction,phase_deg,amplitude_" << run.element << "_rad,"
+      << column::psi_dot(run.element) << ",mode_" << column::psi_dot(run.element)
+      << ",during_ramp,t_d_s,side_d,Q2_J,Q3_rad_s2,Q4_rad_s,Q5_N_m,Q6_rad_s2,Q7_rad2_s4,Q7star_rad_s2\n";
   for (const ZeroCrossingCase& c : map.cases) {
     csv << direction_name(c.direction) << ',' << num(c.Tm_N_m) << ',' << num(c.dTm_N_m) << ',' << num(-c.dTm_N_m / c.Tm_N_m) << ','
         << num(c.ramp_time_s) << ',';
@@ -266,13 +267,13 @@ void add_zero_crossing_outputs(OutputDir& out, const ZeroCrossingRun& run, const
 
 nlohmann::json clearance_location_json(const ClearanceLocationRun& run, const Model& model, const ClearanceLocationResult& r,
                                        bool with_cases) {
-  nlohmann::json j{{"scene", run.scene}, {"body", run.body}, {"Tm_N_m", r.grid.Tm_N_m}, {"ratios", r.grid.ratios}};
+  nlohmann::json j{{"provenance", run.provenance}, {"scene", run.scene}, {"body", run.body}, {"Tm_N_m", r.grid.Tm_N_m}, {"ratios", r.grid.ratios}};
   j["placements"] = nlohmann::json::array();
   for (std::size_t rank = 0; rank < r.ranking.size(); ++rank) {
     const PlacementResult& p = r.placements[r.ranking[rank]];
     nlohmann::json pj{{"rank", rank + 1}, {"placement", p.name}, {"cases", p.cases.size()}, {"with_impact", p.with_impact},
-                      {"mean_abs_Q4", p.mean_abs_Q4}, {"mean_abs_Q5", p.mean_abs_Q5}, {"mean_Q6", p.mean_Q6},
-                      {"mean_Q7star", p.mean_Q7star}, {"max_Q7star", p.max_Q7star}, {"mean_t_d", p.mean_t_d_s}};
+                      {"mean_abs_Q4_rad_s", p.mean_abs_Q4}, {"mean_abs_Q5_N_m", p.mean_abs_Q5}, {"mean_Q6_rad_s2", p.mean_Q6},
+                      {"mean_Q7star_rad_s2", p.mean_Q7star}, {"max_Q7star_rad_s2", p.max_Q7star}, {"mean_t_d_s", p.mean_t_d_s}};
     nlohmann::json q1;
     nlohmann::json first;
     for (std::size_t i = 0; i < p.elements.size(); ++i) {
@@ -284,10 +285,10 @@ nlohmann::json clearance_location_json(const ClearanceLocationRun& run, const Mo
     if (with_cases) {
       pj["map"] = nlohmann::json::array();
       for (const LocationCase& c : p.cases) {
-        nlohmann::json cj{{"Tm", c.Tm_N_m}, {"dTm", c.dTm_N_m}, {"Q1", c.Q1}, {"events", c.events}};
+        nlohmann::json cj{{"Tm_N_m", c.Tm_N_m}, {"dTm_N_m", c.dTm_N_m}, {"Q1", c.Q1}, {"events", c.events}};
         if (c.d) {
-          cj["first_impact"] = {{"element", model.element(p.elements[static_cast<std::size_t>(*c.first)]).name}, {"t", c.d->t_s}, {"side", c.d->side}};
-          cj["first_impact"].update(metrics_json(*c.metrics));
+          cj["first_impact"] = {{"element", model.element(p.elements[static_cast<std::size_t>(*c.first)]).name}, {"t_s", c.d->t_s}, {"side", c.d->side}};
+          cj["first_impact"].update(impact_metrics_json(*c.metrics));
         }
         pj["map"].push_back(cj);
       }
@@ -341,9 +342,11 @@ std::string clearance_location_text(const ClearanceLocationRun& run, const Clear
 
 void add_clearance_location_outputs(OutputDir& out, const ClearanceLocationRun& run, const Model& model,
                                     const ClearanceLocationResult& r, bool plots) {
+  out.set_provenance(provenance_comment_lines(run.provenance));
   out.add("clearance_location.json", clearance_location_json(run, model, r, true).dump(1) + "\n");
   std::ostringstream rank, cases, dat;
-  rank << "rank,placement,cases,with_impact,mean_abs_Q4,mean_abs_Q5,mean_Q6,mean_Q7star,max_Q7star,mean_t_d_s\n";
+  rank << "rank,placement,cases,with_impact,mean_abs_Q4_rad_s,mean_abs_Q5_N_m,mean_Q6_rad_s2,mean_Q7star_rad_s2,max_Q7star_rad_s2,"
+          "mean_t_d_s\n";
   dat << "# rank placement mean_Q7* max_Q7* mean_|Q5| impact_fraction\n";
   for (std::size_t i = 0; i < r.ranking.size(); ++i) {
     const PlacementResult& p = r.placements[r.ranking[i]];
@@ -353,7 +356,7 @@ void add_clearance_location_outputs(OutputDir& out, const ClearanceLocationRun& 
     dat << i + 1 << " \"" << p.name << "\" " << num(p.mean_Q7star) << ' ' << num(p.max_Q7star) << ' ' << num(p.mean_abs_Q5) << ' '
         << num(static_cast<double>(p.with_impact) / static_cast<double>(p.cases.size())) << '\n';
   }
-  cases << "placement,Tm_N_m,dTm_N_m,Q1,first_element,t_d_s,Q2,Q3,Q4,Q5,Q6,Q7,Q7star\n";
+  cases << "placement,Tm_N_m,dTm_N_m,Q1,first_element,t_d_s,Q2_J,Q3_rad_s2,Q4_rad_s,Q5_N_m,Q6_rad_s2,Q7_rad2_s4,Q7star_rad_s2\n";
   for (const PlacementResult& p : r.placements)
     for (const LocationCase& c : p.cases) {
       std::string q1;

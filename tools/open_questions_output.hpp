@@ -16,6 +16,7 @@ struct ZeroCrossingRun {
   std::string scene, element, body;
   int mode = 1;
   double ta_s = 0.0;
+  nlohmann::json provenance;  ///< provenance_json of the scene (the JSON's `provenance`, the CSVs' comment lines)
 };
 
 nlohmann::json zero_crossing_json(const ZeroCrossingRun& run, const ZeroCrossingMap& map, bool with_cases);
@@ -26,6 +27,7 @@ void add_zero_crossing_outputs(OutputDir& out, const ZeroCrossingRun& run, const
 
 struct ClearanceLocationRun {
   std::string scene, body;
+  nlohmann::json provenance;  ///< as ZeroCrossingRun's
 };
 
 nlohmann::json clearance_location_json(const ClearanceLocationRun& run, const Model& model, const ClearanceLocationResult& r,

@@ -36,7 +36,7 @@ std::string open_questions_section(const Scene& sc, int threads) {
   zo.impacts.min_depth_fraction = sc.metrics.min_depth_fraction;
   zo.threads = threads;
   const ZeroCrossingMap zc = run_zero_crossing_map(sc, g, zo);
-  const ZeroCrossingRun zr{sc.source, el.name, m.inertias()[static_cast<std::size_t>(zo.metrics.body)].name, 1, sc.ramp->ta_s};
+  const ZeroCrossingRun zr{sc.source, el.name, m.inertias()[static_cast<std::size_t>(zo.metrics.body)].name, 1, sc.ramp->ta_s, nlohmann::json()};
   rep << "```\n" << zero_crossing_text(zr, zc) << "```\n\n";
 
   ClearanceLocationOptions co;
@@ -49,7 +49,7 @@ std::string open_questions_section(const Scene& sc, int threads) {
   co.threads = threads;
   const ClearanceLocationResult cl = run_clearance_location(sc, co);
   rep << "Where the clearance sits: the same delta at each element and every pair, each the map of Section 5.1:\n\n```\n"
-      << clearance_location_text({sc.source, zr.body}, cl) << "```\n\n";
+      << clearance_location_text({sc.source, zr.body, nlohmann::json()}, cl) << "```\n\n";
   return rep.str();
 }
 

@@ -19,7 +19,7 @@ std::string state_name(int s) { return s > 0 ? "+1" : s < 0 ? "-1" : "0"; }
 nlohmann::json events_json(const Model& model, const std::vector<Event>& events) {
   nlohmann::json ev = nlohmann::json::array();
   for (const Event& e : events)
-    ev.push_back({{"t", e.t_s}, {"element", model.element(e.element).name}, {"from", e.from}, {"to", e.to}});
+    ev.push_back({{"t_s", e.t_s}, {"element", model.element(e.element).name}, {"from", e.from}, {"to", e.to}});
   return ev;
 }
 
@@ -39,15 +39,25 @@ nlohmann::json summary_json(const SolverSummary& s) {
   return j;
 }
 
+nlohmann::json impact_metrics_json(const ImpactMetrics& m) {
+  namespace col = column;
+  return {{col::kQ2, m.Q2},          {col::kQ3, m.Q3},
+          {col::kQ4, m.Q4},          {col::kQ5, m.Q5},
+          {col::kQ6, m.Q6},          {col::kQ7, m.Q7},
+          {col::kQ7star, m.Q7star},  {"t_peak_Q4_s", m.t_peak_Q4_s},
+          {"t_peak_Q5_s", m.t_peak_Q5_s}, {"interrupted_Q4", m.interrupted_Q4},
+          {"interrupted_Q5", m.interrupted_Q5}, {"interrupted_Q6", m.interrupted_Q6}};
+}
+
 nlohmann::json modes_json(const Model& model, const Configuration& config, const ModalAnalysis& m) {
   nlohmann::json j;
   j["configuration"] = model.describe(config);
   j["inertias"] = nlohmann::json::array();
   for (const Inertia& in : model.inertias()) j["inertias"].push_back(in.name);
-  j["undamped_hz"] = nlohmann::json::array();
+  j["undamped_f_Hz"] = nlohmann::json::array();
   j["undamped_shapes"] = nlohmann::json::array();
   for (const UndampedMode& u : m.undamped) {
-    j["undamped_hz"].push_back(u.f_Hz);
+    j["undamped_f_Hz"].push_back(u.f_Hz);
     j["undamped_shapes"].push_back(std::vector<double>(u.shape.data(), u.shape.data() + u.shape.size()));
   }
   j["damped"] = nlohmann::json::array();
@@ -57,12 +67,12 @@ nlohmann::json modes_json(const Model& model, const Configuration& config, const
       re.push_back(d.shape(i).real());
       im.push_back(d.shape(i).imag());
     }
-    j["damped"].push_back({{"hz", d.f_n_Hz},
-                           {"damped_hz", d.f_d_Hz},
+    j["damped"].push_back({{"f_n_Hz", d.f_n_Hz},
+                           {"f_d_Hz", d.f_d_Hz},
                            {"zeta", d.zeta},
                            {"oscillatory", d.oscillatory},
-                           {"lambda_re", d.lambda.real()},
-                           {"lambda_im", d.lambda.imag()},
+                           {"lambda_re_1_s", d.lambda.real()},
+                           {"lambda_im_1_s", d.lambda.imag()},
                            {"shape_re", re},
                            {"shape_im", im}});
   }

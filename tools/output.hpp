@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "clunk/metrics/impulse_metrics.hpp"
 #include "clunk/model/modal.hpp"
 #include "clunk/scene/scene.hpp"
 #include "clunk/solution/solution.hpp"
@@ -16,6 +17,9 @@ std::string state_name(int s);
 nlohmann::json events_json(const Model& model, const std::vector<Event>& events);
 nlohmann::json summary_json(const SolverSummary& s);
 nlohmann::json modes_json(const Model& model, const Configuration& config, const ModalAnalysis& m);
+/// Q2-Q7 and Q7* of one impact with their units (column_names.hpp: Q2_J ... Q7star_rad_s2), the times of
+/// the Q4 and Q5 peaks (t_peak_Q4_s, t_peak_Q5_s) and whether a window cut them short (interrupted_Q4 ...).
+nlohmann::json impact_metrics_json(const ImpactMetrics& m);
 
 /// The sample times of a CSV: t0, t0 + 1/rate, t0 + 2/rate, ... up to t1, then t1 itself if the grid missed
 /// it. Never empty and strictly increasing. Throws InputError if t0 > t1 or either is not finite, if the

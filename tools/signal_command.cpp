@@ -44,11 +44,12 @@ int run_signal(const SignalArgs& a) {
   if (a.json) {
     nlohmann::json j = nlohmann::json::array();
     for (const SampledMetrics& m : rows)
-      j.push_back({{"t", m.t_p_s}, {"Q7", m.Q7}, {"Q7star", m.Q7star}, {"peak_to_peak", m.peak_to_peak}, {"rise", m.rise}, {"samples", m.samples}});
+      j.push_back({{"t_s", m.t_p_s}, {"Q7_signal2", m.Q7}, {"Q7star_signal", m.Q7star}, {"peak_to_peak_signal", m.peak_to_peak},
+                  {"rise_signal", m.rise}, {"samples", m.samples}});
     nlohmann::json prov = provenance_json({{"analysis", "sampled signal (trapezoidal windowed mean square)"}});
     prov["input_file"] = a.file;
     if (const auto text = read_whole_file(a.file)) prov["input_sha256"] = sha256_hex(*text);
-    std::cout << nlohmann::json{{"provenance", prov}, {"file", a.file}, {"column", a.column}, {"tw1", a.tw1}, {"tw2", a.tw2}, {"impacts", j}}.dump(2) << '\n';
+    std::cout << nlohmann::json{{"provenance", prov}, {"file", a.file}, {"column", a.column}, {"tw1_s", a.tw1}, {"tw2_s", a.tw2}, {"impacts", j}}.dump(2) << '\n';
     return 0;
   }
   std::printf("clunk signal: %s, column %s, %zu samples, window tw1 = %g s, tw2 = %g s\n", a.file.c_str(), a.column.c_str(),

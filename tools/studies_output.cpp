@@ -82,11 +82,11 @@ void add_time_plot(OutputDir& out, const std::string& name, const std::string& t
 nlohmann::json controlled_json(const std::vector<ControlledResult>& rows, double half) {
   nlohmann::json j = nlohmann::json::array();
   for (const ControlledResult& r : rows)
-    j.push_back({{"alpha", r.input.alpha_rad}, {"beta", r.input.beta_rad_s}, {"psi_ddot0", r.psi_ddot0_rad_s2},
-                 {"Te", r.Te_N_m}, {"impacted", r.impacted}, {"t_impact", r.t_impact_s},
-                 {"impact_velocity", r.impact_velocity_rad_s}, {"psi_ddot_impact", r.psi_ddot_impact_rad_s2},
-                 {"gamma_deg", r.gamma_deg}, {"gamma_star_deg", r.gamma_star_deg}, {"psi_hat", r.psi_hat_rad},
-                 {"psi_hat_from_far_boundary", r.psi_hat_rad - half}, {"t_psi_hat", r.t_psi_hat_s}});
+    j.push_back({{"alpha_rad", r.input.alpha_rad}, {"beta_rad_s", r.input.beta_rad_s}, {"psi_ddot0_rad_s2", r.psi_ddot0_rad_s2},
+                 {"Te_N_m", r.Te_N_m}, {"impacted", r.impacted}, {"t_impact_s", r.t_impact_s},
+                 {"impact_velocity_rad_s", r.impact_velocity_rad_s}, {"psi_ddot_impact_rad_s2", r.psi_ddot_impact_rad_s2},
+                 {"gamma_deg", r.gamma_deg}, {"gamma_star_deg", r.gamma_star_deg}, {"psi_hat_rad", r.psi_hat_rad},
+                 {"psi_hat_from_far_boundary_rad", r.psi_hat_rad - half}, {"t_psi_hat_s", r.t_psi_hat_s}});
   return j;
 }
 

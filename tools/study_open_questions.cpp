@@ -20,6 +20,7 @@
 #include "open_questions_output.hpp"
 #include "output_dir.hpp"
 #include "progress.hpp"
+#include "provenance.hpp"
 
 namespace clunk::cli {
 namespace {
@@ -67,6 +68,10 @@ int body_of(const Scene& sc, int element, const std::string& name) {
   return sc.metrics.body.value_or(el.b == kGround ? el.a : el.b);
 }
 
+// The solver settings of the scene's own case (each study case changes the excitation or the clearances).
+// The thread count is only in the command line: the outputs are the same for any.
+nlohmann::json study_provenance(const Scene& sc) { return provenance_json(sc, solver_settings_json(simulation_options(sc))); }
+
 void check_plots(const StudyArgs& a) {
   if (!a.out.empty() && !a.no_plots && !have_gnuplot())
     throw InputError("--out", "gnuplot", "gnuplot is not installed (install gnuplot-nox, or use --no-plots)");
@@ -86,15 +91,16 @@ int run_reference(const StudyArgs& a, const Scene& sc, int element) {
   const ImpactAnalysis ia = analyse_impacts(sol, io);
   const std::optional<double> t_d = ia.d ? std::optional<double>(ia.impacts[*ia.d].t_s) : std::nullopt;
   if (a.json) {
-    nlohmann::json j{{"scene", sc.source}, {"element", m.element(element).name}, {"mode", a.mode}, {"crossings", nlohmann::json::array()}};
+    nlohmann::json j{{"provenance", provenance_json(sc, solver_settings_json(simulation_options(sc)))},
+                     {"scene", sc.source}, {"element", m.element(element).name}, {"mode", a.mode}, {"crossings", nlohmann::json::array()}};
     for (const ZeroCrossing& z : zc)
-      j["crossings"].push_back({{"t", z.t_s}, {"direction", z.direction}, {"phase_deg", z.phase_deg}, {"amplitude_rad", z.amplitude_rad},
+      j["crossings"].push_back({{"t_s", z.t_s}, {"direction", z.direction}, {"phase_deg", z.phase_deg}, {"amplitude_rad", z.amplitude_rad},
                                 {"psi_dot_rad_s", z.psi_dot_rad_s}, {"mode_psi_dot_rad_s", z.mode_psi_dot_rad_s},
                                 {"during_ramp", z.during_ramp}});
-    j["t_c"] = nullptr;
-    j["t_d"] = nullptr;
-    if (ia.t_c_s) j["t_c"] = *ia.t_c_s;
-    if (ia.d) j["t_d"] = ia.impacts[*ia.d].t_s;
+    j["t_c_s"] = nullptr;
+    j["t_d_s"] = nullptr;
+    if (ia.t_c_s) j["t_c_s"] = *ia.t_c_s;
+    if (ia.d) j["t_d_s"] = ia.impacts[*ia.d].t_s;
     std::cout << j.dump(2) << '\n';
     return 0;
   }
@@ -147,7 +153,7 @@ int run_zero_crossing_command(const StudyArgs& a) {
   const ZeroCrossingMap map = run_zero_crossing_map(sc, g, o);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ZeroCrossingRun run{sc.source, m.element(o.element).name, m.inertias()[static_cast<std::size_t>(o.metrics.body)].name, o.mode,
-                      sc.ramp->ta_s};
+                      sc.ramp->ta_s, study_provenance(sc)};
   if (!a.out.empty()) {
     OutputDir out(a.out, a.force);
     add_zero_crossing_outputs(out, run, map, !a.no_plots);
@@ -186,7 +192,7 @@ int run_clearance_location_command(const StudyArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const ClearanceLocationResult r = run_clearance_location(sc, o);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  ClearanceLocationRun run{sc.source, m.inertias()[static_cast<std::size_t>(o.body)].name};
+  ClearanceLocationRun run{sc.source, m.inertias()[static_cast<std::size_t>(o.body)].name, study_provenance(sc)};
   if (!a.out.empty()) {
     OutputDir out(a.out, a.force);
     add_clearance_location_outputs(out, run, m, r, !a.no_plots);

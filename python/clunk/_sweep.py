@@ -201,9 +201,8 @@ def read_table(path):
     return df.set_index("case")
 
 
-# Q2-Q7 and Q7* with their units in the column names (doc/outputs.md, "Names"), as metrics.csv and the sweep.
-_METRIC_COLUMNS = (("Q2", "Q2_J"), ("Q3", "Q3_rad_s2"), ("Q4", "Q4_rad_s"), ("Q5", "Q5_N_m"), ("Q6", "Q6_rad_s2"),
-                   ("Q7", "Q7_rad2_s4"), ("Q7star", "Q7star_rad_s2"))
+# Q2-Q7 and Q7* with their units in the names (doc/outputs.md, "Names"): the JSON keys, metrics.csv, the sweep.
+_METRIC_COLUMNS = ("Q2_J", "Q3_rad_s2", "Q4_rad_s", "Q5_N_m", "Q6_rad_s2", "Q7_rad2_s4", "Q7star_rad_s2")
 
 
 @dataclass
@@ -236,8 +235,8 @@ def excitation_map(scene=None, Tm=None, ratios=None, threads=1):
             {
                 "j": c["j"],
                 "k": c["k"],
-                "Tm_N_m": c["Tm"],
-                "dTm_N_m": c["dTm"],
+                "Tm_N_m": c["Tm_N_m"],
+                "dTm_N_m": c["dTm_N_m"],
                 "Q1": c["Q1"],
                 "primaries": c["primaries"],
                 "secondaries": c["secondaries"],
@@ -248,8 +247,8 @@ def excitation_map(scene=None, Tm=None, ratios=None, threads=1):
         for im in c["impacts"]:
             if im["label"]:
                 points.append(
-                    {"j": c["j"], "k": c["k"], "point": im["label"], "t_s": im["t"], "side": im["side"],
-                     "kind": im["kind"], "depth_fraction": im["depth"]}
-                    | {col: im[q] for q, col in _METRIC_COLUMNS}
+                    {"j": c["j"], "k": c["k"], "point": im["label"], "t_s": im["t_s"], "side": im["side"],
+                     "kind": im["kind"], "depth_fraction": im["depth_fraction"]}
+                    | {col: im[col] for col in _METRIC_COLUMNS}
                 )
     return MapResult(pd.DataFrame(rows), pd.DataFrame(points), raw["deviations"], raw["element"], raw["body"], raw)

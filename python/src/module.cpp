@@ -173,8 +173,9 @@ py::dict summary_dict(const clunk::SolverSummary& s) {
 /// The metrics of a labelled impact as `clunk map --json` has them.
 py::dict metrics_dict(const clunk::ImpactMetrics& m) {
   using M = clunk::ImpactMetrics;
-  return fields(m, "Q2", &M::Q2, "Q3", &M::Q3, "Q4", &M::Q4, "Q5", &M::Q5, "Q6", &M::Q6, "Q7", &M::Q7, "Q7star",
-                &M::Q7star, "t_peak_Q4", &M::t_peak_Q4_s, "t_peak_Q5", &M::t_peak_Q5_s, "interrupted_Q4",
+  return fields(m, "Q2_J", &M::Q2, "Q3_rad_s2", &M::Q3, "Q4_rad_s", &M::Q4, "Q5_N_m", &M::Q5, "Q6_rad_s2", &M::Q6,
+                "Q7_rad2_s4", &M::Q7, "Q7star_rad_s2", &M::Q7star, "t_peak_Q4_s", &M::t_peak_Q4_s, "t_peak_Q5_s",
+                &M::t_peak_Q5_s, "interrupted_Q4",
                 &M::interrupted_Q4, "interrupted_Q5", &M::interrupted_Q5, "interrupted_Q6", &M::interrupted_Q6);
 }
 
@@ -186,16 +187,16 @@ py::dict impacts_dict(const clunk::ImpactAnalysis& a, const std::map<std::string
   d["primaries"] = a.primaries;
   d["secondaries"] = a.secondaries;
   d["single_sided"] = a.single_sided;
-  d["t_c"] = optional_float(a.t_c_s);
-  d["t_f"] = optional_float(a.t_f_s);
+  d["t_c_s"] = optional_float(a.t_c_s);
+  d["t_f_s"] = optional_float(a.t_f_s);
   py::list list;
   for (const clunk::Impact& im : a.impacts) {
     py::dict i;
-    i["t"] = im.t_s;
-    i["t_entry"] = im.t_entry_s;
+    i["t_s"] = im.t_s;
+    i["t_entry_s"] = im.t_entry_s;
     i["side"] = static_cast<int>(im.side);
     i["kind"] = clunk::to_string(im.kind);
-    i["depth"] = im.depth_fraction;
+    i["depth_fraction"] = im.depth_fraction;
     i["label"] = im.label;
     if (metrics && !im.label.empty()) i.attr("update")(metrics_dict(metrics->at(im.label)));
     list.append(i);
@@ -313,13 +314,13 @@ py::dict modes_of(const PyScene& s, const std::vector<std::string>& open) {
     hz.mutable_at(static_cast<py::ssize_t>(r)) = modes.undamped[r].f_Hz;
     for (py::ssize_t i = 0; i < ni; ++i) shapes.mutable_at(static_cast<py::ssize_t>(r), i) = modes.undamped[r].shape(i);
   }
-  d["undamped_hz"] = hz;
+  d["undamped_f_Hz"] = hz;
   d["undamped_shapes"] = shapes;
   py::list damped;
   for (const clunk::DampedMode& dm : modes.damped) {
     py::dict x;
-    x["hz"] = dm.f_n_Hz;
-    x["damped_hz"] = dm.f_d_Hz;
+    x["f_n_Hz"] = dm.f_n_Hz;
+    x["f_d_Hz"] = dm.f_d_Hz;
     x["zeta"] = dm.zeta;
     x["oscillatory"] = dm.oscillatory;
     x["lambda"] = dm.lambda;
@@ -354,15 +355,15 @@ py::dict run_map_of(const PyScene& s, std::optional<std::vector<double>> Tm, std
   py::dict d;
   d["element"] = sc.model->element(o.impacts.element).name;
   d["body"] = sc.model->inertias()[static_cast<std::size_t>(o.metrics.body)].name;
-  d["Tm"] = r.grid.Tm_N_m;
+  d["Tm_N_m"] = r.grid.Tm_N_m;
   d["ratios"] = r.grid.ratios;
   py::list cases;
   for (const clunk::MapCase& c : r.cases) {
     py::dict cd = impacts_dict(c.impacts, &c.metrics);
     cd["j"] = c.j;
     cd["k"] = c.k;
-    cd["Tm"] = c.Tm_N_m;
-    cd["dTm"] = c.dTm_N_m;
+    cd["Tm_N_m"] = c.Tm_N_m;
+    cd["dTm_N_m"] = c.dTm_N_m;
     cd["events"] = c.events;
     cases.append(cd);
   }

@@ -14,7 +14,7 @@ def test_events_and_summary_equal_cli_json(cli_json):
     assert ev.dtype.names == ("t_s", "element", "from", "to")
     assert len(ev) == len(j["events"]) > 10
     assert [(float(e["t_s"]), sol.elements[e["element"]], int(e["from"]), int(e["to"])) for e in ev] == [
-        (e["t"], e["element"], e["from"], e["to"]) for e in j["events"]
+        (e["t_s"], e["element"], e["from"], e["to"]) for e in j["events"]
     ]
     s, c = sol.summary, j["summary"]
     assert set(s) == set(c)
@@ -54,12 +54,12 @@ def test_modes_equal_cli_json(cli_json):
         m = clunk.modes(clunk.paper_scene(), open=open_)
         assert m["configuration"] == j["configuration"]
         assert m["inertias"] == j["inertias"]
-        assert m["undamped_hz"].tolist() == j["undamped_hz"]
+        assert m["undamped_f_Hz"].tolist() == j["undamped_f_Hz"]
         assert m["undamped_shapes"].tolist() == j["undamped_shapes"]
         assert len(m["damped"]) == len(j["damped"])
         for a, b in zip(m["damped"], j["damped"]):
-            assert (a["hz"], a["damped_hz"], a["zeta"], a["oscillatory"]) == (b["hz"], b["damped_hz"], b["zeta"], b["oscillatory"])
-            assert (a["lambda"].real, a["lambda"].imag) == (b["lambda_re"], b["lambda_im"])
+            assert (a["f_n_Hz"], a["f_d_Hz"], a["zeta"], a["oscillatory"]) == (b["f_n_Hz"], b["f_d_Hz"], b["zeta"], b["oscillatory"])
+            assert (a["lambda"].real, a["lambda"].imag) == (b["lambda_re_1_s"], b["lambda_im_1_s"])
             assert a["shape"].real.tolist() == b["shape_re"] and a["shape"].imag.tolist() == b["shape_im"]
 
 
@@ -70,8 +70,9 @@ def test_map_equals_cli_json(cli_json):
     assert len(r.cases) == len(j["cases"]) == 4
     for row, c in zip(r.cases.itertuples(), j["cases"]):
         assert (row.j, row.k, row.Tm_N_m, row.dTm_N_m, row.Q1, row.primaries, row.secondaries, row.single_sided, row.events) == (
-            c["j"], c["k"], c["Tm"], c["dTm"], c["Q1"], c["primaries"], c["secondaries"], c["single_sided"], c["events"])
-    want = [(c["j"], c["k"], im["label"], im["t"], im["Q2"], im["Q3"], im["Q4"], im["Q5"], im["Q6"], im["Q7"], im["Q7star"])
+            c["j"], c["k"], c["Tm_N_m"], c["dTm_N_m"], c["Q1"], c["primaries"], c["secondaries"], c["single_sided"], c["events"])
+    want = [(c["j"], c["k"], im["label"], im["t_s"], im["Q2_J"], im["Q3_rad_s2"], im["Q4_rad_s"], im["Q5_N_m"], im["Q6_rad_s2"],
+             im["Q7_rad2_s4"], im["Q7star_rad_s2"])
             for c in j["cases"] for im in c["impacts"] if "label" in im]
     got = [(p.j, p.k, p.point, p.t_s, p.Q2_J, p.Q3_rad_s2, p.Q4_rad_s, p.Q5_N_m, p.Q6_rad_s2, p.Q7_rad2_s4, p.Q7star_rad_s2)
            for p in r.points.itertuples()]
@@ -85,7 +86,8 @@ def test_impacts_of_a_solution_equal_the_map_case(cli_json):
     im = clunk.simulate(clunk.paper_scene()).impacts()
     c = j["cases"][0]
     assert im["Q1"] == c["Q1"] and im["primaries"] == c["primaries"]
-    assert [(i["t"], i["kind"], i.get("Q7star")) for i in im["impacts"]] == [(i["t"], i["kind"], i.get("Q7star")) for i in c["impacts"]]
+    assert [(i["t_s"], i["kind"], i.get("Q7star_rad_s2")) for i in im["impacts"]] == [
+        (i["t_s"], i["kind"], i.get("Q7star_rad_s2")) for i in c["impacts"]]
 
 
 def test_energy_balance_closes():

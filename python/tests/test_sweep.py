@@ -34,15 +34,16 @@ def test_sweep_case_equals_single_simulation():
         assert row.Q1 == im["Q1"] and row.primaries == im["primaries"]
         d = [i for i in im["impacts"] if i["label"] == "d"]
         if d:
-            assert row.t_d_s == d[0]["t"]
+            assert row.t_d_s == d[0]["t_s"]
             assert (row.Q2_d_J, row.Q3_d_rad_s2, row.Q4_d_rad_s, row.Q5_d_N_m, row.Q6_d_rad_s2, row.Q7_d_rad2_s4,
-                    row.Q7star_d_rad_s2) == tuple(d[0][q] for q in ("Q2", "Q3", "Q4", "Q5", "Q6", "Q7", "Q7star"))
+                    row.Q7star_d_rad_s2) == tuple(d[0][q] for q in (
+                "Q2_J", "Q3_rad_s2", "Q4_rad_s", "Q5_N_m", "Q6_rad_s2", "Q7_rad2_s4", "Q7star_rad_s2"))
         else:
             assert np.isnan(row.t_d_s) and np.isnan(row.Q7star_d_rad_s2)
         for p in ("e", "g", "h"):
             pt = [i for i in im["impacts"] if i["label"] == p]
             t = getattr(row, f"t_{p}_s")
-            assert (t == pt[0]["t"]) if pt else np.isnan(t)
+            assert (t == pt[0]["t_s"]) if pt else np.isnan(t)
         assert row.dissipated_J == sol.energy_balance()["dissipated_J"]
         for k in ("segments", "configurations", "evaluations", "root_iterations", "scan_intervals", "max_condition",
                   "termination"):
