@@ -22,7 +22,7 @@ add_executable(clunk_tests
   test_drivelines.cpp
   test_provenance.cpp
 )
-target_link_libraries(clunk_tests PRIVATE clunk::clunk GSL::gsl doctest::doctest)  # GSL: the tests of the private event locator
+target_link_libraries(clunk_tests PRIVATE clunk::clunk GSL::gsl doctest::doctest nlohmann_json::nlohmann_json)  # GSL: the tests of the private event locator
 clunk_warnings(clunk_tests)
 target_compile_definitions(clunk_tests PRIVATE CLUNK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doctest_discover_tests(clunk_tests)

@@ -5,15 +5,21 @@
 set -u
 clunk=$1
 . "$(dirname "$0")/cli_lib.sh"
-same() {  # same NAME FILE1 FILE2
-  if cmp -s "$2" "$3"; then echo "ok   $1"; else echo "FAIL $1: $2 and $3 differ"; fail=1; fi
+same() {  # same NAME FILE1 FILE2: the same bytes but for the provenance's command line (doc/sweeps.md)
+  if cmp -s <(grep -v '^# command_line: ' "$2") <(grep -v '^# command_line: ' "$3"); then echo "ok   $1"; else
+    echo "FAIL $1: $2 and $3 differ"; fail=1; fi
 }
+rows() { grep -v '^#' "$1"; }  # a CSV table without its provenance lines
 d=(--grid element.k23.clearance=0.0004:0.0012:3 --grid time.t_end=0.15,0.2)
 
 check one 0 "" -- "$clunk" sweep "${d[@]}" --out "$tmp/one.csv"
-[ "$(wc -l <"$tmp/one.csv")" -eq 7 ] || { echo "FAIL one: expected header + 6 rows"; fail=1; }
-head -1 "$tmp/one.csv" | grep -q '^case,element.k23.clearance,time.t_end,error,events,Q1,' || { echo "FAIL one: header"; fail=1; }
-sed -n 4p "$tmp/one.csv" | grep -q '^2,0.00080000000000000004,0.14999999999999999,,' || { echo "FAIL one: case 2 parameters"; fail=1; }
+[ "$(rows "$tmp/one.csv" | wc -l)" -eq 7 ] || { echo "FAIL one: expected header + 6 rows"; fail=1; }
+rows "$tmp/one.csv" | head -1 | grep -q '^case,element.k23.clearance,time.t_end,error,events,Q1,' || { echo "FAIL one: header"; fail=1; }
+rows "$tmp/one.csv" | sed -n 4p | grep -q '^2,0.00080000000000000004,0.14999999999999999,,' || { echo "FAIL one: case 2 parameters"; fail=1; }
+# The provenance ahead of the rows: the scene text hashes to scene_sha256, pandas reads the rows (comment="#").
+/usr/bin/python3 "$(dirname "$0")/check_provenance.py" csv "$tmp/one.csv" >"$tmp/prov" || { cat "$tmp/prov"; fail=1; }
+grep -q '^# command_line: \["[^"]*","sweep","--grid","element.k23.clearance=0.0004:0.0012:3",' "$tmp/one.csv" \
+  || { echo "FAIL one: the command line is not recorded"; fail=1; }
 [ ! -e "$tmp/one.csv.journal" ] || { echo "FAIL one: journal left behind"; fail=1; }
 check threads 0 "" -- "$clunk" sweep "${d[@]}" --out "$tmp/threads.csv" --threads 3
 same threads-same-bytes "$tmp/one.csv" "$tmp/threads.csv"
@@ -22,6 +28,15 @@ check no-overwrite 2 "exists already" -- "$clunk" sweep "${d[@]}" --out "$tmp/on
 for i in 0 1 2 3; do check shard-$i 0 "" -- "$clunk" sweep "${d[@]}" --shard $i/4 --out "$tmp/s$i.jsonl"; done
 check merge 0 "" -- "$clunk" sweep merge "$tmp/s2.jsonl" "$tmp/s0.jsonl" "$tmp/s3.jsonl" "$tmp/s1.jsonl" --out "$tmp/merged.csv"
 same merge-equals-one-run "$tmp/one.csv" "$tmp/merged.csv"
+head -1 "$tmp/s0.jsonl" | grep -q '^{"provenance":{"clunk_version":' || { echo "FAIL shard: JSON lines without the provenance line"; fail=1; }
+grep -q '^# command_line: \[[^]]*"sweep","merge",' "$tmp/merged.csv" || { echo "FAIL merge: not the merge's command line"; fail=1; }
+# A shard of another scene (one inertia changed, the same columns) is not merged.
+grep '^# scene_toml| ' "$tmp/one.csv" | sed 's/^# scene_toml| //' | awk '/^J = / && !done {print "J = 0.0123"; done=1; next} {print}' >"$tmp/other.toml"
+grep -q '^J = 0.0123$' "$tmp/other.toml" || { echo "FAIL other scene: no inertia line changed"; fail=1; }
+check shard-other 0 "" -- "$clunk" sweep "${d[@]}" --scene "$tmp/other.toml" --shard 1/4 --out "$tmp/o1.jsonl"
+check merge-other-scene 2 "o1.jsonl: provenance: differs from that of $tmp/s0.jsonl" -- \
+  "$clunk" sweep merge "$tmp/s0.jsonl" "$tmp/o1.jsonl" "$tmp/s2.jsonl" "$tmp/s3.jsonl" --out "$tmp/m4.csv"
+[ ! -e "$tmp/m4.csv" ] || { echo "FAIL merge-other-scene: output left behind"; fail=1; }
 check merge-missing 2 "case 1: is in no shard" -- "$clunk" sweep merge "$tmp/s0.jsonl" "$tmp/s2.jsonl" "$tmp/s3.jsonl" --out "$tmp/m2.csv"
 [ ! -e "$tmp/m2.csv" ] || { echo "FAIL merge-missing: output left behind"; fail=1; }
 check merge-twice 2 "is also in" -- "$clunk" sweep merge "$tmp/s0.jsonl" "$tmp/s0.jsonl" --out "$tmp/m3.csv"
@@ -38,9 +53,12 @@ check other-sweep 2 "the journal belongs to a different sweep" -- "$clunk" sweep
 
 if "$clunk" sweep "${d[@]}" --out "$tmp/one.h5" --quiet 2>"$tmp/err"; then
   check h5-threads 0 "" -- "$clunk" sweep "${d[@]}" --out "$tmp/two.h5" --threads 2
-  same h5-same-bytes "$tmp/one.h5" "$tmp/two.h5"
+  # The same bytes but for the command_line attribute: both read back to the same table and provenance.
   check h5-merge 0 "" -- "$clunk" sweep merge "$tmp/one.h5" --out "$tmp/h5.csv"
+  check h5-merge-2 0 "" -- "$clunk" sweep merge "$tmp/two.h5" --out "$tmp/h5-2.csv"
   same h5-read-back "$tmp/one.csv" "$tmp/h5.csv"
+  same h5-threads-same "$tmp/h5.csv" "$tmp/h5-2.csv"
+  [ "$(stat -c %s "$tmp/one.h5")" -eq "$(stat -c %s "$tmp/two.h5")" ] || { echo "FAIL h5-threads: sizes differ"; fail=1; }
   # h5py (python3-h5py, installed by scripts/install-deps.sh) reads the file as a user would.
   /usr/bin/python3 - "$tmp/one.h5" <<'PY' && echo "ok   h5py" || { echo "FAIL h5py"; fail=1; }
 import sys, h5py
@@ -50,6 +68,10 @@ assert cols[:4] == ["case", "element.k23.clearance", "time.t_end", "error"], col
 assert list(f["case"][:]) == [0, 1, 2, 3, 4, 5]
 assert abs(f["element.k23.clearance"][2] - 0.0008) < 1e-18
 assert all(q.decode().startswith(("D", "S", "0")) for q in f["Q1"][:])
+import hashlib
+a = {k: (v.decode() if isinstance(v, bytes) else v) for k, v in f.attrs.items()}
+assert hashlib.sha256(a["scene_toml"].encode()).hexdigest() == a["scene_sha256"], "scene_sha256"
+assert a["clunk_version"] and a["git_commit"] and '"sweep"' in a["command_line"], a["command_line"]
 PY
 else
   grep -q "built without HDF5" "$tmp/err" && echo "skip hdf5 (built without HDF5)" || { echo "FAIL hdf5"; cat "$tmp/err"; fail=1; }
@@ -59,7 +81,7 @@ fi
 printf 'excitation.0.ta,excitation.0.tb\n0.025,0.075\n0.06,0.05\n' >"$tmp/cases.csv"
 check case-error 0 "" -- "$clunk" sweep --cases "$tmp/cases.csv" --out "$tmp/ce.csv"
 grep -q "2 cases, 1 with an error" "$tmp/out" || { echo "FAIL case-error: summary line"; fail=1; }
-sed -n 3p "$tmp/ce.csv" | grep -q '^1,0.059999999999999998,0.050000000000000003,[^,]*excitation.0.tb: must be >= ta,,' || { echo "FAIL case-error: row"; fail=1; }
+rows "$tmp/ce.csv" | sed -n 3p | grep -q '^1,0.059999999999999998,0.050000000000000003,[^,]*excitation.0.tb: must be >= ta,,' || { echo "FAIL case-error: row"; fail=1; }
 
 check unknown-path 2 "--grid: element.k99.clearance: is not a parameter path" -- "$clunk" sweep --grid element.k99.clearance=1e-3 --out "$tmp/bad.csv"
 check negative-clearance 2 "--grid: element.k23.clearance: -0.001: must be finite and >= 0" -- "$clunk" sweep --grid element.k23.clearance=-1e-3,1e-3 --out "$tmp/bad.csv"
@@ -75,5 +97,5 @@ ls "$tmp" | grep -q '^bad\.' && { echo "FAIL: output or journal left behind by b
 ls "$tmp" | grep -q '\.tmp\.' && { echo "FAIL: temporary file left behind"; fail=1; }
 
 check lhs 0 "" -- "$clunk" sweep --lhs element.k23.clearance=4e-4:1.2e-3 --samples 3 --seed 5 --out "$tmp/lhs.jsonl" --threads 2
-[ "$(wc -l <"$tmp/lhs.jsonl")" -eq 3 ] || { echo "FAIL lhs: 3 rows"; fail=1; }
+[ "$(wc -l <"$tmp/lhs.jsonl")" -eq 4 ] || { echo "FAIL lhs: the provenance line and 3 rows"; fail=1; }
 exit $fail

@@ -1,6 +1,7 @@
 // clunk sweep (lib/clunk/sweeps): designs, per-case rows against independent single runs, determinism over
 // threads, shards merged, resume after an interruption, table formats read back, bad input.
 #include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <random>
@@ -253,4 +254,47 @@ TEST_CASE("sweep: bad input is an InputError naming the flag or file, the field 
   CHECK(field_of([] { parse_design_csv("element.k23.clearance\n1e-3,2\n", "c.csv"); }) == "c.csv: line 2");
   CHECK(field_of([] { parse_design_csv("element.k23.clearance\n", "c.csv"); }) == "c.csv: cases");
   CHECK(field_of([] { random_design({{"metrics.tw1", 0.0, 1.0}}, 0, 1); }) == "--samples: 0");
+}
+
+TEST_CASE("sweep: the provenance is written ahead of the rows, read back, and checked by merge") {
+  const Scene sc = short_scene();
+  Design d = clearance_design();
+  d.cases.resize(2);
+  SweepTable t = run_sweep(sc, d, {});
+  const std::string rows_only = format_table(t, "csv");
+  t.provenance = R"({"clunk_version":"0.1.0","command_line":["clunk","sweep","--threads","2"],"git_commit":"abc",)"
+                 R"("scene_sha256":"00ff","scene_source":"a \"quoted\" name.toml","scene_toml":"name = \"x\"\n[time]\nt_end = 0.2\n",)"
+                 R"("solver":{"solver":"exact","t_end_s":0.2}})";
+  const std::string csv = format_table(t, "csv");
+  CHECK(csv.starts_with("# clunk_version: 0.1.0\n# git_commit: abc\n# command_line: [\"clunk\",\"sweep\",\"--threads\",\"2\"]\n"
+                        "# scene_source: \"a \\\"quoted\\\" name.toml\"\n# scene_sha256: 00ff\n"
+                        "# solver: {\"solver\":\"exact\",\"t_end_s\":0.2}\n# scene_toml| name = \"x\"\n# scene_toml| [time]\n"
+                        "# scene_toml| t_end = 0.2\ncase,"));
+  CHECK(csv.substr(csv.find("case,")) == rows_only);  // the rows do not change
+  for (const char* f : {"csv", "jsonl", "hdf5"}) {
+    if (std::string(f) == "hdf5" && !have_hdf5()) continue;
+    CAPTURE(f);
+    const SweepTable back = parse_table(format_table(t, f), f, "t");
+    CHECK(nlohmann::json::parse(back.provenance) == nlohmann::json::parse(t.provenance));
+    CHECK(format_table(back, "csv") == csv);
+  }
+  // a line ahead of the header that is no provenance line is an error naming it
+  CHECK_THROWS_WITH_AS(parse_table("# note: hello\n" + rows_only, "csv", "t.csv"),
+                       doctest::Contains("t.csv: line 1: is not a provenance line"), InputError);
+  // merge: shards that differ only in the command line are one sweep; the result has no command line
+  SweepOptions s0, s1;
+  s0.shard = {0, 2};
+  s1.shard = {1, 2};
+  SweepTable a = run_sweep(sc, d, s0), b = run_sweep(sc, d, s1);
+  a.provenance = t.provenance;
+  nlohmann::json pb = nlohmann::json::parse(t.provenance);
+  pb["command_line"] = {"clunk", "sweep", "--shard", "1/2"};
+  b.provenance = pb.dump();
+  const SweepTable m = merge_tables({a, b}, {"a", "b"});
+  nlohmann::json want = nlohmann::json::parse(t.provenance);
+  want.erase("command_line");
+  CHECK(nlohmann::json::parse(m.provenance) == want);
+  pb["scene_sha256"] = "11ee";  // another scene
+  b.provenance = pb.dump();
+  CHECK_THROWS_WITH_AS(merge_tables({a, b}, {"a", "b"}), doctest::Contains("b: provenance: differs from that of a"), InputError);
 }

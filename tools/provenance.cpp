@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "clunk/scene/scene_writer.hpp"
+#include "clunk/sweeps/sweep.hpp"
 #include "clunk/util/sha256.hpp"
 #include "clunk/version.hpp"
 
@@ -59,25 +60,10 @@ nlohmann::json provenance_json(const Scene& scene, const nlohmann::json& solver)
 
 nlohmann::json provenance_json(const nlohmann::json& solver) { return base(solver); }
 
-std::string provenance_comment_lines(const nlohmann::json& p) {
-  std::ostringstream o;
-  o << "# clunk_version: " << p.at("clunk_version").get<std::string>() << '\n'
-    << "# git_commit: " << p.at("git_commit").get<std::string>() << '\n'
-    << "# command_line: " << p.at("command_line").dump() << '\n';
-  if (p.contains("scene_source")) o << "# scene_source: " << p.at("scene_source").dump() << '\n';
-  if (p.contains("scene_sha256")) o << "# scene_sha256: " << p.at("scene_sha256").get<std::string>() << '\n';
-  o << "# solver: " << p.at("solver").dump() << '\n';
-  if (p.contains("scene_toml")) {
-    std::istringstream text(p.at("scene_toml").get<std::string>());
-    for (std::string line; std::getline(text, line);) o << "# scene_toml| " << line << '\n';
-  }
-  return o.str();
-}
+std::string provenance_comment_lines(const nlohmann::json& p) { return provenance_comment_text(p.dump()); }
 
 std::vector<std::pair<std::string, std::string>> provenance_attributes(const nlohmann::json& p) {
-  std::vector<std::pair<std::string, std::string>> a;
-  for (const auto& [k, v] : p.items()) a.emplace_back(k, v.is_string() ? v.get<std::string>() : v.dump());
-  return a;
+  return provenance_attribute_pairs(p.dump());
 }
 
 std::string provenance_markdown(const nlohmann::json& p) {

@@ -15,9 +15,11 @@
 #include "progress.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/sweeps/sweep.hpp"
+#include "clunk/simulation.hpp"
 #include "clunk/util/read_file.hpp"
 #include "cli_checks.hpp"
 #include "commands.hpp"
+#include "provenance.hpp"
 #include "safe_file.hpp"
 
 namespace clunk::cli {
@@ -139,7 +141,9 @@ int run_sweep_command(const SweepArgs& a) {
   ProgressBar progress(!a.quiet && progress_on_terminal(), "cases");
   o.progress = [&](std::size_t done, std::size_t total) { progress(done, total); };
 
-  const SweepTable t = run_sweep(sc, design, o);
+  SweepTable t = run_sweep(sc, design, o);
+  // The scene before any case's parameters; the command line names the design (doc/sweeps.md, "Provenance").
+  t.provenance = provenance_json(sc, solver_settings_json(simulation_options(sc))).dump();
   const std::size_t total = shard_size(design.size(), shard);
   if (t.rows.size() < total) {
     if (!a.quiet)
@@ -170,7 +174,12 @@ int run_merge_command(const SweepArgs& a) {
     if (f.empty()) throw InputError(in, "format", "cannot tell the format from the extension (.csv, .jsonl, .h5)");
     tables.push_back(parse_table(read_file(in, "merge"), f, in));
   }
-  const SweepTable merged = merge_tables(tables, a.inputs);
+  SweepTable merged = merge_tables(tables, a.inputs);
+  if (!merged.provenance.empty()) {  // the shards' provenance, with this merge's command line
+    nlohmann::json p = nlohmann::json::parse(merged.provenance);
+    p["command_line"] = command_line();
+    merged.provenance = p.dump();
+  }
   write_table(merged, a.out, format, a.force);
   if (!a.quiet) std::printf("wrote %s: %zu cases from %zu shards\n", a.out.c_str(), merged.rows.size(), tables.size());
   return 0;

@@ -173,16 +173,26 @@ def read_table(path):
     """Reads a table written by `clunk sweep --out` (.csv or .jsonl) into the DataFrame clunk.sweep gives for
     the same design and scene, bit for bit: index 'case', dtypes by column (integer Int64, real float64, text
     string; an empty CSV cell or a JSON null is missing). CSV reals are read back exactly (17 digits,
-    float_precision='round_trip')."""
+    float_precision='round_trip'). The table's provenance (the leading '#' lines of a CSV, the first line of
+    JSON lines; doc/sweeps.md) is skipped: rows only."""
     path = os.fspath(path)
     if path.endswith(".csv"):
-        header = pd.read_csv(path, nrows=0).columns
+        with open(path, encoding="utf-8") as f:
+            skip = 0
+            for line in f:
+                if not line.startswith("#"):
+                    break
+                skip += 1
+        header = pd.read_csv(path, nrows=0, skiprows=skip).columns
         dtypes = {c: DTYPES[_clunk._column_type(c)] for c in header}
         dtypes["case"] = "int64"
-        df = pd.read_csv(path, dtype=dtypes, keep_default_na=False, na_values=[""], float_precision="round_trip")
+        df = pd.read_csv(path, skiprows=skip, dtype=dtypes, keep_default_na=False, na_values=[""],
+                         float_precision="round_trip")
     elif path.endswith((".jsonl", ".ndjson")):
         with open(path, encoding="utf-8") as f:
             rows = [json.loads(line) for line in f if line.strip()]
+        if rows and list(rows[0]) == ["provenance"]:
+            rows = rows[1:]
         names = list(rows[0]) if rows else []
         columns = []
         for c in names:

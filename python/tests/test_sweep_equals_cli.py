@@ -14,13 +14,13 @@ TA_TB = [(0.025, 0.075), (0.06, 0.05), (0.03, 0.07)]  # case 1: valid alone, ta 
 
 def read_csv(path):
     """The CLI's CSV with pandas alone: integers Int64, text string, reals exact (17 digits, round trip)."""
-    header = pd.read_csv(path, nrows=0).columns
+    header = pd.read_csv(path, nrows=0, comment="#").columns  # after the provenance lines
     text = {"error", "Q1", "peak_alpha_body", "termination"}
     integer = {"events", "primaries", "secondaries", "single_sided", "segments", "configurations", "evaluations",
                "root_iterations", "scan_intervals"}
     dtype = {c: "string" if c in text else "Int64" if c in integer else "float64" for c in header}
     dtype["case"] = "int64"
-    df = pd.read_csv(path, dtype=dtype, keep_default_na=False, na_values=[""], float_precision="round_trip")
+    df = pd.read_csv(path, comment="#", dtype=dtype, keep_default_na=False, na_values=[""], float_precision="round_trip")
     return df.set_index("case")
 
 

@@ -7,6 +7,7 @@
 
 #ifdef CLUNK_HAVE_HDF5
 #include <hdf5.h>
+#include <nlohmann/json.hpp>
 #endif
 
 namespace clunk {
@@ -119,10 +120,41 @@ std::string file_image(Fill fill) {
   return image;
 }
 
+// Scalar string attributes on `loc`.
+void write_attributes(hid_t loc, hid_t str, const std::vector<std::pair<std::string, std::string>>& attributes) {
+  H scalar(H5Screate(H5S_SCALAR), H5Sclose);
+  for (const auto& [name, value] : attributes) {
+    const char* text = value.c_str();
+    H attr(H5Acreate2(loc, name.c_str(), str, scalar, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    check(attr >= 0 && H5Awrite(attr, str, &text) >= 0, "writing an attribute");
+  }
+}
+
+// The provenance attributes of provenance_attribute_pairs read back as the JSON text (empty if none).
+std::string read_provenance(hid_t file, hid_t str) {
+  nlohmann::ordered_json p = nlohmann::ordered_json::object();
+  for (const char* k : {"clunk_version", "git_commit", "command_line", "scene_source", "scene_sha256", "solver", "scene_toml"}) {
+    if (H5Aexists(file, k) <= 0) continue;
+    H attr(H5Aopen(file, k, H5P_DEFAULT), H5Aclose);
+    char* text = nullptr;
+    if (attr < 0 || H5Aread(attr, str, &text) < 0) continue;
+    const std::string v = text ? text : "";
+    H scalar(H5Screate(H5S_SCALAR), H5Sclose);
+    H5Dvlen_reclaim(str, scalar, H5P_DEFAULT, &text);
+    const bool json = std::string_view(k) == "command_line" || std::string_view(k) == "solver";
+    const auto parsed = json ? nlohmann::ordered_json::parse(v, nullptr, false) : nlohmann::ordered_json(v);
+    p[k] = parsed.is_discarded() ? nlohmann::ordered_json(v) : parsed;
+  }
+  return p.empty() ? std::string() : p.dump();
+}
+
 }  // namespace
 
 std::string hdf5_table_image(const SweepTable& t) {
-  return file_image([&](hid_t file, hid_t dcpl, hid_t str) { write_table(file, t, dcpl, str); });
+  return file_image([&](hid_t file, hid_t dcpl, hid_t str) {
+    write_table(file, t, dcpl, str);
+    write_attributes(file, str, provenance_attribute_pairs(t.provenance));
+  });
 }
 
 std::string hdf5_groups_image(const std::vector<std::pair<std::string, SweepTable>>& groups,
@@ -135,12 +167,7 @@ std::string hdf5_groups_image(const std::vector<std::pair<std::string, SweepTabl
       check(g >= 0, "creating a group");
       write_table(g, table, dcpl, str);
     }
-    H scalar(H5Screate(H5S_SCALAR), H5Sclose);
-    for (const auto& [name, value] : attributes) {
-      const char* text = value.c_str();
-      H attr(H5Acreate2(file, name.c_str(), str, scalar, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-      check(attr >= 0 && H5Awrite(attr, str, &text) >= 0, "writing an attribute");
-    }
+    write_attributes(file, str, attributes);
   });
 }
 
@@ -162,6 +189,7 @@ SweepTable hdf5_table_read(std::string_view bytes, const std::string& source) {
   std::vector<char*> names(nc, nullptr);
   if (H5Aread(attr, str, names.data()) < 0) throw fail("columns", "cannot be read");
   SweepTable t;
+  t.provenance = read_provenance(file, str);
   for (char* s : names) t.columns.push_back({s ? s : "", column_type(s ? s : "")});
   H5Dvlen_reclaim(str, aspace, H5P_DEFAULT, names.data());
   hsize_t n = 0;

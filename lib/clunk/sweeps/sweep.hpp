@@ -14,6 +14,7 @@
 #include <map>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -78,6 +79,10 @@ using Row = std::vector<Cell>;
 struct SweepTable {
   std::vector<Column> columns;
   std::vector<Row> rows;  ///< ascending by the `case` column (column 0)
+  /// What produced the table (doc/sweeps.md, "Provenance"): a JSON object as compact text with the keys of
+  /// doc/outputs.md (clunk_version, git_commit, command_line, scene_source, scene_sha256, solver,
+  /// scene_toml), or empty. Written ahead of the rows and read back by parse_table; no row depends on it.
+  std::string provenance;
 };
 
 /// The type of a column from its name (parameter paths and metric columns are real).
@@ -119,6 +124,15 @@ std::string table_jsonl_row(const std::vector<Column>& columns, const Row& row);
 /// The whole table in a format ("csv", "jsonl" or "hdf5": an HDF5 file image, one dataset per column,
 /// where HDF5 support is built; see doc/sweeps.md). InputError for an unknown format.
 std::string format_table(const SweepTable& table, const std::string& format);
+/// The provenance (a JSON object's text) as CSV comment lines (doc/outputs.md, "Provenance"): "# key: value"
+/// for clunk_version, git_commit, command_line, scene_source, scene_sha256, solver (the non-strings and
+/// scene_source as compact JSON), then the scene text as lines "# scene_toml| LINE". "" for "".
+std::string provenance_comment_text(const std::string& provenance);
+/// Back from such lines (each with its '\n') to the compact JSON text; InputError naming `source` for a
+/// line that is not one of them.
+std::string provenance_from_comment_text(std::string_view lines, const std::string& source);
+/// The provenance as HDF5 root attributes (name, text): strings as they are, command_line and solver as JSON.
+std::vector<std::pair<std::string, std::string>> provenance_attribute_pairs(const std::string& provenance);
 /// "csv", "jsonl" or "hdf5" from a file name (.csv, .jsonl/.ndjson, .h5/.hdf5), or "" if none fits.
 std::string format_from_extension(const std::string& path);
 /// Whether this build writes HDF5.
@@ -126,7 +140,9 @@ bool have_hdf5();
 
 /// Reads a table written by format_table (csv or jsonl; hdf5 where built). InputError naming `source`.
 SweepTable parse_table(std::string_view bytes, const std::string& format, const std::string& source);
-/// Joins shard tables: same columns, no case twice, and together cases 0 .. n-1 with none missing.
+/// Joins shard tables: same columns, the same provenance but for command_line (one scene, solver and
+/// build), no case twice, and together cases 0 .. n-1 with none missing. The result's provenance is the
+/// shards' without command_line (the caller records its own).
 SweepTable merge_tables(const std::vector<SweepTable>& shards, const std::vector<std::string>& sources);
 
 // ---- resume journal ----

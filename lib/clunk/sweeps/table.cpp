@@ -102,7 +102,97 @@ std::uint64_t fnv1a(std::string_view s) {
   return h;
 }
 
+// The keys of the provenance's comment lines and HDF5 attributes, in order; `json`: written as JSON text.
+struct ProvenanceKey {
+  const char* name;
+  bool json;
+};
+constexpr ProvenanceKey kProvenanceKeys[] = {{"clunk_version", false}, {"git_commit", false}, {"command_line", true},
+                                             {"scene_source", true},   {"scene_sha256", false}, {"solver", true}};
+
+ojson provenance_object(const std::string& text) {
+  if (text.empty()) return ojson::object();
+  ojson p = ojson::parse(text, nullptr, false);
+  if (p.is_discarded() || !p.is_object()) throw InputError("provenance", "text", "is not a JSON object");
+  return p;
+}
+
+// The leading '#' lines of a text table (each with its '\n') and the count of them.
+std::string_view comment_head(std::string_view t, std::size_t* lines) {
+  std::size_t at = 0;
+  *lines = 0;
+  while (at < t.size() && t[at] == '#') {
+    const std::size_t end = t.find('\n', at);
+    at = end == std::string_view::npos ? t.size() : end + 1;
+    ++*lines;
+  }
+  return t.substr(0, at);
+}
+
 }  // namespace
+
+std::string provenance_comment_text(const std::string& provenance) {
+  if (provenance.empty()) return {};
+  const ojson p = provenance_object(provenance);
+  std::string s;
+  for (const ProvenanceKey& k : kProvenanceKeys) {
+    if (!p.contains(k.name)) continue;
+    const ojson& v = p.at(k.name);
+    s.append("# ").append(k.name).append(": ").append(k.json || !v.is_string() ? v.dump() : v.get<std::string>()).append("\n");
+  }
+  if (p.contains("scene_toml")) {
+    const std::string toml = p.at("scene_toml").get<std::string>();
+    for (std::size_t at = 0; at < toml.size();) {
+      const std::size_t end = std::min(toml.find('\n', at), toml.size());
+      s.append("# scene_toml| ").append(toml, at, end - at).append("\n");
+      at = end + 1;
+    }
+  }
+  return s;
+}
+
+std::string provenance_from_comment_text(std::string_view lines, const std::string& source) {
+  if (lines.empty()) return {};
+  ojson p = ojson::object();
+  std::string toml;
+  bool has_toml = false;
+  std::size_t line = 0;
+  for (std::size_t at = 0; at < lines.size();) {
+    const std::size_t end = std::min(lines.find('\n', at), lines.size());
+    const std::string_view l = lines.substr(at, end - at);
+    at = end + 1;
+    ++line;
+    const std::string where = "line " + std::to_string(line);
+    if (l.starts_with("# scene_toml| ")) {
+      toml.append(l.substr(14)).append("\n");
+      has_toml = true;
+      continue;
+    }
+    bool known = false;
+    for (const ProvenanceKey& k : kProvenanceKeys) {
+      const std::string head = std::string("# ") + k.name + ": ";
+      if (!l.starts_with(head)) continue;
+      const std::string_view v = l.substr(head.size());
+      if (k.json) {
+        p[k.name] = ojson::parse(v, nullptr, false);
+        if (p[k.name].is_discarded()) throw InputError(source, where, std::string(k.name) + " is not JSON");
+      } else {
+        p[k.name] = std::string(v);
+      }
+      known = true;
+    }
+    if (!known) throw InputError(source, where, "is not a provenance line ('# key: value' or '# scene_toml| ...')");
+  }
+  if (has_toml) p["scene_toml"] = toml;
+  return p.dump();
+}
+
+std::vector<std::pair<std::string, std::string>> provenance_attribute_pairs(const std::string& provenance) {
+  std::vector<std::pair<std::string, std::string>> a;
+  const ojson p = provenance_object(provenance);
+  for (const auto& [k, v] : p.items()) a.emplace_back(k, v.is_string() ? v.get<std::string>() : v.dump());
+  return a;
+}
 
 std::string table_csv_header(const std::vector<Column>& columns) {
   std::string s;
@@ -141,9 +231,10 @@ bool have_hdf5() { return hdf5_available(); }
 std::string format_table(const SweepTable& t, const std::string& format) {
   std::string s;
   if (format == "csv") {
-    s = table_csv_header(t.columns);
+    s = provenance_comment_text(t.provenance) + table_csv_header(t.columns);
     for (const Row& r : t.rows) s += table_csv_row(t.columns, r);
   } else if (format == "jsonl") {
+    if (!t.provenance.empty()) s = ojson{{"provenance", provenance_object(t.provenance)}}.dump() + "\n";
     for (const Row& r : t.rows) s += table_jsonl_row(t.columns, r);
   } else if (format == "hdf5") {
     s = hdf5_table_image(t);
@@ -157,8 +248,12 @@ SweepTable parse_table(std::string_view bytes, const std::string& format, const 
   SweepTable t;
   if (format == "hdf5") return hdf5_table_read(bytes, source);
   if (format == "csv") {
+    std::size_t skipped = 0;
+    const std::string_view head = comment_head(bytes, &skipped);
+    t.provenance = provenance_from_comment_text(head, source);
     std::vector<std::size_t> lines;
-    auto recs = csv_records(bytes, source, &lines);
+    auto recs = csv_records(bytes.substr(head.size()), source, &lines);
+    for (std::size_t& l : lines) l += skipped;
     if (recs.empty()) throw InputError(source, "header", "the file is empty");
     for (const std::string& n : recs[0]) t.columns.push_back({n, column_type(n)});
     for (std::size_t r = 1; r < recs.size(); ++r) {
@@ -181,13 +276,18 @@ SweepTable parse_table(std::string_view bytes, const std::string& format, const 
       const std::string where = "line " + std::to_string(line);
       const auto j = nlohmann::ordered_json::parse(text, nullptr, false);
       if (j.is_discarded() || !j.is_object()) throw InputError(source, where, "is not a JSON object");
+      if (line == 1 && j.size() == 1 && j.contains("provenance")) {
+        if (!j["provenance"].is_object()) throw InputError(source, where, "provenance is not an object");
+        t.provenance = j["provenance"].dump();
+        continue;
+      }
       if (t.columns.empty())
         for (const auto& [k, v] : j.items()) t.columns.push_back({k, column_type(k)});
-      if (j.size() != t.columns.size()) throw InputError(source, where, "has different keys from line 1");
+      if (j.size() != t.columns.size()) throw InputError(source, where, "has different keys from the first row");
       Row row;
       std::size_t c = 0;
       for (const auto& [k, v] : j.items()) {
-        if (k != t.columns[c].name) throw InputError(source, where, "has different keys from line 1");
+        if (k != t.columns[c].name) throw InputError(source, where, "has different keys from the first row");
         row.push_back(cell_from_json(v, t.columns[c].type, source, where + ", " + k));
         ++c;
       }
@@ -209,6 +309,17 @@ SweepTable merge_tables(const std::vector<SweepTable>& shards, const std::vector
   if (shards.empty()) throw InputError("merge", "shards", "needs at least one table");
   SweepTable out;
   out.columns = shards[0].columns;
+  const auto without_command_line = [](const std::string& text) {
+    ojson p = provenance_object(text);
+    p.erase("command_line");
+    return p;
+  };
+  const ojson prov = without_command_line(shards[0].provenance);
+  for (std::size_t s = 1; s < shards.size(); ++s)
+    if (without_command_line(shards[s].provenance) != prov)
+      throw InputError(sources[s], "provenance", "differs from that of " + sources[0] +
+                                                     " (another scene, solver settings or clunk build; only the command line may differ)");
+  if (!prov.empty()) out.provenance = prov.dump();
   std::vector<std::pair<std::int64_t, std::pair<std::size_t, std::size_t>>> order;  // case, (shard, row)
   for (std::size_t s = 0; s < shards.size(); ++s) {
     if (shards[s].columns.size() != out.columns.size() ||
