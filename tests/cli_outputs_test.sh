@@ -148,7 +148,7 @@ grep -Eq '^clunk 0\.1\.0 \(git [^)]+\)$' "$tmp/out" || { echo "FAIL version: $(c
 "$clunk" map --tm 60,80 --ratios 1 >/dev/null 2>"$tmp/err" && [ ! -s "$tmp/err" ] || { echo "FAIL progress: map wrote to stderr in a pipe"; cat "$tmp/err"; fail=1; }
 "$clunk" paper --out "$tmp/paper-quiet" >"$tmp/out" 2>"$tmp/err" && [ ! -s "$tmp/err" ] \
   || { echo "FAIL progress: paper wrote to stderr in a pipe"; cat "$tmp/err"; fail=1; }
-grep -qx "wrote $tmp/paper-quiet/report.md" "$tmp/out" || { echo "FAIL progress: paper's result line"; fail=1; }
+grep -qx "wrote $tmp/paper-quiet/report.html and $tmp/paper-quiet/report.md" "$tmp/out" || { echo "FAIL progress: paper's result line"; fail=1; }
 # On a terminal (script(1) gives the command a pseudo-terminal): the bar, and the steps of clunk paper.
 if command -v script >/dev/null; then
   script -qec "'$clunk' map --tm 60,80 --ratios 1,1.2 >/dev/null" /dev/null >"$tmp/tty" 2>&1

@@ -1,5 +1,6 @@
-// clunk paper: the whole study of the paper on the embedded default, as one Markdown report with figures,
-// every table beside the paper's own values.
+// clunk paper: the whole study of the paper on the embedded default as the report of any scene
+// (tools/report.hpp: report.html with inline SVG, report.md), with the paper's own values beside clunk's and
+// the paper's figures (gnuplot PNG and SVG) beside report.md.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +23,7 @@
 #include "output_dir.hpp"
 #include "progress.hpp"
 #include "provenance.hpp"
+#include "report.hpp"
 #include "clunk/scene/scene_writer.hpp"
 #include "studies_output.hpp"
 
@@ -44,23 +46,17 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
-std::string modal_section(const Scene& sc) {
-  std::ostringstream r;
-  const ModalAnalysis m = analyse_modes(*sc.model, sc.model->all_contact());
-  const double paper_f[] = {10, 50, 250, 1000, 1250}, paper_z[] = {6, 3, 2.5, 2, 2};
-  r << "## Modal analysis (Section 2.3)\n\nAll clearances in contact (`clunk modes`).\n\n"
-    << "| mode | paper f (Hz) | clunk undamped f (Hz) | paper zeta (%) | clunk zeta (%) | clunk damped f_d (Hz) |\n|---|---|---|---|---|---|\n";
-  for (std::size_t i = 0; i < m.undamped.size() && i < 5; ++i)
-    r << "| " << i + 1 << " | " << paper_f[i] << " | " << fmt("%.4f", m.undamped[i].f_Hz) << " | " << paper_z[i] << " | "
-      << fmt("%.3f", 100 * m.damped[i].zeta) << " | " << fmt("%.4f", m.damped[i].f_d_Hz) << " |\n";
-  r << "\nThe frequencies are the paper's targets; the damping ratios are what Fig. 2's printed coefficients give "
-       "(the paper states the ratios it tuned to, which those coefficients do not reproduce).\n\n";
-  return r.str();
+// Section 2.3: the report's modes with the paper's targets beside them.
+Section modal_section(const Scene& sc) {
+  const PaperModes paper{{10, 50, 250, 1000, 1250}, {6, 3, 2.5, 2, 2}};
+  Section s = modes_section(sc, &paper);
+  s.text("Section 2.3 of the paper (clunk modes). The frequencies are the paper's targets; the damping ratios are what "
+         "Fig. 2's printed coefficients give (the paper states the ratios it tuned to, which those coefficients do not reproduce).");
+  return s;
 }
 
-Solution sample_section(std::ostream& rep, OutputDir& out, const Scene& sc) {
+void sample_section(std::ostream& rep, OutputDir& out, const Scene& sc, const Solution& s35) {
   const Model& m = *sc.model;
-  const Solution s35 = simulate(sc);
   const ImpactAnalysis i35 = analyse_impacts(s35, ImpactOptions{});
   const auto state35 = [&](double t) { return s35.state(t); };
   const auto p1 = [&](const State& s, double) { return std::vector<double>{m.twist(1, s.theta_rad)}; };
@@ -93,7 +89,6 @@ Solution sample_section(std::ostream& rep, OutputDir& out, const Scene& sc) {
       << " |\n| f gap entry | ~0.125 | " << (i35.t_f_s ? fmt("%.9f", *i35.t_f_s) : "-") << " |\n| g primary impact | ~0.13 | "
       << label_t(i35, "g") << " |\n| h secondary impact | ~0.133 | " << label_t(i35, "h") << " |\n\n"
       << s35.events().size() << " contact changes in 0.5 s: the rattle of Fig. 3.\n\n";
-  return s35;
 }
 
 void convergence_section(std::ostream& rep, const Scene& sc) {
@@ -113,7 +108,7 @@ void convergence_section(std::ostream& rep, const Scene& sc) {
   conv_table(cv.study2, kPaperTable2, true);
 }
 
-void map_section(std::ostream& rep, OutputDir& out, const Scene& sc, int threads) {
+Section paper_map_section(OutputDir& out, const Scene& sc, int threads) {
   MapOptions mo;
   mo.simulation = simulation_options(sc);
   mo.threads = threads;
@@ -130,11 +125,12 @@ void map_section(std::ostream& rep, OutputDir& out, const Scene& sc, int threads
       {"g", {"1.05", "1.02", "0.98", "0.59", "0.57", "0.57", "1.07", "0.98", "1"}},
       {"h", {"1.13", "0.94", "0.97", "0.54", "0.62", "0.57", "0.99", "1.1", "1.07"}}};
   const bool paper = scene_to_toml(sc) == scene_to_toml(paper_scene());
-  rep << "## Excitation map (Section 5.1): Q1 and Table 4\n\n" << (paper ? "Paper: D(1) for every M(j,1), D(m) elsewhere.\n\n" : "")
-      << "clunk, every rebound labelled:\n\n" << map_markdown(map, paper ? &table4 : nullptr)
-      << "\nclunk, secondary impacts e and h labelled only if at least 1 % of delta deep:\n\n" << map_markdown(map1, paper ? &table4 : nullptr)
-      << "\nFig. 9 (heat maps) at d, e, g, h:\n\n![d](fig9_d.png) ![e](fig9_e.png) ![g](fig9_g.png) ![h](fig9_h.png)\n\n"
-      << "Fig. 10 (lines) at d, e, g, h:\n\n![d](fig10_d.png) ![e](fig10_e.png) ![g](fig10_g.png) ![h](fig10_h.png)\n\n(data in map.json, metrics.csv)\n\n";
+  Section s = map_section(sc, &map, paper ? &table4 : nullptr);
+  s.markdown(std::string("Section 5.1 of the paper, every rebound labelled. ") + (paper ? "Paper: D(1) for every M(j,1), D(m) elsewhere.\n\n" : "\n\n") +
+             "clunk, secondary impacts e and h labelled only if at least 1 % of delta deep:\n\n" + map_markdown(map1, paper ? &table4 : nullptr) +
+             "\nFig. 9 (heat maps) at d, e, g, h:\n\n![d](fig9_d.png) ![e](fig9_e.png) ![g](fig9_g.png) ![h](fig9_h.png)\n\n"
+             "Fig. 10 (lines) at d, e, g, h:\n\n![d](fig10_d.png) ![e](fig10_e.png) ![g](fig10_g.png) ![h](fig10_h.png)\n\n(data in map.json, metrics.csv)\n\n");
+  return s;
 }
 
 void two_clearances_section(std::ostream& rep, OutputDir& out, const Scene& paper) {
@@ -177,7 +173,7 @@ void two_clearances_section(std::ostream& rep, OutputDir& out, const Scene& pape
       << fmt("%.4g", q7(2)) << ", Q7(theta4_ddot) = " << fmt("%.4g", q7(3)) << " rad^2/s^4.\n\n";
 }
 
-void phase_section(std::ostream& rep, OutputDir& out, const Scene& sc, const Solution& s35) {
+void fig13_section(std::ostream& rep, OutputDir& out, const Scene& sc, const Solution& s35) {
   const std::string pts = add_phase_plane(out, s35, 1, 0.07, 0.14, "fig13",
                                           "Fig. 13: relative phase plane of " + s35.model().element(1).name + " for 0.07 < t < 0.14 s, scene " +
                                               scene_label(sc));
@@ -194,9 +190,15 @@ void controlled_section(std::ostream& rep, OutputDir& out, const Scene& sc) {
          "psi_hat - delta/2.\n\n" << controlled_table(ctl, 0.5 * sc.model->element(co.element).clearance_rad, paper) << "\n![Fig. 15](fig15.png)\n\n![Fig. 16](fig16.png)\n";
 }
 
-// The report's provenance: the embedded scene as run (Section 5.3's scene, used for Fig. 12, is embedded in
-// clunk too; fig12.csv carries its own provenance lines).
-std::string provenance_section(const Scene& sc) { return provenance_markdown(scene_provenance(sc)); }
+// A section of Markdown written by `write` (rendered to HTML too).
+template <class Write>
+Section markdown_section(Write write) {
+  std::ostringstream md;
+  write(md);
+  Section s;
+  s.markdown(md.str());
+  return s;
+}
 
 }  // namespace
 
@@ -205,47 +207,53 @@ int run_paper(const PaperArgs& a) {
   const Scene sc = open_scene(SceneArgs{"", a.set});
   OutputDir out(a.out, a.force);
   out.set_provenance(provenance_comment_lines(scene_provenance(sc)));
-  std::ostringstream rep;
-  rep << "# clunk: the paper reproduced\n\nCrowther & Singh, *Quantification of clearance-induced impulsive sources in a "
-         "torsional system*, recomputed with clunk's exact solver on the embedded scene (`clunk paper`). Paper values are "
-         "beside clunk's; doc/paper.md discusses every difference.\n\n";
+  std::vector<Section> sections;
 
   progress.step("modal analysis");
-  rep << modal_section(sc);
+  sections.push_back(modal_section(sc));
 
   progress.step("sample simulation M3,5 (Figs. 3, 4, 6)");
-  const Solution s35 = sample_section(rep, out, sc);
+  const Solution s35 = simulate(sc);
+  sections.push_back(simulation_section(out, sc, s35));
+  sections.push_back(markdown_section([&](std::ostream& md) { sample_section(md, out, sc, s35); }));
 
   progress.step("convergence studies (Tables 1-2), BDF runs");
-  convergence_section(rep, sc);
+  sections.push_back(markdown_section([&](std::ostream& md) { convergence_section(md, sc); }));
 
   progress.step("excitation map M: 45 exact simulations with every metric (Q1, Table 4, Figs. 9-10)");
-  map_section(rep, out, sc, a.threads);
+  sections.push_back(paper_map_section(out, sc, a.threads));
 
   progress.step("two clearances (Section 5.3, Fig. 12)");
-  two_clearances_section(rep, out, sc);
+  sections.push_back(markdown_section([&](std::ostream& md) { two_clearances_section(md, out, sc); }));
 
   progress.step("phase plane (Fig. 13)");
-  phase_section(rep, out, sc, s35);
+  sections.push_back(markdown_section([&](std::ostream& md) { fig13_section(md, out, sc, s35); }));
+  sections.back().append(phase_section(out, sc, s35, std::make_pair(0.07, 0.14)));
 
   progress.step("controlled impacts (Table 5, Figs. 15-16)");
-  controlled_section(rep, out, sc);
+  sections.push_back(markdown_section([&](std::ostream& md) { controlled_section(md, out, sc); }));
 
   progress.step("open questions: zero-crossing phase and clearance location (doc/open-questions.md)");
-  rep << open_questions_section(sc, a.threads);
+  sections.push_back(markdown_section([&](std::ostream& md) { md << open_questions_section(sc, a.threads); }));
 
-  rep << "\n" << provenance_section(sc);
-  out.add("report.md", rep.str());
-  progress.step("writing " + a.out + "/report.md and figures");
+  // The embedded scene as run (Section 5.3's scene, used for Fig. 12, is embedded in clunk too; fig12.csv
+  // carries its own provenance lines).
+  sections.push_back(provenance_section(scene_provenance(sc)));
+  add_report(out, "clunk: the paper reproduced",
+             "Crowther & Singh, *Quantification of clearance-induced impulsive sources in a torsional system*, recomputed with "
+             "clunk's exact solver on the embedded scene (`clunk paper`): the report of `clunk report` with the paper's values "
+             "beside clunk's and the paper's figures (PNG, SVG) beside report.md; doc/paper.md discusses every difference.",
+             sections);
+  progress.step("writing " + a.out + "/report.html, report.md and figures");
   out.commit();
   progress.step("done");
-  std::printf("wrote %s/report.md\n", a.out.c_str());
+  std::printf("wrote %s/report.html and %s/report.md\n", a.out.c_str(), a.out.c_str());
   return 0;
 }
 
 Command register_paper(CLI::App& app) {
   auto a = std::make_shared<PaperArgs>();
-  CLI::App* sub = app.add_subcommand("paper", "Reproduce the whole paper on the embedded scene: report.md with every table and figure");
+  CLI::App* sub = app.add_subcommand("paper", "Reproduce the whole paper on the embedded scene: report.html and report.md, every table and figure");
   sub->add_option("--set", a->set, "Set a parameter of the embedded scene, PATH=VALUE (repeatable)");
   add_out_option(*sub, a->out, "Output directory (default clunk-paper)");
   sub->add_option("--threads", a->threads, "Threads for the map (default 2)")->check(CLI::Range(1, 256));
