@@ -543,13 +543,13 @@ are -1 (contact, negative side), 0 (in the gap), +1 (contact, positive side).)do
            },
            py::arg("element") = "", py::arg("body") = "",
            R"doc(Impacts of a clearance element classified (Q1, primary / secondary / single-sided), with Q2-Q7 and
-Q7star at the labelled points d, e, g, h. element/body default to the scene's [metrics] (as `clunk map`).)doc");
+Q7star at the labelled points d, e, g, h, keys as `clunk map --json` (t_s, Q2_J ... Q7star_rad_s2). element/body default to the scene's [metrics] (as `clunk map`).)doc");
 
   m.def("simulate", &run_simulate, py::arg("scene"),
         "Exact simulation of a scene over its time span [t_begin, t_end]. Raises InputError / NumericalError.");
   m.def("modes", &modes_of, py::arg("scene"), py::arg("open") = std::vector<std::string>{},
         R"doc(Undamped and damped modes of the all-contact configuration, or with the named clearances open: a dict
-as `clunk modes --json` (undamped_hz and undamped_shapes as numpy arrays, damped shapes complex).)doc");
+as `clunk modes --json` (undamped_f_Hz and undamped_shapes as numpy arrays, damped shapes complex).)doc");
   m.def("_run_map", &run_map_of, py::arg("scene"), py::arg("Tm") = py::none(), py::arg("ratios") = py::none(),
         py::arg("threads") = 1, "The excitation map as nested dicts (clunk.excitation_map builds the DataFrames).");
   m.def("_run_sweep", &run_sweep_block, py::arg("scene"), py::arg("paths"), py::arg("values"), py::arg("first") = 0,
