@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
 """Checks every numeric key of the JSON outputs given against the naming scheme of doc/outputs.md ("Names").
 
-check_json_keys.py FILE...   (directories are walked for *.json)
+check_json_keys.py FILE...   (directories are walked for *.json; a .jsonl file is one JSON value a line, as the
+                              sweep's tables)
 A number (or a list of numbers) is named by the key it sits under. That key must end in a unit of the
 scheme (t_s, Tm_N_m, Q2_J, Q3_rad_s2, f_n_Hz, lambda_re_1_s, phase_deg, decomposition_bytes, ...), carry a
 dimensionless ending (_fraction, _percent, _normalised, _rel) or the corr_ prefix, or be one of the
 documented dimensionless names (counts, settings, indices). Objects keyed by a name or a label (Q1 and
-first_impact_at per element, deviations per point) hold dimensionless counts and ratios. Prints one line
+first_impact_at per element, deviations per point) hold dimensionless counts and ratios; a sweep's
+parameter columns are scene parameter paths (element.k23.clearance: units in doc/scene-format.md). Prints one line
 per bad key and exits 1 if there was any.
 """
 import json
@@ -31,6 +33,7 @@ DIMENSIONLESS = {
     "max_steps", "threads", "clunk_sweep_journal",
 }
 LABEL_KEYED = {"Q1", "first_impact_at", "deviations"}
+PARAMETER_PATH = re.compile(r"(inertia|element|excitation|initial|time|metrics|map)\.[A-Za-z0-9_.-]+")
 UNIT_PATTERN = re.compile(r".+_(?:" + "|".join(re.escape(u) for u in UNITS) + r")")
 
 
@@ -44,7 +47,7 @@ def numeric(v):
 
 def ok(key):
     return (UNIT_PATTERN.fullmatch(key) or key in DIMENSIONLESS or key.startswith("corr_")
-            or key.endswith(DIMENSIONLESS_ENDINGS))
+            or key.endswith(DIMENSIONLESS_ENDINGS) or PARAMETER_PATH.fullmatch(key))
 
 
 def walk(v, key, labelled, bad, seen):
@@ -69,7 +72,9 @@ def main():
     for f in files:
         bad = set()
         with open(f, encoding="utf-8") as fh:
-            walk(json.load(fh), None, False, bad, keys)
+            values = [json.loads(l) for l in fh if l.strip()] if f.endswith(".jsonl") else [json.load(fh)]
+        for v in values:
+            walk(v, None, False, bad, keys)
         for k in sorted(bad):
             print(f"FAIL json keys: {f}: '{k}' carries a number but no unit and is not a documented dimensionless name")
         nbad += len(bad)

@@ -77,6 +77,7 @@ python3 -c 'import json,sys; c=json.load(open(sys.argv[1]))["provenance"]["comma
 # --- one naming scheme: the header of every CSV of every command -----------------------------------------------
 check paper-out 0 "" -- "$clunk" paper --out "$tmp/paper"
 check sweep-out 0 "" -- "$clunk" sweep --grid element.k23.clearance=0.001,0.002 --out "$tmp/sweep.csv"
+check sweep-out-jsonl 0 "" -- "$clunk" sweep --grid element.k23.clearance=0.001,0.002 --out "$tmp/sweep.jsonl"
 $py "$(dirname "$0")/check_columns.py" "$tmp/sim.csv" "$tmp/bdf.csv" "$tmp/map2" "$tmp/phase" "$tmp/ctl" "$tmp/paper" "$tmp/sweep.csv" \
   >"$tmp/out" || { cat "$tmp/out"; fail=1; }
 n=$(grep -o 'checked [0-9]*' "$tmp/out" | cut -d' ' -f2)
@@ -94,9 +95,10 @@ json "$clunk" study zero-crossing --tm 60 --ratios 1 --ramp-times 0.02 --json
 json "$clunk" study clearance-location --tm 60 --ratios 1 --singles --json
 check study-zc-out 0 "" -- "$clunk" study zero-crossing --tm 60 --ratios 1,1.2 --ramp-times 0.02 --out "$tmp/zc" --no-plots --quiet
 check study-cl-out 0 "" -- "$clunk" study clearance-location --tm 60 --ratios 1 --singles --out "$tmp/cl" --no-plots --quiet
-$py "$(dirname "$0")/check_json_keys.py" "$tmp"/p*.json "$tmp/map2" "$tmp/paper" "$tmp/zc" "$tmp/cl" >"$tmp/out" || { cat "$tmp/out"; fail=1; }
+$py "$(dirname "$0")/check_json_keys.py" "$tmp"/p*.json "$tmp/map2" "$tmp/paper" "$tmp/zc" "$tmp/cl" "$tmp/sweep.jsonl" >"$tmp/out" \
+  || { cat "$tmp/out"; fail=1; }
 n=$(grep -o 'checked [0-9]*' "$tmp/out" | cut -d' ' -f2)
-[ "${n:-0}" -ge 18 ] || { echo "FAIL json keys: only ${n:-0} JSON files walked"; fail=1; }
+[ "${n:-0}" -ge 19 ] || { echo "FAIL json keys: only ${n:-0} JSON files walked"; fail=1; }
 # ...every JSON output carries the provenance, the studies' too, and so do their CSVs
 $prov json "$tmp"/p*.json "$tmp/zc/zero_crossing.json" "$tmp/cl/clearance_location.json" >"$tmp/prov" || { cat "$tmp/prov"; fail=1; }
 $prov csv "$tmp/zc/"*.csv "$tmp/cl/"*.csv >"$tmp/prov" || { cat "$tmp/prov"; fail=1; }
