@@ -47,6 +47,10 @@ grep -q '<td>D(1)</td>' "$p/report.html" || { echo "FAIL paper-report: the Q1 gr
 grep -q '| 55.3 \[55.2\] |' "$p/report.md" && grep -q '<td>55.3 \[55.2\]</td>' "$p/report.html" \
   || { echo "FAIL paper-report: Table 5's gamma* beside the paper's 55.2 missing in one rendering"; fail=1; }
 [ -s "$p/report_phase_k23.svg" ] && [ -s "$p/fig13.png" ] || { echo "FAIL paper-report: the SVG or the gnuplot figures missing"; fail=1; }
+# Another scene (--set): clunk's values without the paper's modal targets and Table 4 beside them.
+check paper-report-set 0 "" -- "$clunk" paper --set element.k23.k=300000 --out "$tmp/paper-set"
+grep -q "undamped f (Hz)" "$tmp/paper-set/report.html" || { echo "FAIL paper-report-set: no modes table"; fail=1; }
+grep -q "paper f (Hz)\|<th>paper</th>" "$tmp/paper-set/report.html" && { echo "FAIL paper-report-set: the paper's values beside another scene"; fail=1; }
 
 if ! command -v chromium >/dev/null; then
   echo "skip chromium rendering: chromium is not installed (scripts/install-deps.sh installs it)"

@@ -46,16 +46,21 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
-// Section 2.3: the report's modes with the paper's targets beside them.
+bool is_paper_scene(const Scene& sc) { return scene_to_toml(sc) == scene_to_toml(paper_scene()); }
+
+// Section 2.3: the report's modes with the paper's targets beside them (only for the paper's own scene).
 Section modal_section(const Scene& sc) {
   const PaperModes paper{{10, 50, 250, 1000, 1250}, {6, 3, 2.5, 2, 2}};
-  Section s = modes_section(sc, &paper);
-  s.text("Section 2.3 of the paper (clunk modes). The frequencies are the paper's targets; the damping ratios are what "
-         "Fig. 2's printed coefficients give (the paper states the ratios it tuned to, which those coefficients do not reproduce).");
+  const bool own = is_paper_scene(sc);
+  Section s = modes_section(sc, own ? &paper : nullptr);
+  if (own)
+    s.text("Section 2.3 of the paper (clunk modes). The frequencies are the paper's targets; the damping ratios are what "
+           "Fig. 2's printed coefficients give (the paper states the ratios it tuned to, which those coefficients do not reproduce).");
   return s;
 }
 
-void sample_section(std::ostream& rep, OutputDir& out, const Scene& sc, const Solution& s35) {
+// Section 3.3: Figs. 3, 4, 6 and the labelled points, beside the paper's (read from its figures) when `paper`.
+Section sample_section(OutputDir& out, const Scene& sc, const Solution& s35, bool paper) {
   const Model& m = *sc.model;
   const ImpactAnalysis i35 = analyse_impacts(s35, ImpactOptions{});
   const auto state35 = [&](double t) { return s35.state(t); };
@@ -78,34 +83,51 @@ void sample_section(std::ostream& rep, OutputDir& out, const Scene& sc, const So
   add_time_plot(out, "fig6", "Fig. 6: interfacial torque of " + k23 + of, [&](double t) { return s35.state(t); }, 0.0, 0.5, 20000,
                 {{"torque " + k23 + " (N m)", {"torque " + k23}, {column::torque(k23)},
                   [&](const State&, double t) { return std::vector<double>{s35.element_torque(1, t)}; }}});
-  rep << "## Sample simulation M3,5 (Section 3.3)\n\n![Fig. 3](fig3.png)\n\n![Fig. 4](fig4.png)\n\n![Fig. 6](fig6.png)\n\n"
-      << "| point | paper (read from the figures) | clunk t (s) |\n|---|---|---|\n";
-  const auto label_t = [&](const ImpactAnalysis& an, const std::string& l) {
-    const Impact* im = an.at(l);
-    return im ? fmt("%.9f", im->t_s) : std::string("-");
+  Section s;
+  s.markdown("## Sample simulation M3,5 (Section 3.3)\n\n![Fig. 3](fig3.png)\n\n![Fig. 4](fig4.png)\n\n![Fig. 6](fig6.png)\n\n");
+  const auto at = [](const std::optional<double>& t) { return t ? fmt("%.9f", *t) : std::string("-"); };
+  const auto label_t = [&](const std::string& l) {
+    const Impact* im = i35.at(l);
+    return at(im ? std::optional<double>(im->t_s) : std::nullopt);
   };
-  rep << "| c first gap entry | ~0.075 | " << (i35.t_c_s ? fmt("%.9f", *i35.t_c_s) : "-") << " |\n"
-      << "| d primary impact | ~0.079 | " << label_t(i35, "d") << " |\n| e secondary impact | ~0.083 | " << label_t(i35, "e")
-      << " |\n| f gap entry | ~0.125 | " << (i35.t_f_s ? fmt("%.9f", *i35.t_f_s) : "-") << " |\n| g primary impact | ~0.13 | "
-      << label_t(i35, "g") << " |\n| h secondary impact | ~0.133 | " << label_t(i35, "h") << " |\n\n"
-      << s35.events().size() << " contact changes in 0.5 s: the rattle of Fig. 3.\n\n";
+  Table t{{"point", "clunk t (s)"}, {}};
+  if (paper) t.header.insert(t.header.begin() + 1, "paper (read from the figures)");
+  const std::pair<const char*, const char*> read[] = {{"c first gap entry", "~0.075"}, {"d primary impact", "~0.079"},
+                                                      {"e secondary impact", "~0.083"}, {"f gap entry", "~0.125"},
+                                                      {"g primary impact", "~0.13"}, {"h secondary impact", "~0.133"}};
+  const std::string clunk_t[] = {at(i35.t_c_s), label_t("d"), label_t("e"), at(i35.t_f_s), label_t("g"), label_t("h")};
+  for (std::size_t i = 0; i < 6; ++i) {
+    t.rows.push_back({read[i].first, clunk_t[i]});
+    if (paper) t.rows.back().insert(t.rows.back().begin() + 1, read[i].second);
+  }
+  s.table(t);
+  s.text(std::to_string(s35.events().size()) + " contact changes in 0.5 s: the rattle of Fig. 3.");
+  return s;
 }
 
-void convergence_section(std::ostream& rep, const Scene& sc) {
+// Section 3.4: Tables 1-2, the paper's peaks beside clunk's BDF and the exact value when `paper`.
+Section convergence_section(const Scene& sc, bool paper) {
   const ConvergenceResult cv = run_convergence(sc);
-  rep << "## Convergence studies (Section 3.4, Tables 1-2)\n\nM5,9 (dTm = -1.4 Tm). Exact minimum peak of theta3_ddot after "
-         "the first primary impact: **" << fmt("%.3f", cv.exact_peak_rad_s2) << " rad/s^2** at t = " << fmt("%.9f", cv.exact_peak_time_s)
-      << " s.\n\n";
-  const auto conv_table = [&](const ConvergenceStudy& st, const std::vector<double>& paper, bool hmax) {
-    rep << "**" << st.name << "**\n\n| s | " << (hmax ? "hmax (s)" : "rtol") << " | paper | paper vs exact | clunk BDF | Gamma (%) | clunk BDF vs exact |\n|---|---|---|---|---|---|---|\n";
-    for (std::size_t i = 0; i < st.rows.size(); ++i)
-      rep << "| " << i + 1 << " | " << fmt("%.3g", hmax ? st.rows[i].hmax_s : st.rows[i].rtol) << " | " << paper[i] << " | "
-          << fmt("%+.2f %%", 100 * (paper[i] / cv.exact_peak_rad_s2 - 1)) << " | " << fmt("%.2f", st.rows[i].peak_rad_s2) << " | "
-          << fmt("%+.3f", st.rows[i].gamma_percent) << " | " << fmt("%+.3f %%", st.rows[i].true_error_percent) << " |\n";
-    rep << "\n";
+  Section s;
+  s.markdown("## Convergence studies (Section 3.4, Tables 1-2)\n\nM5,9 (dTm = -1.4 Tm). Exact minimum peak of theta3_ddot after "
+             "the first primary impact: **" + fmt("%.3f", cv.exact_peak_rad_s2) + " rad/s^2** at t = " + fmt("%.9f", cv.exact_peak_time_s) +
+             " s.\n\n");
+  const auto conv_table = [&](const ConvergenceStudy& st, const std::vector<double>& printed, bool hmax) {
+    s.markdown("**" + st.name + "**\n\n");
+    Table t{{"s", hmax ? "hmax (s)" : "rtol", "clunk BDF", "Gamma (%)", "clunk BDF vs exact"}, {}};
+    if (paper) t.header.insert(t.header.begin() + 2, {"paper", "paper vs exact"});
+    for (std::size_t i = 0; i < st.rows.size(); ++i) {
+      std::vector<std::string> row{std::to_string(i + 1), fmt("%.3g", hmax ? st.rows[i].hmax_s : st.rows[i].rtol),
+                                   fmt("%.2f", st.rows[i].peak_rad_s2), fmt("%+.3f", st.rows[i].gamma_percent),
+                                   fmt("%+.3f %%", st.rows[i].true_error_percent)};
+      if (paper) row.insert(row.begin() + 2, {fmt("%g", printed[i]), fmt("%+.2f %%", 100 * (printed[i] / cv.exact_peak_rad_s2 - 1))});
+      t.rows.push_back(std::move(row));
+    }
+    s.table(t);
   };
   conv_table(cv.study1, kPaperTable1, false);
   conv_table(cv.study2, kPaperTable2, true);
+  return s;
 }
 
 Section paper_map_section(OutputDir& out, const Scene& sc, int threads) {
@@ -124,7 +146,7 @@ Section paper_map_section(OutputDir& out, const Scene& sc, int threads) {
       {"e", {"0.97", "0.83", "0.85", "0.51", "0.56", "0.56", "0.85", "0.88", "0.92"}},
       {"g", {"1.05", "1.02", "0.98", "0.59", "0.57", "0.57", "1.07", "0.98", "1"}},
       {"h", {"1.13", "0.94", "0.97", "0.54", "0.62", "0.57", "0.99", "1.1", "1.07"}}};
-  const bool paper = scene_to_toml(sc) == scene_to_toml(paper_scene());
+  const bool paper = is_paper_scene(sc);
   Section s = map_section(sc, &map, paper ? &table4 : nullptr);
   s.markdown(std::string("Section 5.1 of the paper, every rebound labelled. ") + (paper ? "Paper: D(1) for every M(j,1), D(m) elsewhere.\n\n" : "\n\n") +
              "clunk, secondary impacts e and h labelled only if at least 1 % of delta deep:\n\n" + map_markdown(map1, paper ? &table4 : nullptr) +
@@ -173,12 +195,12 @@ void two_clearances_section(std::ostream& rep, OutputDir& out, const Scene& pape
       << fmt("%.4g", q7(2)) << ", Q7(theta4_ddot) = " << fmt("%.4g", q7(3)) << " rad^2/s^4.\n\n";
 }
 
-void fig13_section(std::ostream& rep, OutputDir& out, const Scene& sc, const Solution& s35) {
+void fig13_section(std::ostream& rep, OutputDir& out, const Scene& sc, const Solution& s35, bool paper) {
   const std::string pts = add_phase_plane(out, s35, 1, 0.07, 0.14, "fig13",
                                           "Fig. 13: relative phase plane of " + s35.model().element(1).name + " for 0.07 < t < 0.14 s, scene " +
                                               scene_label(sc));
-  rep << "## Phase plane (Section 6, Fig. 13)\n\n![Fig. 13](fig13.png)\n\n```\n" << pts
-      << "```\n\nAs the paper finds, |psi_hat| after the secondary impact e exceeds that after the primary d.\n\n";
+  rep << "## Phase plane (Section 6, Fig. 13)\n\n![Fig. 13](fig13.png)\n\n```\n" << pts << "```\n\n"
+      << (paper ? "As the paper finds, |psi_hat| after the secondary impact e exceeds that after the primary d.\n\n" : "");
 }
 
 void controlled_section(std::ostream& rep, OutputDir& out, const Scene& sc) {
@@ -208,6 +230,7 @@ int run_paper(const PaperArgs& a) {
   OutputDir out(a.out, a.force);
   out.set_provenance(provenance_comment_lines(scene_provenance(sc)));
   std::vector<Section> sections;
+  const bool paper = is_paper_scene(sc);  // the paper's values beside clunk's only for its own scene
 
   progress.step("modal analysis");
   sections.push_back(modal_section(sc));
@@ -215,10 +238,10 @@ int run_paper(const PaperArgs& a) {
   progress.step("sample simulation M3,5 (Figs. 3, 4, 6)");
   const Solution s35 = simulate(sc);
   sections.push_back(simulation_section(out, sc, s35));
-  sections.push_back(markdown_section([&](std::ostream& md) { sample_section(md, out, sc, s35); }));
+  sections.push_back(sample_section(out, sc, s35, paper));
 
   progress.step("convergence studies (Tables 1-2), BDF runs");
-  sections.push_back(markdown_section([&](std::ostream& md) { convergence_section(md, sc); }));
+  sections.push_back(convergence_section(sc, paper));
 
   progress.step("excitation map M: 45 exact simulations with every metric (Q1, Table 4, Figs. 9-10)");
   sections.push_back(paper_map_section(out, sc, a.threads));
@@ -227,7 +250,7 @@ int run_paper(const PaperArgs& a) {
   sections.push_back(markdown_section([&](std::ostream& md) { two_clearances_section(md, out, sc); }));
 
   progress.step("phase plane (Fig. 13)");
-  sections.push_back(markdown_section([&](std::ostream& md) { fig13_section(md, out, sc, s35); }));
+  sections.push_back(markdown_section([&](std::ostream& md) { fig13_section(md, out, sc, s35, paper); }));
   sections.back().append(phase_section(out, sc, s35, std::make_pair(0.07, 0.14)));
 
   progress.step("controlled impacts (Table 5, Figs. 15-16)");
@@ -242,7 +265,9 @@ int run_paper(const PaperArgs& a) {
   add_report(out, "clunk: the paper reproduced",
              "Crowther & Singh, *Quantification of clearance-induced impulsive sources in a torsional system*, recomputed with "
              "clunk's exact solver on the embedded scene (`clunk paper`): the report of `clunk report` with the paper's values "
-             "beside clunk's and the paper's figures (PNG, SVG) beside report.md; doc/paper.md discusses every difference.",
+             "beside clunk's and the paper's figures (PNG, SVG) beside report.md; doc/paper.md discusses every difference." +
+                 std::string(paper ? "" : " This scene is the embedded one changed by --set, so the paper's values are left out "
+                                          "(but for Section 5.3's own scene)."),
              sections);
   progress.step("writing " + a.out + "/report.html, report.md and figures");
   out.commit();
