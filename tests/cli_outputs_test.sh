@@ -77,14 +77,40 @@ python3 -c 'import json,sys; c=json.load(open(sys.argv[1]))["provenance"]["comma
 # --- one naming scheme: the header of every CSV of every command -----------------------------------------------
 check paper-out 0 "" -- "$clunk" paper --out "$tmp/paper"
 check sweep-out 0 "" -- "$clunk" sweep --grid element.k23.clearance=0.001,0.002 --out "$tmp/sweep.csv"
+check sweep-out-jsonl 0 "" -- "$clunk" sweep --grid element.k23.clearance=0.001,0.002 --out "$tmp/sweep.jsonl"
 $py "$(dirname "$0")/check_columns.py" "$tmp/sim.csv" "$tmp/bdf.csv" "$tmp/map2" "$tmp/phase" "$tmp/ctl" "$tmp/paper" "$tmp/sweep.csv" \
   >"$tmp/out" || { cat "$tmp/out"; fail=1; }
 n=$(grep -o 'checked [0-9]*' "$tmp/out" | cut -d' ' -f2)
-[ "${n:-0}" -ge 19 ] || { echo "FAIL columns: only ${n:-0} CSV files walked"; fail=1; }
+[ "${n:-0}" -ge 22 ] || { echo "FAIL columns: only ${n:-0} CSV files walked"; fail=1; }
 # ...and the checker refuses what the scheme does not allow (a unit-less quantity, as fig3.csv once had).
 printf 't_s,theta1\n0,1\n' >"$tmp/old.csv"
 $py "$(dirname "$0")/check_columns.py" "$tmp/old.csv" >/dev/null && { echo "FAIL columns: 'theta1' accepted"; fail=1; }
 grep -q ", 0 bad column(s)" "$tmp/out" && echo "ok   columns ($n files)"
+
+# --- the same scheme for JSON keys: every number of every JSON output of the commands ----------------------------
+json "$clunk" modes --json --open k23
+json "$clunk" simulate --json --solver bdf --t-end 0.05
+json "$clunk" study zero-crossing --reference --json
+json "$clunk" study zero-crossing --tm 60 --ratios 1 --ramp-times 0.02 --json
+json "$clunk" study clearance-location --tm 60 --ratios 1 --singles --json
+json "$clunk" study friction --element k12 --friction 0,30 --json
+json "$clunk" simulate --json --set element.k12.friction=5 --t-end 0.1
+check study-fr-out 0 "" -- "$clunk" study friction --element k12 --friction 0,30 --out "$tmp/fr" --no-plots --quiet
+check study-zc-out 0 "" -- "$clunk" study zero-crossing --tm 60 --ratios 1,1.2 --ramp-times 0.02 --out "$tmp/zc" --no-plots --quiet
+check study-cl-out 0 "" -- "$clunk" study clearance-location --tm 60 --ratios 1 --singles --out "$tmp/cl" --no-plots --quiet
+$py "$(dirname "$0")/check_json_keys.py" "$tmp"/p*.json "$tmp/map2" "$tmp/paper" "$tmp/zc" "$tmp/cl" "$tmp/fr" "$tmp/sweep.jsonl" >"$tmp/out" \
+  || { cat "$tmp/out"; fail=1; }
+n=$(grep -o 'checked [0-9]*' "$tmp/out" | cut -d' ' -f2)
+[ "${n:-0}" -ge 22 ] || { echo "FAIL json keys: only ${n:-0} JSON files walked"; fail=1; }
+# ...every JSON output carries the provenance, the studies' too, and so do their CSVs
+$prov json "$tmp"/p*.json "$tmp/zc/zero_crossing.json" "$tmp/cl/clearance_location.json" "$tmp/fr/friction.json" >"$tmp/prov" || { cat "$tmp/prov"; fail=1; }
+$prov csv "$tmp/zc/"*.csv "$tmp/cl/"*.csv "$tmp/fr/"*.csv >"$tmp/prov" || { cat "$tmp/prov"; fail=1; }
+$py "$(dirname "$0")/check_columns.py" "$tmp/zc" "$tmp/cl" "$tmp/fr" >"$tmp/prov" || { cat "$tmp/prov"; fail=1; }
+# ...and the checker refuses a number without a unit (the map's "t" and "Tm" before the scheme).
+printf '{"cases": [{"Tm": 80, "events": 3}], "impacts": [{"t": 0.1}]}\n' >"$tmp/old.json"
+$py "$(dirname "$0")/check_json_keys.py" "$tmp/old.json" >"$tmp/old" && { echo "FAIL json keys: 'Tm' and 't' accepted"; fail=1; }
+[ "$(grep -c "^FAIL json keys" "$tmp/old")" -eq 2 ] || { echo "FAIL json keys: expected exactly 'Tm' and 't' refused"; cat "$tmp/old"; fail=1; }
+grep -q ", 0 bad key(s)" "$tmp/out" && echo "ok   json keys ($n files)"
 
 # --- figures and tables: the paper's values only for the paper's scene, to the paper's digits -----------------
 check controlled-paper 0 "" -- "$clunk" controlled
@@ -127,7 +153,7 @@ grep -Eq '^clunk 0\.1\.0 \(git [^)]+\)$' "$tmp/out" || { echo "FAIL version: $(c
 "$clunk" map --tm 60,80 --ratios 1 >/dev/null 2>"$tmp/err" && [ ! -s "$tmp/err" ] || { echo "FAIL progress: map wrote to stderr in a pipe"; cat "$tmp/err"; fail=1; }
 "$clunk" paper --out "$tmp/paper-quiet" >"$tmp/out" 2>"$tmp/err" && [ ! -s "$tmp/err" ] \
   || { echo "FAIL progress: paper wrote to stderr in a pipe"; cat "$tmp/err"; fail=1; }
-grep -qx "wrote $tmp/paper-quiet/report.md" "$tmp/out" || { echo "FAIL progress: paper's result line"; fail=1; }
+grep -qx "wrote $tmp/paper-quiet/report.html and $tmp/paper-quiet/report.md" "$tmp/out" || { echo "FAIL progress: paper's result line"; fail=1; }
 # On a terminal (script(1) gives the command a pseudo-terminal): the bar, and the steps of clunk paper.
 if command -v script >/dev/null; then
   script -qec "'$clunk' map --tm 60,80 --ratios 1,1.2 >/dev/null" /dev/null >"$tmp/tty" 2>&1

@@ -173,16 +173,26 @@ def read_table(path):
     """Reads a table written by `clunk sweep --out` (.csv or .jsonl) into the DataFrame clunk.sweep gives for
     the same design and scene, bit for bit: index 'case', dtypes by column (integer Int64, real float64, text
     string; an empty CSV cell or a JSON null is missing). CSV reals are read back exactly (17 digits,
-    float_precision='round_trip')."""
+    float_precision='round_trip'). The table's provenance (the leading '#' lines of a CSV, the first line of
+    JSON lines; doc/sweeps.md) is skipped: rows only."""
     path = os.fspath(path)
     if path.endswith(".csv"):
-        header = pd.read_csv(path, nrows=0).columns
+        with open(path, encoding="utf-8") as f:
+            skip = 0
+            for line in f:
+                if not line.startswith("#"):
+                    break
+                skip += 1
+        header = pd.read_csv(path, nrows=0, skiprows=skip).columns
         dtypes = {c: DTYPES[_clunk._column_type(c)] for c in header}
         dtypes["case"] = "int64"
-        df = pd.read_csv(path, dtype=dtypes, keep_default_na=False, na_values=[""], float_precision="round_trip")
+        df = pd.read_csv(path, skiprows=skip, dtype=dtypes, keep_default_na=False, na_values=[""],
+                         float_precision="round_trip")
     elif path.endswith((".jsonl", ".ndjson")):
         with open(path, encoding="utf-8") as f:
             rows = [json.loads(line) for line in f if line.strip()]
+        if rows and list(rows[0]) == ["provenance"]:
+            rows = rows[1:]
         names = list(rows[0]) if rows else []
         columns = []
         for c in names:
@@ -201,9 +211,8 @@ def read_table(path):
     return df.set_index("case")
 
 
-# Q2-Q7 and Q7* with their units in the column names (doc/outputs.md, "Names"), as metrics.csv and the sweep.
-_METRIC_COLUMNS = (("Q2", "Q2_J"), ("Q3", "Q3_rad_s2"), ("Q4", "Q4_rad_s"), ("Q5", "Q5_N_m"), ("Q6", "Q6_rad_s2"),
-                   ("Q7", "Q7_rad2_s4"), ("Q7star", "Q7star_rad_s2"))
+# Q2-Q7 and Q7* with their units in the names (doc/outputs.md, "Names"): the JSON keys, metrics.csv, the sweep.
+_METRIC_COLUMNS = ("Q2_J", "Q3_rad_s2", "Q4_rad_s", "Q5_N_m", "Q6_rad_s2", "Q7_rad2_s4", "Q7star_rad_s2")
 
 
 @dataclass
@@ -236,8 +245,8 @@ def excitation_map(scene=None, Tm=None, ratios=None, threads=1):
             {
                 "j": c["j"],
                 "k": c["k"],
-                "Tm_N_m": c["Tm"],
-                "dTm_N_m": c["dTm"],
+                "Tm_N_m": c["Tm_N_m"],
+                "dTm_N_m": c["dTm_N_m"],
                 "Q1": c["Q1"],
                 "primaries": c["primaries"],
                 "secondaries": c["secondaries"],
@@ -248,8 +257,8 @@ def excitation_map(scene=None, Tm=None, ratios=None, threads=1):
         for im in c["impacts"]:
             if im["label"]:
                 points.append(
-                    {"j": c["j"], "k": c["k"], "point": im["label"], "t_s": im["t"], "side": im["side"],
-                     "kind": im["kind"], "depth_fraction": im["depth"]}
-                    | {col: im[q] for q, col in _METRIC_COLUMNS}
+                    {"j": c["j"], "k": c["k"], "point": im["label"], "t_s": im["t_s"], "side": im["side"],
+                     "kind": im["kind"], "depth_fraction": im["depth_fraction"]}
+                    | {col: im[col] for col in _METRIC_COLUMNS}
                 )
     return MapResult(pd.DataFrame(rows), pd.DataFrame(points), raw["deviations"], raw["element"], raw["body"], raw)
