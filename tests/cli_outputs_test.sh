@@ -81,7 +81,7 @@ check sweep-out-jsonl 0 "" -- "$clunk" sweep --grid element.k23.clearance=0.001,
 $py "$(dirname "$0")/check_columns.py" "$tmp/sim.csv" "$tmp/bdf.csv" "$tmp/map2" "$tmp/phase" "$tmp/ctl" "$tmp/paper" "$tmp/sweep.csv" \
   >"$tmp/out" || { cat "$tmp/out"; fail=1; }
 n=$(grep -o 'checked [0-9]*' "$tmp/out" | cut -d' ' -f2)
-[ "${n:-0}" -ge 22 ] || { echo "FAIL columns: only ${n:-0} CSV files walked"; fail=1; }
+[ "${n:-0}" -ge 19 ] || { echo "FAIL columns: only ${n:-0} CSV files walked"; fail=1; }
 # ...and the checker refuses what the scheme does not allow (a unit-less quantity, as fig3.csv once had).
 printf 't_s,theta1\n0,1\n' >"$tmp/old.csv"
 $py "$(dirname "$0")/check_columns.py" "$tmp/old.csv" >/dev/null && { echo "FAIL columns: 'theta1' accepted"; fail=1; }

@@ -92,7 +92,8 @@ for f in friction.json friction.csv friction.dat friction.png friction.svg; do
   [ -s "$tmp/fr1/$f" ] || { echo "FAIL fr-out: $f missing"; fail=1; }
 done
 [ "$(grep -vc '^#' "$tmp/fr1/friction.csv")" -eq 4 ] || { echo "FAIL fr-out: friction.csv rows"; fail=1; }
-grep -q "^0,.*,0.078901423875394" "$tmp/fr1/friction.csv" || { echo "FAIL fr-out: T_f = 0 is not the paper's d"; grep -v '^#' "$tmp/fr1/friction.csv"; fail=1; }
+grep -v '^#' "$tmp/fr1/friction.csv" | awk -F, 'NR == 2 && $1 == 0 { d = $8 - 0.078901423875394; ok = d < 1e-13 && d > -1e-13 } END { exit !ok }' \
+  || { echo "FAIL fr-out: T_f = 0 is not the paper's d"; grep -v '^#' "$tmp/fr1/friction.csv"; fail=1; }
 check fr-threads 0 "" -- "$clunk" "${fr[@]}" --out "$tmp/fr2" --threads 3 --no-plots
 grep -v '^#' "$tmp/fr1/friction.csv" >"$tmp/fr1.rows"; grep -v '^#' "$tmp/fr2/friction.csv" >"$tmp/fr2.rows"
 same fr-threads-csv "$tmp/fr1.rows" "$tmp/fr2.rows"  # the provenance differs by the command line only

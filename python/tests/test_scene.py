@@ -92,9 +92,10 @@ def test_missing_file_same_message_as_cli(tmp_path):
 
 
 def test_numerical_error_same_message_as_cli(cli):
-    _, err = cli("simulate", "--t-end", "100000", expect=3)
+    # a tiny damper across k23's open gap: a near-defective eigenstructure, refused as numerical trouble
+    _, err = cli("simulate", "--set", "element.k23.c=1e-14", expect=3)
     with pytest.raises(clunk.NumericalError) as e:
-        clunk.simulate(clunk.paper_scene().with_parameters({"time.t_end": 100000.0}))
+        clunk.simulate(clunk.paper_scene().with_parameters({"element.k23.c": 1e-14}))
     assert err == f"clunk: {e.value}\n"
 
 
