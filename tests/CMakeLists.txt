@@ -21,6 +21,7 @@ add_executable(clunk_tests
   test_open_questions.cpp
   test_drivelines.cpp
   test_friction.cpp
+  test_friction_bdf.cpp
   test_provenance.cpp
 )
 target_link_libraries(clunk_tests PRIVATE clunk::clunk GSL::gsl doctest::doctest)  # GSL: the tests of the private event locator

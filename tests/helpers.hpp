@@ -18,6 +18,19 @@ inline std::shared_ptr<const Model> oscillator(double J, double k, double c, dou
                                        std::vector<Element>{{"k1", 0, kGround, k, c, delta, damper_in_gap}});
 }
 
+/// A plain element (psi = theta_a - theta_b, or theta_a to ground) with spring k, damper c and Coulomb
+/// friction T_f (N m).
+inline Element friction_element(const char* name, int a, int b, double k, double c, double friction) {
+  Element e;
+  e.name = name;
+  e.a = a;
+  e.b = b;
+  e.k_N_m_per_rad = k;
+  e.c_N_m_s_per_rad = c;
+  e.friction_N_m = friction;
+  return e;
+}
+
 inline Eigen::VectorXd vec(std::initializer_list<double> v) {
   Eigen::VectorXd out(static_cast<Eigen::Index>(v.size()));
   Eigen::Index i = 0;

@@ -14,17 +14,6 @@ using test::vec;
 
 namespace {
 
-Element element(const char* name, int a, int b, double k, double c, double friction) {
-  Element e;
-  e.name = name;
-  e.a = a;
-  e.b = b;
-  e.k_N_m_per_rad = k;
-  e.c_N_m_s_per_rad = c;
-  e.friction_N_m = friction;
-  return e;
-}
-
 std::string model_error(std::vector<Inertia> in, std::vector<Element> el) {
   try {
     Model m(std::move(in), std::move(el), "f.toml");
@@ -44,7 +33,7 @@ TEST_CASE("Coulomb oscillator: half-cycles of pi/omega, amplitude down 2 T_f/k e
   const double J = 0.01, k = 1000.0, Tf = 1.0, A = 0.0105;
   const double w = std::sqrt(k / J), half = std::numbers::pi / w, d = Tf / k;
   const auto model = std::make_shared<const Model>(std::vector<Inertia>{{"J1", J}},
-                                                   std::vector<Element>{element("k1", 0, kGround, k, 0.0, Tf)});
+                                                   std::vector<Element>{test::friction_element("k1", 0, kGround, k, 0.0, Tf)});
   const Solution sol = simulate(model, Excitation::constant(0, 1, 0.0), test::given({A}, {0.0}), test::span(0.2));
   // Turning points A, A - 2d, ...: 0.0105, 0.0085, 0.0065, 0.0045, 0.0025, 0.0005 (<= d: stuck).
   const std::vector<Event>& ev = sol.events();
@@ -86,7 +75,7 @@ TEST_CASE("a slow ramp breaks a stuck clutch away when the torque it holds reach
   const double J1 = 0.02, J2 = 0.05, k2 = 400.0, r = 50.0, Tf = 3.0;
   const auto model = std::make_shared<const Model>(
       std::vector<Inertia>{{"J1", J1}, {"J2", J2}},
-      std::vector<Element>{element("clutch", 0, 1, 0.0, 0.0, Tf), element("k2", 1, kGround, k2, 0.0, 0.0)});
+      std::vector<Element>{test::friction_element("clutch", 0, 1, 0.0, 0.0, Tf), test::friction_element("k2", 1, kGround, k2, 0.0, 0.0)});
   const Excitation ramp = Excitation::ramp(0, 2, 0.0, r * 1.0, 0.0, 1.0);  // u = r t on [0, 1] s
   const double W = std::sqrt(k2 / (J1 + J2)), m = J1 / (J1 + J2);
   const auto lambda = [&](double t) { return r * (t - m * std::sin(W * t) / W); };
@@ -120,10 +109,10 @@ TEST_CASE("a slow ramp breaks a stuck clutch away when the torque it holds reach
 TEST_CASE("friction on a geared pair sticks the pair as one inertia J_a n^2 + J_b") {
   // psi = th_a - n th_b stuck: th_a = n th_b, so the pair is one inertia J_a n^2 + J_b on the spring at b.
   const double Ja = 0.003, Jb = 0.04, n = 3.0, kb = 900.0, Tf = 1e3;
-  Element clutch = element("clutch", 0, 1, 0.0, 0.0, Tf);
+  Element clutch = test::friction_element("clutch", 0, 1, 0.0, 0.0, Tf);
   clutch.ratio = n;
   const auto model = std::make_shared<const Model>(std::vector<Inertia>{{"a", Ja}, {"b", Jb}},
-                                                   std::vector<Element>{clutch, element("kb", 1, kGround, kb, 0.0, 0.0)});
+                                                   std::vector<Element>{clutch, test::friction_element("kb", 1, kGround, kb, 0.0, 0.0)});
   // Released from th_b = 0.01 with th_a = n th_b: the stuck pair oscillates at sqrt(kb/(Ja n^2 + Jb)).
   const double B = 0.01, W = std::sqrt(kb / (Ja * n * n + Jb));
   const Solution sol = simulate(model, Excitation::constant(0, 2, 0.0), test::given({n * B, B}, {0.0, 0.0}), test::span(0.3));
@@ -154,15 +143,15 @@ TEST_CASE("a scene without friction gives the same bytes as before: the friction
 
 TEST_CASE("friction input errors name the field") {
   const std::vector<Inertia> two{{"a", 1.0}, {"b", 1.0}};
-  CHECK(model_error(two, {element("f", 0, 1, 1.0, 0.0, -1.0)}).find("element.f.friction") != std::string::npos);
-  CHECK(model_error(two, {element("f", 0, 1, 1.0, 0.0, std::nan(""))}).find("element.f.friction") != std::string::npos);
+  CHECK(model_error(two, {test::friction_element("f", 0, 1, 1.0, 0.0, -1.0)}).find("element.f.friction") != std::string::npos);
+  CHECK(model_error(two, {test::friction_element("f", 0, 1, 1.0, 0.0, std::nan(""))}).find("element.f.friction") != std::string::npos);
   // A loop of friction elements (two in parallel) and a three-term twist are refused.
-  CHECK(model_error(two, {element("f", 0, 1, 1.0, 0.0, 1.0), element("g", 0, 1, 1.0, 0.0, 1.0)}).find("close a loop") !=
+  CHECK(model_error(two, {test::friction_element("f", 0, 1, 1.0, 0.0, 1.0), test::friction_element("g", 0, 1, 1.0, 0.0, 1.0)}).find("close a loop") !=
         std::string::npos);
-  CHECK(model_error(two, {element("f", 0, kGround, 1.0, 0.0, 1.0), element("g", 1, kGround, 1.0, 0.0, 1.0),
-                          element("h", 0, 1, 1.0, 0.0, 1.0)})
+  CHECK(model_error(two, {test::friction_element("f", 0, kGround, 1.0, 0.0, 1.0), test::friction_element("g", 1, kGround, 1.0, 0.0, 1.0),
+                          test::friction_element("h", 0, 1, 1.0, 0.0, 1.0)})
             .find("close a loop") != std::string::npos);
-  Element diff = element("d", 0, 1, 1.0, 0.0, 1.0);
+  Element diff = test::friction_element("d", 0, 1, 1.0, 0.0, 1.0);
   diff.twist = {{0, 1.0}, {1, -0.5}, {2, -0.5}};
   CHECK(model_error({{"a", 1.0}, {"b", 1.0}, {"c", 1.0}}, {diff}).find("element.d.friction") != std::string::npos);
   // A scene with friction: the scene text parses it, and refuses a negative one with the file and field.

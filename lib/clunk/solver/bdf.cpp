@@ -71,11 +71,54 @@ struct System {
   Configuration config;  // located mode: the current state; step-over: scratch
   std::size_t rhs = 0, jac = 0;
   Eigen::VectorXd Jinv;
+  // Located mode, cached per configuration (refresh()): K, C, the offsets f, the stuck friction elements,
+  // and with s > 0 of them (G = [g_stuck^T], n x s, M = G^T J^-1 G):
+  //   PJ = (I - J^-1 G M^-1 G^T) J^-1   (n x n): theta_ddot = PJ F, F = u + f - K theta - C theta_dot
+  //   L  = M^-1 G^T J^-1                (s x n): the constraint torques lambda = L F
+  Eigen::MatrixXd K = {}, C = {}, PJ = {}, L = {}, G = {};
+  Eigen::VectorXd f = {};
+  std::vector<int> stuck = {};
+  // Step-over mode: the friction signs of the previous evaluation, and how often they changed.
+  std::vector<std::int8_t> last_signs = {};
+  std::size_t sign_changes = 0;
 
-  Configuration config_for(const double* y) {
+  void refresh() {
+    K = model->stiffness(config);
+    C = model->damping(config);
+    f = model->offsets(config);
+    stuck = model->stuck_elements(config);
+    const int n = model->n_inertias();
+    if (stuck.empty()) return;
+    G.resize(n, static_cast<Eigen::Index>(stuck.size()));
+    for (std::size_t j = 0; j < stuck.size(); ++j) G.col(static_cast<Eigen::Index>(j)) = model->twist_row(stuck[j]).transpose();
+    const Eigen::MatrixXd JiG = Jinv.asDiagonal() * G;
+    // M is symmetric positive definite: the stuck twists are independent (no friction loop, model.hpp).
+    const Eigen::LDLT<Eigen::MatrixXd> M(G.transpose() * JiG);
+    L = M.solve(JiG.transpose());
+    PJ = Eigen::MatrixXd(Jinv.asDiagonal()) - JiG * L;
+  }
+
+  // Step-over mode: the clearance state from theta and the friction "state" sign(psi_dot) from theta_dot
+  // (sign(0) = 0, no friction torque), re-read at every evaluation.
+  Configuration config_for(const double* y) const {
     if (mode == BdfEvents::located) return config;
     const int n = model->n_inertias();
-    return model->configuration_for(Eigen::Map<const Eigen::VectorXd>(y, n));
+    Configuration c = model->configuration_for(Eigen::Map<const Eigen::VectorXd>(y, n));
+    if (!model->friction_elements().empty()) {
+      c.friction.assign(c.state.size(), kStick);
+      const Eigen::Map<const Eigen::VectorXd> om(y + n, n);
+      for (int e : model->friction_elements()) {
+        const double r = model->twist(e, om);
+        c.friction[static_cast<std::size_t>(e)] = r > 0.0 ? kSlipPositive : r < 0.0 ? kSlipNegative : kStick;
+      }
+    }
+    return c;
+  }
+
+  // F = u + f - K theta - C theta_dot of the located configuration (N m).
+  Eigen::VectorXd load(double t, const Eigen::VectorXd& x) const {
+    const int n = model->n_inertias();
+    return excitation->torque(t) + f - C * x.tail(n) - K * x.head(n);
   }
 };
 
@@ -83,12 +126,24 @@ int rhs_fn(double t, const double y[], double f[], void* params) {
   auto* s = static_cast<System*>(params);
   ++s->rhs;
   const int n = s->model->n_inertias();
-  const Configuration c = s->config_for(y);
   Eigen::Map<const Eigen::VectorXd> th(y, n), om(y + n, n);
   Eigen::Map<Eigen::VectorXd> dth(f, n), dom(f + n, n);
   dth = om;
-  dom = s->Jinv.cwiseProduct(s->excitation->torque(t) + s->model->offsets(c) - s->model->damping(c) * om -
-                             s->model->stiffness(c) * th);
+  if (s->mode == BdfEvents::located) {
+    const Eigen::VectorXd F = s->excitation->torque(t) + s->f - s->C * om - s->K * th;
+    if (s->stuck.empty()) dom = s->Jinv.cwiseProduct(F);
+    else dom = s->PJ * F;  // the constrained dynamics: G^T theta_ddot = 0
+  } else {
+    const Configuration c = s->config_for(y);
+    if (c.friction != s->last_signs) {
+      if (!s->last_signs.empty())
+        for (int e : s->model->friction_elements())
+          s->sign_changes += c.friction[static_cast<std::size_t>(e)] != s->last_signs[static_cast<std::size_t>(e)];
+      s->last_signs = c.friction;
+    }
+    dom = s->Jinv.cwiseProduct(s->excitation->torque(t) + s->model->offsets(c) - s->model->damping(c) * om -
+                               s->model->stiffness(c) * th);
+  }
   return dom.allFinite() ? GSL_SUCCESS : GSL_EBADFUNC;
 }
 
@@ -96,14 +151,21 @@ int jac_fn(double t, const double y[], double* dfdy, double dfdt[], void* params
   auto* s = static_cast<System*>(params);
   ++s->jac;
   const int n = s->model->n_inertias();
-  const Configuration c = s->config_for(y);
   Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(dfdy, 2 * n, 2 * n);
   J.setZero();
   J.topRightCorner(n, n).setIdentity();
-  J.bottomLeftCorner(n, n) = -(s->Jinv.asDiagonal() * s->model->stiffness(c));
-  J.bottomRightCorner(n, n) = -(s->Jinv.asDiagonal() * s->model->damping(c));
   Eigen::Map<Eigen::VectorXd> ft(dfdt, 2 * n);
   ft.setZero();
+  if (s->mode == BdfEvents::located && !s->stuck.empty()) {
+    J.bottomLeftCorner(n, n) = -(s->PJ * s->K);
+    J.bottomRightCorner(n, n) = -(s->PJ * s->C);
+    ft.tail(n) = s->PJ * s->excitation->slope(t);
+    return GSL_SUCCESS;
+  }
+  // Step-over: the friction torque T_f sign(psi_dot) is piecewise constant, so it adds nothing here.
+  const Configuration c = s->config_for(y);
+  J.bottomLeftCorner(n, n) = -(s->Jinv.asDiagonal() * s->model->stiffness(c));
+  J.bottomRightCorner(n, n) = -(s->Jinv.asDiagonal() * s->model->damping(c));
   ft.tail(n) = s->Jinv.cwiseProduct(s->excitation->slope(t));
   return GSL_SUCCESS;
 }
@@ -120,6 +182,16 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
   const int n = model.n_inertias();
   System sys{&model, &excitation, opt.events, initial.config ? *initial.config : model.configuration_for(initial.theta_rad),
              0, 0, model.J().cwiseInverse()};
+  const std::vector<int>& fric = model.friction_elements();
+  if (!fric.empty()) {
+    // As the exact solver: a friction element starts stuck unless its initial twist rate is not zero.
+    if (sys.config.friction.empty()) sys.config.friction.assign(sys.config.state.size(), kStick);
+    for (int e : fric) {
+      const double rate = model.twist(e, initial.omega_rad_s);
+      if (rate != 0.0) sys.config.friction[static_cast<std::size_t>(e)] = rate > 0.0 ? kSlipPositive : kSlipNegative;
+    }
+  }
+  sys.refresh();
   gsl_odeiv2_system gs{rhs_fn, jac_fn, static_cast<std::size_t>(2 * n), &sys};
   std::unique_ptr<gsl_odeiv2_driver, void (*)(gsl_odeiv2_driver*)> drv(
       gsl_odeiv2_driver_alloc_y_new(&gs, gsl_odeiv2_step_msbdf, std::min(1e-6, opt.hmax_s), opt.atol_value(), opt.rtol),
@@ -128,27 +200,123 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
 
   Eigen::VectorXd y(2 * n);
   y << initial.theta_rad, initial.omega_rad_s;
-  std::vector<double> ts{t0};
-  std::vector<Eigen::VectorXd> xs{y}, xds;
   std::vector<Event> events;
   BdfStatistics st;
   const auto rate_at = [&](double t, const Eigen::VectorXd& x) {
     Eigen::VectorXd f(2 * n);
+    const std::vector<std::int8_t> signs = sys.last_signs;
+    const std::size_t changes = sys.sign_changes;
     rhs_fn(t, x.data(), f.data(), &sys);
     --sys.rhs;  // output only, not solver work
+    sys.last_signs = signs;
+    sys.sign_changes = changes;
     return f;
   };
+
+  // Located mode, friction. The witnesses of the exact solver (simulate.cpp, witnesses_for), >= 0 while the
+  // state holds: slipping, sigma psi_dot (-> stick); stuck, T_f - lambda (-> slip+) and T_f + lambda
+  // (-> slip-), lambda = L F of the current configuration.
+  struct FrictionWitness {
+    int element;
+    std::int8_t to;
+    int stuck_index;  // row of L (stuck), or -1 (slipping)
+  };
+  std::vector<FrictionWitness> fwits;
+  const auto friction_witnesses = [&] {
+    fwits.clear();
+    for (int e : fric) {
+      const std::int8_t s = Model::friction_state(sys.config, e);
+      if (s != kStick) {
+        fwits.push_back({e, kStick, -1});
+        continue;
+      }
+      const auto j = static_cast<int>(std::find(sys.stuck.begin(), sys.stuck.end(), e) - sys.stuck.begin());
+      fwits.push_back({e, kSlipPositive, j});
+      fwits.push_back({e, kSlipNegative, j});
+    }
+  };
+  const auto fvalue = [&](const FrictionWitness& w, double tt, const Eigen::VectorXd& x) {
+    const double Tf = model.element(w.element).friction_N_m;
+    if (w.stuck_index < 0) {
+      const double sigma = Model::friction_state(sys.config, w.element) > 0 ? 1.0 : -1.0;
+      return sigma * model.twist(w.element, x.tail(n));
+    }
+    const double lambda = sys.L.row(w.stuck_index).dot(sys.load(tt, x));
+    return w.to == kSlipPositive ? Tf - lambda : Tf + lambda;
+  };
+  // Records a friction change of element e at t as the exact solver's `fire` does: a slip that sticks and
+  // breaks away again at the same instant is one event (slip+ -> slip-), a round trip to the same state none.
+  const auto record_friction = [&](double t, int e, std::int8_t from, std::int8_t to) {
+    if (!events.empty() && events.back().friction && events.back().element == e && events.back().t_s == t &&
+        events.back().to == kStick) {
+      if (events.back().from == to) events.pop_back();
+      else events.back().to = to;
+      return;
+    }
+    events.push_back({t, e, from, to, true});
+  };
+  // Sets the stuck twist rates to exactly zero (to rounding) by the mass-weighted projection
+  // theta_dot -= J^-1 G M^-1 G^T theta_dot, which keeps the momentum J theta_dot in the directions
+  // the constraint leaves free.
+  const auto project_stuck = [&](Eigen::VectorXd& x) {
+    if (sys.stuck.empty()) return;
+    // M^-1 G^T theta_dot = L J theta_dot.
+    x.tail(n) -= sys.Jinv.cwiseProduct(sys.G * (sys.L * model.J().cwiseProduct(x.tail(n))));
+  };
+  // Every friction witness that fails at this instant fires, pass after pass, until none does (the exact
+  // solver's segment start). `changed` holds the elements that changed state at this instant.
+  const auto settle = [&](double t, Eigen::VectorXd& x, std::vector<int> changed) {
+    if (sys.mode != BdfEvents::located || fric.empty()) return;
+    const int max_passes = 2 * static_cast<int>(fric.size()) + 2;
+    for (int pass = 0;; ++pass) {
+      friction_witnesses();
+      Configuration next = sys.config;
+      bool any = false, sticks = false;
+      for (const FrictionWitness& w : fwits) {
+        const auto i = static_cast<std::size_t>(w.element);
+        if (next.friction[i] != sys.config.friction[i]) continue;  // one change per element per pass
+        // A slip entered at this instant starts on its boundary, psi_dot = 0, heading out by construction:
+        // its breakaway found T_f -+ lambda < 0, i.e. sigma psi_ddot > 0, or = 0 at a breakaway located on a
+        // smooth input, where the next derivative (lambda_dot) takes over. Its sign at this instant is
+        // rounding, so it does not fire here (the exact solver's on-boundary rule, simulate.cpp).
+        if (w.stuck_index < 0 && std::find(changed.begin(), changed.end(), w.element) != changed.end()) continue;
+        if (!(fvalue(w, t, x) < 0.0)) continue;
+        record_friction(t, w.element, sys.config.friction[i], w.to);
+        next.friction[i] = w.to;
+        sticks = sticks || w.to == kStick;
+        changed.push_back(w.element);
+        any = true;
+      }
+      if (!any) return;
+      if (pass + 1 >= max_passes)
+        throw NumericalError("BDF friction event storm: more than " + std::to_string(max_passes) +
+                             " friction changes at t = " + std::to_string(t));
+      sys.config = next;
+      sys.refresh();
+      if (sticks) project_stuck(x);
+    }
+  };
+
+  settle(t0, y, {});
+  std::vector<double> ts{t0};
+  std::vector<Eigen::VectorXd> xs{y}, xds;
   xds.push_back(rate_at(t0, y));
-  Configuration prev = sys.mode == BdfEvents::located ? sys.config : model.configuration_for(y.head(n));
+  Configuration prev = sys.mode == BdfEvents::located ? sys.config : sys.config_for(y.data());
   double t = t0, h = std::min(1e-6, opt.hmax_s);
   std::vector<double> bps;
   for (double b : excitation.breakpoints())
     if (b > t0 && b < t_end) bps.push_back(b);
   std::size_t next_bp = 0;
   const std::size_t step_cap = opt.step_cap(n);
+  const auto restart = [&] {
+    gsl_odeiv2_evolve_reset(drv->e);
+    gsl_odeiv2_step_reset(drv->s);
+  };
 
   while (t < t_end) {
     if (st.steps >= opt.max_steps)
+      throw NumericalError("BDF step limit (" + std::to_string(opt.max_steps) + ") reached at t = " + std::to_string(t));
+    if (ts.size() >= step_cap && step_cap == opt.max_steps)
       throw NumericalError("BDF step limit (" + std::to_string(opt.max_steps) + ") reached at t = " + std::to_string(t));
     if (ts.size() >= step_cap)
       throw NumericalError("BDF stored steps would exceed max_stored_bytes = " + std::to_string(opt.max_stored_bytes) +
@@ -164,7 +332,7 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
     if (status != GSL_SUCCESS) throw NumericalError(std::string("BDF step failed: ") + gsl_strerror(status) + " at t = " + std::to_string(t));
     ++st.steps;
     if (sys.mode == BdfEvents::step_over) {
-      const Configuration now = model.configuration_for(y.head(n));
+      const Configuration now = sys.config_for(y.data());
       for (int e : model.nonlinear_elements()) {
         const std::int8_t a = prev.state[static_cast<std::size_t>(e)], b = now.state[static_cast<std::size_t>(e)];
         if (a == b) continue;
@@ -178,19 +346,37 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
           events.push_back({ta + frac * (t - ta), e, static_cast<std::int8_t>(from), static_cast<std::int8_t>(to)});
         }
       }
+      // Friction: a sign change of psi_dot between the accepted steps (time by linear interpolation of psi_dot).
+      for (int e : fric) {
+        const std::int8_t a = Model::friction_state(prev, e), b = Model::friction_state(now, e);
+        if (a == b) continue;
+        const double ra = model.twist(e, ya.tail(n)), rb = model.twist(e, y.tail(n));
+        const double frac = rb != ra ? std::clamp(ra / (ra - rb), 0.0, 1.0) : 1.0;
+        events.push_back({ta + frac * (t - ta), e, a, b, true});
+      }
       prev = now;
     } else {
-      // Located mode: the earliest crossing of the current state's witnesses within the step.
-      double best = t;
-      int best_e = -1;
-      std::int8_t best_to = 0;
-      const auto interp_psi = [&](int e, double tt) {
-        const double hh = t - ta, u = (tt - ta) / hh;
+      // Located mode: the earliest crossing of the current state's witnesses within the step, on the cubic
+      // Hermite interpolant of the step.
+      const Eigen::VectorXd fa = rate_at(ta, ya), fb = rate_at(t, y);
+      const double tb = t;
+      const auto interp = [&](double tt) {
+        const double hh = tb - ta, u = (tt - ta) / hh;
         const double h00 = (1 + 2 * u) * (1 - u) * (1 - u), h10 = u * (1 - u) * (1 - u), h01 = u * u * (3 - 2 * u),
                      h11 = u * u * (u - 1);
-        const Eigen::VectorXd fa = rate_at(ta, ya), fb = rate_at(t, y);
-        const Eigen::VectorXd x = h00 * ya + h10 * hh * fa + h01 * y + h11 * hh * fb;
-        return model.twist(e, x.head(n));
+        return Eigen::VectorXd(h00 * ya + h10 * hh * fa + h01 * y + h11 * hh * fb);
+      };
+      double best = t;
+      int best_e = -1;
+      bool best_friction = false;
+      std::int8_t best_to = 0;
+      const auto consider = [&](double tc, int e, bool friction, std::int8_t to) {
+        if (tc < best || best_e < 0) {
+          best = tc;
+          best_e = e;
+          best_friction = friction;
+          best_to = to;
+        }
       };
       for (int e : model.nonlinear_elements()) {
         // The exact solver's witnesses (model.hpp): >= 0 while the state holds.
@@ -199,20 +385,21 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
           const double wa = w.value(model.twist(e, ya.head(n)));
           const double wb = w.value(model.twist(e, y.head(n)));
           if (!(wa >= 0.0 && wb < 0.0)) continue;
-          const double tc = brent_root([&](double tt) { return w.value(interp_psi(e, tt)); }, ta, t, 1e-14);
-          if (tc < best || best_e < 0) {
-            best = tc;
-            best_e = e;
-            best_to = w.to;
-          }
+          consider(brent_root([&](double tt) { return w.value(model.twist(e, interp(tt).head(n))); }, ta, t, 1e-14), e,
+                   false, w.to);
         }
+      }
+      friction_witnesses();
+      for (const FrictionWitness& w : fwits) {
+        const double wa = fvalue(w, ta, ya), wb = fvalue(w, t, y);
+        if (!(wa >= 0.0 && wb < 0.0)) continue;
+        consider(brent_root([&](double tt) { return fvalue(w, tt, interp(tt)); }, ta, t, 1e-14), w.element, true, w.to);
       }
       if (best_e >= 0) {
         // Redo the step from its start exactly to the crossing, then switch and restart the history.
         y = ya;
         t = ta;
-        gsl_odeiv2_evolve_reset(drv->e);
-        gsl_odeiv2_step_reset(drv->s);
+        restart();
         double hh = std::min(best - ta, opt.hmax_s);
         while (t < best) {
           hh = std::min(hh, opt.hmax_s);
@@ -223,20 +410,32 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
           xs.push_back(y);
           xds.push_back(rate_at(t, y));
         }
-        events.push_back({t, best_e, sys.config.state[static_cast<std::size_t>(best_e)], best_to});
-        sys.config.state[static_cast<std::size_t>(best_e)] = best_to;
-        gsl_odeiv2_evolve_reset(drv->e);
-        gsl_odeiv2_step_reset(drv->s);
+        const auto i = static_cast<std::size_t>(best_e);
+        std::vector<int> changed;
+        if (best_friction) {
+          record_friction(t, best_e, sys.config.friction[i], best_to);
+          sys.config.friction[i] = best_to;
+          sys.refresh();
+          if (best_to == kStick) project_stuck(y);
+          changed.push_back(best_e);
+        } else {
+          events.push_back({t, best_e, sys.config.state[i], best_to});
+          sys.config.state[i] = best_to;
+          sys.refresh();
+        }
+        settle(t, y, changed);
+        restart();
         ++st.restarts;
+        xs.back() = y;
         xds.back() = rate_at(t, y);
         h = std::min(1e-6, opt.hmax_s);
         continue;
       }
       if (next_bp < bps.size() && t >= bps[next_bp]) {
         ++next_bp;
-        gsl_odeiv2_evolve_reset(drv->e);
-        gsl_odeiv2_step_reset(drv->s);
+        restart();
         ++st.restarts;
+        settle(t, y, {});  // a corner of the input may break a stuck element away at once
       }
     }
     ts.push_back(t);
@@ -245,6 +444,7 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
   }
   st.rhs_evaluations = sys.rhs;
   st.jacobian_evaluations = sys.jac;
+  st.friction_sign_changes = sys.sign_changes;
   st.rejected_steps = drv->e->failed_steps;
   SolverSummary sum;
   sum.solver = opt.events == BdfEvents::step_over ? "bdf step-over" : "bdf located";

@@ -9,6 +9,18 @@
 //    of the exact solver are checked, a crossing is located on the cubic Hermite interpolant of the step
 //    (Brent), the integration is redone from the step start exactly to the crossing, the state switches and
 //    the multistep history restarts. A crossing that comes and goes within one step is not seen.
+// Coulomb friction (model.hpp, "Friction"):
+//  - step_over: the friction torque T_f sign(psi_dot) (sign(0) = 0) in the right-hand side at every
+//    evaluation, no stick state ("what others do"); friction events are sign changes of psi_dot between
+//    accepted steps. Near stick the torque flips between evaluations and the steps collapse (chatter).
+//  - located:   the exact solver's law. Slipping: the constant torque +-T_f, witness sigma psi_dot (-> stick).
+//    Stuck (G the n x s twist rows of the stuck elements as columns, M = G^T J^-1 G): the constrained
+//    dynamics theta_ddot = J^-1 (F - G lambda), F = u + f - K theta - C theta_dot,
+//    lambda = M^-1 G^T J^-1 F (so G^T theta_dot stays constant), with the projected analytic Jacobian
+//    P J^-1 K, P J^-1 C, P = I - J^-1 G M^-1 G^T; witnesses T_f - lambda (-> slip+), T_f + lambda (-> slip-).
+//    At a stick the stuck twist rates are set to zero by the mass-weighted projection
+//    theta_dot -= J^-1 G M^-1 G^T theta_dot; witnesses that fail at once then fire at the same instant, and
+//    a slip that sticks and breaks away the other way is one event (slip+ -> slip-), as in the exact solver.
 // The exact solver is the reference: tests and `clunk simulate --compare` measure this one against it.
 #pragma once
 
@@ -45,6 +57,9 @@ struct BdfOptions {
 
 struct BdfStatistics {
   std::size_t steps = 0, rhs_evaluations = 0, jacobian_evaluations = 0, rejected_steps = 0, restarts = 0;
+  /// Step-over mode: right-hand-side evaluations at which a friction element's sign(psi_dot), and with it
+  /// its friction torque, differs from the previous evaluation's (the chatter near stick; 0 in located mode).
+  std::size_t friction_sign_changes = 0;
 };
 
 /// Accepted steps (t, x = [theta; theta_dot], x' and contact state) and the events read from them.

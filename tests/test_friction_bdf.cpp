@@ -1,0 +1,158 @@
+// Friction in the BDF cross-check (issue 11, item 4): the located BDF against the exact solver, and the
+// step-over BDF's chatter at stick.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "clunk/clunk.hpp"
+#include "clunk/solution/compare.hpp"
+#include "clunk/solver/bdf.hpp"
+#include "helpers.hpp"
+
+using namespace clunk;
+
+namespace {
+
+// The Coulomb oscillator of test_friction.cpp: J on a spring k to ground with friction T_f, released from
+// rest at A. It turns every pi/omega, 2 T_f/k nearer to 0, and sticks for good at -(A - 10 T_f/k).
+constexpr double kJ = 0.01, kK = 1000.0, kTf = 1.0, kA = 0.0105;
+std::shared_ptr<const Model> coulomb() {
+  return std::make_shared<const Model>(std::vector<Inertia>{{"J1", kJ}},
+                                       std::vector<Element>{test::friction_element("k1", 0, kGround, kK, 0.0, kTf)});
+}
+
+// A two-inertia stick-slip case: J1 on k1, J2 on k2 (both to ground, lightly damped), joined by a clutch
+// T_f; a ramp on J1 to 10 N m at 0.2 s. Stuck, the pair is one inertia and the clutch holds J2 against k2;
+// the load breaks it away, it re-sticks, breaks away again and sticks for good.
+std::shared_ptr<const Model> clutch() {
+  return std::make_shared<const Model>(
+      std::vector<Inertia>{{"J1", 0.02}, {"J2", 0.05}},
+      std::vector<Element>{test::friction_element("k1", 0, kGround, 800.0, 0.2, 0.0), test::friction_element("clutch", 0, 1, 0.0, 0.0, 2.0),
+                           test::friction_element("k2", 1, kGround, 400.0, 0.2, 0.0)});
+}
+Excitation clutch_ramp() { return Excitation::ramp(0, 2, 0.0, 10.0, 0.0, 0.2); }
+
+BdfSolution bdf(const std::shared_ptr<const Model>& m, const Excitation& u, const InitialState& x0, double t_end,
+                BdfEvents mode, double rtol) {
+  BdfOptions b;
+  b.rtol = rtol;
+  b.events = mode;
+  return simulate_bdf(m, u, x0, 0.0, t_end, b);
+}
+
+}  // namespace
+
+// Tolerances at rtol 1e-10 (atol 1e-13). The BDF's global error stays within about 100 times its local
+// tolerance over these runs (a few thousand steps, no growing modes): 100 rtol |x|_max. Here |theta| <=
+// 0.011 rad and |omega| <= A sqrt(k/J) = 3.3 rad/s (Coulomb), |theta| <= 0.01 rad and |omega| <= 1 rad/s
+// (clutch): theta to 1.1e-10 rad, omega to 3.3e-8 rad/s. An event time is off by the witness's error over
+// its rate at the crossing: a slip end by the omega error over |psi_ddot| = (k |psi| + T_f)/J at the turn,
+// >= 150 rad/s^2 (the last turn, |psi| = 0.0005 rad, is the slowest), i.e. 2.2e-10 s;
+// a breakaway by the lambda error (k theta error, 1e-7 N m) over lambda_dot (>= 16 N m/s here), 6e-9 s.
+// The bounds below round those up: 1e-9 s and 1e-8 s for events, 2e-10 rad and 5e-8 rad/s for the state.
+
+TEST_CASE("located BDF at rtol 1e-10 reproduces the exact solver's friction events on the Coulomb oscillator") {
+  const auto m = coulomb();
+  const Excitation none = Excitation::constant(0, 1, 0.0);
+  const InitialState x0 = test::given({kA}, {0.0});
+  const Solution ex = simulate(m, none, x0, test::span(0.1));
+  REQUIRE(ex.events().size() == 6);  // test_friction.cpp: stick -> slip-, four turns, slip- -> stick
+  const BdfSolution bd = bdf(m, none, x0, 0.1, BdfEvents::located, 1e-10);
+  const EventComparison c = compare_events(ex.events(), bd.events());
+  CHECK(c.same_sequence());
+  CHECK(c.matched == 6);
+  CHECK(c.max_time_error_s < 1e-9);
+  // The turns are merged slip -> slip events, exactly as the exact solver records them.
+  REQUIRE(bd.events().size() == 6);
+  for (std::size_t i = 0; i < 6; ++i) {
+    CHECK(bd.events()[i].friction);
+    CHECK(bd.events()[i].from == ex.events()[i].from);
+    CHECK(bd.events()[i].to == ex.events()[i].to);
+  }
+  const TrajectoryComparison tc = compare_trajectories(ex, bd, 1e4);
+  CHECK(tc.max_theta_error_rad < 2e-10);
+  CHECK(tc.max_omega_error_rad_s < 5e-8);
+  // Stuck for good at the closed-form angle; the projection set the rate to zero and the constrained
+  // dynamics keep it there (P = 0 for one inertia).
+  const State end = bd.state(0.1);
+  CHECK(std::abs(end.theta_rad(0) + (kA - 10.0 * kTf / kK)) < 2e-10);
+  CHECK(std::abs(end.omega_rad_s(0)) < 1e-15);
+}
+
+TEST_CASE("located BDF on the Coulomb oscillator converges to the exact solution as rtol tightens") {
+  const auto m = coulomb();
+  const Excitation none = Excitation::constant(0, 1, 0.0);
+  const InitialState x0 = test::given({kA}, {0.0});
+  const Solution ex = simulate(m, none, x0, test::span(0.1));
+  std::vector<double> err;
+  for (double rtol : {1e-6, 1e-8, 1e-10}) {
+    const BdfSolution bd = bdf(m, none, x0, 0.1, BdfEvents::located, rtol);
+    CHECK(compare_events(ex.events(), bd.events()).same_sequence());
+    err.push_back(compare_trajectories(ex, bd, 1e4).max_theta_error_rad);
+  }
+  CHECK(err[1] < 0.1 * err[0]);
+  CHECK(err[2] < 0.1 * err[1]);
+}
+
+TEST_CASE("located BDF at rtol 1e-10 reproduces the exact solver on a two-inertia stick-slip clutch under a ramp") {
+  const auto m = clutch();
+  const Excitation u = clutch_ramp();
+  const InitialState x0 = test::given({0.0, 0.0}, {0.0, 0.0});
+  const Solution ex = simulate(m, u, x0, test::span(0.5));
+  // Stick -> slip+ -> stick -> slip+ -> stick: both kinds of witness fire twice.
+  REQUIRE(ex.events().size() == 4);
+  for (std::size_t i = 0; i < 4; ++i) {
+    CHECK(ex.events()[i].friction);
+    CHECK(ex.events()[i].to == (i % 2 == 0 ? kSlipPositive : kStick));
+  }
+  const BdfSolution bd = bdf(m, u, x0, 0.5, BdfEvents::located, 1e-10);
+  const EventComparison c = compare_events(ex.events(), bd.events());
+  CHECK(c.same_sequence());
+  CHECK(c.max_time_error_s < 1e-8);
+  const TrajectoryComparison tc = compare_trajectories(ex, bd, 1e4);
+  CHECK(tc.max_theta_error_rad < 2e-10);
+  CHECK(tc.max_omega_error_rad_s < 5e-8);
+  // While stuck the BDF keeps the clutch's twist rate at zero (G^T theta_ddot = 0 in the right-hand side).
+  const double mid_stick = 0.5 * (ex.events()[1].t_s + ex.events()[2].t_s);
+  const State s = bd.state(mid_stick);
+  CHECK(std::abs(s.omega_rad_s(0) - s.omega_rad_s(1)) < 1e-12);
+}
+
+TEST_CASE("step-over BDF chatters on the Coulomb oscillator once the exact solver has stuck for good") {
+  // The paper's setting (rtol 1e-3, hmax 4e-5 s), from the start to 0.2 ms after the final stick.
+  const auto m = coulomb();
+  const Excitation none = Excitation::constant(0, 1, 0.0);
+  const InitialState x0 = test::given({kA}, {0.0});
+  const Solution full = simulate(m, none, x0, test::span(0.1));
+  const double t_stick = full.events().back().t_s;
+  REQUIRE(full.events().back().to == kStick);
+  const double window = 2e-4, t_end = t_stick + window;
+  const Solution ex = simulate(m, none, x0, test::span(t_end));
+  const BdfSolution so = bdf(m, none, x0, t_end, BdfEvents::step_over, 1e-3);
+  const BdfSolution lo = bdf(m, none, x0, t_end, BdfEvents::located, 1e-3);
+  const auto steps_after = [&](const BdfSolution& b) {
+    std::size_t k = 0;
+    for (double t : b.times()) k += t > t_stick;
+    return k;
+  };
+  // The shorter exact run has the same six events (its last one at t_stick to rounding) and none after.
+  REQUIRE(ex.events().size() == full.events().size());
+  CHECK(std::abs(ex.events().back().t_s - t_stick) < 1e-12);
+  // Located: stuck, the steps grow to hmax at once (window / hmax = 5 of them, plus the restart's ramp-up).
+  const std::size_t lo_steps = steps_after(lo);
+  CHECK(lo_steps <= 5 + 20);
+  for (const Event& e : lo.events()) CHECK(e.t_s <= t_stick + 1e-6);
+  // Step-over: sign(psi_dot) flips the friction torque between the evaluations of every step, the
+  // implicit corrector cannot settle, and the steps collapse. In 0.2 ms it takes many times the located
+  // run's steps, and its friction torque changes sign far more often than the exact solver changes state
+  // in the whole run.
+  const std::size_t so_steps = steps_after(so);
+  INFO("step-over after the stick: " << so_steps << " steps, " << so.statistics().rejected_steps << " rejected, "
+          << so.statistics().friction_sign_changes << " friction sign changes; located " << lo_steps << " steps");
+  CHECK(so_steps > 1000 * lo_steps);
+  CHECK(so.statistics().friction_sign_changes > 1000 * full.events().size());
+  CHECK(lo.statistics().friction_sign_changes == 0);
+  // And it never sticks: its last friction event is not the exact solver's slip- -> stick.
+  const EventComparison c = compare_events(ex.events(), so.events());
+  CHECK(c.missing >= 1);
+}
