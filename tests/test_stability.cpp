@@ -53,6 +53,25 @@ TEST_CASE("stability scenes with closed forms") {
   CHECK(mean == doctest::Approx((2.0 * 0.04 / 2 + 30.0 * 0.008 / 6) / 0.25).epsilon(1e-12));
 }
 
+TEST_CASE("coulomb-stick: the closed-form turns, the final stick, and a tight located BDF with the same events") {
+  // J = 0.01 kg m^2, k = 1000 N m/rad, T_f = 1 N m from rest at 0.0105 rad (tests/test_friction.cpp):
+  // stick -> slip- at 0, a merged slip -> slip turn every pi sqrt(J/k), and slip- -> stick at the fifth.
+  const StabilityScene& s = scene("coulomb-stick");
+  const Solution ex = run(s);
+  REQUIRE(ex.events().size() == 6);
+  const double half = std::acos(-1.0) * std::sqrt(0.01 / 1000.0);
+  for (std::size_t i = 1; i < 6; ++i) CHECK(std::abs(ex.events()[i].t_s - static_cast<double>(i) * half) < 1e-12);
+  CHECK(ex.events().back().to == kStick);
+  CHECK(std::abs(ex.state(s.scene.t_end_s).theta_rad(0) + 0.0005) < 1e-12);
+  BdfOptions b;
+  b.rtol = 1e-10;
+  b.events = BdfEvents::located;
+  const BdfSolution bd = simulate_bdf(s.scene.model, s.scene.excitation, s.scene.initial_state(), s.scene.t_begin_s, s.scene.t_end_s, b);
+  const EventComparison c = compare_events(ex.events(), bd.events());
+  CHECK(c.same_sequence());
+  CHECK(c.max_time_error_s < 1e-9);  // the bound of tests/test_friction_bdf.cpp
+}
+
 TEST_CASE("tiny clearance: the exact solver resolves delta = 1e-7 rad and stays O(delta) from the linear system") {
   const Solution tiny = run(scene("tiny-clearance"));
   const Solution lin = run(scene("no-clearance"));

@@ -391,7 +391,8 @@ int run_stability(bool json) {
       j.push_back({{"scene", r.scene}, {"method", r.method}, {"failed", r.failed}, {"events", r.events},
                    {"missing", r.missing}, {"spurious", r.spurious}, {"worst_event_error_s", r.worst_event_error_s},
                    {"max_theta_error_rad", r.max_theta_error_rad}, {"energy_residual_rel", r.energy_residual_rel},
-                   {"wall_time_s", r.wall_time_s}, {"verdict", r.verdict}});
+                   {"wall_time_s", r.wall_time_s}, {"bdf_steps", r.steps},
+                   {"friction_sign_changes", r.friction_sign_changes}, {"verdict", r.verdict}});
     std::cout << nlohmann::json{{"provenance", prov}, {"rows", j}}.dump(2) << '\n';
     return 0;
   }

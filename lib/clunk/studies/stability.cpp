@@ -91,6 +91,15 @@ std::vector<StabilityScene> stability_scenes() {
     s.push_back(given_scene("simultaneous", "two clearances switching at the same instant", m, Excitation({}, 2), vec({0, 0}),
                             vec({0.7, 0.7}), 0.02));
   }
+  {
+    // The Coulomb oscillator (tests/test_friction.cpp): turns every pi/omega = 9.93 ms, 2 T_f/k = 2 mrad
+    // nearer to 0, and sticks for good at 49.67 ms at -0.5 mrad, where k |psi| = 0.5 N m < T_f.
+    Element e{"k1", 0, kGround, 1000.0, 0.0};
+    e.friction_N_m = 1.0;
+    auto m = std::make_shared<const Model>(std::vector<Inertia>{{"J1", 0.01}}, std::vector<Element>{e});
+    s.push_back(given_scene("coulomb-stick", "Coulomb friction: slip, four turns, stuck for good at 49.67 ms (1.3 ms of stick)",
+                            m, Excitation::constant(0, 1, 0.0), vec({0.0105}), vec({0.0}), 0.051));
+  }
   return s;
 }
 
@@ -126,11 +135,19 @@ std::vector<StabilityOutcome> run_stability_matrix(std::size_t max_bdf_steps) {
         r.worst_event_error_s = c.max_time_error_s;
         r.max_theta_error_rad = tc.max_theta_error_rad;
         r.wall_time_s = bd.summary().wall_time_s;
+        r.steps = bd.statistics().steps;
+        r.friction_sign_changes = bd.statistics().friction_sign_changes;
+        const char* what = sc.model->friction_elements().empty() ? "impacts" : "events";
         char buf[160];
-        if (c.missing || c.spurious) std::snprintf(buf, sizeof buf, "%zu missed, %zu spurious impacts", c.missing, c.spurious);
+        if (c.missing || c.spurious) std::snprintf(buf, sizeof buf, "%zu missed, %zu spurious %s", c.missing, c.spurious, what);
         else if (c.max_time_error_s > 1e-5) std::snprintf(buf, sizeof buf, "event times off by up to %.1e s", c.max_time_error_s);
         else std::snprintf(buf, sizeof buf, "ok (events within %.1e s)", c.max_time_error_s);
         r.verdict = buf;
+        if (r.friction_sign_changes > 0) {
+          // The step-over's chatter: the friction torque's sign flips between evaluations.
+          std::snprintf(buf, sizeof buf, "; friction torque flipped %zu times in %zu steps", r.friction_sign_changes, r.steps);
+          r.verdict += buf;
+        }
       } catch (const std::exception& ex2) {
         r.failed = true;
         r.failure = ex2.what();

@@ -31,6 +31,8 @@ struct StabilityOutcome {
   double max_theta_error_rad = 0.0;  ///< against the exact solution on a 10 kHz grid (compare_trajectories)
   double energy_residual_rel = 0.0;  ///< exact solver only: energy balance residual / dissipated
   double wall_time_s = 0.0;
+  std::size_t steps = 0;                  ///< BDF only: accepted steps
+  std::size_t friction_sign_changes = 0;  ///< BDF step-over only: flips of a friction torque between evaluations
   std::string verdict;          ///< one line: "ok", or how it fails
 };
 
