@@ -156,3 +156,36 @@ TEST_CASE("step-over BDF chatters on the Coulomb oscillator once the exact solve
   const EventComparison c = compare_events(ex.events(), so.events());
   CHECK(c.missing >= 1);
 }
+
+TEST_CASE("located BDF with two elements stuck at once (a brake and a geared clutch) matches the exact solver") {
+  // J1 braked to ground (T_f 0.8 N m) and joined to J2 by a clutch with ratio 2 (psi = th1 - 2 th2,
+  // T_f 1.5 N m); J2-J3-ground springs. A tip-in to 4 N m on J1 and a tip-out to -3 N m: both stuck at
+  // first (G has two columns), then the brake slips, the clutch slips, re-sticks, the brake reverses
+  // (slip+ -> slip- at one instant) and the clutch breaks away backwards.
+  Element clutch = test::friction_element("clutch", 0, 1, 0.0, 0.0, 1.5);
+  clutch.ratio = 2.0;
+  const auto m = std::make_shared<const Model>(
+      std::vector<Inertia>{{"J1", 0.01}, {"J2", 0.05}, {"J3", 0.02}},
+      std::vector<Element>{test::friction_element("brake", 0, kGround, 0.0, 0.0, 0.8), clutch,
+                           test::friction_element("k23", 1, 2, 2000.0, 0.3, 0.0),
+                           test::friction_element("k3", 2, kGround, 500.0, 0.1, 0.0)});
+  const Excitation u({TorqueChannel{0, {{0.0, 0.0}, {0.1, 4.0}, {0.2, 4.0}, {0.3, -3.0}}}}, 3);
+  const InitialState x0 = test::given({0.0, 0.0, 0.0}, {0.0, 0.0, 0.0});
+  const Solution ex = simulate(m, u, x0, test::span(0.5));
+  REQUIRE(ex.events().size() == 5);
+  CHECK(ex.events()[3].element == 0);
+  CHECK(ex.events()[3].from == kSlipPositive);
+  CHECK(ex.events()[3].to == kSlipNegative);
+  const BdfSolution bd = bdf(m, u, x0, 0.5, BdfEvents::located, 1e-10);
+  const TrajectoryComparison tc = compare_trajectories(ex, bd, 1e4);
+  CHECK(tc.events.same_sequence());
+  CHECK(tc.events.max_time_error_s < 1e-8);
+  // The state bound of the header, 100 rtol |x|_max, with this run's own scales.
+  double theta_max = 0.0, omega_max = 0.0;
+  for (double t = 0.0; t <= 0.5; t += 1e-4) {
+    theta_max = std::max(theta_max, ex.state(t).theta_rad.cwiseAbs().maxCoeff());
+    omega_max = std::max(omega_max, ex.state(t).omega_rad_s.cwiseAbs().maxCoeff());
+  }
+  CHECK(tc.max_theta_error_rad < 100.0 * 1e-10 * theta_max);
+  CHECK(tc.max_omega_error_rad_s < 100.0 * 1e-10 * omega_max);
+}
