@@ -198,7 +198,8 @@ nlohmann::json bdf_stats_json(const BdfSolution& s) {
   const BdfStatistics& st = s.statistics();
   return {{"solver", s.summary().solver}, {"steps", st.steps}, {"rhs_evaluations", st.rhs_evaluations},
           {"jacobian_evaluations", st.jacobian_evaluations}, {"rejected_steps", st.rejected_steps},
-          {"restarts", st.restarts}, {"wall_time_s", s.summary().wall_time_s}};
+          {"restarts", st.restarts}, {"friction_sign_changes", st.friction_sign_changes},
+          {"wall_time_s", s.summary().wall_time_s}};
 }
 
 int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOverrides& ov) {
