@@ -198,7 +198,8 @@ nlohmann::json bdf_stats_json(const BdfSolution& s) {
   const BdfStatistics& st = s.statistics();
   return {{"solver", s.summary().solver}, {"steps", st.steps}, {"rhs_evaluations", st.rhs_evaluations},
           {"jacobian_evaluations", st.jacobian_evaluations}, {"rejected_steps", st.rejected_steps},
-          {"restarts", st.restarts}, {"wall_time_s", s.summary().wall_time_s}};
+          {"restarts", st.restarts}, {"friction_sign_changes", st.friction_sign_changes},
+          {"wall_time_s", s.summary().wall_time_s}};
 }
 
 int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOverrides& ov) {
@@ -391,7 +392,8 @@ int run_stability(bool json) {
       j.push_back({{"scene", r.scene}, {"method", r.method}, {"failed", r.failed}, {"events", r.events},
                    {"missing", r.missing}, {"spurious", r.spurious}, {"worst_event_error_s", r.worst_event_error_s},
                    {"max_theta_error_rad", r.max_theta_error_rad}, {"energy_residual_rel", r.energy_residual_rel},
-                   {"wall_time_s", r.wall_time_s}, {"verdict", r.verdict}});
+                   {"wall_time_s", r.wall_time_s}, {"bdf_steps", r.steps},
+                   {"friction_sign_changes", r.friction_sign_changes}, {"verdict", r.verdict}});
     std::cout << nlohmann::json{{"provenance", prov}, {"rows", j}}.dump(2) << '\n';
     return 0;
   }
