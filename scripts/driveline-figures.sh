@@ -8,18 +8,21 @@ out=doc/figures/driveline
 mkdir -p "$out"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-"$clunk" modes --scene "$scene" --at-start
+"$clunk" modes --scene "$scene" --at-start --slip damper
+"$clunk" modes --scene "$scene" --at-start | sed -n "1,14p"
 "$clunk" simulate --scene "$scene" --json >"$tmp/sim.json"
 python3 - "$tmp/sim.json" <<'PY'
 import json, sys, collections
 j = json.load(open(sys.argv[1]))
 ev = j["events"]
-print(f"{len(ev)} events; per element:", dict(collections.Counter(e["element"] for e in ev)))
+kind = lambda e: e["element"] + (" friction" if e.get("friction") else "")
+print(f"{len(ev)} events; per element:", dict(collections.Counter(kind(e) for e in ev)))
 first = {}
 for e in ev:
-    first.setdefault(e["element"], e)
+    first.setdefault(kind(e), e)
 for name, e in first.items():
     print(f"  first {name}: t = {e['t_s']:.6f} s  {e['from']} -> {e['to']}")
+print("damper friction events:", [(round(e["t_s"], 4), e["from"], e["to"]) for e in ev if e.get("friction")][:12])
 PY
 "$clunk" simulate --scene "$scene" --set excitation.0.Tm=-20 --set excitation.0.dTm=170 --json >"$tmp/tipin.json"
 python3 -c "import json,sys; ev=json.load(open(sys.argv[1]))['events']; print('tip-in:', len(ev), 'events, first', ev[0]['element'], ev[0]['t_s'])" "$tmp/tipin.json"

@@ -24,7 +24,7 @@ DIMENSIONLESS = {
     "case", "cases", "events", "primaries", "secondaries", "single_sided", "segments", "configurations",
     "evaluations", "root_iterations", "scan_intervals", "unresolved_tangencies", "steps", "rhs_evaluations",
     "jacobian_evaluations", "rejected_steps", "restarts", "matched", "missing", "spurious", "exact_events",
-    "bdf_events", "with_crossing", "with_impact", "samples", "rank", "breakaways", "breakaways_before_d", "sticks",
+    "bdf_events", "with_crossing", "with_impact", "samples", "rank", "breakaways", "breakaways_before_d", "sticks", "friction_sign_changes", "bdf_steps",
     # indices, signs and contact states
     "j", "k", "mode", "side", "direction", "from", "to",
     # dimensionless quantities and settings

@@ -11,6 +11,16 @@ scene="$src/doc/scenes/driveline.toml"
 
 check dl-modes 0 "" -- "$clunk" modes --scene "$scene" --at-start
 grep -q "configuration damper=+1 gearbox=+1 final_drive=+1 diff=+1" "$tmp/out" || { echo "FAIL dl-modes: static configuration"; fail=1; }
+# the damper stuck (as at the start): engine and gearbox input one body, 9 modes; slipping: 10, the damper mode at 44 Hz
+grep -q "damper=stick" "$tmp/out" || { echo "FAIL dl-modes: the damper is not stuck"; fail=1; }
+[ "$(grep -cE '^ +[0-9]+ +[0-9.]+ +-?[0-9]' "$tmp/out")" -gt 0 ] || { echo "FAIL dl-modes: no mode rows"; fail=1; }
+check dl-modes-stuck-json 0 "" -- "$clunk" modes --scene "$scene" --at-start --json
+python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if len(j["undamped_f_Hz"]) == 9 else 1)' "$tmp/out" \
+  || { echo "FAIL dl-modes-stuck-json: not 9 modes with the damper stuck"; fail=1; }
+check dl-modes-slip-json 0 "" -- "$clunk" modes --scene "$scene" --at-start --slip damper --json
+python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); f=j["undamped_f_Hz"]; sys.exit(0 if len(f) == 10 and abs(f[4] - 43.97) < 0.01 else 1)' "$tmp/out" \
+  || { echo "FAIL dl-modes-slip-json: not the damper mode at 44 Hz"; fail=1; }
+check dl-modes-slip-bad 2 "clunk: --slip: gearbox: has no friction to slip" -- "$clunk" modes --scene "$scene" --slip gearbox
 check dl-modes-state 0 "" -- "$clunk" modes --scene "$scene" --state damper=2 --state gearbox=0
 grep -q "configuration damper=+2 gearbox=0 final_drive=+1 diff=+1" "$tmp/out" || { echo "FAIL dl-modes-state: configuration"; fail=1; }
 check dl-modes-bad-state 2 "clunk: --state: damper=3: the state must be a whole number from -2 to 2" -- "$clunk" modes --scene "$scene" --state damper=3
@@ -18,6 +28,7 @@ check dl-modes-linear-state 2 "clunk: --state: propshaft=0: 'propshaft' has one 
 check dl-simulate 0 "" -- "$clunk" simulate --scene "$scene" --json
 grep -q '"element": "gearbox"' "$tmp/out" || { echo "FAIL dl-simulate: no gearbox event"; fail=1; }
 grep -q '"element": "damper"' "$tmp/out" || { echo "FAIL dl-simulate: no damper stage change"; fail=1; }
+grep -q '"friction": true' "$tmp/out" || { echo "FAIL dl-simulate: no damper stick-slip event"; fail=1; }
 check dl-tipin 0 "" -- "$clunk" simulate --scene "$scene" --set excitation.0.Tm=-20 --set excitation.0.dTm=170 --json
 check dl-map 0 "" -- "$clunk" map --scene "$scene" --element final_drive --json --threads 2
 grep -q '"Q1": "D(m)"' "$tmp/out" || { echo "FAIL dl-map: no double-sided impact"; fail=1; }

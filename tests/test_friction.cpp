@@ -213,9 +213,9 @@ TEST_CASE("the friction study: T_f = 0 is the frictionless scene, a T_f above th
   const FrictionStudy s = run_friction_study(sc, o);
   CHECK(s.lock_torque_N_m == lock);
   REQUIRE(s.cases.size() == 3);
-  // T_f = 0: the metrics of the scene as it is (it has no friction), from the map's own analysis.
+  // T_f = 0: the metrics of the scene without the damper's friction, from the map's own analysis.
   {
-    const Solution sol = test::run_scene(sc);
+    const Solution sol = test::run_scene(with_parameters(sc, {{"element.damper.friction", 0.0}}));
     ImpactOptions io;
     io.element = *sc.metrics.element;
     MetricOptions mo;
@@ -244,4 +244,24 @@ TEST_CASE("the friction study: T_f = 0 is the frictionless scene, a T_f above th
   // Bad input.
   o.friction_N_m = {-1.0};
   CHECK_THROWS_AS(run_friction_study(sc, o), InputError);
+}
+
+TEST_CASE("modes of a stuck configuration: the stuck pair is one body, one mode fewer") {
+  // J1 and J2 joined by a clutch (k = 0, friction) and J2 on k2 to ground: stuck, one mode at
+  // sqrt(k2 / (J1 + J2)) with both inertias turning alike; slipping, J1 is free (a rigid mode) and J2
+  // oscillates alone at sqrt(k2 / J2).
+  const double J1 = 0.02, J2 = 0.05, k2 = 400.0;
+  const Model m(std::vector<Inertia>{{"J1", J1}, {"J2", J2}}, std::vector<Element>{test::friction_element("clutch", 0, 1, 0.0, 0.0, 3.0), test::friction_element("k2", 1, kGround, k2, 0.0, 0.0)});
+  Configuration c = m.all_contact();
+  REQUIRE(Model::friction_state(c, 0) == kStick);
+  const ModalAnalysis stuck = analyse_modes(m, c);
+  REQUIRE(stuck.undamped.size() == 1);
+  CHECK(std::abs(stuck.undamped[0].omega_rad_s - std::sqrt(k2 / (J1 + J2))) < 1e-12 * std::sqrt(k2 / (J1 + J2)));
+  CHECK(std::abs(stuck.undamped[0].shape(0) - 1.0) < 1e-15);
+  CHECK(std::abs(stuck.undamped[0].shape(1) - 1.0) < 1e-15);
+  c.friction[0] = kSlipPositive;
+  const ModalAnalysis slip = analyse_modes(m, c);
+  REQUIRE(slip.undamped.size() == 2);
+  CHECK(slip.undamped[0].omega_rad_s == 0.0);
+  CHECK(std::abs(slip.undamped[1].omega_rad_s - std::sqrt(k2 / J2)) < 1e-12 * std::sqrt(k2 / J2));
 }

@@ -60,6 +60,7 @@ struct ModesArgs {
   bool at_start = false;
   std::vector<std::string> open;
   std::vector<std::string> states;
+  std::vector<std::string> slipping;
 };
 
 int run_modes(const ModesArgs& a) {
@@ -90,6 +91,12 @@ int run_modes(const ModesArgs& a) {
                        lo == hi ? "'" + name + "' has one piece only"
                                 : "the state must be a whole number from " + std::to_string(lo) + " to " + std::to_string(hi));
     config.state[static_cast<std::size_t>(*e)] = static_cast<std::int8_t>(s);
+  }
+  for (const std::string& name : a.slipping) {
+    auto e = m.find_element(name);
+    if (!e) throw InputError("--slip", name, "names no element of the scene");
+    if (!m.element(*e).has_friction()) throw InputError("--slip", name, "has no friction to slip");
+    config.friction[static_cast<std::size_t>(*e)] = kSlipPositive;  // the modes do not depend on the direction
   }
   const ModalAnalysis modes = analyse_modes(m, config);
   if (a.json) {
@@ -439,6 +446,8 @@ Command register_modes(CLI::App& app) {
   sub->add_option("--open", args->open, "Clearance element(s) in the gap (default: all in contact)");
   sub->add_option("--state", args->states,
                   "ELEMENT=STATE: the piece of a nonlinear element (clearance: -1, 0, +1; curve: its piece labels), repeatable");
+  sub->add_option("--slip", args->slipping,
+                  "Friction element(s) slipping (default: stuck, each stuck group moving as one body)");
   sub->add_flag("--at-start", args->at_start, "Start from the configuration of the scene's initial state (e.g. the static one)");
   return {sub, [args] { return run_modes(*args); }};
 }

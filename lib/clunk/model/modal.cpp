@@ -6,6 +6,7 @@
 #include <numbers>
 #include <numeric>
 #include <optional>
+#include <type_traits>
 
 #include "clunk/errors.hpp"
 #include "clunk/model/state_space.hpp"
@@ -24,17 +25,23 @@ V normalise_shape(V v) {
 }  // namespace
 
 ModalAnalysis analyse_modes(const Model& model, const Configuration& config) {
-  const int n = model.n_inertias();
   ModalAnalysis out;
   const double two_pi = 2.0 * std::numbers::pi;
-
-  const Eigen::MatrixXd K = model.stiffness(config);
-  const Eigen::MatrixXd Jm = model.J().asDiagonal();
+  // The configuration's own coordinates: the inertia angles, or with stuck friction elements the reduced
+  // ones (each stuck group one body); shapes are given in the inertia angles (E q).
+  const ConfigurationSystem sys = configuration_system(model, config);
+  const int n = static_cast<int>(sys.J.size());
+  const auto embed = [&](const auto& v) {
+    using V = std::decay_t<decltype(v)>;
+    return sys.E.size() == 0 ? V(v) : V(sys.E.template cast<typename V::Scalar>() * v);
+  };
+  const Eigen::MatrixXd& K = sys.K;
+  const Eigen::MatrixXd Jm = sys.J.asDiagonal();
   // Rigid modes are known combinatorially (groups that no engaged spring ties to ground): the mr smallest
   // eigenvalues are exactly zero, never decided by a threshold.
-  const Eigen::MatrixXd R = floating_groups(model, config, false);
+  const Eigen::MatrixXd& R = sys.R;
   const int mr = static_cast<int>(R.cols());
-  const int mz = mr + static_cast<int>(floating_groups(model, config, true).cols());
+  const int mz = mr + static_cast<int>(sys.S.cols());
   const double eps = std::numeric_limits<double>::epsilon();
   Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> ges(K, Jm);
   if (ges.info() != Eigen::Success) throw NumericalError("undamped eigenproblem (eq 2) did not converge");
@@ -63,11 +70,11 @@ ModalAnalysis analyse_modes(const Model& model, const Configuration& config) {
                            " 1/s^2) is below the rounding level of the eigenproblem (" + number_text(64.0 * eps * w2max) +
                            "): the model's scales are too far apart");
     const double w = std::sqrt(w2);
-    out.undamped.push_back({w, w / two_pi, normalise_shape(shape)});
+    out.undamped.push_back({w, w / two_pi, normalise_shape(embed(shape))});
   }
 
   const double w0 = velocity_scale(model);
-  Eigen::EigenSolver<Eigen::MatrixXd> es(state_matrix(model, config, w0));
+  Eigen::EigenSolver<Eigen::MatrixXd> es(state_matrix(sys.J, sys.K, sys.C, w0));
   if (es.info() != Eigen::Success) throw NumericalError("damped eigenproblem (eq 3) did not converge");
   const double lscale = std::max(1.0, es.eigenvalues().cwiseAbs().maxCoeff());
   // The mz smallest eigenvalues are the zero ones (rigid displacements and free-free velocity chains).
@@ -94,7 +101,7 @@ ModalAnalysis analyse_modes(const Model& model, const Configuration& config) {
     m.f_d_Hz = l.imag() / two_pi;
     m.zeta = std::abs(l) > 0.0 ? -l.real() / std::abs(l) : 0.0;
     m.oscillatory = complex_pair;
-    m.shape = normalise_shape(Eigen::VectorXcd(es.eigenvectors().col(k).head(n)));
+    m.shape = normalise_shape(embed(Eigen::VectorXcd(es.eigenvectors().col(k).head(n))));
     (complex_pair ? pairs : reals).push_back(m);
   }
   auto by_mag = [](const DampedMode& a, const DampedMode& b) { return std::abs(a.lambda) < std::abs(b.lambda); };

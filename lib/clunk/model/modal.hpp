@@ -29,8 +29,9 @@ struct ModalAnalysis {
   std::vector<DampedMode> damped;      ///< oscillatory pairs then real eigenvalues, each ascending in |lambda|
 };
 
-/// Undamped and damped modes of the linear system of a configuration. Throws NumericalError if an
-/// eigensolver fails.
+/// Undamped and damped modes of the linear system of a configuration. With stuck friction elements, of
+/// the constrained system (each stuck group moves as one body: one mode fewer per stuck element), the
+/// shapes in the inertia angles. Throws NumericalError if an eigensolver fails.
 ModalAnalysis analyse_modes(const Model& model, const Configuration& config);
 
 }  // namespace clunk

@@ -121,6 +121,117 @@ Eigen::MatrixXd null_space_of_rows(int n, const std::vector<std::vector<TwistTer
   return R;
 }
 
+ConfigurationSystem configuration_system(const Model& model, const Configuration& config) {
+  ConfigurationSystem sys;
+  sys.where = model.describe(config);
+  const std::vector<int> stuck = model.stuck_elements(config);
+  if (stuck.empty()) {
+    sys.J = model.J();
+    sys.K = model.stiffness(config);
+    sys.C = model.damping(config);
+    sys.R = floating_groups(model, config, false);
+    sys.S = floating_groups(model, config, true);
+    return sys;
+  }
+  // Stuck friction elements. Each is a constraint g . theta = psi_s on one or two inertias, and they form
+  // a forest (Model checks it), so a weighted union-find expresses every inertia as theta_i = f_i q_r(i) +
+  // const over the reduced coordinates q (one per tree without ground): theta = E q + V a_c. E has one entry
+  // per row, so the reduced inertia E^T J E is diagonal: the stuck groups merge (J_a n^2 + J_b for a ratio).
+  const int n = model.n_inertias();
+  std::vector<int> parent(static_cast<std::size_t>(n + 1));
+  std::vector<double> factor(static_cast<std::size_t>(n + 1), 1.0);
+  for (int i = 0; i <= n; ++i) parent[static_cast<std::size_t>(i)] = i;
+  const auto find = [&](int i) {
+    double f = 1.0;
+    while (parent[static_cast<std::size_t>(i)] != i) {
+      f *= factor[static_cast<std::size_t>(i)];
+      i = parent[static_cast<std::size_t>(i)];
+    }
+    return std::make_pair(i, i == n ? 0.0 : f);
+  };
+  for (int e : stuck) {
+    const std::vector<TwistTerm>& t = model.terms(e);
+    auto [ra, fa] = find(t[0].inertia);
+    double ga = t[0].gain;
+    auto [rb, fb] = t.size() > 1 ? find(t[1].inertia) : std::make_pair(n, 0.0);
+    double gb = t.size() > 1 ? t[1].gain : 0.0;
+    if (ra == n) {  // keep the grounded side as the parent
+      std::swap(ra, rb);
+      std::swap(fa, fb);
+      std::swap(ga, gb);
+    }
+    // g_a f_a q_ra + g_b f_b q_rb = const: q_ra = -(g_b f_b)/(g_a f_a) q_rb + const (0 q_rb for ground).
+    parent[static_cast<std::size_t>(ra)] = rb;
+    factor[static_cast<std::size_t>(ra)] = rb == n ? 0.0 : -(gb * fb) / (ga * fa);
+  }
+  std::vector<int> column(static_cast<std::size_t>(n), -1);
+  std::vector<double> gain(static_cast<std::size_t>(n), 0.0);
+  std::vector<int> roots;
+  for (int i = 0; i < n; ++i) {
+    const auto [r, f] = find(i);
+    if (r == n) continue;
+    auto it = std::find(roots.begin(), roots.end(), r);
+    if (it == roots.end()) it = roots.insert(roots.end(), r);
+    column[static_cast<std::size_t>(i)] = static_cast<int>(it - roots.begin());
+    gain[static_cast<std::size_t>(i)] = f;
+  }
+  const int nr = static_cast<int>(roots.size());
+  Eigen::MatrixXd E = Eigen::MatrixXd::Zero(n, nr);
+  Eigen::VectorXd Jr = Eigen::VectorXd::Zero(nr);
+  for (int i = 0; i < n; ++i) {
+    const int c = column[static_cast<std::size_t>(i)];
+    if (c < 0) continue;
+    E(i, c) = gain[static_cast<std::size_t>(i)];
+    Jr(c) += model.J()(i) * E(i, c) * E(i, c);
+  }
+  // Every other element's twist row in q, g E; a term whose gains cancel (an element across a stuck group:
+  // the spring beside the stuck friction) is a structural zero, dropped rather than left at rounding level.
+  Eigen::MatrixXd Kr = Eigen::MatrixXd::Zero(nr, nr), Cr = Eigen::MatrixXd::Zero(nr, nr);
+  std::vector<std::vector<TwistTerm>> springs, tying;
+  bool plain = true;
+  for (int e = 0; e < model.n_elements(); ++e) {
+    if (std::find(stuck.begin(), stuck.end(), e) != stuck.end()) continue;
+    std::vector<TwistTerm> row;
+    std::vector<double> size;
+    for (const TwistTerm& t : model.terms(e)) {
+      const int c = column[static_cast<std::size_t>(t.inertia)];
+      if (c < 0) continue;
+      const double g = t.gain * gain[static_cast<std::size_t>(t.inertia)];
+      auto it = std::find_if(row.begin(), row.end(), [&](const TwistTerm& x) { return x.inertia == c; });
+      if (it == row.end()) {
+        row.push_back({c, g});
+        size.push_back(std::abs(g));
+      } else {
+        it->gain += g;
+        size[static_cast<std::size_t>(it - row.begin())] += std::abs(g);
+      }
+    }
+    std::vector<TwistTerm> kept;
+    for (std::size_t j = 0; j < row.size(); ++j)
+      if (std::abs(row[j].gain) > 1e-12 * size[j]) kept.push_back(row[j]);
+    if (kept.empty()) continue;
+    const bool unit = kept[0].gain == 1.0 && (kept.size() == 1 || (kept.size() == 2 && kept[1].gain == -1.0));
+    const std::int8_t s = config.state[static_cast<std::size_t>(e)];
+    const double k = model.spring_active(e, s) ? model.piece(e, s).slope_N_m_per_rad : 0.0;
+    const double c = model.damper_active(e, s) ? model.piece(e, s).damping_N_m_s_per_rad : 0.0;
+    for (const TwistTerm& a : kept)
+      for (const TwistTerm& b : kept) {
+        Kr(a.inertia, b.inertia) += k * a.gain * b.gain;
+        Cr(a.inertia, b.inertia) += c * a.gain * b.gain;
+      }
+    if (k > 0.0 || c > 0.0) plain = plain && unit;
+    if (k > 0.0) springs.push_back(kept);
+    if (k > 0.0 || c > 0.0) tying.push_back(kept);
+  }
+  sys.E = std::move(E);
+  sys.J = std::move(Jr);
+  sys.K = std::move(Kr);
+  sys.C = std::move(Cr);
+  sys.R = null_space_of_rows(nr, springs, plain, sys.where);
+  sys.S = null_space_of_rows(nr, tying, plain, sys.where);
+  return sys;
+}
+
 double velocity_scale(const Model& model) {
   const Eigen::MatrixXd K = model.linearised_stiffness();
   double w2 = 0.0;

@@ -37,6 +37,22 @@ Eigen::MatrixXd floating_groups(const Model& model, const Configuration& config,
 /// configuration in a NumericalError.
 Eigen::MatrixXd null_space_of_rows(int n, const std::vector<std::vector<TwistTerm>>& rows, bool plain, const std::string& where);
 
+/// The linear system of a configuration in its own coordinates. Without stuck friction elements these
+/// are the inertia angles (E empty, J, K, C of the model, R and S = floating_groups). With stuck elements
+/// (model.hpp, "Friction") the reduced coordinates q with theta = E q + const: each stuck constraint g .
+/// theta = psi_s merges the inertias it ties (a weighted union-find over the stuck elements, which Model
+/// keeps a forest), so E has one entry per row and E^T J E is diagonal (J); K and C are built from the
+/// other elements' rows g E, a term whose gains cancel (an element across a stuck group) dropped as a
+/// structural zero; R and S are their null spaces (null_space_of_rows).
+struct ConfigurationSystem {
+  Eigen::MatrixXd E;   ///< n x nr embedding; empty for the identity
+  Eigen::VectorXd J;   ///< diagonal inertias, kg m^2
+  Eigen::MatrixXd K, C;
+  Eigen::MatrixXd R, S;
+  std::string where;   ///< the configuration's description, for messages
+};
+ConfigurationSystem configuration_system(const Model& model, const Configuration& config);
+
 /// A velocity scale for the balanced state: sqrt(max_i sum_e k_e / J_i) over the linearised model, or 1.
 double velocity_scale(const Model& model);
 
