@@ -19,7 +19,7 @@ inline std::shared_ptr<const Model> oscillator(double J, double k, double c, dou
 }
 
 /// A plain element (psi = theta_a - theta_b, or theta_a to ground) with spring k, damper c and Coulomb
-/// friction T_f (N m).
+/// friction T_f (N m; 0: none).
 inline Element friction_element(const char* name, int a, int b, double k, double c, double friction) {
   Element e;
   e.name = name;

@@ -30,12 +30,7 @@ std::string error_of(const std::string& text) {
 }
 
 Element plain(const char* name, int a, int b, double k, double c, double delta = 0.0, double ratio = 1.0) {
-  Element e;
-  e.name = name;
-  e.a = a;
-  e.b = b;
-  e.k_N_m_per_rad = k;
-  e.c_N_m_s_per_rad = c;
+  Element e = test::friction_element(name, a, b, k, c, 0.0);
   e.clearance_rad = delta;
   e.ratio = ratio;
   return e;
