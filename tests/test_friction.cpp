@@ -259,6 +259,11 @@ TEST_CASE("modes of a stuck configuration: the stuck pair is one body, one mode 
   CHECK(std::abs(stuck.undamped[0].omega_rad_s - std::sqrt(k2 / (J1 + J2))) < 1e-12 * std::sqrt(k2 / (J1 + J2)));
   CHECK(std::abs(stuck.undamped[0].shape(0) - 1.0) < 1e-15);
   CHECK(std::abs(stuck.undamped[0].shape(1) - 1.0) < 1e-15);
+  // Held to ground by a stuck brake, nothing moves: no modes (not an eigenproblem of size 0).
+  const Model brake(std::vector<Inertia>{{"J1", J1}}, std::vector<Element>{test::friction_element("brake", 0, kGround, 100.0, 0.0, 1.0)});
+  const ModalAnalysis held = analyse_modes(brake, brake.all_contact());
+  CHECK(held.undamped.empty());
+  CHECK(held.damped.empty());
   c.friction[0] = kSlipPositive;
   const ModalAnalysis slip = analyse_modes(m, c);
   REQUIRE(slip.undamped.size() == 2);

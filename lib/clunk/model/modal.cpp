@@ -35,6 +35,7 @@ ModalAnalysis analyse_modes(const Model& model, const Configuration& config) {
     using V = std::decay_t<decltype(v)>;
     return sys.E.size() == 0 ? V(v) : V(sys.E.template cast<typename V::Scalar>() * v);
   };
+  if (n == 0) return out;  // every inertia held by stuck friction to ground: nothing moves, no modes
   const Eigen::MatrixXd& K = sys.K;
   const Eigen::MatrixXd Jm = sys.J.asDiagonal();
   // Rigid modes are known combinatorially (groups that no engaged spring ties to ground): the mr smallest
