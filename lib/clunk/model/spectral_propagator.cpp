@@ -111,6 +111,20 @@ void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::Matrix
   const int n = static_cast<int>(J.size());
   n_ = 2 * n;
   ne_ = n_;
+  if (n == 0) {
+    // Nothing moves (stuck friction holds every inertia to ground): no coordinates but the frozen ones.
+    mr_ = ms_ = 0;
+    T_.resize(0, 0);
+    Tinv_.resize(0, 0);
+    N_.resize(0, 0);
+    K_.resize(0, 0);
+    coupled_.resize(0);
+    lambda_.resize(0);
+    inv_lambda_.resize(0);
+    abs_lambda_.resize(0);
+    pair_.clear();
+    return;
+  }
   const Eigen::MatrixXd A = state_matrix(J, K, C, w0);
   mr_ = static_cast<int>(R.cols());
   ms_ = static_cast<int>(S.cols());
