@@ -8,6 +8,7 @@
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/metrics/impacts.hpp"
 #include "clunk/metrics/impulse_metrics.hpp"
+#include "clunk/metrics/signals.hpp"
 #include "helpers.hpp"
 
 using namespace clunk;
@@ -44,6 +45,59 @@ TEST_CASE("Q7 quadrature on an exact solution against the closed form of the win
   const double part2 = 0.5 * shift * ((std::exp(a * t2) - std::exp(a * t1)) / a + F(a, 2 * w, t2) - F(a, 2 * w, t1));
   const double expect = std::pow(A * w * w, 2) * (part1 + part2) / T;
   CHECK(q7 == doctest::Approx(expect).epsilon(1e-9));
+  // The closed form over mode pairs (impact_metrics' Q7) against the same integral.
+  CHECK(windowed_mean_square_acceleration(sol, 0, tp, win) == doctest::Approx(expect).epsilon(1e-12));
+}
+
+TEST_CASE("Q7 in closed form agrees with adaptive quadrature at every impact of the paper's map and the driveline") {
+  // Two independent methods on the same exact segments: pair sums of exponential integrals, and GSL's
+  // adaptive Gauss-Kronrod on the evaluated acceleration (epsrel 1e-11).
+  std::vector<Scene> scenes;
+  const MapGrid g = paper_map_grid();
+  for (double Tm : g.Tm_N_m)
+    for (double r : g.ratios) scenes.push_back(paper_scene().with_ramp(Tm, -r * Tm));
+  int checked = 0;
+  double worst = 0.0;
+  for (const Scene& sc : scenes) {
+    const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), span(0.5));
+    ImpactOptions io;
+    io.element = 1;
+    const Window win{0.002, 0.002};
+    for (const Impact& im : analyse_impacts(sol, io).impacts) {
+      const double quad = windowed_mean_square(
+          sol, [&](std::size_t s, double t) { return sol.state_in(s, t).alpha_rad_s2(2); }, im.t_s, win);
+      const double closed = windowed_mean_square_acceleration(sol, 2, im.t_s, win);
+      worst = std::max(worst, std::abs(closed - quad) / quad);
+      ++checked;
+    }
+  }
+  CHECK(checked > 300);
+  CHECK(worst < 1e-10);
+}
+
+TEST_CASE("the certified minimum of a twist against a damped oscillator's closed form and a dense grid") {
+  // theta = e^{-z w t} (A cos(wd t) + B sin(wd t)), started at theta = A, theta_dot = 0: the first minimum
+  // is at wd t = pi, theta = -A e^{-z w pi / wd}.
+  const double J = 0.01, k = 4e4, c = 0.4, A = 1e-3, w = std::sqrt(k / J), z = c / (2 * std::sqrt(k * J));
+  const double wd = w * std::sqrt(1 - z * z);
+  const auto m = test::oscillator(J, k, c, 0.0);
+  const Solution sol = simulate(m, Excitation({}, 1), given({A}, {0.0}), span(0.02));
+  const Quantity q{Quantity::Kind::twist, 0};
+  const double t_min = std::numbers::pi / wd;
+  CHECK(certified_minimum(sol, q, 1.0, 0.0, 1.5 * t_min, 1e-15) ==
+        doctest::Approx(-A * std::exp(-z * w * t_min)).epsilon(1e-12));
+  // Over a window that stops before the minimum, the minimum is the end value; the maximum (-min of -theta)
+  // over the first period is the start value A.
+  CHECK(certified_minimum(sol, q, 1.0, 0.0, 0.5 * t_min, 1e-15) == doctest::Approx(sol.twist(0, 0.5 * t_min)).epsilon(1e-14));
+  CHECK(certified_minimum(sol, q, -1.0, 0.0, 2.0 * t_min, 1e-15) == doctest::Approx(-A).epsilon(1e-14));
+  // Against a dense grid over many periods: never above the grid's minimum, and within the grid's own
+  // resolution (|theta''| h^2 / 8 <= A w^2 h^2 / 8) of it.
+  const double t1 = 0.02, h = t1 / 20000;
+  double grid = sol.twist(0, 0.0);
+  for (int i = 1; i <= 20000; ++i) grid = std::min(grid, sol.twist(0, i * h));
+  const double cert = certified_minimum(sol, q, 1.0, 0.0, t1, 1e-15);
+  CHECK(cert <= grid + 1e-18);
+  CHECK(grid - cert <= A * w * w * h * h / 8);
 }
 
 TEST_CASE("metrics at a one-DOF impact: Q2, Q4, Q5 and Q7 in closed form") {

@@ -41,21 +41,11 @@ double lowest_period(const Solution& sol, double t) {
   return rate > 0.0 ? 2.0 * std::numbers::pi / rate : std::numeric_limits<double>::infinity();
 }
 
-// Deepest excursion of s*psi below the boundary s*delta/2 during [t0, t1], as a fraction of delta.
+// Deepest excursion of s*psi below the boundary s*delta/2 during [t0, t1], as a fraction of delta: the
+// certified minimum of s*psi, within 1e-12 delta.
 double visit_depth(const Solution& sol, int e, std::int8_t s, double t0, double t1) {
   const double delta = sol.model().element(e).clearance_rad;
-  double extreme = s * sol.twist(e, t0);
-  const Quantity q{Quantity::Kind::twist, e};
-  double t = t0;
-  while (true) {
-    int dir = 0;
-    auto r = first_extremum(sol, q, t, t1, 0, &dir);
-    if (!r) break;
-    extreme = std::min(extreme, s * sol.twist(e, *r));
-    t = *r + 1e-11;
-    if (t >= t1) break;
-  }
-  extreme = std::min(extreme, s * sol.twist(e, t1));
+  const double extreme = certified_minimum(sol, {Quantity::Kind::twist, e}, s, t0, t1, 1e-12 * delta);
   return std::clamp((0.5 * delta - extreme) / delta, 0.0, 1.0);
 }
 

@@ -1,6 +1,8 @@
 #include "clunk/metrics/impulse_metrics.hpp"
 
 #include <cmath>
+#include <complex>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -36,6 +38,117 @@ double windowed_mean_square(const Solution& sol, const std::function<double(std:
       },
       tp, tp + T, {tp + w.tw1_s}, 1e-11);
   return integral / T;
+}
+
+namespace {
+using cd = std::complex<double>;
+
+// psi_m(z) = integral_0^1 x^m e^{z x} dx, m = 0, 1, 2, given ez = e^z.
+void psi012(cd z, cd ez, cd psi[3]) {
+  if (std::norm(z) < 1.0) {
+    // sum_k z^k / (k! (k + m + 1)); the terms beyond k = 25 are below 1/26! < 3e-27.
+    psi[0] = psi[1] = psi[2] = 0.0;
+    cd term = 1.0;
+    for (int k = 0; k <= 25; ++k) {
+      for (int m = 0; m < 3; ++m) psi[m] += term / static_cast<double>(k + m + 1);
+      term *= z / static_cast<double>(k + 1);
+    }
+    return;
+  }
+  psi[0] = (ez - 1.0) / z;
+  psi[1] = (ez - psi[0]) / z;
+  psi[2] = (ez - 2.0 * psi[1]) / z;
+}
+
+// Closed form of the integral of (theta_ddot_i W0 e^{xi (t - a)})^2 over the piece [a, b] of segment seg, or
+// nullopt if it cannot be formed (non-finite); adds its rounding estimate to `rounding`.
+std::optional<double> piece_integral(const Solution& sol, std::size_t seg, int body, double a, double b, double W0,
+                                     double xi, double& rounding) {
+  const Segment& sg = sol.segments()[seg];
+  const SpectralPropagator& p = *sg.propagator;
+  const int n = sol.model().n_inertias();
+  const int mr = p.n_rigid(), ms = p.n_free(), m = mr + ms, nq = p.n_modal();
+  Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(2 * n);
+  g(n + body) = p.w0();
+  const Eigen::RowVectorXcd r = p.functional(g);
+  for (int i = 0; i < mr; ++i)
+    if (r(i) != 0.0) return std::nullopt;  // rigid displacements carry no velocity by construction
+  const double tau = a - sg.t_begin_s, h = b - a;
+  Eigen::VectorXcd c, cdot;
+  p.evaluate(sg.coeffs, tau, c, cdot);
+  const Eigen::VectorXcd& lam = p.eigenvalues();
+  std::vector<cd> E(static_cast<std::size_t>(nq)), ez(static_cast<std::size_t>(nq));
+  cd F = 0.0, G = 0.0;
+  double S = 0.0;
+  for (int q = 0; q < nq; ++q) {
+    const int j = m + q;
+    const cd shift = sg.coeffs.b1(j) / lam(q);
+    E[static_cast<std::size_t>(q)] = r(j) * (cdot(j) + shift);
+    F -= r(j) * shift;
+    ez[static_cast<std::size_t>(q)] = std::exp(lam(q) * h);
+    S += std::abs(E[static_cast<std::size_t>(q)]) + std::abs(r(j) * shift);
+  }
+  for (int j = mr; j < m; ++j) {
+    F += r(j) * cdot(j);
+    G += r(j) * sg.coeffs.b1(j);
+    S += std::abs(r(j) * cdot(j)) + std::abs(r(j) * sg.coeffs.b1(j)) * h;
+  }
+  const double e2x = std::exp(2.0 * xi * h);
+  cd psi[3];
+  cd sum = 0.0;
+  for (int j = 0; j < nq; ++j) {
+    const auto uj = static_cast<std::size_t>(j);
+    for (int k = j; k < nq; ++k) {
+      const auto uk = static_cast<std::size_t>(k);
+      psi012((lam(j) + lam(k) + 2.0 * xi) * h, ez[uj] * ez[uk] * e2x, psi);
+      sum += (k == j ? 1.0 : 2.0) * E[uj] * E[uk] * h * psi[0];
+    }
+    psi012((lam(j) + 2.0 * xi) * h, ez[uj] * e2x, psi);
+    sum += 2.0 * E[uj] * (F * h * psi[0] + G * h * h * psi[1]);
+  }
+  psi012(cd(2.0 * xi * h), cd(e2x), psi);
+  sum += F * F * h * psi[0] + 2.0 * F * G * h * h * psi[1] + G * G * h * h * h * psi[2];
+  const double value = W0 * W0 * sum.real();
+  if (!std::isfinite(value)) return std::nullopt;
+  rounding += 64.0 * std::numeric_limits<double>::epsilon() * S * S * h * W0 * W0;
+  return value;
+}
+}  // namespace
+
+double windowed_mean_square_acceleration(const Solution& sol, int body, double tp, const Window& w) {
+  const double T = w.tw1_s + w.tw2_s;
+  const double t1 = std::min(tp + T, sol.t_end()), tk = tp + w.tw1_s;
+  if (!(t1 > tp)) return 0.0;
+  // Closed form on every piece; if a piece cannot be formed, or the rounding estimate of the whole is above
+  // 1e-11 of its value, the window is integrated by adaptive quadrature instead.
+  double total = 0.0, rounding = 0.0;
+  bool closed = true;
+  for (std::size_t seg = sol.segment_index(tp); seg < sol.segments().size() && closed; ++seg) {
+    const Segment& sg = sol.segments()[seg];
+    const double a = std::max(tp, sg.t_begin_s), b = std::min(t1, sg.t_end_s);
+    if (a >= t1) break;
+    if (!(b > a)) continue;
+    // The flat part of the window, then the decaying part.
+    for (const auto& [lo, hi] : {std::pair{a, std::min(b, tk)}, std::pair{std::max(a, tk), b}}) {
+      if (!(hi > lo)) continue;
+      const bool flat = hi <= tk;
+      const auto v = piece_integral(sol, seg, body, lo, hi, flat ? 1.0 : w.weight(lo - tp), flat ? 0.0 : w.xi_per_s(), rounding);
+      closed = closed && v.has_value();
+      if (v) total += *v;
+    }
+  }
+  if (closed && rounding <= 1e-11 * std::abs(total)) return total / T;
+  std::size_t cached = static_cast<std::size_t>(-1);
+  std::optional<SegmentScalar> accel;
+  const auto f = [&](std::size_t seg, double t) {
+    if (seg != cached) {
+      accel.emplace(sol, Quantity{Quantity::Kind::alpha, body}, seg, false);
+      cached = seg;
+    }
+    const double v = (*accel)(t) * w.weight(t - tp);
+    return v * v;
+  };
+  return integrate_on_segments(sol, f, tp, t1, {tk}, 1e-11) / T;
 }
 
 double contact_end(const Solution& sol, const Impact& im, int element) {
@@ -92,18 +205,7 @@ ImpactMetrics impact_metrics(const Solution& sol, const Impact& im, double t_con
     r.interrupted_Q6 = true;
   }
 
-  std::size_t cached = static_cast<std::size_t>(-1);
-  std::optional<SegmentScalar> accel;
-  r.Q7 = windowed_mean_square(
-      sol,
-      [&](std::size_t seg, double t) {
-        if (seg != cached) {
-          accel.emplace(sol, alpha, seg, false);
-          cached = seg;
-        }
-        return (*accel)(t);
-      },
-      tp, opt.window);
+  r.Q7 = windowed_mean_square_acceleration(sol, opt.body, tp, opt.window);
   r.Q7star = std::sqrt(r.Q7);
   return r;
 }

@@ -19,7 +19,7 @@
 //  Q7 (eq 17-18) (1/(tw1 + tw2)) * integral over [t_p, t_p + tw1 + tw2] of (theta_ddot_i w)^2, w = 1 on
 //              [t_p, t_p + tw1), exp(xi (t - t_p - tw1)) after, xi = ln(0.1)/tw2 so that w = 0.1 at
 //              t_p + tw1 + tw2. (The paper prints xi = ln(0.1/tw2), a misprint: that value is positive for
-//              tw2 = 0.002 s and the window would grow.) Adaptive quadrature on the exact segments.
+//              tw2 = 0.002 s and the window would grow.) In closed form on the exact segments (below).
 //  Q7* = sqrt(Q7).
 #pragma once
 
@@ -58,5 +58,15 @@ double contact_end(const Solution& sol, const Impact& im, int element);
 /// Windowed mean square of f over [t_p, t_p + tw1 + tw2] (eq 18), f given per segment of `sol`.
 double windowed_mean_square(const Solution& sol, const std::function<double(std::size_t, double)>& f, double t_p_s,
                             const Window& w);
+
+/// Q7 of body i's acceleration in closed form. On a piece of a segment (u in [0, h] from its start tau_a)
+/// theta_ddot_i = sum_q E_q e^{l_q u} + F + G u exactly: the modal coordinates give
+/// xi'(tau_a + u) = e^{l u} (xi'(tau_a) + b1/l) - b1/l, the free rigid velocities b0 + b1 tau (rigid
+/// displacements and frozen twists carry no velocity). The weight is W0 e^{xi u}, so the integral of the
+/// square is a finite sum over mode pairs of integral_0^h u^m e^{s u} du = h^(m+1) psi_m(s h), m <= 2,
+/// psi_m(z) = integral_0^1 x^m e^{z x} dx (series for |z| < 1, the stable upward recurrence beyond). A piece
+/// whose rounding estimate (64 eps (sum |terms|)^2 h W0^2) exceeds 1e-11 of its value (cancellation: a
+/// slow mode under a ramp, b1/l large) is integrated by adaptive quadrature instead.
+double windowed_mean_square_acceleration(const Solution& sol, int body, double t_p_s, const Window& w);
 
 }  // namespace clunk

@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "clunk/errors.hpp"
+#include "clunk/solver/event_locator.hpp"
 
 namespace clunk {
 
@@ -104,6 +105,45 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
     }
   }
   return std::nullopt;
+}
+
+double certified_minimum(const Solution& sol, const Quantity& q, double sign, double t0, double t1, double eps) {
+  if (q.kind != Quantity::Kind::twist && q.kind != Quantity::Kind::omega)
+    throw std::logic_error("certified_minimum: a twist or a speed (a functional of the state) only");
+  const Model& m = sol.model();
+  const int n = m.n_inertias();
+  t1 = std::min(t1, sol.t_end());
+  EventLocator loc;
+  Extremum best;
+  for (std::size_t seg = sol.segment_index(t0); seg < sol.segments().size(); ++seg) {
+    const Segment& sg = sol.segments()[seg];
+    const double a = std::max(t0, sg.t_begin_s), b = std::min(t1, sg.t_end_s);
+    if (a > t1) break;
+    if (b < a) continue;
+    const SpectralPropagator& p = *sg.propagator;
+    Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(2 * n);
+    if (q.kind == Quantity::Kind::twist) g.head(n) = m.twist_row(q.index);
+    else g(n + q.index) = p.w0();
+    Witness w;
+    w.sigma = sign;
+    w.p = p.functional(g);
+    loc.bind(&p, &sg.coeffs, 1e-13);
+    const double h = p.max_rate() > 0.0 ? 0.5 * std::numbers::pi / p.max_rate() : b - a;
+    Sample lo = loc.sample(a - sg.t_begin_s);
+    if (!(b > a)) {
+      best.value = std::min(best.value, EventLocator::value(w, lo));
+      continue;
+    }
+    for (double ta = a; ta < b;) {
+      const double tb = std::min(ta + h, b);
+      const Sample hi = loc.sample(tb - sg.t_begin_s);
+      loc.lower_minimum(w, lo, hi, eps, best);
+      lo = hi;
+      ta = tb;
+    }
+  }
+  if (!std::isfinite(best.value)) throw NumericalError("certified_minimum: empty or non-finite interval");
+  return best.value;
 }
 
 namespace {

@@ -90,19 +90,20 @@ std::optional<double> EventLocator::find_first(const Witness& w, const Sample& a
   return recurse(w, a, b, 0);
 }
 
-std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, const Sample& b, int depth) {
-  const double h = b.tau - a.tau;
-  const double wa = value(w, a), wb = value(w, b);
-  const double da = rate(w, a), db = rate(w, b);
-  double M2 = 0.0, M3 = 0.0;
-  prop_->derivative_bounds(w.p, *coeffs_, a.cddot, h, M2, M3);
-  if (!std::isfinite(wa) || !std::isfinite(wb) || !std::isfinite(da) || !std::isfinite(db) || !std::isfinite(M2) ||
-      !std::isfinite(M3))
+EventLocator::Interval EventLocator::interval(const Witness& w, const Sample& a, const Sample& b) {
+  Interval v{b.tau - a.tau, value(w, a), value(w, b), rate(w, a), rate(w, b), 0.0, 0.0};
+  prop_->derivative_bounds(w.p, *coeffs_, a.cddot, v.h, v.M2, v.M3);
+  if (!std::isfinite(v.wa) || !std::isfinite(v.wb) || !std::isfinite(v.da) || !std::isfinite(v.db) || !std::isfinite(v.M2) ||
+      !std::isfinite(v.M3))
     throw NumericalError("event search: the witness or its derivative bounds are not finite (overflow)");
   if (--subdivisions_left_ < 0)
     throw NumericalError("event search: no certificate after " + std::to_string(max_subdivisions) +
                          " intervals (the witness stays within rounding of its boundary)");
+  return v;
+}
 
+std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, const Sample& b, int depth) {
+  const auto [h, wa, wb, da, db, M2, M3] = interval(w, a, b);
   if (wb > 0.0 && taylor_lower_bound(wa, da, wb, db, M2, h) > 0.0) {
     excluded_at_once_ = depth == 0;
     return std::nullopt;
@@ -129,6 +130,39 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
   const Sample m = sample(a.tau + 0.5 * h);
   if (auto r = recurse(w, a, m, depth + 1)) return r;
   return recurse(w, m, b, depth + 1);
+}
+
+void EventLocator::lower_minimum(const Witness& w, const Sample& a, const Sample& b, double eps, Extremum& best) {
+  subdivisions_left_ = max_subdivisions;
+  for (const Sample* s : {&a, &b}) {
+    const double v = value(w, *s);
+    if (v < best.value) best = {s->tau, v};
+  }
+  minimum_recurse(w, a, b, 0, eps, best);
+}
+
+void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double eps,
+                                   Extremum& best) {
+  const auto [h, wa, wb, da, db, M2, M3] = interval(w, a, b);
+  if (taylor_lower_bound(wa, da, wb, db, M2, h) >= best.value - eps) return;
+  const double c2 = curvature(w, a) + curvature(w, b);
+  if (0.5 * (c2 + M3 * h) <= 0.0) return;  // concave: the minimum is at an end, already counted
+  if (0.5 * (c2 - M3 * h) >= 0.0) {        // convex: an interior minimum only where w' turns from - to +
+    if (da >= 0.0 || db <= 0.0) return;
+    const double tm = brent(w, a.tau, b.tau, true);
+    const double v = value(w, sample(tm));
+    if (v < best.value) best = {tm, v};
+    return;
+  }
+  if (depth >= 60 || h <= 1e-3 * tol_) {
+    ++unresolved_;
+    return;
+  }
+  const Sample m = sample(a.tau + 0.5 * h);
+  const double vm = value(w, m);
+  if (vm < best.value) best = {m.tau, vm};
+  minimum_recurse(w, a, m, depth + 1, eps, best);
+  minimum_recurse(w, m, b, depth + 1, eps, best);
 }
 
 }  // namespace clunk

@@ -25,6 +25,7 @@
 #include <gsl/gsl_roots.h>
 
 #include <Eigen/Dense>
+#include <limits>
 #include <optional>
 
 #include "clunk/model/spectral_propagator.hpp"
@@ -56,6 +57,12 @@ struct Sample {
   Eigen::VectorXcd c, cdot, cddot;
 };
 
+/// A value of a witness and the local time where it is taken.
+struct Extremum {
+  double tau = 0.0;
+  double value = std::numeric_limits<double>::infinity();
+};
+
 class EventLocator {
  public:
   EventLocator();
@@ -75,6 +82,13 @@ class EventLocator {
   /// not finite or the search would need more than `max_subdivisions` intervals (it can then never certify).
   std::optional<double> find_first(const Witness& w, const Sample& a, const Sample& b);
 
+  /// The smallest value of w on [a.tau, b.tau], by the same certificate as find_first: an interval whose
+  /// Taylor lower bound is not below the best value found minus eps (w's unit) is excluded, an interval on
+  /// which w is certified convex has its minimum located by Brent on w', and any other is halved. `best`
+  /// holds the smallest value so far (start it at +infinity or at a value already known) and its time;
+  /// the result is within eps of the true minimum. Throws NumericalError as find_first does.
+  void lower_minimum(const Witness& w, const Sample& a, const Sample& b, double eps, Extremum& best);
+
   /// Interval budget of one find_first: a tangency costs about 2 x 60 intervals, a certified interval 1.
   static constexpr int max_subdivisions = 20000;
 
@@ -86,6 +100,12 @@ class EventLocator {
 
  private:
   std::optional<double> recurse(const Witness& w, const Sample& a, const Sample& b, int depth);
+  void minimum_recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double eps, Extremum& best);
+  /// Values, slopes and derivative bounds of w on [a, b], checked finite and charged to the interval budget.
+  struct Interval {
+    double h, wa, wb, da, db, M2, M3;
+  };
+  Interval interval(const Witness& w, const Sample& a, const Sample& b);
   double brent(const Witness& w, double lo, double hi, bool derivative);
 
   const SpectralPropagator* prop_ = nullptr;
