@@ -115,6 +115,7 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
   t1 = std::min(t1, sol.t_end());
   EventLocator loc;
   Extremum best;
+  Sample lo, hi;
   for (std::size_t seg = sol.segment_index(t0); seg < sol.segments().size(); ++seg) {
     const Segment& sg = sol.segments()[seg];
     const double a = std::max(t0, sg.t_begin_s), b = std::min(t1, sg.t_end_s);
@@ -129,16 +130,16 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
     w.p = p.functional(g);
     loc.bind(&p, &sg.coeffs, 1e-13);
     const double h = p.max_rate() > 0.0 ? 0.5 * std::numbers::pi / p.max_rate() : b - a;
-    Sample lo = loc.sample(a - sg.t_begin_s);
+    loc.sample(a - sg.t_begin_s, lo);
     if (!(b > a)) {
       best.value = std::min(best.value, EventLocator::value(w, lo));
       continue;
     }
     for (double ta = a; ta < b;) {
       const double tb = std::min(ta + h, b);
-      const Sample hi = loc.sample(tb - sg.t_begin_s);
+      loc.sample(tb - sg.t_begin_s, hi);
       loc.lower_minimum(w, lo, hi, eps, best);
-      lo = hi;
+      std::swap(lo, hi);
       ta = tb;
     }
   }

@@ -28,6 +28,17 @@ void exp_expm1(cd z, cd& ez, cd& em1) {
 }
 
 cd phi2(cd z, cd em1) {
+  if (z.imag() == 0.0 && em1.imag() == 0.0) {
+    // A real mode in real arithmetic: the same operations on zero imaginary parts, bit for bit.
+    const double x = z.real();
+    if (x * x < 0.25) {
+      double s2 = 1.0;
+      for (int i = 17; i >= 3; --i) s2 = 1.0 + x * s2 / static_cast<double>(i);
+      return 0.5 * s2;
+    }
+    const double inv = x / (x * x);
+    return (em1.real() - x) * inv * inv;
+  }
   if (std::norm(z) < 0.25) {
     cd s2 = 1.0;  // phi2 = (1/2)(1 + z/3 (1 + z/4 (...))); truncation below 0.5^16/18! < 1e-20
     for (int i = 17; i >= 3; --i) s2 = 1.0 + z * s2 / static_cast<double>(i);
@@ -38,6 +49,15 @@ cd phi2(cd z, cd em1) {
 }
 
 cd phi3(cd z, cd p2) {
+  if (z.imag() == 0.0 && p2.imag() == 0.0) {
+    const double x = z.real();
+    if (x * x < 0.25) {
+      double s3 = 1.0;
+      for (int i = 18; i >= 4; --i) s3 = 1.0 + x * s3 / static_cast<double>(i);
+      return s3 / 6.0;
+    }
+    return (p2.real() - 0.5) / x;
+  }
   if (std::norm(z) < 0.25) {
     cd s3 = 1.0;  // phi3 = (1/6)(1 + z/4 (1 + z/5 (...))); truncation below 0.5^16/19! < 1e-21
     for (int i = 18; i >= 4; --i) s3 = 1.0 + z * s3 / static_cast<double>(i);

@@ -41,34 +41,46 @@ void EventLocator::bind(const SpectralPropagator* prop, const ModalCoeffs* coeff
 }
 
 Sample EventLocator::sample(double tau) const {
-  ++evaluations_;
   Sample s;
+  sample(tau, s);
+  return s;
+}
+
+void EventLocator::sample(double tau, Sample& s) const {
+  ++evaluations_;
   s.tau = tau;
   prop_->evaluate(*coeffs_, tau, s.c, s.cdot);
   prop_->second_derivative(*coeffs_, s.cdot, s.cddot);
-  return s;
 }
 
 namespace {
 struct BrentContext {
-  const EventLocator* loc;
   const Witness* w;
   const SpectralPropagator* prop;
   const ModalCoeffs* coeffs;
   bool derivative;
+  Eigen::VectorXcd* c;  // the locator's scratch: evaluated in place, no allocation per iteration
+  Eigen::VectorXcd* cd;
 };
 
 double brent_fn(double tau, void* params) {
   const auto* ctx = static_cast<const BrentContext*>(params);
-  Eigen::VectorXcd c, cd;
-  ctx->prop->evaluate(*ctx->coeffs, tau, c, cd);
-  return ctx->derivative ? ctx->w->sigma * real_dot(ctx->w->p, cd) + ctx->w->kappa1
-                         : ctx->w->sigma * real_dot(ctx->w->p, c) + ctx->w->kappa + ctx->w->kappa1 * tau;
+  const Witness& w = *ctx->w;
+  // The full closed form, then the witness row: the same rounding as the scan's samples.
+  ctx->prop->evaluate(*ctx->coeffs, tau, *ctx->c, *ctx->cd);
+  const double r = real_dot(w.p, ctx->derivative ? *ctx->cd : *ctx->c);
+  return ctx->derivative ? w.sigma * r + w.kappa1 : w.sigma * r + w.kappa + w.kappa1 * tau;
 }
 }  // namespace
 
+double EventLocator::brent_fn_value(const Witness& w, double tau) {
+  ++evaluations_;
+  prop_->evaluate(*coeffs_, tau, scratch_c_, scratch_cd_);
+  return w.sigma * real_dot(w.p, scratch_c_) + w.kappa + w.kappa1 * tau;
+}
+
 double EventLocator::brent(const Witness& w, double lo, double hi, bool derivative) {
-  BrentContext ctx{this, &w, prop_, coeffs_, derivative};
+  BrentContext ctx{&w, prop_, coeffs_, derivative, &scratch_c_, &scratch_cd_};
   gsl_function F{&brent_fn, &ctx};
   if (gsl_root_fsolver_set(solver_, &F, lo, hi) != GSL_SUCCESS)
     throw NumericalError("Brent bracket does not straddle zero");
@@ -117,17 +129,17 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
     if (da >= 0.0) return std::nullopt;
     if (db <= 0.0) return wb <= 0.0 ? std::optional<double>(brent(w, a.tau, b.tau, false)) : std::nullopt;
     const double tm = brent(w, a.tau, b.tau, true);
-    const Sample m = sample(tm);
-    if (value(w, m) > 0.0) return std::nullopt;
+    if (brent_fn_value(w, tm) > 0.0) return std::nullopt;
     return brent(w, a.tau, tm, false);
   }
 
-  if (depth >= 60 || h <= 1e-3 * tol_) {
+  if (depth >= kMaxDepth || h <= 1e-3 * tol_) {
     if (wb <= 0.0) return b.tau;
     ++unresolved_;
     return std::nullopt;
   }
-  const Sample m = sample(a.tau + 0.5 * h);
+  Sample& m = pool_[static_cast<std::size_t>(depth)];
+  sample(a.tau + 0.5 * h, m);
   if (auto r = recurse(w, a, m, depth + 1)) return r;
   return recurse(w, m, b, depth + 1);
 }
@@ -150,15 +162,16 @@ void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Samp
   if (0.5 * (c2 - M3 * h) >= 0.0) {        // convex: an interior minimum only where w' turns from - to +
     if (da >= 0.0 || db <= 0.0) return;
     const double tm = brent(w, a.tau, b.tau, true);
-    const double v = value(w, sample(tm));
+    const double v = brent_fn_value(w, tm);
     if (v < best.value) best = {tm, v};
     return;
   }
-  if (depth >= 60 || h <= 1e-3 * tol_) {
+  if (depth >= kMaxDepth || h <= 1e-3 * tol_) {
     ++unresolved_;
     return;
   }
-  const Sample m = sample(a.tau + 0.5 * h);
+  Sample& m = pool_[static_cast<std::size_t>(depth)];
+  sample(a.tau + 0.5 * h, m);
   const double vm = value(w, m);
   if (vm < best.value) best = {m.tau, vm};
   minimum_recurse(w, a, m, depth + 1, eps, best);

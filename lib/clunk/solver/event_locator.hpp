@@ -27,6 +27,7 @@
 #include <Eigen/Dense>
 #include <limits>
 #include <optional>
+#include <vector>
 
 #include "clunk/model/spectral_propagator.hpp"
 
@@ -73,6 +74,8 @@ class EventLocator {
   /// Binds the segment (propagator and coefficients); tol_s is the event-time tolerance.
   void bind(const SpectralPropagator* prop, const ModalCoeffs* coeffs, double tol_s);
   Sample sample(double tau) const;
+  /// The same into s, reusing its storage (no allocation once s has the segment's size).
+  void sample(double tau, Sample& s) const;
   static double value(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.c) + w.kappa + w.kappa1 * s.tau; }
   static double rate(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.cdot) + w.kappa1; }
   static double curvature(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.cddot); }
@@ -107,6 +110,8 @@ class EventLocator {
   };
   Interval interval(const Witness& w, const Sample& a, const Sample& b);
   double brent(const Witness& w, double lo, double hi, bool derivative);
+  /// w at tau from its row alone (no full state).
+  double brent_fn_value(const Witness& w, double tau);
 
   const SpectralPropagator* prop_ = nullptr;
   const ModalCoeffs* coeffs_ = nullptr;
@@ -117,6 +122,10 @@ class EventLocator {
   std::size_t unresolved_ = 0;
   bool excluded_at_once_ = false;
   int subdivisions_left_ = 0;
+  /// Midpoint samples of the recursions, one per depth (reused: no allocation in the search).
+  std::vector<Sample> pool_ = std::vector<Sample>(kMaxDepth + 2);
+  Eigen::VectorXcd scratch_c_, scratch_cd_;  ///< Brent's evaluations, in place
+  static constexpr int kMaxDepth = 60;
 };
 
 /// Lower bound of w on [0, h] from values and slopes at both ends and |w''| <= M2.

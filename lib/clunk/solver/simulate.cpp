@@ -262,6 +262,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   };
 
   std::size_t scan_budget = opt.max_scan_intervals;
+  Sample s0, b;  // samples of the segment start and of the scan (reused across segments)
   while (true) {
     // The excitation piece of this segment is the one after the last breakpoint at or before t (t lands on
     // breakpoints exactly, so this comparison is exact).
@@ -271,7 +272,6 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     Segment seg;
     std::vector<Witness> wits;
     std::vector<StartClass> start;
-    Sample s0;
     for (int k = 0;; ++k) {
       seg.propagator = workspace->propagator(config, opt.max_decomposition_bytes);
       const SpectralPropagator& p = *seg.propagator;
@@ -288,7 +288,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
         throw NumericalError("non-finite state or input at t = " + number_text(t));
       wits = witnesses_for(model, p, seg.u0_N_m, seg.u1_N_m_s);
       loc.bind(&p, &seg.coeffs, tol);
-      s0 = loc.sample(0.0);
+      loc.sample(0.0, s0);
       start.assign(wits.size(), StartClass::safe);
       bool any = false;
       Configuration next = config;
@@ -340,7 +340,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
                            " Hz) would need more than the " + std::to_string(opt.max_scan_intervals) +
                            " scan intervals allowed (max_scan_intervals)");
     double H = H0;
-    Sample a = s0;
+    Sample& a = s0;  // the scan's left end, then each interval's right end in turn (storage reused)
     std::optional<double> first;
     std::size_t first_w = 0;
     while (a.tau < tau_stop && !first) {
@@ -352,7 +352,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
         throw NumericalError("scan limit: more than " + std::to_string(opt.max_scan_intervals) +
                              " scan intervals (max_scan_intervals) before t = " + number_text(t + a.tau) + " s");
       --scan_budget;
-      const Sample b = loc.sample(tb);
+      loc.sample(tb, b);
       ++summary.scan_intervals;
       bool all_at_once = true;
       for (std::size_t i = 0; i < wits.size(); ++i) {
@@ -364,7 +364,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
         }
       }
       H = all_at_once ? std::min(2.0 * H, Hmax) : std::max(0.5 * H, H0);
-      a = b;
+      std::swap(a, b);
     }
 
     const double tau_end = first ? *first : tau_stop;
