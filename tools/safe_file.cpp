@@ -146,24 +146,44 @@ SignalBlock::SignalBlock() {
 
 SignalBlock::~SignalBlock() { ::pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
 
-AtomicFile::AtomicFile(std::string path, bool force) : path_(std::move(path)), force_(force) {
+AtomicFile::AtomicFile(std::string path, bool force) : path_(std::move(path)), force_(force), own_fd_(true) {
   check_output_target(path_, force_);
-  const std::string base = path_ + ".tmp." + std::to_string(::getpid());
-  for (int n = 0; n < 100 && fd_ < 0; ++n) {  // a name taken already (even by a planted link) is skipped
-    tmp_ = n == 0 ? base : base + "." + std::to_string(n);
-    SignalBlock block;  // the temporary exists only while registered for cleanup
-    fd_ = ::open(tmp_.c_str(), kCreateFlags, 0666);
+  create_temporary([this](const std::string& tmp) {
+    fd_ = ::open(tmp.c_str(), kCreateFlags, 0666);
     if (fd_ < 0 && errno != EEXIST) throw InputError(path_, "output", "cannot be written: " + errno_text());
-    if (fd_ < 0) continue;
+    return fd_ >= 0;
+  });
+  buffer_.reserve(kBufferBytes);
+}
+
+AtomicFile::AtomicFile(std::string path, bool force, const std::function<void(const std::string&)>& create)
+    : path_(std::move(path)), force_(force), own_fd_(false) {
+  check_output_target(path_, force_);
+  create_temporary([&](const std::string& tmp) {
+    struct stat st {};
+    if (::lstat(tmp.c_str(), &st) == 0) return false;  // taken (even by a planted link)
+    create(tmp);
+    return true;
+  });
+}
+
+void AtomicFile::create_temporary(const std::function<bool(const std::string&)>& create) {
+  const std::string base = path_ + ".tmp." + std::to_string(::getpid());
+  for (int n = 0; n < 100; ++n) {  // a name taken already (even by a planted link) is skipped
+    const std::string tmp = n == 0 ? base : base + "." + std::to_string(n);
+    SignalBlock block;  // the temporary exists only while registered for cleanup
+    if (!create(tmp)) continue;
     try {
-      cleanup_ = SignalCleanup(tmp_, false);
+      cleanup_ = SignalCleanup(tmp, false);
     } catch (...) {
-      ::close(std::exchange(fd_, -1));
-      ::unlink(tmp_.c_str());
+      if (fd_ >= 0) ::close(std::exchange(fd_, -1));
+      ::unlink(tmp.c_str());
       throw;
     }
+    tmp_ = tmp;
+    return;
   }
-  if (fd_ < 0) throw InputError(path_, "output", "cannot create a temporary file beside it");
+  throw InputError(path_, "output", "cannot create a temporary file beside it");
 }
 
 AtomicFile::~AtomicFile() {
@@ -171,10 +191,23 @@ AtomicFile::~AtomicFile() {
   if (!tmp_.empty()) ::unlink(tmp_.c_str());
 }
 
-void AtomicFile::write(std::string_view data) { write_all(fd_, data, path_); }
+void AtomicFile::flush() {
+  write_all(fd_, buffer_, path_);
+  buffer_.clear();
+}
+
+void AtomicFile::write(std::string_view data) {
+  if (!own_fd_ || tmp_.empty()) throw OutputError(path_, "write() on a file this AtomicFile does not write");
+  if (buffer_.size() + data.size() > kBufferBytes) flush();
+  if (data.size() >= kBufferBytes) write_all(fd_, data, path_);
+  else buffer_.append(data);
+}
 
 void AtomicFile::commit() {
-  if (::close(std::exchange(fd_, -1)) != 0) throw OutputError(path_, "close failed: " + errno_text());
+  if (own_fd_) {
+    flush();
+    if (::close(std::exchange(fd_, -1)) != 0) throw OutputError(path_, "close failed: " + errno_text());
+  }
   check_output_target(path_, force_);  // again: the target may have changed while we wrote
   if (::rename(tmp_.c_str(), path_.c_str()) != 0) throw OutputError(path_, "cannot be renamed into place: " + errno_text());
   tmp_.clear();

@@ -5,6 +5,8 @@
 
 #include <signal.h>
 
+#include <cstddef>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -61,24 +63,39 @@ class SignalBlock {
 
 /// One output file written through a temporary beside it and renamed into place by commit(): the target
 /// is checked first (check_output_target), the temporary is created exclusively, and a failure before or
-/// during commit() leaves the target as it was and no temporary.
+/// during commit() leaves the target as it was and no temporary. write() goes through a buffer of
+/// kBufferBytes, so a file of any size is streamed to disk in fixed memory as it is produced.
 class AtomicFile {
  public:
+  static constexpr std::size_t kBufferBytes = std::size_t{1} << 16;
+
   AtomicFile(std::string path, bool force);
+  /// For a file that another writer (libhdf5) creates and fills: `create` makes the file at the temporary
+  /// name it is given, exclusively (O_CREAT | O_EXCL, so never through a link), or throws. A name that is
+  /// taken already is skipped before `create` sees it. write() is not available then; the writer must
+  /// close the file before commit().
+  AtomicFile(std::string path, bool force, const std::function<void(const std::string& temporary)>& create);
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
 
-  /// Appends `data`; throws OutputError on failure.
+  /// Appends `data` (buffered); throws OutputError on failure.
   void write(std::string_view data);
-  /// Closes the temporary (checked) and renames it onto the target.
+  /// Writes what is buffered, closes the temporary (checked) and renames it onto the target.
   void commit();
   const std::string& path() const { return path_; }
+  /// The temporary's name (empty once committed).
+  const std::string& temporary() const { return tmp_; }
 
  private:
+  // Tries base, base.1, ...: `create` makes the named file and returns false if the name is taken.
+  void create_temporary(const std::function<bool(const std::string&)>& create);
+  void flush();
   std::string path_, tmp_;
   bool force_;
+  bool own_fd_;  // written through fd_ (else by the writer that created the file)
   int fd_ = -1;
+  std::string buffer_;
   SignalCleanup cleanup_;
 };
 

@@ -1,6 +1,7 @@
-// A double as text with every digit that identifies it (17 significant digits): for error messages and
-// data files, where a rounded value would misreport what was read or computed. And the reverse, strictly:
-// the whole text must be one finite decimal number.
+// A double as text with every digit that identifies it (17 significant digits): for error messages, where
+// a rounded value would misreport what was read or computed. The shortest text that reads back as the same
+// double (std::to_chars): for data files (CSV, .dat) and values echoed to the user. And the reverse,
+// strictly: the whole text must be one finite decimal number.
 #pragma once
 
 #include <charconv>
@@ -18,12 +19,21 @@ inline std::string number_text(double v) {
   return s.str();
 }
 
-/// The shortest text that reads back as `v` (1e-09 rather than 1.0000000000000001e-09): for messages that
-/// echo a value the user typed.
-inline std::string shortest_number_text(double v) {
-  char buf[32];
+/// Appends the shortest text that reads back (strtod, from_chars) as exactly `v`: std::to_chars's plain
+/// shortest form, fixed or scientific, whichever is shorter (0.0008, 1e-09, 123.5, -0, 1e+22; nan, inf and
+/// -inf for the non-finite). The number format of every real in clunk's CSV and .dat files.
+inline void append_shortest(std::string& out, double v) {
+  char buf[32];  // the longest shortest form, -2.2250738585072014e-308, has 24 characters
   const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
+  out.append(buf, r.ptr);
+}
+
+/// append_shortest as a string (1e-09 rather than 1.0000000000000001e-09): for data files and for
+/// messages that echo a value the user typed.
+inline std::string shortest_number_text(double v) {
+  std::string s;
+  append_shortest(s, v);
+  return s;
 }
 
 /// Parses the whole of `text` as a finite decimal double (an optional sign, digits, point, exponent; no
