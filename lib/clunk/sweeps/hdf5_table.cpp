@@ -1,7 +1,11 @@
 #include "clunk/sweeps/hdf5_table.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <optional>
+#include <utility>
 
 #include "clunk/errors.hpp"
 
@@ -14,14 +18,26 @@ namespace clunk {
 
 #ifndef CLUNK_HAVE_HDF5
 
+namespace detail {
+class Hdf5Out {};
+}  // namespace detail
+
+namespace {
+InputError no_hdf5() { return InputError("--format", "hdf5", "this clunk was built without HDF5 (install libhdf5-dev and rebuild)"); }
+}  // namespace
+
 bool hdf5_available() { return false; }
 std::string hdf5_groups_image(const std::vector<std::pair<std::string, SweepTable>>&,
                               const std::vector<std::pair<std::string, std::string>>&) {
-  throw InputError("--format", "hdf5", "this clunk was built without HDF5 (install libhdf5-dev and rebuild)");
+  throw no_hdf5();
 }
-std::string hdf5_table_image(const SweepTable&) {
-  throw InputError("--format", "hdf5", "this clunk was built without HDF5 (install libhdf5-dev and rebuild)");
-}
+std::string hdf5_table_image(const SweepTable&) { throw no_hdf5(); }
+Hdf5Writer::Hdf5Writer(const std::string&, const std::string&) { throw no_hdf5(); }
+Hdf5Writer::~Hdf5Writer() = default;
+void Hdf5Writer::begin_table(const std::string&, const std::vector<Column>&, std::size_t) { throw no_hdf5(); }
+void Hdf5Writer::add_row(const Row&) { throw no_hdf5(); }
+void Hdf5Writer::add_attributes(const std::vector<std::pair<std::string, std::string>>&) { throw no_hdf5(); }
+void Hdf5Writer::close() { throw no_hdf5(); }
 SweepTable hdf5_table_read(std::string_view, const std::string& source) {
   throw InputError(source, "format", "this clunk was built without HDF5 (install libhdf5-dev and rebuild)");
 }
@@ -38,6 +54,7 @@ struct H {
   ~H() {
     if (id >= 0) close(id);
   }
+  H(H&& o) noexcept : id(o.id), close(o.close) { o.id = -1; }
   H(const H&) = delete;
   H& operator=(const H&) = delete;
   operator hid_t() const { return id; }
@@ -53,81 +70,172 @@ H string_type() {
   return H(H5Tcopy(t), H5Tclose);
 }
 
+H property_list(hid_t cls, const char* what) {
+  H p(H5Pcreate(cls), H5Pclose);
+  check(p >= 0 && (cls == H5P_FILE_ACCESS || H5Pset_obj_track_times(p, false) >= 0), what);  // no timestamps
+  return p;
+}
+
 }  // namespace
 
 bool hdf5_available() { return true; }
 
+namespace detail {
+
+// An open HDF5 file and the table being filled in it: a column's rows are gathered into a block, and each
+// full block is written into the column's dataset (of the table's whole length) as a hyperslab.
+class Hdf5Out {
+ public:
+  // `fapl`: the file access properties (the sec2 default for a file on disk, the core driver for an image).
+  Hdf5Out(const std::string& name, unsigned flags, H fapl)
+      : fapl_(std::move(fapl)), fcpl_(property_list(H5P_FILE_CREATE, "file creation properties")),
+        dcpl_(property_list(H5P_DATASET_CREATE, "dataset properties")), str_(string_type()),
+        file_(H5Fcreate(name.c_str(), flags, fcpl_, fapl_), H5Fclose) {}  // the file last: nothing can fail after it
+
+  bool created() const { return file_ >= 0; }
+  hid_t file() const { return file_; }
+
+  void begin_table(const std::string& group, const std::vector<Column>& columns, std::size_t rows) {
+    end_table();
+    if (!group.empty()) {
+      H gcpl = property_list(H5P_GROUP_CREATE, "group properties");
+      group_.emplace(H5Gcreate2(file_, group.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT), H5Gclose);
+      check(*group_ >= 0, "creating a group");
+    }
+    const hid_t loc = group_ ? hid_t{*group_} : hid_t{file_};
+    rows_ = rows;
+    space_.emplace(H5Screate_simple(1, &rows_, nullptr), H5Sclose);
+    check(*space_ >= 0, "creating a dataspace");
+    for (const Column& col : columns) {
+      const hid_t type = col.type == ColumnType::integer ? H5T_STD_I64LE : col.type == ColumnType::real ? H5T_IEEE_F64LE : hid_t{str_};
+      H ds(H5Dcreate2(loc, col.name.c_str(), type, *space_, H5P_DEFAULT, dcpl_, H5P_DEFAULT), H5Dclose);
+      check(ds >= 0, "creating a dataset");
+      columns_.push_back({col.type, std::move(ds), {}, {}, {}});
+    }
+    const hsize_t nc = columns.size();
+    H aspace(H5Screate_simple(1, &nc, nullptr), H5Sclose);
+    std::vector<const char*> names;
+    for (const Column& col : columns) names.push_back(col.name.c_str());
+    H attr(H5Acreate2(loc, "columns", str_, aspace, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+    check(attr >= 0 && H5Awrite(attr, str_, names.data()) >= 0, "writing the columns attribute");
+  }
+
+  void add_row(const Row& row) {
+    check(row.size() == columns_.size() && written_ + pending_ < rows_, "adding a row (wrong size, or more rows than declared)");
+    for (std::size_t c = 0; c < columns_.size(); ++c) {
+      Col& col = columns_[c];
+      if (col.type == ColumnType::integer) {
+        const auto* x = std::get_if<std::int64_t>(&row[c]);
+        col.ints.push_back(x ? *x : -1);
+      } else if (col.type == ColumnType::real) {
+        const auto* x = std::get_if<double>(&row[c]);
+        col.reals.push_back(x && std::isfinite(*x) ? *x : std::numeric_limits<double>::quiet_NaN());
+      } else {
+        const auto* x = std::get_if<std::string>(&row[c]);
+        col.texts.push_back(x ? *x : std::string());
+      }
+    }
+    if (++pending_ == Hdf5Writer::kBlockRows) write_block();
+  }
+
+  void add_attributes(const std::vector<std::pair<std::string, std::string>>& attributes) {
+    H scalar(H5Screate(H5S_SCALAR), H5Sclose);
+    for (const auto& [name, value] : attributes) {
+      const char* text = value.c_str();
+      H attr(H5Acreate2(file_, name.c_str(), str_, scalar, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+      check(attr >= 0 && H5Awrite(attr, str_, &text) >= 0, "writing an attribute");
+    }
+  }
+
+  // Writes the last block and closes the table's datasets and group.
+  void end_table() {
+    write_block();
+    check(written_ == rows_, "ending a table (fewer rows than declared)");
+    columns_.clear();
+    space_.reset();
+    group_.reset();
+    rows_ = written_ = 0;
+  }
+
+  // Closes the file (checked): every object in it is closed first, so that this really closes it.
+  void close() {
+    end_table();
+    check(H5Fflush(file_, H5F_SCOPE_GLOBAL) >= 0, "flushing the file");
+    check(H5Fclose(std::exchange(file_.id, -1)) >= 0, "closing the file");
+  }
+
+  // The bytes of an in-memory (core driver) file, once every table has ended.
+  std::string image() {
+    end_table();
+    check(H5Fflush(file_, H5F_SCOPE_GLOBAL) >= 0, "flushing the file image");
+    const ssize_t size = H5Fget_file_image(file_, nullptr, 0);
+    check(size > 0, "sizing the file image");
+    std::string bytes(static_cast<std::size_t>(size), '\0');
+    check(H5Fget_file_image(file_, bytes.data(), bytes.size()) == size, "copying the file image");
+    return bytes;
+  }
+
+ private:
+  struct Col {
+    ColumnType type;
+    H ds;
+    std::vector<std::int64_t> ints;
+    std::vector<double> reals;
+    std::vector<std::string> texts;
+  };
+
+  void write_block() {
+    if (pending_ == 0) return;
+    const hsize_t start = written_, count = pending_;
+    H mem(H5Screate_simple(1, &count, nullptr), H5Sclose);
+    check(mem >= 0 && H5Sselect_hyperslab(*space_, H5S_SELECT_SET, &start, nullptr, &count, nullptr) >= 0, "selecting rows");
+    for (Col& col : columns_) {
+      herr_t ok = -1;
+      if (col.type == ColumnType::integer) {
+        ok = H5Dwrite(col.ds, H5T_NATIVE_INT64, mem, *space_, H5P_DEFAULT, col.ints.data());
+        col.ints.clear();
+      } else if (col.type == ColumnType::real) {
+        ok = H5Dwrite(col.ds, H5T_NATIVE_DOUBLE, mem, *space_, H5P_DEFAULT, col.reals.data());
+        col.reals.clear();
+      } else {
+        std::vector<const char*> v;
+        for (const std::string& s : col.texts) v.push_back(s.c_str());
+        ok = H5Dwrite(col.ds, str_, mem, *space_, H5P_DEFAULT, v.data());
+        col.texts.clear();
+      }
+      check(ok >= 0, "writing a dataset");
+    }
+    written_ += pending_;
+    pending_ = 0;
+  }
+
+  H fapl_, fcpl_, dcpl_, str_, file_;
+  std::optional<H> group_, space_;
+  std::vector<Col> columns_;
+  hsize_t rows_ = 0, written_ = 0, pending_ = 0;
+};
+
+}  // namespace detail
+
 namespace {
 
-// The datasets of a table and its `columns` attribute, in the group or file `loc`.
-void write_table(hid_t loc, const SweepTable& t, hid_t dcpl, hid_t str) {
-  const hsize_t n = t.rows.size();
-  H space(H5Screate_simple(1, &n, nullptr), H5Sclose);
-  for (std::size_t c = 0; c < t.columns.size(); ++c) {
-    const Column& col = t.columns[c];
-    herr_t ok = -1;
-    if (col.type == ColumnType::integer) {
-      std::vector<std::int64_t> v(n, -1);
-      for (std::size_t r = 0; r < n; ++r)
-        if (const auto* x = std::get_if<std::int64_t>(&t.rows[r][c])) v[r] = *x;
-      H ds(H5Dcreate2(loc, col.name.c_str(), H5T_STD_I64LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
-      check(ds >= 0, "creating a dataset");
-      ok = H5Dwrite(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-    } else if (col.type == ColumnType::real) {
-      std::vector<double> v(n, std::numeric_limits<double>::quiet_NaN());
-      for (std::size_t r = 0; r < n; ++r)
-        if (const auto* x = std::get_if<double>(&t.rows[r][c]); x && std::isfinite(*x)) v[r] = *x;
-      H ds(H5Dcreate2(loc, col.name.c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
-      check(ds >= 0, "creating a dataset");
-      ok = H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-    } else {
-      std::vector<const char*> v(n, "");
-      for (std::size_t r = 0; r < n; ++r)
-        if (const auto* x = std::get_if<std::string>(&t.rows[r][c])) v[r] = x->c_str();
-      H ds(H5Dcreate2(loc, col.name.c_str(), str, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), H5Dclose);
-      check(ds >= 0, "creating a dataset");
-      ok = H5Dwrite(ds, str, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-    }
-    check(ok >= 0, "writing a dataset");
-  }
-  const hsize_t nc = t.columns.size();
-  H aspace(H5Screate_simple(1, &nc, nullptr), H5Sclose);
-  std::vector<const char*> names;
-  for (const Column& col : t.columns) names.push_back(col.name.c_str());
-  H attr(H5Acreate2(loc, "columns", str, aspace, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  check(attr >= 0 && H5Awrite(attr, str, names.data()) >= 0, "writing the columns attribute");
-}
+using detail::Hdf5Out;
 
-// An in-memory file (core driver, no timestamps); `fill` writes into it; returns its bytes.
+// An in-memory file (core driver, no timestamps): `fill` writes into it; returns its bytes.
 template <class Fill>
 std::string file_image(Fill fill) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  H fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-  check(fapl >= 0 && H5Pset_fapl_core(fapl, 1 << 16, 0) >= 0, "core driver");
-  H fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
-  check(fcpl >= 0 && H5Pset_obj_track_times(fcpl, false) >= 0, "file creation properties");
-  H file(H5Fcreate("clunk-sweep.h5", H5F_ACC_TRUNC, fcpl, fapl), H5Fclose);
-  check(file >= 0, "creating the file image");
-  H dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
-  check(dcpl >= 0 && H5Pset_obj_track_times(dcpl, false) >= 0, "dataset properties");
-  H str = string_type();
-  fill(file, dcpl, str);
-  check(H5Fflush(file, H5F_SCOPE_GLOBAL) >= 0, "flushing the file image");
-  const ssize_t size = H5Fget_file_image(file, nullptr, 0);
-  check(size > 0, "sizing the file image");
-  std::string image(static_cast<std::size_t>(size), '\0');
-  check(H5Fget_file_image(file, image.data(), image.size()) == size, "copying the file image");
-  return image;
+  H fapl = property_list(H5P_FILE_ACCESS, "file access properties");
+  check(H5Pset_fapl_core(fapl, 1 << 16, 0) >= 0, "core driver");
+  Hdf5Out out("clunk-sweep.h5", H5F_ACC_TRUNC, std::move(fapl));
+  check(out.created(), "creating the file image");
+  fill(out);
+  return out.image();
 }
 
-// Scalar string attributes on `loc`.
-void write_attributes(hid_t loc, hid_t str, const std::vector<std::pair<std::string, std::string>>& attributes) {
-  H scalar(H5Screate(H5S_SCALAR), H5Sclose);
-  for (const auto& [name, value] : attributes) {
-    const char* text = value.c_str();
-    H attr(H5Acreate2(loc, name.c_str(), str, scalar, H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-    check(attr >= 0 && H5Awrite(attr, str, &text) >= 0, "writing an attribute");
-  }
+void add_table(Hdf5Out& out, const std::string& group, const SweepTable& t) {
+  out.begin_table(group, t.columns, t.rows.size());
+  for (const Row& r : t.rows) out.add_row(r);
 }
 
 // The provenance attributes of provenance_attribute_pairs read back as the JSON text (empty if none).
@@ -148,28 +256,47 @@ std::string read_provenance(hid_t file, hid_t str) {
   return p.empty() ? std::string() : p.dump();
 }
 
+
 }  // namespace
 
 std::string hdf5_table_image(const SweepTable& t) {
-  return file_image([&](hid_t file, hid_t dcpl, hid_t str) {
-    write_table(file, t, dcpl, str);
-    write_attributes(file, str, provenance_attribute_pairs(t.provenance));
+  return file_image([&](Hdf5Out& out) {
+    add_table(out, "", t);
+    out.add_attributes(provenance_attribute_pairs(t.provenance));
   });
 }
 
 std::string hdf5_groups_image(const std::vector<std::pair<std::string, SweepTable>>& groups,
                               const std::vector<std::pair<std::string, std::string>>& attributes) {
-  return file_image([&](hid_t file, hid_t dcpl, hid_t str) {
-    for (const auto& [name, table] : groups) {
-      H gcpl(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
-      check(gcpl >= 0 && H5Pset_obj_track_times(gcpl, false) >= 0, "group properties");
-      H g(H5Gcreate2(file, name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT), H5Gclose);
-      check(g >= 0, "creating a group");
-      write_table(g, table, dcpl, str);
-    }
-    write_attributes(file, str, attributes);
+  return file_image([&](Hdf5Out& out) {
+    for (const auto& [name, table] : groups) add_table(out, name, table);
+    out.add_attributes(attributes);
   });
 }
+
+Hdf5Writer::Hdf5Writer(const std::string& path, const std::string& shown) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  H fapl = property_list(H5P_FILE_ACCESS, "file access properties");
+  errno = 0;
+  out_ = std::make_unique<Hdf5Out>(path, H5F_ACC_EXCL, std::move(fapl));
+  const int why = errno;  // the failed open(2)'s, when that is what failed
+  if (!out_->created())
+    throw InputError(shown, "output", why ? std::string("cannot be written: ") + std::strerror(why) : std::string("cannot be created as an HDF5 file"));
+}
+
+Hdf5Writer::~Hdf5Writer() = default;
+
+void Hdf5Writer::begin_table(const std::string& group, const std::vector<Column>& columns, std::size_t rows) {
+  out_->begin_table(group, columns, rows);
+}
+
+void Hdf5Writer::add_row(const Row& row) { out_->add_row(row); }
+
+void Hdf5Writer::add_attributes(const std::vector<std::pair<std::string, std::string>>& attributes) {
+  out_->add_attributes(attributes);
+}
+
+void Hdf5Writer::close() { out_->close(); }
 
 SweepTable hdf5_table_read(std::string_view bytes, const std::string& source) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
