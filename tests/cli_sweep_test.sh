@@ -15,7 +15,7 @@ d=(--grid element.k23.clearance=0.0004:0.0012:3 --grid time.t_end=0.15,0.2)
 check one 0 "" -- "$clunk" sweep "${d[@]}" --out "$tmp/one.csv"
 [ "$(rows "$tmp/one.csv" | wc -l)" -eq 7 ] || { echo "FAIL one: expected header + 6 rows"; fail=1; }
 rows "$tmp/one.csv" | head -1 | grep -q '^case,element.k23.clearance,time.t_end,error,events,Q1,' || { echo "FAIL one: header"; fail=1; }
-rows "$tmp/one.csv" | sed -n 4p | grep -q '^2,0.00080000000000000004,0.14999999999999999,,' || { echo "FAIL one: case 2 parameters"; fail=1; }
+rows "$tmp/one.csv" | sed -n 4p | grep -q '^2,8e-04,0.15,,' || { echo "FAIL one: case 2 parameters"; fail=1; }
 # The provenance ahead of the rows: the scene text hashes to scene_sha256, pandas reads the rows (comment="#").
 /usr/bin/python3 "$(dirname "$0")/check_provenance.py" csv "$tmp/one.csv" >"$tmp/prov" || { cat "$tmp/prov"; fail=1; }
 grep -q '^# command_line: \["[^"]*","sweep","--grid","element.k23.clearance=0.0004:0.0012:3",' "$tmp/one.csv" \
@@ -81,7 +81,7 @@ fi
 printf 'excitation.0.ta,excitation.0.tb\n0.025,0.075\n0.06,0.05\n' >"$tmp/cases.csv"
 check case-error 0 "" -- "$clunk" sweep --cases "$tmp/cases.csv" --out "$tmp/ce.csv"
 grep -q "2 cases, 1 with an error" "$tmp/out" || { echo "FAIL case-error: summary line"; fail=1; }
-rows "$tmp/ce.csv" | sed -n 3p | grep -q '^1,0.059999999999999998,0.050000000000000003,[^,]*excitation.0.tb: must be >= ta,,' || { echo "FAIL case-error: row"; fail=1; }
+rows "$tmp/ce.csv" | sed -n 3p | grep -q '^1,0.06,0.05,[^,]*excitation.0.tb: must be >= ta,,' || { echo "FAIL case-error: row"; fail=1; }
 
 check unknown-path 2 "--grid: element.k99.clearance: is not a parameter path" -- "$clunk" sweep --grid element.k99.clearance=1e-3 --out "$tmp/bad.csv"
 check negative-clearance 2 "--grid: element.k23.clearance: -0.001: must be finite and >= 0" -- "$clunk" sweep --grid element.k23.clearance=-1e-3,1e-3 --out "$tmp/bad.csv"

@@ -15,7 +15,7 @@
 namespace clunk::cli {
 namespace {
 
-std::string num(double v) { return std::isnan(v) ? std::string("NaN") : number_text(v); }
+std::string num(double v) { return std::isnan(v) ? std::string("NaN") : shortest_number_text(v); }
 
 }  // namespace
 

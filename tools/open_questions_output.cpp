@@ -15,7 +15,7 @@
 namespace clunk::cli {
 namespace {
 
-std::string num(double v) { return std::isfinite(v) ? number_text(v) : std::string("NaN"); }
+std::string num(double v) { return std::isfinite(v) ? shortest_number_text(v) : std::string("NaN"); }
 nlohmann::json jnum(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 const char* direction_name(int d) { return d < 0 ? "tip-out" : "tip-in"; }
 

@@ -49,9 +49,9 @@ void add_time_plot(OutputDir& out, const std::string& name, const std::string& t
   for (int i = 0; i <= n; ++i) {
     const double t = t0 + (t1 - t0) * i / n;
     const State s = state(t);
-    d << number_text(t);
+    d << shortest_number_text(t);
     for (const Panel& p : panels)
-      for (double v : p.values(s, t)) d << ',' << number_text(v);
+      for (double v : p.values(s, t)) d << ',' << shortest_number_text(v);
     d << '\n';
   }
   out.add(name + ".csv", d.str());
@@ -118,10 +118,10 @@ void add_controlled_figures(OutputDir& out, const Scene& scene, const std::vecto
   traj << "# case t_s " << column::psi(el) << ' ' << column::psi_dot(el) << " (blocks separated by two blank lines)\n";
   pts << "case,psi_ddot0_" << el << "_rad_s2,psi_hat_" << el << "_rad,gamma_deg,gamma_star_deg,psi_dot_impact_" << el << "_rad_s\n";
   for (std::size_t i = 0; i < rows.size(); ++i) {
-    for (const auto& p : rows[i].trajectory) traj << i + 1 << ' ' << number_text(p[0]) << ' ' << number_text(p[1]) << ' ' << number_text(p[2]) << '\n';
+    for (const auto& p : rows[i].trajectory) traj << i + 1 << ' ' << shortest_number_text(p[0]) << ' ' << shortest_number_text(p[1]) << ' ' << shortest_number_text(p[2]) << '\n';
     traj << "\n\n";
-    pts << i + 1 << ',' << number_text(rows[i].psi_ddot0_rad_s2) << ',' << number_text(rows[i].psi_hat_rad) << ',' << number_text(rows[i].gamma_deg)
-        << ',' << number_text(rows[i].gamma_star_deg) << ',' << number_text(rows[i].impact_velocity_rad_s) << '\n';
+    pts << i + 1 << ',' << shortest_number_text(rows[i].psi_ddot0_rad_s2) << ',' << shortest_number_text(rows[i].psi_hat_rad) << ',' << shortest_number_text(rows[i].gamma_deg)
+        << ',' << shortest_number_text(rows[i].gamma_star_deg) << ',' << shortest_number_text(rows[i].impact_velocity_rad_s) << '\n';
   }
   out.add("controlled_trajectories.dat", traj.str());
   out.add("controlled.csv", pts.str());
@@ -129,7 +129,7 @@ void add_controlled_figures(OutputDir& out, const Scene& scene, const std::vecto
     std::ostringstream p;
     p << "case," << "psi_ddot0_" << el << "_rad_s2," << column::psi_hat(el) << '\n';
     for (std::size_t i = 0; i < rows.size(); ++i)
-      p << i + 1 << ',' << number_text(rows[i].psi_ddot0_rad_s2) << ',' << number_text(std::stod(kPaperPsiHatText[i]) + half) << '\n';
+      p << i + 1 << ',' << shortest_number_text(rows[i].psi_ddot0_rad_s2) << ',' << shortest_number_text(std::stod(kPaperPsiHatText[i]) + half) << '\n';
     out.add("fig16_paper.csv", p.str());
   }
   const std::string label = scene_label(scene);
@@ -167,7 +167,7 @@ std::string add_phase_plane(OutputDir& out, const Solution& sol, int element, do
   for (int i = 0; i <= n; ++i) {
     const double t = t0 + (t1 - t0) * i / n;
     const State s = sol.state(t);
-    d << number_text(t) << ',' << number_text(m.twist(element, s.theta_rad)) << ',' << number_text(m.twist(element, s.omega_rad_s)) << '\n';
+    d << shortest_number_text(t) << ',' << shortest_number_text(m.twist(element, s.theta_rad)) << ',' << shortest_number_text(m.twist(element, s.omega_rad_s)) << '\n';
   }
   out.add(prefix + ".csv", d.str());
   ImpactOptions io;
@@ -183,7 +183,7 @@ std::string add_phase_plane(OutputDir& out, const Solution& sol, int element, do
   const auto point = [&](const std::string& l, double t) {
     const State s = sol.state_left(t);
     const double psi = m.twist(element, s.theta_rad), psid = m.twist(element, s.omega_rad_s);
-    p << l << ',' << number_text(t) << ',' << number_text(psi) << ',' << number_text(psid) << '\n';
+    p << l << ',' << shortest_number_text(t) << ',' << shortest_number_text(psi) << ',' << shortest_number_text(psid) << '\n';
     char buf[200];
     std::snprintf(buf, sizeof buf, "%-8s t = %.6f s  psi = %+.4e rad  psi_dot = %+.4f rad/s\n", l.c_str(), t, psi, psid);
     summary << buf;

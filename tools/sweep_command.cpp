@@ -65,9 +65,8 @@ void write_all(int fd, std::string_view data, const std::string& shown) {
 }
 
 void write_table(const SweepTable& t, const std::string& out, const std::string& format, bool force) {
-  const std::string bytes = format_table(t, format);
   AtomicFile f(out, force);
-  f.write(bytes);
+  stream_table(t, format, [&](std::string_view piece) { f.write(piece); });
   f.commit();
 }
 

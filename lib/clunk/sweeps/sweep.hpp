@@ -115,8 +115,8 @@ SweepTable run_sweep(const Scene& scene, const Design& design, const SweepOption
 
 // ---- formats ----
 
-/// CSV: header, then one line per row; reals with 17 significant digits (NaN empty), text quoted when
-/// it holds a comma, quote or line break (RFC 4180).
+/// CSV: header, then one line per row; reals in the shortest form that reads back as the same double
+/// (append_shortest; NaN empty), text quoted when it holds a comma, quote or line break (RFC 4180).
 std::string table_csv_header(const std::vector<Column>& columns);
 std::string table_csv_row(const std::vector<Column>& columns, const Row& row);
 /// JSON lines: one object per row, keys in column order, missing values null.
@@ -124,6 +124,9 @@ std::string table_jsonl_row(const std::vector<Column>& columns, const Row& row);
 /// The whole table in a format ("csv", "jsonl" or "hdf5": an HDF5 file image, one dataset per column,
 /// where HDF5 support is built; see doc/sweeps.md). InputError for an unknown format.
 std::string format_table(const SweepTable& table, const std::string& format);
+/// The same bytes handed to `sink` a piece at a time (a row at a time in csv and jsonl), so that the
+/// whole text never exists at once.
+void stream_table(const SweepTable& table, const std::string& format, const std::function<void(std::string_view)>& sink);
 /// The provenance (a JSON object's text) as CSV comment lines (doc/outputs.md, "Provenance"): "# key: value"
 /// for clunk_version, git_commit, command_line, scene_source, scene_sha256, solver (the non-strings and
 /// scene_source as compact JSON), then the scene text as lines "# scene_toml| LINE". "" for "".

@@ -24,7 +24,7 @@ bool missing(const Cell& c) {
 std::string csv_cell(const Cell& c) {
   if (missing(c)) return {};
   if (const auto* i = std::get_if<std::int64_t>(&c)) return std::to_string(*i);
-  if (const auto* d = std::get_if<double>(&c)) return number_text(*d);
+  if (const auto* d = std::get_if<double>(&c)) return shortest_number_text(*d);
   const std::string& s = std::get<std::string>(c);
   if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
   std::string q = "\"";
@@ -228,19 +228,24 @@ std::string format_from_extension(const std::string& path) {
 
 bool have_hdf5() { return hdf5_available(); }
 
-std::string format_table(const SweepTable& t, const std::string& format) {
-  std::string s;
+void stream_table(const SweepTable& t, const std::string& format, const std::function<void(std::string_view)>& sink) {
   if (format == "csv") {
-    s = provenance_comment_text(t.provenance) + table_csv_header(t.columns);
-    for (const Row& r : t.rows) s += table_csv_row(t.columns, r);
+    sink(provenance_comment_text(t.provenance));
+    sink(table_csv_header(t.columns));
+    for (const Row& r : t.rows) sink(table_csv_row(t.columns, r));
   } else if (format == "jsonl") {
-    if (!t.provenance.empty()) s = ojson{{"provenance", provenance_object(t.provenance)}}.dump() + "\n";
-    for (const Row& r : t.rows) s += table_jsonl_row(t.columns, r);
+    if (!t.provenance.empty()) sink(ojson{{"provenance", provenance_object(t.provenance)}}.dump() + "\n");
+    for (const Row& r : t.rows) sink(table_jsonl_row(t.columns, r));
   } else if (format == "hdf5") {
-    s = hdf5_table_image(t);
+    sink(hdf5_table_image(t));
   } else {
     throw InputError("format", format, "unknown (csv, jsonl or hdf5)");
   }
+}
+
+std::string format_table(const SweepTable& t, const std::string& format) {
+  std::string s;
+  stream_table(t, format, [&](std::string_view piece) { s.append(piece); });
   return s;
 }
 
