@@ -276,9 +276,13 @@ int run_simulate(const SimulateArgs& a) {
     else if (!a.csv.empty())
       write_states_csv(a.csv, a.force, m, sc.t_begin_s, sc.t_end_s, a.rate, state, config, torque, provenance_comment_lines(prov),
                        progress_on_terminal());
-    nlohmann::json j{{"provenance", prov}, {"scene", sc.source}, {"events", events_json(m, bd.events())}, {"summary", bdf_stats_json(bd)}};
     if (a.json) {
-      std::cout << j.dump(2) << '\n';
+      JsonObjectStream j(std::cout);  // the events one at a time: a long run's list is never one document
+      j.array_member("events", bd.events().size(), [&](std::size_t i) { return event_json(m, bd.events()[i]); });
+      j.member("provenance", prov);
+      j.member("scene", sc.source);
+      j.member("summary", bdf_stats_json(bd));
+      j.end();
     } else {
       std::printf("%s: %zu events, %zu steps, %zu rhs, %zu jacobians, %zu rejected, %.3f ms\n", bd.summary().solver.c_str(),
                   bd.events().size(), bd.statistics().steps, bd.statistics().rhs_evaluations,
@@ -298,15 +302,16 @@ int run_simulate(const SimulateArgs& a) {
   else if (!a.csv.empty())
     write_solution_csv(a.csv, a.force, sol, a.rate, provenance_comment_lines(prov), progress_on_terminal());
   if (a.json) {
-    nlohmann::json j;
-    j["provenance"] = prov;
-    j["scene"] = sc.source;
-    j["t_begin_s"] = sc.t_begin_s;
-    j["t_end_s"] = sc.t_end_s;
-    if (sc.ramp) j["excitation"] = {{"Tm_N_m", sc.ramp->Tm_N_m}, {"dTm_N_m", sc.ramp->dTm_N_m}, {"ta_s", sc.ramp->ta_s}, {"tb_s", sc.ramp->tb_s}};
-    j["events"] = events_json(sol.model(), sol.events());
-    j["summary"] = summary_json(sol.summary());
-    std::cout << j.dump(2) << '\n';
+    JsonObjectStream j(std::cout);  // the events one at a time: a long run's list is never one document
+    j.array_member("events", sol.events().size(), [&](std::size_t i) { return event_json(sol.model(), sol.events()[i]); });
+    if (sc.ramp)
+      j.member("excitation", {{"Tm_N_m", sc.ramp->Tm_N_m}, {"dTm_N_m", sc.ramp->dTm_N_m}, {"ta_s", sc.ramp->ta_s}, {"tb_s", sc.ramp->tb_s}});
+    j.member("provenance", prov);
+    j.member("scene", sc.source);
+    j.member("summary", summary_json(sol.summary()));
+    j.member("t_begin_s", sc.t_begin_s);
+    j.member("t_end_s", sc.t_end_s);
+    j.end();
     return 0;
   }
   const Model& m = *sc.model;

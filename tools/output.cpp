@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
+#include <optional>
+#include <stdexcept>
 
 #include "clunk/errors.hpp"
 #include "clunk/util/number_text.hpp"
@@ -19,14 +20,53 @@ std::string state_name(int s, bool friction) {
   return s > 0 ? "+1" : s < 0 ? "-1" : "0";
 }
 
-nlohmann::json events_json(const Model& model, const std::vector<Event>& events) {
-  nlohmann::json ev = nlohmann::json::array();
-  for (const Event& e : events) {
-    ev.push_back({{"t_s", e.t_s}, {"element", model.element(e.element).name}, {"from", e.from}, {"to", e.to}});
-    if (e.friction) ev.back()["friction"] = true;  // from/to are friction states: -1 slip-, 0 stick, +1 slip+
-  }
-  return ev;
+nlohmann::json event_json(const Model& model, const Event& e) {
+  nlohmann::json j{{"t_s", e.t_s}, {"element", model.element(e.element).name}, {"from", e.from}, {"to", e.to}};
+  if (e.friction) j["friction"] = true;  // from/to are friction states: -1 slip-, 0 stick, +1 slip+
+  return j;
 }
+
+namespace {
+
+// `j` as dump(2) writes it nested `depth` levels deep: a line break inside it is followed by the
+// indentation of that depth (a string's own line breaks are escaped, so every '\n' is a layout one).
+void write_nested(std::ostream& out, const nlohmann::json& j, int depth) {
+  const std::string text = j.dump(2);
+  const std::string indent(static_cast<std::size_t>(2 * depth), ' ');
+  std::size_t at = 0;
+  for (std::size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
+    out.write(text.data() + at, static_cast<std::streamsize>(nl + 1 - at)) << indent;
+  out.write(text.data() + at, static_cast<std::streamsize>(text.size() - at));
+}
+
+}  // namespace
+
+void JsonObjectStream::key(const std::string& k) {
+  if (!first_ && !(last_key_ < k)) throw std::logic_error("JsonObjectStream: key '" + k + "' out of nlohmann::json's order");
+  out_ << (first_ ? "{\n  " : ",\n  ") << nlohmann::json(k).dump() << ": ";
+  first_ = false;
+  last_key_ = k;
+}
+
+void JsonObjectStream::member(const std::string& k, const nlohmann::json& value) {
+  key(k);
+  write_nested(out_, value, 1);
+}
+
+void JsonObjectStream::array_member(const std::string& k, std::size_t n, const std::function<nlohmann::json(std::size_t)>& element) {
+  key(k);
+  if (n == 0) {
+    out_ << "[]";
+    return;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    out_ << (i ? ",\n    " : "[\n    ");
+    write_nested(out_, element(i), 2);
+  }
+  out_ << "\n  ]";
+}
+
+void JsonObjectStream::end() { out_ << (first_ ? "{}\n" : "\n}\n"); }
 
 nlohmann::json summary_json(const SolverSummary& s) {
   nlohmann::json j{{"solver", s.solver},
@@ -84,30 +124,44 @@ nlohmann::json modes_json(const Model& model, const Configuration& config, const
   return j;
 }
 
-std::vector<double> sample_times(double t0, double t1, double rate) {
+SampleTimes::SampleTimes(double t0, double t1, double rate) : t0_(t0), t1_(t1), rate_(rate) {
   if (!(std::isfinite(t0) && std::isfinite(t1) && t0 <= t1))
     throw InputError("time", "t_begin/t_end", "must be finite with t_begin <= t_end");
   if (!(std::isfinite(rate) && rate > 0.0)) throw InputError("--rate", "rate", "must be a finite positive number");
   if (!((t1 - t0) * rate < kMaxSamples))
     throw InputError("--rate", "rate", "gives more than " + number_text(kMaxSamples) + " samples over [" + number_text(t0) +
                                            ", " + number_text(t1) + "] s");
-  const double limit = t1 * (t1 >= 0.0 ? 1.0 + 1e-15 : 1.0 - 1e-15);  // the last grid point may round past t1
-  std::vector<double> times{t0};
-  for (long long k = 1;; ++k) {
-    const double t = t0 + static_cast<double>(k) / rate;
-    if (t > limit) break;
-    const double sample = std::min(t, t1);
-    if (sample > times.back()) {
-      times.push_back(sample);
-    } else if (times.back() == t1) {
-      break;
-    } else {
-      throw InputError("--rate", "rate", "1/rate = " + number_text(1.0 / rate) + " s is below the resolution of time at t = " +
-                                             number_text(t) + " s");
-    }
+  limit_ = t1 * (t1 >= 0.0 ? 1.0 + 1e-15 : 1.0 - 1e-15);  // the last grid point may round past t1
+  SampleTimes walk = *this;  // the whole list once: its length, and any failure now rather than mid-file
+  for (double t; walk.next(&t);) ++size_;
+}
+
+bool SampleTimes::next(double* out) {
+  if (done_) return false;
+  if (k_ == 0) {
+    k_ = 1;
+    *out = last_ = t0_;
+    return true;
   }
-  if (t1 - times.back() > 1e-12) times.push_back(t1);
-  return times;
+  while (!grid_done_) {
+    const double t = t0_ + static_cast<double>(k_++) / rate_;
+    if (t > limit_) break;
+    const double sample = std::min(t, t1_);
+    if (sample > last_) {
+      *out = last_ = sample;
+      return true;
+    }
+    if (last_ == t1_) break;
+    throw InputError("--rate", "rate", "1/rate = " + number_text(1.0 / rate_) + " s is below the resolution of time at t = " +
+                                           number_text(t) + " s");
+  }
+  grid_done_ = true;
+  done_ = true;
+  if (t1_ - last_ > 1e-12) {
+    *out = last_ = t1_;
+    return true;
+  }
+  return false;
 }
 
 std::vector<std::string> sample_columns(const Model& m) {
@@ -137,22 +191,24 @@ void write_states_hdf5(const std::string& path, bool force, const Model& m, doub
                        const std::function<Configuration(double, const State&)>& config,
                        const std::function<Eigen::VectorXd(double)>& torque, const std::vector<Event>& events,
                        const nlohmann::json& provenance) {
-  const std::vector<double> times = sample_times(t0, t1, rate);
-  SweepTable samples;
-  for (const std::string& n : sample_columns(m)) samples.columns.push_back({n, ColumnType::real});
-  samples.rows.reserve(times.size());
-  for (const double t : times) {
+  SampleTimes times(t0, t1, rate);
+  std::optional<Hdf5Writer> h5;  // before the file: on an error the temporary is removed, then HDF5 closes it
+  AtomicFile file(path, force, [&](const std::string& tmp) { h5.emplace(tmp, path); });
+  std::vector<Column> columns;
+  for (const std::string& n : sample_columns(m)) columns.push_back({n, ColumnType::real});
+  h5->begin_table("samples", columns, times.size());
+  Row row;
+  for (double t; times.next(&t);) {
     const State s = state(t);
     const std::vector<double> v = sample_values(m, t, s, config(t, s), torque(t));
-    samples.rows.emplace_back(v.begin(), v.end());
+    row.assign(v.begin(), v.end());
+    h5->add_row(row);
   }
-  SweepTable ev;
-  ev.columns = {{"t_s", ColumnType::real}, {"element", ColumnType::text}, {"from", ColumnType::integer}, {"to", ColumnType::integer}};
-  for (const Event& e : events)
-    ev.rows.push_back({e.t_s, m.element(e.element).name, std::int64_t{e.from}, std::int64_t{e.to}});
-  const std::string image = hdf5_groups_image({{"samples", samples}, {"events", ev}}, provenance_attributes(provenance));
-  AtomicFile file(path, force);
-  file.write(image);
+  h5->begin_table("events", {{"t_s", ColumnType::real}, {"element", ColumnType::text}, {"from", ColumnType::integer}, {"to", ColumnType::integer}},
+                  events.size());
+  for (const Event& e : events) h5->add_row({e.t_s, m.element(e.element).name, std::int64_t{e.from}, std::int64_t{e.to}});
+  h5->add_attributes(provenance_attributes(provenance));
+  h5->close();
   file.commit();
 }
 
@@ -168,30 +224,29 @@ void write_states_csv(const std::string& path, bool force, const Model& m, doubl
                       const std::function<Configuration(double, const State&)>& config,
                       const std::function<Eigen::VectorXd(double)>& torque, const std::string& comment_lines,
                       bool progress) {
-  const std::vector<double> times = sample_times(t0, t1, rate);
+  SampleTimes times(t0, t1, rate);
   ProgressBar bar(progress && times.size() >= kProgressRows, "rows");
-  AtomicFile file(path, force);
-  std::ostringstream out;  // rows are formatted here and handed to the file in chunks of about 64 KiB
-  out.precision(17);
-  const auto flush = [&] {
-    if (!out) throw OutputError(path, "formatting failed");
-    file.write(out.str());
-    out.str("");
-  };
-  out << comment_lines;
+  AtomicFile file(path, force);  // buffered: each row goes to disk as it is produced
+  file.write(comment_lines);
+  std::string line;  // one row, formatted in place
   const std::vector<std::string> names = sample_columns(m);
-  for (std::size_t c = 0; c < names.size(); ++c) out << (c ? "," : "") << names[c];
-  out << '\n';
-  for (std::size_t row = 0; row < times.size(); ++row) {
-    const double t = times[row];
+  for (std::size_t c = 0; c < names.size(); ++c) line.append(c ? "," : "").append(names[c]);
+  line += '\n';
+  file.write(line);
+  std::size_t row = 0;
+  for (double t; times.next(&t);) {
     const State s = state(t);
     const std::vector<double> v = sample_values(m, t, s, config(t, s), torque(t));
-    for (std::size_t c = 0; c < v.size(); ++c) out << (c ? "," : "") << v[c];
-    out << '\n';
-    if (out.tellp() > std::streamoff{1} << 16) flush(), bar(row + 1, times.size());
+    line.clear();
+    for (std::size_t c = 0; c < v.size(); ++c) {
+      if (c) line += ',';
+      append_shortest(line, v[c]);
+    }
+    line += '\n';
+    file.write(line);
+    if (++row % 4096 == 0) bar(row, times.size());
   }
   bar(times.size(), times.size());
-  flush();
   file.commit();
 }
 
