@@ -23,6 +23,7 @@ add_executable(clunk_tests
   test_friction.cpp
   test_friction_bdf.cpp
   test_provenance.cpp
+  test_large_models.cpp
 )
 target_link_libraries(clunk_tests PRIVATE clunk::clunk GSL::gsl doctest::doctest nlohmann_json::nlohmann_json)  # GSL: the tests of the private event locator
 clunk_warnings(clunk_tests)

@@ -22,6 +22,7 @@ DIMENSIONLESS_ENDINGS = ("_fraction", "_percent", "_normalised", "_rel")
 DIMENSIONLESS = {
     # counts
     "case", "cases", "events", "primaries", "secondaries", "single_sided", "segments", "configurations",
+    "cache_hits", "cache_evictions",
     "evaluations", "root_iterations", "scan_intervals", "unresolved_tangencies", "steps", "rhs_evaluations",
     "jacobian_evaluations", "rejected_steps", "restarts", "matched", "missing", "spurious", "exact_events",
     "bdf_events", "with_crossing", "with_impact", "samples", "rank", "breakaways", "breakaways_before_d", "sticks", "friction_sign_changes", "bdf_steps",

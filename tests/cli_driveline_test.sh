@@ -36,7 +36,9 @@ check dl-phase 0 "" -- "$clunk" phase --scene "$scene" --element gearbox --t0 0.
 [ -s "$tmp/phase/phase.csv" ] || { echo "FAIL dl-phase: no phase.csv"; fail=1; }
 check dl-compare 0 "" -- "$clunk" simulate --scene "$scene" --compare --events located --rtol 1e-10 --atol 1e-12 --hmax 1e-4 --t-end 0.3
 
-check dl-decomposition-cap 3 "decomposition memory cap: 2 configurations of a 10-inertia model hold 37632 bytes" -- "$clunk" simulate --scene "$scene" --max-decomposition-bytes 40000
+check dl-decomposition-cap 3 "decomposition memory cap: one decomposition of a 10-inertia model" -- "$clunk" simulate --scene "$scene" --max-decomposition-bytes 10000
+check dl-decomposition-evict 0 "" -- "$clunk" simulate --scene "$scene" --max-decomposition-bytes 40000 --json
+grep -qE '"cache_evictions": [1-9]' "$tmp/out" || { echo "FAIL dl-decomposition-evict: a bound of two decompositions evicted none"; fail=1; }
 check dl-decomposition-cap-bdf 2 "--max-decomposition-bytes" -- "$clunk" simulate --scene "$scene" --solver bdf --max-decomposition-bytes 10000
 check dl-decomposition-cap-bad 2 "--max-decomposition-bytes" -- "$clunk" simulate --scene "$scene" --max-decomposition-bytes 0
 

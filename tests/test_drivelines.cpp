@@ -376,24 +376,28 @@ TEST_CASE("parameter paths reach ratios, twist gains and curve points") {
   }
 }
 
-TEST_CASE("the decompositions' memory is capped: a run that would pass the cap stops before computing") {
+TEST_CASE("the decompositions' cache is bounded: a full cache evicts, one decomposition beyond the bound stops the run") {
   const Scene sc = two_clearances_scene();
   const Solution full = simulate(sc);
   const std::size_t each = SpectralPropagator::memory_bytes(sc.model->n_inertias());
   REQUIRE(full.summary().configurations >= 4);
   CHECK(full.summary().decomposition_bytes == full.summary().configurations * each);
-  // Room for exactly three: the fourth configuration is refused, naming the cap.
+  CHECK(full.summary().cache_evictions == 0);
+  // Room for three: the run goes on, evicting, with the same events.
   SimulationOverrides ov;
   ov.max_decomposition_bytes = 3 * each;
+  const Solution small = simulate(sc, ov);
+  CHECK(small.events().size() == full.events().size());
+  CHECK(small.summary().peak_decomposition_bytes <= 3 * each);
+  CHECK(small.summary().cache_evictions > 0);
+  // Room for none: the first configuration is refused, naming the model size.
+  ov.max_decomposition_bytes = each - 1;
   try {
     (void)simulate(sc, ov);
-    FAIL("expected the cap to stop the run");
+    FAIL("expected the bound to stop the run");
   } catch (const NumericalError& e) {
-    CHECK(std::string(e.what()).find("decomposition memory cap: 3 configurations of a 5-inertia model hold " +
-                                     std::to_string(3 * each) + " bytes") != std::string::npos);
+    CHECK(std::string(e.what()).find("decomposition memory cap: one decomposition of a 5-inertia model") != std::string::npos);
   }
-  ov.max_decomposition_bytes = full.summary().configurations * each;
-  CHECK(simulate(sc, ov).events().size() == full.events().size());
   ov.max_decomposition_bytes = 0;
   CHECK_THROWS_AS(simulate(sc, ov), InputError);
 }

@@ -483,8 +483,8 @@ Command register_simulate(CLI::App& app) {
                   "Work cap of the exact solver: scan intervals in the whole run (integer > 0, default 20000000)")
       ->check(positive_integer());
   sub->add_option("--max-decomposition-bytes", args->max_decomposition_bytes,
-                  "Memory cap of the exact solver's decompositions (bytes, integer > 0, default 1073741824 = 1 GiB; "
-                  "a run that needs more stops with exit 3)")
+                  "Bound of the exact solver's cache of decompositions (bytes, integer > 0, default 268435456 = 256 "
+                  "MiB; least recently used evicted when full; exit 3 if one decomposition alone exceeds it)")
       ->check(positive_integer());
   sub->add_flag("--compare", args->compare, "Run the exact solver and the BDF and report their differences");
   return {sub, [args] { return run_simulate(*args); }};

@@ -165,7 +165,9 @@ py::dict fields(const T& x, Rest... rest) {
 py::dict summary_dict(const clunk::SolverSummary& s) {
   using S = clunk::SolverSummary;
   return fields(s, "solver", &S::solver, "termination", &S::termination, "segments", &S::segments, "events", &S::events,
-                "configurations", &S::configurations, "decomposition_bytes", &S::decomposition_bytes, "evaluations",
+                "configurations", &S::configurations, "cache_hits", &S::cache_hits, "cache_evictions",
+                &S::cache_evictions, "decomposition_bytes", &S::decomposition_bytes, "peak_decomposition_bytes",
+                &S::peak_decomposition_bytes, "solution_decomposition_bytes", &S::solution_decomposition_bytes, "evaluations",
                 &S::evaluations, "root_iterations",
                 &S::root_iterations, "scan_intervals", &S::scan_intervals, "max_condition", &S::max_condition,
                 "wall_time_s", &S::wall_time_s);

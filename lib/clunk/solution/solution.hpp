@@ -50,7 +50,13 @@ struct SolverSummary {
   std::size_t segments = 0;
   std::size_t events = 0;
   std::size_t configurations = 0;   ///< spectral decompositions computed (cache misses)
-  std::size_t decomposition_bytes = 0;  ///< memory the workspace's decompositions hold at the end (bytes)
+  std::size_t cache_hits = 0;       ///< decompositions found in the workspace's cache (or taken back, simulate.hpp)
+  std::size_t cache_evictions = 0;  ///< least recently used decompositions evicted from the cache during the run
+  std::size_t decomposition_bytes = 0;  ///< memory the workspace's cached decompositions hold at the end (bytes)
+  std::size_t peak_decomposition_bytes = 0;  ///< the most they held during the run (bytes, <= the bound)
+  /// Memory of the distinct decompositions this Solution's segments hold (bytes): what the result keeps alive,
+  /// whatever the cache bound.
+  std::size_t solution_decomposition_bytes = 0;
   std::size_t evaluations = 0;      ///< exact state evaluations during event location
   std::size_t root_iterations = 0;  ///< Brent iterations
   std::size_t scan_intervals = 0;

@@ -41,24 +41,55 @@ bool SimulationOptions::IsValid(std::string* error) const {
 }
 
 Workspace::Workspace(const Model& model)
-    : model_(&model), w0_(velocity_scale(model)), locator_(std::make_unique<EventLocator>()) {}
+    : model_(&model),
+      w0_(velocity_scale(model)),
+      each_(SpectralPropagator::memory_bytes(model.n_inertias())),
+      locator_(std::make_unique<EventLocator>()) {}
 Workspace::~Workspace() = default;
 
 std::shared_ptr<const SpectralPropagator> Workspace::propagator(const Configuration& config, std::size_t max_bytes) {
   const std::uint64_t k = model_->key(config);
-  auto it = cache_.find(k);
-  if (it != cache_.end()) return it->second;
-  const std::size_t need = SpectralPropagator::memory_bytes(model_->n_inertias());
-  if (bytes_ + need > max_bytes)
-    throw NumericalError("decomposition memory cap: " + std::to_string(cache_.size()) + " configurations of a " +
-                         std::to_string(model_->n_inertias()) + "-inertia model hold " + std::to_string(bytes_) +
-                         " bytes, and configuration " + model_->describe(config) + " would need " + std::to_string(need) +
-                         " more than max_decomposition_bytes = " + std::to_string(max_bytes));
-  ++decompositions_;
-  auto p = std::make_shared<const SpectralPropagator>(*model_, config, w0_);
-  cache_.emplace(k, p);
-  bytes_ += need;
+  if (auto it = index_.find(k); it != index_.end()) {
+    lru_.splice(lru_.begin(), lru_, it->second);
+    ++hits_;
+    return it->second->propagator;
+  }
+  if (each_ > max_bytes)
+    throw NumericalError("decomposition memory cap: one decomposition of a " + std::to_string(model_->n_inertias()) +
+                         "-inertia model (configuration " + model_->describe(config) + ") needs " +
+                         std::to_string(each_) + " bytes, more than max_decomposition_bytes = " +
+                         std::to_string(max_bytes));
+  std::shared_ptr<const SpectralPropagator> p;
+  if (auto it = evicted_.find(k); it != evicted_.end()) {
+    p = it->second.lock();  // evicted, but a Solution still holds it: take it back
+    evicted_.erase(it);
+  }
+  if (p) {
+    ++hits_;
+  } else {
+    p = std::make_shared<const SpectralPropagator>(*model_, config, w0_);
+    ++decompositions_;
+  }
+  insert(k, p, max_bytes);
   return p;
+}
+
+void Workspace::insert(std::uint64_t key, std::shared_ptr<const SpectralPropagator> p, std::size_t max_bytes) {
+  while (!lru_.empty() && bytes_ + each_ > max_bytes) {
+    Entry& last = lru_.back();
+    if (last.propagator.use_count() > 1) evicted_.emplace(last.key, last.propagator);
+    index_.erase(last.key);
+    lru_.pop_back();
+    bytes_ -= each_;
+    ++evictions_;
+  }
+  // Forget evicted entries that nobody holds any more (amortised: only when the list has doubled).
+  if (evicted_.size() > 2 * lru_.size() + 64)
+    std::erase_if(evicted_, [](const auto& e) { return e.second.expired(); });
+  lru_.push_front({key, std::move(p)});
+  index_.emplace(key, lru_.begin());
+  bytes_ += each_;
+  peak_bytes_ = std::max(peak_bytes_, bytes_);
 }
 
 namespace {
@@ -219,7 +250,8 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     own = std::make_unique<Workspace>(model);
     workspace = own.get();
   }
-  const std::size_t decomp0 = workspace->decompositions();
+  const std::size_t decomp0 = workspace->decompositions(), hits0 = workspace->hits(), evict0 = workspace->evictions();
+  workspace->reset_peak();
   EventLocator& loc = workspace->locator();
   const std::size_t eval0 = loc.evaluations(), iter0 = loc.root_iterations(), unresolved0 = loc.unresolved();
   const double w0 = workspace->w0();
@@ -397,7 +429,18 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   summary.segments = segments.size();
   summary.events = events.size();
   summary.configurations = workspace->decompositions() - decomp0;
+  summary.cache_hits = workspace->hits() - hits0;
+  summary.cache_evictions = workspace->evictions() - evict0;
   summary.decomposition_bytes = workspace->decomposition_bytes();
+  summary.peak_decomposition_bytes = workspace->peak_decomposition_bytes();
+  {
+    std::vector<const SpectralPropagator*> held;
+    held.reserve(segments.size());
+    for (const Segment& sg : segments) held.push_back(sg.propagator.get());
+    std::sort(held.begin(), held.end());
+    summary.solution_decomposition_bytes = static_cast<std::size_t>(std::unique(held.begin(), held.end()) - held.begin()) *
+                                           SpectralPropagator::memory_bytes(n);
+  }
   summary.evaluations = loc.evaluations() - eval0;
   summary.root_iterations = loc.root_iterations() - iter0;
   summary.unresolved_tangencies = loc.unresolved() - unresolved0;

@@ -16,6 +16,7 @@
 // the breakpoint it starts from (not by re-evaluating the excitation at a rounded time).
 #pragma once
 
+#include <list>
 #include <memory>
 #include <string>
 #include <unordered_map>
@@ -44,12 +45,15 @@ struct SimulationOptions {
   /// the cap is reached (a very stiff or very light model whose witnesses certify only near its fastest
   /// period); with a fixed scan_step, a segment that would exceed it is refused before the work.
   std::size_t max_scan_intervals = 20000000;
-  /// Memory cap (bytes) of the spectral decompositions a workspace keeps (every configuration visited has
-  /// one; a solution keeps those it used). A decomposition that would pass the cap is not computed: the run
-  /// stops with a NumericalError naming the model size and the count, before the memory is spent. It also
-  /// bounds the time spent on decompositions (a large model with many clearances visits many
-  /// configurations). Default 1 GiB.
-  std::size_t max_decomposition_bytes = std::size_t{1} << 30;
+  /// Bound (bytes, SpectralPropagator::memory_bytes each) of the workspace's cache of spectral
+  /// decompositions, one per configuration visited. When a new decomposition would pass it, the least
+  /// recently used ones are evicted; the run goes on. A decomposition that alone exceeds it is not computed:
+  /// the run stops with a NumericalError naming the model size. Results do not depend on the bound (a
+  /// configuration decomposed again gives bit-identical numbers), only the time does. Segments of a Solution
+  /// hold their decompositions (shared), so an evicted one that a Solution still uses stays alive, and is
+  /// taken back from there rather than computed twice: the bound limits what a workspace keeps across runs,
+  /// not what one Solution needs (SolverSummary::solution_decomposition_bytes). Default 256 MiB.
+  std::size_t max_decomposition_bytes = std::size_t{256} << 20;
 
   /// Ceres-style check; the message names the option, its value and the violated constraint.
   bool IsValid(std::string* error) const;
@@ -57,30 +61,50 @@ struct SimulationOptions {
 
 /// Per-run (or per-thread) buffers: the cache of spectral decompositions per configuration and the root
 /// solver. A map of many runs over one model reuses one workspace per thread.
+///
+/// The cache is least-recently-used, bounded by bytes. Evicted decompositions that are still in use (by a
+/// Solution's segments) are remembered weakly: a lookup of one of them takes it back into the cache (a hit)
+/// instead of decomposing the configuration again, so eviction never duplicates a live decomposition.
 class Workspace {
  public:
   explicit Workspace(const Model& model);
   ~Workspace();
   Workspace(const Workspace&) = delete;
   Workspace& operator=(const Workspace&) = delete;
-  /// The decomposition of `config`, cached. Throws NumericalError instead of computing one that would take
-  /// the cached decompositions beyond `max_bytes` (SimulationOptions::max_decomposition_bytes).
+  /// The decomposition of `config`, cached. When it is computed and the cache would pass `max_bytes`
+  /// (SimulationOptions::max_decomposition_bytes), the least recently used entries are evicted first. Throws
+  /// NumericalError if one decomposition alone exceeds `max_bytes`.
   std::shared_ptr<const SpectralPropagator> propagator(const Configuration& config,
-                                                       std::size_t max_bytes = std::size_t{1} << 30);
+                                                       std::size_t max_bytes = std::size_t{256} << 20);
   EventLocator& locator() { return *locator_; }
   double w0() const { return w0_; }
+  /// Decompositions computed (cache misses), lookups answered without one (hits), entries evicted.
   std::size_t decompositions() const { return decompositions_; }
+  std::size_t hits() const { return hits_; }
+  std::size_t evictions() const { return evictions_; }
   /// Memory held by the cached decompositions (bytes, SpectralPropagator::memory_bytes).
   std::size_t decomposition_bytes() const { return bytes_; }
+  /// Largest decomposition_bytes() since the last reset_peak().
+  std::size_t peak_decomposition_bytes() const { return peak_bytes_; }
+  void reset_peak() { peak_bytes_ = bytes_; }
   const Model& model() const { return *model_; }
 
  private:
+  struct Entry {
+    std::uint64_t key;
+    std::shared_ptr<const SpectralPropagator> propagator;
+  };
+  void insert(std::uint64_t key, std::shared_ptr<const SpectralPropagator> p, std::size_t max_bytes);
+
   const Model* model_;
   double w0_;
-  std::unordered_map<std::uint64_t, std::shared_ptr<const SpectralPropagator>> cache_;
+  std::size_t each_;  ///< SpectralPropagator::memory_bytes of this model
+  std::list<Entry> lru_;  ///< most recently used first
+  std::unordered_map<std::uint64_t, std::list<Entry>::iterator> index_;
+  std::unordered_map<std::uint64_t, std::weak_ptr<const SpectralPropagator>> evicted_;
   std::unique_ptr<EventLocator> locator_;
-  std::size_t decompositions_ = 0;
-  std::size_t bytes_ = 0;
+  std::size_t decompositions_ = 0, hits_ = 0, evictions_ = 0;
+  std::size_t bytes_ = 0, peak_bytes_ = 0;
 };
 
 /// Runs the exact solver. Throws InputError for invalid options or initial state, NumericalError for an

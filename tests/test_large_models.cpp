@@ -1,0 +1,223 @@
+// Large models (issue 12): the bounded decomposition cache and the decomposition itself.
+#include <doctest/doctest.h>
+
+#include <set>
+#include <string>
+
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "clunk/clunk.hpp"
+#include "clunk/model/state_space.hpp"
+
+using namespace clunk;
+
+namespace {
+
+// The chain of benchmarks/make_chain.py: n inertias in series to ground, c of the springs with a 1 mrad
+// clearance, the paper's tip-out on the first inertia.
+Scene chain_scene(int n, int c, double t_end) {
+  const int step = std::max(1, (n - 1) / c);
+  std::set<int> gaps;
+  for (int j = 0; j < c; ++j) gaps.insert(1 + step * j);
+  std::string t = "name = \"chain\"\n";
+  for (int i = 0; i < n; ++i) {
+    t += "[[inertia]]\nname = \"J";
+    t += std::to_string(i + 1);
+    t += "\"\nJ = ";
+    t += std::to_string(0.01 + 0.04 * (i % 5));
+    t += "\n";
+  }
+  for (int i = 0; i < n; ++i) {
+    const bool last = i == n - 1;
+    t += "[[element]]\nname = \"k";
+    t += std::to_string(i + 1);
+    t += "\"\nfrom = \"J";
+    t += std::to_string(i + 1);
+    t += "\"\nto = \"";
+    if (last) {
+      t += "ground";
+    } else {
+      t += "J";
+      t += std::to_string(i + 2);
+    }
+    t += last ? "\"\nk = 1400.0\nc = 2.95\n" : "\"\nk = 1e5\nc = 0.5\n";
+    if (gaps.count(i)) t += "clearance = 0.001\n";
+  }
+  t += "[excitation]\ntype = \"ramp\"\ninertia = \"J1\"\nTm = 80.0\ndTm = -80.0\nta = 0.025\ntb = 0.075\n[time]\nt_end = ";
+  t += std::to_string(t_end);
+  t += "\n";
+  return parse_scene(t, "chain.toml");
+}
+
+// x(tau) for x' = A x + b0 + b1 tau, by expm of [[A, b1, b0], [0, 0, 1], [0, 0, 0]] (as test_propagator.cpp).
+Eigen::VectorXd van_loan(const Eigen::MatrixXd& A, const Eigen::VectorXd& b0, const Eigen::VectorXd& b1,
+                         const Eigen::VectorXd& x0, double tau) {
+  const Eigen::Index n = A.rows();
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + 2, n + 2);
+  M.topLeftCorner(n, n) = A;
+  M.col(n).head(n) = b1;
+  M.col(n + 1).head(n) = b0;
+  M(n, n + 1) = 1.0;
+  Eigen::VectorXd y0 = Eigen::VectorXd::Zero(n + 2);
+  y0.head(n) = x0;
+  y0(n + 1) = 1.0;
+  return ((M * tau).exp() * y0).head(n);
+}
+
+}  // namespace
+
+TEST_CASE("a 40-inertia chain's decompositions agree with independent methods in engaged and open configurations") {
+  // Eigenvalues against Eigen's EigenSolver on the whole (unprojected) state matrix, the propagation against
+  // the Van Loan exponential; every clearance engaged, every one open (floating groups: rigid and slow
+  // modes), and alternating.
+  const Scene sc = chain_scene(40, 8, 0.1);
+  const Model& m = *sc.model;
+  const int n = m.n_inertias();
+  const double w0 = velocity_scale(m);
+  const Eigen::VectorXd Jinv = m.J().cwiseInverse();
+  Eigen::VectorXd x0 = Eigen::VectorXd::LinSpaced(2 * n, 0.002, -0.001);
+  x0.tail(n) = Eigen::VectorXd::LinSpaced(n, 1.5, -0.7) / w0;
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(n), slope = Eigen::VectorXd::Zero(n);
+  u(0) = 60.0;
+  slope(0) = -1600.0;
+  for (int variant = 0; variant < 3; ++variant) {
+    Configuration cfg = m.all_contact();
+    int j = 0;
+    for (int e : m.nonlinear_elements()) {
+      if (variant == 1 || (variant == 2 && j % 2 == 0)) cfg.state[static_cast<std::size_t>(e)] = 0;
+      ++j;
+    }
+    CAPTURE(m.describe(cfg));
+    const SpectralPropagator p(m, cfg, w0);
+    const Eigen::MatrixXd A = state_matrix(m, cfg, w0);
+    // Eigenvalues: each of the modal part is one of the full matrix's; the full matrix's others are the
+    // rigid coordinates' zeros.
+    const Eigen::VectorXcd full = Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues();
+    const double scale = full.cwiseAbs().maxCoeff();
+    std::vector<bool> used(static_cast<std::size_t>(full.size()), false);
+    for (Eigen::Index k = 0; k < p.eigenvalues().size(); ++k) {
+      Eigen::Index best = 0;
+      double d = 1e300;
+      for (Eigen::Index i = 0; i < full.size(); ++i)
+        if (!used[static_cast<std::size_t>(i)] && std::abs(full(i) - p.eigenvalues()(k)) < d) {
+          d = std::abs(full(i) - p.eigenvalues()(k));
+          best = i;
+        }
+      used[static_cast<std::size_t>(best)] = true;
+      CHECK(d <= 1e-9 * scale);
+    }
+    for (Eigen::Index i = 0; i < full.size(); ++i)
+      if (!used[static_cast<std::size_t>(i)]) CHECK(std::abs(full(i)) <= 1e-7 * scale);
+    CHECK(p.eigenvalues().size() == 2 * n - p.n_rigid() - p.n_free());
+    // Propagation.
+    ModalCoeffs k{p.project_state(x0), p.project_accel(Jinv.cwiseProduct(u + m.offsets(cfg))),
+                  p.project_accel(Jinv.cwiseProduct(slope))};
+    Eigen::VectorXd b0 = Eigen::VectorXd::Zero(2 * n), b1 = Eigen::VectorXd::Zero(2 * n);
+    b0.tail(n) = Jinv.cwiseProduct(u + m.offsets(cfg)) / w0;
+    b1.tail(n) = Jinv.cwiseProduct(slope) / w0;
+    for (double tau : {0.0, 1e-5, 3e-4, 4e-3}) {
+      CAPTURE(tau);
+      Eigen::VectorXcd c, cdot;
+      p.evaluate(k, tau, c, cdot);
+      const Eigen::VectorXd x = p.reconstruct(c);
+      const Eigen::VectorXd ref = van_loan(A, b0, b1, x0, tau);
+      CHECK((x - ref).norm() <= 1e-10 * (ref.norm() + x0.norm()));
+    }
+  }
+}
+
+TEST_CASE("results do not depend on the decomposition cache's bound, and its counters follow from the events") {
+  const Scene sc = chain_scene(10, 5, 0.25);
+  const Model& m = *sc.model;
+  const std::size_t each = SpectralPropagator::memory_bytes(m.n_inertias());
+  const Solution ref = simulate(sc);  // default bound: nothing evicted
+  const std::vector<Event>& ev = ref.events();
+  REQUIRE(ev.size() > 50);
+  // The run's configurations, replayed from its events onto the initial one. Every event here is at its own
+  // instant (none fires at a segment start), so each segment start looks up one configuration: the one
+  // its predecessor ended in, changed by the event between them, if any.
+  for (std::size_t i = 1; i < ev.size(); ++i) REQUIRE(ev[i].t_s > ev[i - 1].t_s);
+  Configuration cfg = sc.initial_state().config.value();
+  std::set<std::uint64_t> distinct{m.key(cfg)};
+  for (const Event& e : ev) {
+    REQUIRE(!e.friction);
+    cfg.state[static_cast<std::size_t>(e.element)] = e.to;
+    distinct.insert(m.key(cfg));
+  }
+  const std::size_t segments = ref.segments().size();
+  REQUIRE(distinct.size() > 10);
+  CHECK(ref.summary().configurations == distinct.size());
+  CHECK(ref.summary().cache_hits == segments - distinct.size());
+  CHECK(ref.summary().cache_evictions == 0);
+  CHECK(ref.summary().peak_decomposition_bytes == distinct.size() * each);
+  CHECK(ref.summary().solution_decomposition_bytes == distinct.size() * each);
+
+  const auto same = [&](const Solution& s) {
+    REQUIRE(s.events().size() == ev.size());
+    for (std::size_t i = 0; i < ev.size(); ++i) {
+      CHECK(s.events()[i].t_s == ev[i].t_s);  // bit for bit
+      CHECK(s.events()[i].element == ev[i].element);
+      CHECK(s.events()[i].to == ev[i].to);
+    }
+    REQUIRE(s.segments().size() == segments);
+    for (std::size_t i = 0; i < segments; ++i) {
+      CHECK(s.segments()[i].t_end_s == ref.segments()[i].t_end_s);
+      CHECK(s.segments()[i].coeffs.c0 == ref.segments()[i].coeffs.c0);
+    }
+    const State a = s.state(s.t_end()), b = ref.state(ref.t_end());
+    CHECK(a.theta_rad == b.theta_rad);
+    CHECK(a.omega_rad_s == b.omega_rad_s);
+  };
+
+  // A bound of exactly one decomposition: every configuration change evicts the one resident entry. The
+  // Solution being built holds every decomposition it used, so an evicted one comes back from there (a
+  // hit): the decompositions are the distinct configurations, as before.
+  SimulationOverrides one;
+  one.max_decomposition_bytes = each;
+  Workspace ws(m);
+  {
+    const Solution s = simulate(sc, one, &ws);
+    same(s);
+    CHECK(s.summary().configurations == distinct.size());
+    CHECK(s.summary().cache_hits == segments - distinct.size());
+    CHECK(s.summary().cache_evictions == ev.size());
+    CHECK(s.summary().peak_decomposition_bytes == each);
+    CHECK(s.summary().decomposition_bytes == each);
+    CHECK(s.summary().solution_decomposition_bytes == distinct.size() * each);
+  }
+  // Again on the same workspace, the first Solution gone: the one cached entry is the last configuration
+  // of the first run; nothing else survives, so every other configuration is decomposed anew, and the
+  // numbers are bit for bit those of the first decompositions.
+  Configuration last = sc.initial_state().config.value();
+  for (const Event& e : ev) last.state[static_cast<std::size_t>(e.element)] = e.to;
+  REQUIRE(m.key(last) != m.key(sc.initial_state().config.value()));
+  {
+    const Solution s = simulate(sc, one, &ws);
+    same(s);
+    // The initial lookup evicts the last configuration, and no Solution holds it: it is decomposed again.
+    CHECK(s.summary().configurations == distinct.size());
+    CHECK(s.summary().cache_evictions == ev.size() + 1);
+  }
+  // A bound of three: fewer evictions than with one, the same results.
+  SimulationOverrides three;
+  three.max_decomposition_bytes = 3 * each;
+  const Solution s3 = simulate(sc, three);
+  same(s3);
+  CHECK(s3.summary().cache_evictions > 0);
+  CHECK(s3.summary().cache_evictions < ev.size());
+  CHECK(s3.summary().peak_decomposition_bytes == 3 * each);
+}
+
+TEST_CASE("a configuration decomposed twice gives bit-identical numbers") {
+  const Scene sc = chain_scene(30, 6, 0.1);
+  const Model& m = *sc.model;
+  const Configuration cfg = sc.initial_state().config.value();
+  const double w0 = velocity_scale(m);
+  const SpectralPropagator a(m, cfg, w0), b(m, cfg, w0);
+  CHECK(a.eigenvalues() == b.eigenvalues());
+  CHECK(a.condition() == b.condition());
+  Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(2 * m.n_inertias(), -1.0, 1.0);
+  CHECK(a.project_state(x) == b.project_state(x));
+  Eigen::RowVectorXd g = Eigen::RowVectorXd::LinSpaced(2 * m.n_inertias(), 0.5, 2.0);
+  CHECK(a.functional(g) == b.functional(g));
+}
