@@ -4,12 +4,12 @@
 #include <set>
 #include <string>
 
-#include <unsupported/Eigen/MatrixFunctions>
-
 #include "clunk/clunk.hpp"
 #include "clunk/model/state_space.hpp"
+#include "van_loan.hpp"
 
 using namespace clunk;
+using clunk::test::van_loan;
 
 namespace {
 
@@ -49,21 +49,6 @@ Scene chain_scene(int n, int c, double t_end) {
   return parse_scene(t, "chain.toml");
 }
 
-// x(tau) for x' = A x + b0 + b1 tau, by expm of [[A, b1, b0], [0, 0, 1], [0, 0, 0]] (as test_propagator.cpp).
-Eigen::VectorXd van_loan(const Eigen::MatrixXd& A, const Eigen::VectorXd& b0, const Eigen::VectorXd& b1,
-                         const Eigen::VectorXd& x0, double tau) {
-  const Eigen::Index n = A.rows();
-  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(n + 2, n + 2);
-  M.topLeftCorner(n, n) = A;
-  M.col(n).head(n) = b1;
-  M.col(n + 1).head(n) = b0;
-  M(n, n + 1) = 1.0;
-  Eigen::VectorXd y0 = Eigen::VectorXd::Zero(n + 2);
-  y0.head(n) = x0;
-  y0(n + 1) = 1.0;
-  return ((M * tau).exp() * y0).head(n);
-}
-
 }  // namespace
 
 TEST_CASE("a 40-inertia chain's decompositions agree with independent methods in engaged and open configurations") {
@@ -88,7 +73,9 @@ TEST_CASE("a 40-inertia chain's decompositions agree with independent methods in
       ++j;
     }
     CAPTURE(m.describe(cfg));
-    const SpectralPropagator p(m, cfg, w0);
+    REQUIRE(2 * n >= SpectralPropagator::kStructuredFrom);
+    const SpectralPropagator p(m, cfg, w0);  // automatic: structured
+    const SpectralPropagator dense(m, cfg, w0, SpectralPropagator::Method::dense);
     const Eigen::MatrixXd A = state_matrix(m, cfg, w0);
     // Eigenvalues: each of the modal part is one of the full matrix's; the full matrix's others are the
     // rigid coordinates' zeros.
@@ -109,6 +96,11 @@ TEST_CASE("a 40-inertia chain's decompositions agree with independent methods in
     for (Eigen::Index i = 0; i < full.size(); ++i)
       if (!used[static_cast<std::size_t>(i)]) CHECK(std::abs(full(i)) <= 1e-7 * scale);
     CHECK(p.eigenvalues().size() == 2 * n - p.n_rigid() - p.n_free());
+    // The dense method (complex LU of T, dense products) gives the same eigenvalues, in the same order (one
+    // EigenSolver on the same matrix up to rounding), to rounding.
+    REQUIRE(dense.eigenvalues().size() == p.eigenvalues().size());
+    CHECK((dense.eigenvalues() - p.eigenvalues()).cwiseAbs().maxCoeff() <= 1e-11 * scale);
+    CHECK(dense.condition() == doctest::Approx(p.condition()).epsilon(1e-6));
     // Propagation.
     ModalCoeffs k{p.project_state(x0), p.project_accel(Jinv.cwiseProduct(u + m.offsets(cfg))),
                   p.project_accel(Jinv.cwiseProduct(slope))};
@@ -122,6 +114,10 @@ TEST_CASE("a 40-inertia chain's decompositions agree with independent methods in
       const Eigen::VectorXd x = p.reconstruct(c);
       const Eigen::VectorXd ref = van_loan(A, b0, b1, x0, tau);
       CHECK((x - ref).norm() <= 1e-10 * (ref.norm() + x0.norm()));
+      ModalCoeffs kd{dense.project_state(x0), dense.project_accel(Jinv.cwiseProduct(u + m.offsets(cfg))),
+                     dense.project_accel(Jinv.cwiseProduct(slope))};
+      dense.evaluate(kd, tau, c, cdot);
+      CHECK((dense.reconstruct(c) - x).norm() <= 1e-12 * (ref.norm() + x0.norm()));
     }
   }
 }
@@ -213,11 +209,13 @@ TEST_CASE("a configuration decomposed twice gives bit-identical numbers") {
   const Model& m = *sc.model;
   const Configuration cfg = sc.initial_state().config.value();
   const double w0 = velocity_scale(m);
-  const SpectralPropagator a(m, cfg, w0), b(m, cfg, w0);
-  CHECK(a.eigenvalues() == b.eigenvalues());
-  CHECK(a.condition() == b.condition());
-  Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(2 * m.n_inertias(), -1.0, 1.0);
-  CHECK(a.project_state(x) == b.project_state(x));
-  Eigen::RowVectorXd g = Eigen::RowVectorXd::LinSpaced(2 * m.n_inertias(), 0.5, 2.0);
-  CHECK(a.functional(g) == b.functional(g));
+  for (const auto method : {SpectralPropagator::Method::dense, SpectralPropagator::Method::structured}) {
+    const SpectralPropagator a(m, cfg, w0, method), b(m, cfg, w0, method);
+    CHECK(a.eigenvalues() == b.eigenvalues());
+    CHECK(a.condition() == b.condition());
+    Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(2 * m.n_inertias(), -1.0, 1.0);
+    CHECK(a.project_state(x) == b.project_state(x));
+    Eigen::RowVectorXd g = Eigen::RowVectorXd::LinSpaced(2 * m.n_inertias(), 0.5, 2.0);
+    CHECK(a.functional(g) == b.functional(g));
+  }
 }

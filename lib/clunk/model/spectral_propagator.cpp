@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include <Eigen/Sparse>
+
 #include "clunk/errors.hpp"
 #include "clunk/model/state_space.hpp"
 
@@ -46,8 +48,11 @@ cd phi3(cd z, cd p2) {
   return (p2 - 0.5) / z;
 }
 
-SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& config, double w0)
-    : w0_(w0), config_(config) {
+SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& config, double w0, Method method)
+    : structured_(method == Method::structured ||
+                  (method == Method::automatic && 2 * model.n_inertias() >= kStructuredFrom)),
+      w0_(w0),
+      config_(config) {
   offsets_ = model.offsets(config);
   stuck_ = model.stuck_elements(config);
   if (stuck_.empty()) {
@@ -126,6 +131,13 @@ void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::Matrix
     return;
   }
   const Eigen::MatrixXd A = state_matrix(J, K, C, w0);
+  // Structured: A~ is sparse (an identity block, and K and C with a few entries a row in a chain), so its
+  // products with the bases below are sparse products, O(nnz n) instead of O(n^3) each.
+  const Eigen::SparseMatrix<double> As = structured_ ? Eigen::SparseMatrix<double>(A.sparseView()) : Eigen::SparseMatrix<double>();
+  const auto times_A = [&](const auto& X) -> Eigen::MatrixXd {
+    if (structured_) return As * X;
+    return A * X;
+  };
   mr_ = static_cast<int>(R.cols());
   ms_ = static_cast<int>(S.cols());
   N_ = w0 * (R.transpose() * S);
@@ -133,7 +145,10 @@ void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::Matrix
   // Left generalised null space of A~ and its annihilator (the complementary invariant subspace).
   const int m = mr_ + ms_;
   const int nm = n_ - m;
-  Eigen::MatrixXd Q;
+  // Q = the last nm columns of H = H_1 ... H_m, the Householder reflectors of L's QR. Structured, the
+  // products with Q are reflector applications, O(n^2 m) with m the (few) rigid coordinates, and none when
+  // m = 0 (Q = I); dense, Q is formed and multiplied.
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr;
   if (m > 0) {
     Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n_, m);
     for (int j = 0; j < mr_; ++j) {
@@ -141,25 +156,48 @@ void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::Matrix
       L.col(j).tail(n) = w0 * (J.asDiagonal() * R.col(j));
     }
     for (int j = 0; j < ms_; ++j) L.col(mr_ + j).head(n) = J.asDiagonal() * S.col(j);
-    Eigen::HouseholderQR<Eigen::MatrixXd> qr(L);
-    const Eigen::MatrixXd Qfull = qr.householderQ();
-    Q = Qfull.rightCols(nm);
-  } else {
-    Q = Eigen::MatrixXd::Identity(n_, n_);
+    qr.compute(L);
   }
 
   Eigen::MatrixXcd modal_basis(n_, nm);
   lambda_.resize(nm);
   if (nm > 0) {
-    const Eigen::MatrixXd Ar = Q.transpose() * A * Q;
+    Eigen::MatrixXd Ar;
+    const Eigen::MatrixXd Qd = structured_ ? Eigen::MatrixXd()
+                               : m > 0     ? Eigen::MatrixXd(Eigen::MatrixXd(qr.householderQ()).rightCols(nm))
+                                           : Eigen::MatrixXd::Identity(n_, n_);
+    if (!structured_) {
+      Ar = Qd.transpose() * A * Qd;
+    } else if (m > 0) {
+      // Q^T A Q: the trailing block of H^T (A Q), with A Q a sparse product.
+      const Eigen::MatrixXd Q = Eigen::MatrixXd(qr.householderQ()).rightCols(nm);
+      Eigen::MatrixXd AQ = As * Q;
+      AQ.applyOnTheLeft(qr.householderQ().transpose());
+      Ar = AQ.bottomRows(nm);
+    } else {
+      Ar = A;
+    }
     Eigen::EigenSolver<Eigen::MatrixXd> es(Ar);
     if (es.info() != Eigen::Success)
       throw NumericalError("eigensolver failed in configuration " + where);
     lambda_ = es.eigenvalues();
-    // Q real: two real products instead of one complex one.
+    // Q V = H [0; V], real and imaginary parts apart (Q real).
     const Eigen::MatrixXcd& V = es.eigenvectors();
-    modal_basis.real() = Q * V.real();
-    modal_basis.imag() = Q * V.imag();
+    if (!structured_) {
+      modal_basis.real() = Qd * V.real();
+      modal_basis.imag() = Qd * V.imag();
+    } else if (m > 0) {
+      Eigen::MatrixXd X = Eigen::MatrixXd::Zero(n_, nm);
+      X.bottomRows(nm) = V.real();
+      X.applyOnTheLeft(qr.householderQ());
+      modal_basis.real() = X;
+      X.topRows(m).setZero();
+      X.bottomRows(nm) = V.imag();
+      X.applyOnTheLeft(qr.householderQ());
+      modal_basis.imag() = X;
+    } else {
+      modal_basis = V;
+    }
   }
   // Conjugate pairs (EigenSolver lists them adjacent): make the second column exactly the conjugate of the
   // first, so that the coordinates of a real state come in exact conjugate pairs.
@@ -215,7 +253,7 @@ void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::Matrix
         B.block(n_ + mr_, 0, 1, n_) = e2.transpose();
         const Eigen::PartialPivLU<Eigen::MatrixXd> blu(B);
         for (int it = 0; it < 3; ++it) {
-          const Eigen::VectorXd res = A * e2 - l * e2 - Rb * kappa;
+          const Eigen::VectorXd res = times_A(e2) - l * e2 - Rb * kappa;
           Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n_ + mr_ + 1);
           rhs.head(n_) = -res;
           const Eigen::VectorXd d = blu.solve(rhs);
@@ -240,14 +278,34 @@ void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::Matrix
     for (int j = 0; j < mr_; ++j) T_.col(j).head(n) = R.col(j).cast<cd>();
     for (int j = 0; j < ms_; ++j) T_.col(mr_ + j).tail(n) = S.col(j).cast<cd>();
     T_.rightCols(nm) = modal_basis;
-    // Partial pivoting: T's conditioning is checked below, and project_state refines every product.
-    Tinv_ = Eigen::PartialPivLU<Eigen::MatrixXcd>(T_).inverse();
-    // Rows of T^-1 inherit the structure of the columns of T: real for real columns, conjugate in pairs.
-    for (int j = 0; j < m; ++j) Tinv_.row(j) = Tinv_.row(j).real().cast<cd>();
-    for (int k = 0; k < nm; ++k) {
-      const std::int8_t kind = pair_[static_cast<std::size_t>(k)];
-      if (kind == 0) Tinv_.row(m + k) = Tinv_.row(m + k).real().cast<cd>();
-      if (kind == 2) Tinv_.row(m + k) = Tinv_.row(m + k - 1).conjugate();
+    if (structured_) {
+      // T = Tr D with Tr real (a conjugate pair u, conj(u) of columns becomes Re u, Im u; real columns
+      // stay) and D block diagonal ([[1, 1], [i, -i]] per pair), so T^-1 = D^-1 Tr^-1 with
+      // D^-1 = [[1, -i], [1, i]]/2 per pair: one real inversion, a quarter of the complex one's work, whose
+      // rows come out real for real columns and in exact conjugate pairs.
+      Eigen::MatrixXd Tr = T_.real();
+      for (int k = 0; k < nm; ++k)
+        if (pair_[static_cast<std::size_t>(k)] == 2) Tr.col(m + k) = T_.col(m + k - 1).imag();
+      const Eigen::MatrixXd Tri = Eigen::PartialPivLU<Eigen::MatrixXd>(Tr).inverse();
+      Tinv_.resize(n_, n_);
+      Tinv_.real() = Tri;
+      Tinv_.imag().setZero();
+      for (int k = 0; k < nm; ++k) {
+        if (pair_[static_cast<std::size_t>(k)] != 1) continue;
+        Tinv_.row(m + k).real() = 0.5 * Tri.row(m + k);
+        Tinv_.row(m + k).imag() = -0.5 * Tri.row(m + k + 1);
+        Tinv_.row(m + k + 1) = Tinv_.row(m + k).conjugate();
+      }
+    } else {
+      // Partial pivoting: T's conditioning is checked below, and project_state refines every product.
+      Tinv_ = Eigen::PartialPivLU<Eigen::MatrixXcd>(T_).inverse();
+      // Rows of T^-1 inherit the structure of the columns of T: real for real columns, conjugate in pairs.
+      for (int j = 0; j < m; ++j) Tinv_.row(j) = Tinv_.row(j).real().cast<cd>();
+      for (int k = 0; k < nm; ++k) {
+        const std::int8_t kind = pair_[static_cast<std::size_t>(k)];
+        if (kind == 0) Tinv_.row(m + k) = Tinv_.row(m + k).real().cast<cd>();
+        if (kind == 2) Tinv_.row(m + k) = Tinv_.row(m + k - 1).conjugate();
+      }
     }
     condition_ = norm1(T_) * norm1(Tinv_);
     if (!std::isfinite(condition_) || condition_ > 1e11) {
@@ -259,8 +317,8 @@ void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::Matrix
     // A_bar is zero but for the chain couplings N, the slow-mode couplings K and the eigenvalues, so T A_bar
     // is formed from those blocks; A real: A T as two real products.
     Eigen::MatrixXcd res_mat = Eigen::MatrixXcd::Zero(n_, n_);
-    res_mat.real() = A * T_.real();
-    res_mat.imag() = A * T_.imag();
+    res_mat.real() = times_A(T_.real());
+    res_mat.imag() = times_A(T_.imag());
     if (mr_ > 0 && ms_ > 0) res_mat.middleCols(mr_, ms_) -= T_.leftCols(mr_) * N_.cast<cd>();
     if (mr_ > 0 && nm > 0) res_mat.rightCols(nm) -= T_.leftCols(mr_) * K_.cast<cd>();
     for (int k = 0; k < nm; ++k) res_mat.col(m + k) -= lambda_(k) * T_.col(m + k);

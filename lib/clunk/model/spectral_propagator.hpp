@@ -49,9 +49,17 @@ struct ModalCoeffs {
 
 class SpectralPropagator {
  public:
+  /// How the decomposition's O(n^3) products and T^-1 are formed. `dense`: dense products with A~ and the
+  /// projector Q, T^-1 by a complex LU (the method of small models, unchanged to the last bit).
+  /// `structured`: sparse products with A~, Q applied as its Householder reflectors, T^-1 by one real
+  /// inversion (doc/design.md); the same checks, different rounding. `automatic`: structured from
+  /// kStructuredFrom state coordinates (2n) on.
+  enum class Method { automatic, dense, structured };
+  static constexpr int kStructuredFrom = 64;
+
   /// Decomposes configuration `config` of `model` with velocity scale w0 (rad/s). Throws NumericalError
   /// if the decomposition is ill-conditioned (condition number of T above 1e11) or inaccurate.
-  SpectralPropagator(const Model& model, const Configuration& config, double w0_rad_s);
+  SpectralPropagator(const Model& model, const Configuration& config, double w0_rad_s, Method method = Method::automatic);
 
   int n_state() const { return n_; }
   int n_rigid() const { return mr_; }
@@ -121,6 +129,7 @@ class SpectralPropagator {
                  const Eigen::MatrixXd& S, const std::string& where);
   void reduce_and_decompose(const Model& model, const Configuration& config);
 
+  bool structured_ = false;  ///< Method::structured in effect
   int n_ = 0, mr_ = 0, ms_ = 0;
   int ne_ = 0;  ///< end of the modal coordinates; [ne_, n_) are the frozen ones (stuck twists, then rates)
   int nf_ = 0;
