@@ -1,6 +1,8 @@
 // clunk: exact simulation of torsional systems with clearances, and the impulsive-source metrics.
 // Exit codes: 0 success, 2 bad input (scene, option, file), 3 numerical or output (I/O) trouble (nothing
 // written), 4 data written but some figures failed (doc/outputs.md), 1 anything else.
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <string>
@@ -14,6 +16,13 @@
 #include "safe_file.hpp"
 
 int main(int argc, char** argv) {
+  // A large model's decompositions allocate and free matrices of 0.1 to 1 MB each (40 (2n)^2 bytes for n
+  // inertias). glibc's defaults give each its own mmap, or trim the heap's top after each decomposition,
+  // and the pages are faulted in again every time: on this project's virtual machine a third of a
+  // 100-inertia decomposition's time. Blocks up to 32 MB come from the heap, and up to 16 MB of free space
+  // at its top (a decomposition's temporaries: about 7 MB at n = 100) is kept for the next one.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 16 << 20);
   CLI::App app{"clunk: exact event-driven simulation of torsional systems with clearances"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "clunk " + std::string(clunk::version()) + " (git " + std::string(clunk::git_commit()) + ")");
