@@ -6,3 +6,7 @@ clunk_warnings(clunk_bench)
 add_executable(clunk_work_precision work_precision.cpp)
 target_link_libraries(clunk_work_precision PRIVATE clunk::clunk)
 clunk_warnings(clunk_work_precision)
+
+add_executable(clunk_decompose_time decompose_time.cpp)
+target_link_libraries(clunk_decompose_time PRIVATE clunk::clunk)
+clunk_warnings(clunk_decompose_time)
