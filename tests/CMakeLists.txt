@@ -24,6 +24,7 @@ add_executable(clunk_tests
   test_friction_bdf.cpp
   test_provenance.cpp
   test_output.cpp
+  test_large_models.cpp
 )
 target_link_libraries(clunk_tests PRIVATE clunk::clunk clunk_cli_core GSL::gsl doctest::doctest nlohmann_json::nlohmann_json)  # GSL: the tests of the private event locator; clunk_cli_core: the command line's writers (test_output)
 clunk_warnings(clunk_tests)
