@@ -27,11 +27,13 @@ run() {  # run N C BOUND_MIB
 import json, resource, subprocess, sys
 clunk, scene, n, c, bound, dec, old = sys.argv[1:8]
 cmd = [clunk, "simulate", "--scene", scene, "--json", "--max-decomposition-bytes", str(int(bound) << 20)]
+# Before and after: a python3 started through a shim (pyenv) has already reaped children of its own.
+ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
 j = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
 s = j["summary"]
 ev, cf, w, dec = len(j["events"]), s["configurations"], s["wall_time_s"], float(dec)
 ru = resource.getrusage(resource.RUSAGE_CHILDREN)
-rss, cpu = ru.ru_maxrss / 1024, ru.ru_utime + ru.ru_stime  # kB on Linux
+rss, cpu = ru.ru_maxrss / 1024, (ru.ru_utime - ru0.ru_utime) + (ru.ru_stime - ru0.ru_stime)  # kB on Linux
 mib = 1 << 20
 print(f"{n},{c},{bound},{ev},{cf},{s['cache_hits']},{s['cache_evictions']},{w:.3f},{cpu:.3f},{1e3 * w / max(ev, 1):.3f},{dec:.2f},{float(old):.2f},"
       f"{cf * dec / 1e3 / w:.2f},{s['peak_decomposition_bytes'] / mib:.1f},{s['solution_decomposition_bytes'] / mib:.1f},{rss:.0f}")
