@@ -51,27 +51,32 @@ TEST_CASE("Q7 quadrature on an exact solution against the closed form of the win
 
 TEST_CASE("Q7 in closed form agrees with adaptive quadrature at every impact of the paper's map and the driveline") {
   // Two independent methods on the same exact segments: pair sums of exponential integrals, and GSL's
-  // adaptive Gauss-Kronrod on the evaluated acceleration (epsrel 1e-11).
+  // adaptive Gauss-Kronrod on the evaluated acceleration (epsrel 1e-11). Every impact of the clearance,
+  // labelled or not, with the scene's own element, body and window.
   std::vector<Scene> scenes;
   const MapGrid g = paper_map_grid();
   for (double Tm : g.Tm_N_m)
     for (double r : g.ratios) scenes.push_back(paper_scene().with_ramp(Tm, -r * Tm));
-  int checked = 0;
+  scenes.push_back(load_scene(std::string(CLUNK_SOURCE_DIR) + "/doc/scenes/driveline.toml"));
+  int checked = 0, checked_driveline = 0;
   double worst = 0.0;
   for (const Scene& sc : scenes) {
-    const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), span(0.5));
+    const Solution sol = test::run_scene(sc);
     ImpactOptions io;
-    io.element = 1;
-    const Window win{0.002, 0.002};
+    io.element = sc.metrics.element.value_or(1);  // the paper scene names none: k23 and J3, the defaults
+    const int body = sc.metrics.body.value_or(2);
+    const Window win{sc.metrics.tw1_s, sc.metrics.tw2_s};
     for (const Impact& im : analyse_impacts(sol, io).impacts) {
       const double quad = windowed_mean_square(
-          sol, [&](std::size_t s, double t) { return sol.state_in(s, t).alpha_rad_s2(2); }, im.t_s, win);
-      const double closed = windowed_mean_square_acceleration(sol, 2, im.t_s, win);
+          sol, [&](std::size_t s, double t) { return sol.state_in(s, t).alpha_rad_s2(body); }, im.t_s, win);
+      const double closed = windowed_mean_square_acceleration(sol, body, im.t_s, win);
       worst = std::max(worst, std::abs(closed - quad) / quad);
       ++checked;
+      if (&sc == &scenes.back()) ++checked_driveline;
     }
   }
-  CHECK(checked > 300);
+  CHECK(checked > 1000);
+  CHECK(checked_driveline > 0);
   CHECK(worst < 1e-10);
 }
 
