@@ -140,15 +140,16 @@ double windowed_mean_square_acceleration(const Solution& sol, int body, double t
   if (closed && rounding <= 1e-11 * std::abs(total)) return total / T;
   std::size_t cached = static_cast<std::size_t>(-1);
   std::optional<SegmentScalar> accel;
-  const auto f = [&](std::size_t seg, double t) {
-    if (seg != cached) {
-      accel.emplace(sol, Quantity{Quantity::Kind::alpha, body}, seg, false);
-      cached = seg;
-    }
-    const double v = (*accel)(t) * w.weight(t - tp);
-    return v * v;
-  };
-  return integrate_on_segments(sol, f, tp, t1, {tk}, 1e-11) / T;
+  return windowed_mean_square(
+      sol,
+      [&](std::size_t seg, double t) {
+        if (seg != cached) {
+          accel.emplace(sol, Quantity{Quantity::Kind::alpha, body}, seg, false);
+          cached = seg;
+        }
+        return (*accel)(t);
+      },
+      tp, w);
 }
 
 double contact_end(const Solution& sol, const Impact& im, int element) {
