@@ -1,7 +1,7 @@
 // CPU time of one spectral decomposition (SpectralPropagator's constructor) of a scene's configurations:
 // the initial one and, alternately, the same with its first closed clearance opened (so both a fully
 // engaged and a floating case are timed). Best and mean over the repetitions, process CPU time.
-//   ./build/benchmarks/clunk_decompose_time SCENE.toml [REPETITIONS [automatic|dense|structured]]
+//   ./build/benchmarks/clunk_decompose_time SCENE.toml [REPETITIONS [automatic|dense|structured [automatic|eigen|lapack]]]
 // (SpectralPropagator::Method; dense is the method of small models and of every model before issue 12).
 #include <algorithm>
 #include <cstdio>
@@ -22,7 +22,7 @@ double cpu_s() {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: clunk_decompose_time SCENE.toml [REPETITIONS [automatic|dense|structured]]\n");
+    std::fprintf(stderr, "usage: clunk_decompose_time SCENE.toml [REPETITIONS [automatic|dense|structured [automatic|eigen|lapack]]]\n");
     return 2;
   }
   const clunk::Scene sc = clunk::load_scene(argv[1]);
@@ -30,6 +30,9 @@ int main(int argc, char** argv) {
   const std::string how = argc > 3 ? argv[3] : "automatic";
   using M = clunk::SpectralPropagator::Method;
   const M method = how == "dense" ? M::dense : how == "structured" ? M::structured : M::automatic;
+  using E = clunk::SpectralPropagator::Eigensolver;
+  const std::string solver = argc > 4 ? argv[4] : "automatic";
+  const E eigensolver = solver == "eigen" ? E::eigen : solver == "lapack" ? E::lapack : E::automatic;
   const clunk::Model& m = *sc.model;
   const clunk::Configuration base = sc.initial_state().config.value();
   const double w0 = clunk::velocity_scale(m);
@@ -43,7 +46,7 @@ int main(int argc, char** argv) {
           break;
         }
     const double t0 = cpu_s();
-    const clunk::SpectralPropagator p(m, c, w0, method);
+    const clunk::SpectralPropagator p(m, c, w0, method, eigensolver);
     const double dt = cpu_s() - t0;
     best = std::min(best, dt);
     sum += dt;

@@ -39,6 +39,7 @@ add_library(clunk
   clunk/scene/parameters.cpp
   clunk/scene/scene_writer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/paper_scene.cpp
+  clunk/model/lapack.cpp
   clunk/model/spectral_propagator.cpp
   clunk/solver/event_locator.cpp
   clunk/solver/simulate.cpp
@@ -97,3 +98,14 @@ if(HDF5_FOUND)
 else()
   message(STATUS "HDF5 not found: clunk sweep writes CSV and JSON lines only")
 endif()
+# OpenBLAS's LAPACK (Debian: libopenblas0-pthread) for the eigensolutions of large models, loaded with dlopen
+# at first use (clunk/model/lapack.hpp): only its path is needed here. Without it, Eigen's EigenSolver.
+find_library(CLUNK_OPENBLAS NAMES libopenblas.so.0
+             PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread NO_DEFAULT_PATH)
+if(CLUNK_OPENBLAS)
+  set_source_files_properties(clunk/model/lapack.cpp PROPERTIES COMPILE_DEFINITIONS "CLUNK_OPENBLAS_PATH=\"${CLUNK_OPENBLAS}\"")
+  message(STATUS "OpenBLAS for large models: ${CLUNK_OPENBLAS}")
+else()
+  message(STATUS "OpenBLAS (pthread) not found: large models use Eigen's EigenSolver")
+endif()
+target_link_libraries(clunk PRIVATE ${CMAKE_DL_LIBS})

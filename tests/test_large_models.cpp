@@ -5,6 +5,7 @@
 #include <string>
 
 #include "clunk/clunk.hpp"
+#include "clunk/model/lapack.hpp"
 #include "clunk/model/state_space.hpp"
 #include "van_loan.hpp"
 
@@ -47,6 +48,26 @@ Scene chain_scene(int n, int c, double t_end) {
   t += std::to_string(t_end);
   t += "\n";
   return parse_scene(t, "chain.toml");
+}
+
+// The largest distance from an eigenvalue of `a` to its nearest unused one of `b` (each used once):
+// two eigensolvers list the same spectrum in their own orders.
+double matched_distance(const Eigen::VectorXcd& a, const Eigen::VectorXcd& b) {
+  REQUIRE(a.size() == b.size());
+  std::vector<bool> used(static_cast<std::size_t>(b.size()), false);
+  double worst = 0.0;
+  for (Eigen::Index k = 0; k < a.size(); ++k) {
+    Eigen::Index best = -1;
+    double d = 1e300;
+    for (Eigen::Index i = 0; i < b.size(); ++i)
+      if (!used[static_cast<std::size_t>(i)] && std::abs(b(i) - a(k)) < d) {
+        d = std::abs(b(i) - a(k));
+        best = i;
+      }
+    used[static_cast<std::size_t>(best)] = true;
+    worst = std::max(worst, d);
+  }
+  return worst;
 }
 
 }  // namespace
@@ -96,10 +117,11 @@ TEST_CASE("a 40-inertia chain's decompositions agree with independent methods in
     for (Eigen::Index i = 0; i < full.size(); ++i)
       if (!used[static_cast<std::size_t>(i)]) CHECK(std::abs(full(i)) <= 1e-7 * scale);
     CHECK(p.eigenvalues().size() == 2 * n - p.n_rigid() - p.n_free());
-    // The dense method (complex LU of T, dense products) gives the same eigenvalues, in the same order (one
-    // EigenSolver on the same matrix up to rounding), to rounding.
-    REQUIRE(dense.eigenvalues().size() == p.eigenvalues().size());
-    CHECK((dense.eigenvalues() - p.eigenvalues()).cwiseAbs().maxCoeff() <= 1e-11 * scale);
+    // The dense method (complex LU of T, dense products, Eigen's EigenSolver) gives the same eigenvalues
+    // (in its own order: the structured method's are LAPACK's), to rounding.
+    CHECK(p.used_lapack() == lapack::available());
+    CHECK(!dense.used_lapack());
+    CHECK(matched_distance(dense.eigenvalues(), p.eigenvalues()) <= 1e-11 * scale);
     CHECK(dense.condition() == doctest::Approx(p.condition()).epsilon(1e-6));
     // Propagation.
     ModalCoeffs k{p.project_state(x0), p.project_accel(Jinv.cwiseProduct(u + m.offsets(cfg))),
@@ -218,4 +240,62 @@ TEST_CASE("a configuration decomposed twice gives bit-identical numbers") {
     Eigen::RowVectorXd g = Eigen::RowVectorXd::LinSpaced(2 * m.n_inertias(), 0.5, 2.0);
     CHECK(a.functional(g) == b.functional(g));
   }
+}
+
+TEST_CASE("LAPACK's dgeev and Eigen's EigenSolver decompose a large model alike, and its events agree") {
+  REQUIRE(lapack::available());  // OpenBLAS: scripts/install-deps.sh installs it
+  const Scene sc = chain_scene(40, 8, 0.3);
+  const Model& m = *sc.model;
+  const int n = m.n_inertias();
+  const double w0 = velocity_scale(m);
+  using E = SpectralPropagator::Eigensolver;
+  const auto structured = SpectralPropagator::Method::structured;
+  Eigen::VectorXd x0 = Eigen::VectorXd::LinSpaced(2 * n, 0.002, -0.001);
+  x0.tail(n) = Eigen::VectorXd::LinSpaced(n, 1.5, -0.7) / w0;
+  for (int variant = 0; variant < 2; ++variant) {
+    Configuration cfg = m.all_contact();
+    if (variant == 1)
+      for (int e : m.nonlinear_elements()) cfg.state[static_cast<std::size_t>(e)] = 0;
+    CAPTURE(m.describe(cfg));
+    const SpectralPropagator a(m, cfg, w0, structured, E::lapack), b(m, cfg, w0, structured, E::eigen);
+    CHECK(a.used_lapack());
+    CHECK(!b.used_lapack());
+    const double scale = a.eigenvalues().cwiseAbs().maxCoeff();
+    CHECK(matched_distance(a.eigenvalues(), b.eigenvalues()) <= 1e-11 * scale);
+    CHECK(a.condition() == doctest::Approx(b.condition()).epsilon(1e-6));
+    // Free motion from x0: the same states (the bound of the dense-against-structured check above).
+    const ModalCoeffs ka{a.project_state(x0), a.project_accel(Eigen::VectorXd::Zero(n)),
+                         a.project_accel(Eigen::VectorXd::Zero(n))};
+    const ModalCoeffs kb{b.project_state(x0), b.project_accel(Eigen::VectorXd::Zero(n)),
+                         b.project_accel(Eigen::VectorXd::Zero(n))};
+    for (double tau : {0.0, 2e-4, 3e-3}) {
+      Eigen::VectorXcd ca, cb, d;
+      a.evaluate(ka, tau, ca, d);
+      b.evaluate(kb, tau, cb, d);
+      CHECK((a.reconstruct(ca) - b.reconstruct(cb)).norm() <= 1e-12 * x0.norm());
+    }
+  }
+  // The whole run: the same event sequence, and the times as close as the problem defines them. Its impacts
+  // amplify rounding: moving Tm by one ulp (80 to 80 + 1.4e-14 N m) moves this run's late event times by up
+  // to 1.4e-10 s (measured with clunk simulate), its first ten by at most 5e-14 s. The two eigensolvers'
+  // roundings differ by a few such steps: up to 4e-12 s in the first ten events, 4e-10 s in all.
+  Workspace wl(m, E::lapack), we(m, E::eigen);
+  const Solution sl = simulate(sc, {}, &wl), se = simulate(sc, {}, &we);
+  REQUIRE(sl.events().size() > 50);
+  REQUIRE(sl.events().size() == se.events().size());
+  double first = 0.0, worst = 0.0;
+  for (std::size_t i = 0; i < sl.events().size(); ++i) {
+    CHECK(sl.events()[i].element == se.events()[i].element);
+    CHECK(sl.events()[i].to == se.events()[i].to);
+    const double d = std::abs(sl.events()[i].t_s - se.events()[i].t_s);
+    worst = std::max(worst, d);
+    if (i < 10) first = std::max(first, d);
+  }
+  MESSAGE("event-time differences, dgeev against EigenSolver: " << first << " s (first ten), " << worst << " s (all)");
+  CHECK(first <= 1e-11);
+  CHECK(worst <= 1e-9);
+  // automatic picks dgeev for this model (2n = 80): the lapack run, bit for bit.
+  const Solution s = simulate(sc);
+  REQUIRE(s.events().size() == sl.events().size());
+  for (std::size_t i = 0; i < s.events().size(); ++i) CHECK(s.events()[i].t_s == sl.events()[i].t_s);
 }

@@ -2,6 +2,7 @@
 // Exit codes: 0 success, 2 bad input (scene, option, file), 3 numerical or output (I/O) trouble (nothing
 // written), 4 data written but some figures failed (doc/outputs.md), 1 anything else.
 #include <malloc.h>
+#include <stdlib.h>
 
 #include <CLI/CLI.hpp>
 #include <iostream>
@@ -23,6 +24,9 @@ int main(int argc, char** argv) {
   // at its top (a decomposition's temporaries: about 7 MB at n = 100) is kept for the next one.
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 16 << 20);
+  // OpenBLAS (the eigensolver of large models, loaded on first use: clunk/model/lapack.hpp) runs on one
+  // thread; without this its library constructor would also start a worker that spins for a while, unused.
+  setenv("OPENBLAS_NUM_THREADS", "1", 0);
   CLI::App app{"clunk: exact event-driven simulation of torsional systems with clearances"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "clunk " + std::string(clunk::version()) + " (git " + std::string(clunk::git_commit()) + ")");

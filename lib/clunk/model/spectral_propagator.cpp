@@ -7,6 +7,7 @@
 #include <Eigen/Sparse>
 
 #include "clunk/errors.hpp"
+#include "clunk/model/lapack.hpp"
 #include "clunk/model/state_space.hpp"
 
 namespace clunk {
@@ -68,11 +69,15 @@ cd phi3(cd z, cd p2) {
   return (p2 - 0.5) / z;
 }
 
-SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& config, double w0, Method method)
+SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& config, double w0, Method method,
+                                       Eigensolver eigensolver)
     : structured_(method == Method::structured ||
                   (method == Method::automatic && 2 * model.n_inertias() >= kStructuredFrom)),
+      lapack_(eigensolver == Eigensolver::lapack || (eigensolver == Eigensolver::automatic && structured_ && lapack::available())),
       w0_(w0),
       config_(config) {
+  if (lapack_ && !lapack::available())
+    throw NumericalError("LAPACK's dgeev was asked for, but OpenBLAS is not available (clunk/model/lapack.hpp)");
   offsets_ = model.offsets(config);
   stuck_ = model.stuck_elements(config);
   if (stuck_.empty()) {
@@ -197,12 +202,18 @@ void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::Matrix
     } else {
       Ar = A;
     }
-    Eigen::EigenSolver<Eigen::MatrixXd> es(Ar);
-    if (es.info() != Eigen::Success)
-      throw NumericalError("eigensolver failed in configuration " + where);
-    lambda_ = es.eigenvalues();
+    Eigen::MatrixXcd V;
+    if (lapack_) {
+      if (!lapack::eigen_decomposition(Ar, lambda_, V))
+        throw NumericalError("eigensolver (LAPACK dgeev) failed in configuration " + where);
+    } else {
+      Eigen::EigenSolver<Eigen::MatrixXd> es(Ar);
+      if (es.info() != Eigen::Success)
+        throw NumericalError("eigensolver failed in configuration " + where);
+      lambda_ = es.eigenvalues();
+      V = es.eigenvectors();
+    }
     // Q V = H [0; V], real and imaginary parts apart (Q real).
-    const Eigen::MatrixXcd& V = es.eigenvectors();
     if (!structured_) {
       modal_basis.real() = Qd * V.real();
       modal_basis.imag() = Qd * V.imag();
@@ -216,7 +227,7 @@ void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::Matrix
       X.applyOnTheLeft(qr.householderQ());
       modal_basis.imag() = X;
     } else {
-      modal_basis = V;
+      modal_basis = std::move(V);
     }
   }
   // Conjugate pairs (EigenSolver lists them adjacent): make the second column exactly the conjugate of the
@@ -242,7 +253,12 @@ void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::Matrix
   // it amplifies the eigenvector's rounding beyond the residual check (c below ~1e-4 of the paper's scale),
   // the plain eigenvectors are used instead, under the condition check.
   const Eigen::MatrixXcd eigen_basis = modal_basis;
-  const auto norm1 = [](const Eigen::MatrixXcd& M) { return M.cwiseAbs().colwise().sum().maxCoeff(); };
+  // Structured: |z| as sqrt(re^2 + im^2) (vectorised; hypot's overflow guard is moot for the entries of a
+  // basis that passes the check), a fifth of a large decomposition's checks; dense: hypot, as always.
+  const auto norm1 = [this](const Eigen::MatrixXcd& M) {
+    if (!structured_) return M.cwiseAbs().colwise().sum().maxCoeff();
+    return (M.real().array().square() + M.imag().array().square()).sqrt().colwise().sum().maxCoeff();
+  };
   std::string failure;
   for (const bool triangular : {true, false}) {
     modal_basis = eigen_basis;

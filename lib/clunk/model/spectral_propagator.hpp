@@ -56,10 +56,17 @@ class SpectralPropagator {
   /// kStructuredFrom state coordinates (2n) on.
   enum class Method { automatic, dense, structured };
   static constexpr int kStructuredFrom = 64;
+  /// The eigensolver of the modal part. `eigen`: Eigen's EigenSolver (Francis double-shift QR).
+  /// `lapack`: LAPACK's dgeev from OpenBLAS (clunk/model/lapack.hpp: multishift QR with aggressive early
+  /// deflation and blocked updates, 2-2.5x faster from 2n = 200). `automatic`: dgeev when the structured
+  /// method is in effect and OpenBLAS is available, else Eigen (small models: unchanged to the last bit).
+  enum class Eigensolver { automatic, eigen, lapack };
 
   /// Decomposes configuration `config` of `model` with velocity scale w0 (rad/s). Throws NumericalError
-  /// if the decomposition is ill-conditioned (condition number of T above 1e11) or inaccurate.
-  SpectralPropagator(const Model& model, const Configuration& config, double w0_rad_s, Method method = Method::automatic);
+  /// if the decomposition is ill-conditioned (condition number of T above 1e11) or inaccurate, or if
+  /// Eigensolver::lapack is asked for and OpenBLAS is not available.
+  SpectralPropagator(const Model& model, const Configuration& config, double w0_rad_s, Method method = Method::automatic,
+                     Eigensolver eigensolver = Eigensolver::automatic);
 
   int n_state() const { return n_; }
   int n_rigid() const { return mr_; }
@@ -89,6 +96,8 @@ class SpectralPropagator {
   double max_rate() const { return max_rate_; }
   /// 1-norm condition number of the basis T.
   double condition() const { return condition_; }
+  /// Whether LAPACK's dgeev (not Eigen's EigenSolver) computed the eigensolution.
+  bool used_lapack() const { return lapack_; }
   /// Memory a decomposition of an n-inertia model holds (bytes): the complex bases T and T^-1 (2n x 2n
   /// each) dominate; the couplings and per-mode vectors are bounded by the same again over 2n.
   static std::size_t memory_bytes(int n_inertias) {
@@ -130,6 +139,7 @@ class SpectralPropagator {
   void reduce_and_decompose(const Model& model, const Configuration& config);
 
   bool structured_ = false;  ///< Method::structured in effect
+  bool lapack_ = false;      ///< dgeev in effect
   int n_ = 0, mr_ = 0, ms_ = 0;
   int ne_ = 0;  ///< end of the modal coordinates; [ne_, n_) are the frozen ones (stuck twists, then rates)
   int nf_ = 0;

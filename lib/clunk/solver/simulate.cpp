@@ -40,8 +40,9 @@ bool SimulationOptions::IsValid(std::string* error) const {
   return true;
 }
 
-Workspace::Workspace(const Model& model)
+Workspace::Workspace(const Model& model, SpectralPropagator::Eigensolver eigensolver)
     : model_(&model),
+      eigensolver_(eigensolver),
       w0_(velocity_scale(model)),
       each_(SpectralPropagator::memory_bytes(model.n_inertias())),
       locator_(std::make_unique<EventLocator>()) {}
@@ -67,7 +68,7 @@ std::shared_ptr<const SpectralPropagator> Workspace::propagator(const Configurat
   if (p) {
     ++hits_;
   } else {
-    p = std::make_shared<const SpectralPropagator>(*model_, config, w0_);
+    p = std::make_shared<const SpectralPropagator>(*model_, config, w0_, SpectralPropagator::Method::automatic, eigensolver_);
     ++decompositions_;
   }
   insert(k, p, max_bytes);

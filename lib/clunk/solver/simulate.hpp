@@ -67,7 +67,10 @@ struct SimulationOptions {
 /// instead of decomposing the configuration again, so eviction never duplicates a live decomposition.
 class Workspace {
  public:
-  explicit Workspace(const Model& model);
+  /// `eigensolver`: that of every decomposition (SpectralPropagator::Eigensolver; automatic: LAPACK for
+  /// large models when available), for cross-checks of one against the other.
+  explicit Workspace(const Model& model,
+                     SpectralPropagator::Eigensolver eigensolver = SpectralPropagator::Eigensolver::automatic);
   ~Workspace();
   Workspace(const Workspace&) = delete;
   Workspace& operator=(const Workspace&) = delete;
@@ -97,6 +100,7 @@ class Workspace {
   void insert(std::uint64_t key, std::shared_ptr<const SpectralPropagator> p, std::size_t max_bytes);
 
   const Model* model_;
+  SpectralPropagator::Eigensolver eigensolver_;
   double w0_;
   std::size_t each_;  ///< SpectralPropagator::memory_bytes of this model
   std::list<Entry> lru_;  ///< most recently used first

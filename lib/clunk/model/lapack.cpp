@@ -1,0 +1,79 @@
+#include "clunk/model/lapack.hpp"
+
+#include <dlfcn.h>
+
+#include <algorithm>
+#include <complex>
+#include <vector>
+
+namespace clunk::lapack {
+namespace {
+
+using Dgeev = void (*)(const char* jobvl, const char* jobvr, const int* n, double* a, const int* lda, double* wr,
+                       double* wi, double* vl, const int* ldvl, double* vr, const int* ldvr, double* work,
+                       const int* lwork, int* info);
+using SetThreads = void (*)(int);
+
+// Immutable once loaded (a function-local static: initialised once, thread-safe). The handle is never
+// closed: OpenBLAS's threads live until the process ends.
+Dgeev load() {
+#ifdef CLUNK_OPENBLAS_PATH
+  void* handle = dlopen(CLUNK_OPENBLAS_PATH, RTLD_NOW | RTLD_LOCAL);
+  if (handle == nullptr) return nullptr;
+  const auto set_threads = reinterpret_cast<SetThreads>(dlsym(handle, "openblas_set_num_threads"));
+  const auto dgeev = reinterpret_cast<Dgeev>(dlsym(handle, "dgeev_"));
+  if (set_threads == nullptr || dgeev == nullptr) return nullptr;
+  set_threads(1);
+  return dgeev;
+#else
+  return nullptr;
+#endif
+}
+
+Dgeev dgeev_fn() {
+  static const Dgeev fn = load();
+  return fn;
+}
+
+}  // namespace
+
+bool available() { return dgeev_fn() != nullptr; }
+
+bool eigen_decomposition(const Eigen::MatrixXd& A, Eigen::VectorXcd& lambda, Eigen::MatrixXcd& V) {
+  const Dgeev dgeev = dgeev_fn();
+  if (dgeev == nullptr || A.rows() != A.cols()) return false;
+  const int n = static_cast<int>(A.rows());
+  const int ld = std::max(1, n);
+  Eigen::MatrixXd a = A;  // overwritten by dgeev
+  std::vector<double> wr(static_cast<std::size_t>(n)), wi(static_cast<std::size_t>(n));
+  Eigen::MatrixXd vr(n, n);
+  double query = 0.0;
+  int lwork = -1, info = 0;
+  dgeev("N", "V", &n, a.data(), &ld, wr.data(), wi.data(), nullptr, &ld, vr.data(), &ld, &query, &lwork, &info);
+  if (info != 0) return false;
+  lwork = std::max(1, static_cast<int>(query));
+  std::vector<double> work(static_cast<std::size_t>(lwork));
+  dgeev("N", "V", &n, a.data(), &ld, wr.data(), wi.data(), nullptr, &ld, vr.data(), &ld, work.data(), &lwork, &info);
+  if (info != 0) return false;
+  lambda.resize(n);
+  V.resize(n, n);
+  for (int j = 0; j < n; ++j) {
+    const auto k = static_cast<std::size_t>(j);
+    if (wi[k] == 0.0) {
+      lambda(j) = wr[k];
+      V.col(j) = vr.col(j).cast<std::complex<double>>();
+      continue;
+    }
+    // A pair: columns j and j+1 of vr are the real and imaginary parts of the first vector.
+    if (j + 1 >= n || !(wi[k] > 0.0)) return false;
+    lambda(j) = {wr[k], wi[k]};
+    lambda(j + 1) = std::conj(lambda(j));
+    V.col(j).real() = vr.col(j);
+    V.col(j).imag() = vr.col(j + 1);
+    V.col(j + 1) = V.col(j).conjugate();
+    ++j;
+  }
+  return true;
+}
+
+}  // namespace clunk::lapack
