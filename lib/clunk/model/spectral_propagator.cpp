@@ -5,6 +5,7 @@
 #include <vector>
 
 #include <Eigen/Sparse>
+#include <Eigen/SparseLU>
 
 #include "clunk/errors.hpp"
 #include "clunk/model/lapack.hpp"
@@ -281,18 +282,46 @@ void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::Matrix
         double l = lambda_(k).real();
         // The bordered matrix is factorised once (partial pivoting: it is regular by construction) and
         // reused by each step (a chord iteration: e2 and l move by rounding only, so it converges as fast).
-        Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n_ + mr_ + 1, n_ + mr_ + 1);
-        B.topLeftCorner(n_, n_) = A - l * Eigen::MatrixXd::Identity(n_, n_);
-        B.block(0, n_, n_, mr_) = -Rb;
-        B.block(0, n_ + mr_, n_, 1) = -e2;
-        B.block(n_, 0, mr_, n_) = Rb.transpose();
-        B.block(n_ + mr_, 0, 1, n_) = e2.transpose();
-        const Eigen::PartialPivLU<Eigen::MatrixXd> blu(B);
+        // Structured, it is sparse but for the border e2 (A~ - l I, and R's indicator columns), and a
+        // sparse LU takes a fraction of the dense one's O(n^3): a floating group's slow mode, several per
+        // configuration of a chain with open clearances, had cost as much as the eigensolution.
+        const int nb = n_ + mr_ + 1;
+        Eigen::PartialPivLU<Eigen::MatrixXd> blu;
+        Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> slu;
+        if (structured_) {
+          std::vector<Eigen::Triplet<double>> entries;
+          entries.reserve(static_cast<std::size_t>(As.nonZeros() + 3 * n_ + 2 * n));
+          for (int j = 0; j < As.outerSize(); ++j)
+            for (Eigen::SparseMatrix<double>::InnerIterator a(As, j); a; ++a) entries.emplace_back(a.row(), a.col(), a.value());
+          for (int i = 0; i < n_; ++i) {
+            entries.emplace_back(i, i, -l);
+            entries.emplace_back(i, n_ + mr_, -e2(i));
+            entries.emplace_back(n_ + mr_, i, e2(i));
+          }
+          for (int j = 0; j < mr_; ++j)
+            for (int i = 0; i < n; ++i)
+              if (R(i, j) != 0.0) {
+                entries.emplace_back(i, n_ + j, -R(i, j));
+                entries.emplace_back(n_ + j, i, R(i, j));
+              }
+          Eigen::SparseMatrix<double> Bs(nb, nb);
+          Bs.setFromTriplets(entries.begin(), entries.end());  // duplicates (A~'s diagonal, -l) are summed
+          slu.compute(Bs);
+          if (slu.info() != Eigen::Success) continue;  // not refined: the plain eigenvector, under the checks
+        } else {
+          Eigen::MatrixXd B = Eigen::MatrixXd::Zero(nb, nb);
+          B.topLeftCorner(n_, n_) = A - l * Eigen::MatrixXd::Identity(n_, n_);
+          B.block(0, n_, n_, mr_) = -Rb;
+          B.block(0, n_ + mr_, n_, 1) = -e2;
+          B.block(n_, 0, mr_, n_) = Rb.transpose();
+          B.block(n_ + mr_, 0, 1, n_) = e2.transpose();
+          blu.compute(B);
+        }
         for (int it = 0; it < 3; ++it) {
           const Eigen::VectorXd res = times_A(e2) - l * e2 - Rb * kappa;
-          Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n_ + mr_ + 1);
+          Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nb);
           rhs.head(n_) = -res;
-          const Eigen::VectorXd d = blu.solve(rhs);
+          const Eigen::VectorXd d = structured_ ? Eigen::VectorXd(slu.solve(rhs)) : Eigen::VectorXd(blu.solve(rhs));
           if (!d.allFinite()) break;
           e2 += d.head(n_);
           kappa += d.segment(n_, mr_);
