@@ -94,7 +94,25 @@ find_package(HDF5 COMPONENTS C)
 if(HDF5_FOUND)
   target_compile_definitions(clunk PRIVATE CLUNK_HAVE_HDF5 ${HDF5_DEFINITIONS})
   target_include_directories(clunk SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-  target_link_libraries(clunk PRIVATE ${HDF5_LIBRARIES})
+  # Executables link HDF5's static archive when there is one: Debian's shared libhdf5 pulls in some 30 other
+  # libraries (curl, krb5, gnutls: its S3 driver), about 13 ms of every process's start-up, while the
+  # archive's objects that clunk uses need only libsz and libz. The archive is not position-independent,
+  # so shared objects (the Python module) link the shared library. Both are INTERFACE targets of the
+  # export set, chosen by the consumer's type.
+  string(REGEX REPLACE "\\.so$" ".a" _hdf5_archive "${HDF5_C_LIBRARY_hdf5}")
+  add_library(clunk_hdf5_shared INTERFACE)
+  target_link_libraries(clunk_hdf5_shared INTERFACE ${HDF5_LIBRARIES})
+  add_library(clunk_hdf5_static INTERFACE)
+  if(HDF5_C_LIBRARY_hdf5 MATCHES "\\.so$" AND EXISTS "${_hdf5_archive}")
+    target_link_libraries(clunk_hdf5_static INTERFACE "${_hdf5_archive}" ${HDF5_C_LIBRARY_sz} ${HDF5_C_LIBRARY_z}
+                          ${CMAKE_DL_LIBS} m)
+    message(STATUS "HDF5: executables link ${_hdf5_archive}")
+  else()
+    target_link_libraries(clunk_hdf5_static INTERFACE ${HDF5_LIBRARIES})
+  endif()
+  install(TARGETS clunk_hdf5_shared clunk_hdf5_static EXPORT clunkTargets)
+  target_link_libraries(clunk PRIVATE
+                        $<IF:$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>,$<TARGET_NAME:clunk_hdf5_static>,$<TARGET_NAME:clunk_hdf5_shared>>)
 else()
   message(STATUS "HDF5 not found: clunk sweep writes CSV and JSON lines only")
 endif()

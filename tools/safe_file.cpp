@@ -28,10 +28,12 @@ constexpr int kSlots = 1024;
 enum SlotState : int { kFree = 0, kClaimed = 1, kFile = 2, kDirectory = 3 };
 struct Slot {
   std::atomic<int> state{kFree};
-  char path[PATH_MAX];
+  char path[PATH_MAX]{};
 };
 static_assert(std::atomic<int>::is_always_lock_free);
-Slot g_slots[kSlots];
+// constinit: all zeros, so it lives in .bss and costs nothing until a slot is used. A dynamic initialiser
+// (what GCC emitted without it) wrote every slot's state at start-up, 1024 pages faulted in by every run.
+constinit Slot g_slots[kSlots];
 
 extern "C" void clean_up_and_reraise(int sig) {
   for (Slot& s : g_slots)
