@@ -21,6 +21,7 @@ double cpu_s() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  setenv("OPENBLAS_NUM_THREADS", "1", 0);  // as the CLI (tools/clunk.cpp): no spinning worker in the CPU time
   if (argc < 2) {
     std::fprintf(stderr, "usage: clunk_decompose_time SCENE.toml [REPETITIONS [automatic|dense|structured [automatic|eigen|lapack]]]\n");
     return 2;
