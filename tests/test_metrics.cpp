@@ -105,6 +105,39 @@ TEST_CASE("the certified minimum of a twist against a damped oscillator's closed
   CHECK(grid - cert <= A * w * w * h * h / 8);
 }
 
+TEST_CASE("first extrema of a speed, an acceleration and a twist against a damped oscillator's closed form") {
+  // theta = A e^{-s t} (cos(wd t) + (s/wd) sin(wd t)), s = z w, started at rest at A: theta_dot =
+  // -A (w^2/wd) e^{-s t} sin(wd t). Its extrema (theta_ddot = 0) are at tan(wd t) = wd/s, those of
+  // theta_ddot (jerk = 0) at tan(wd t) = 2 s wd/(s^2 - wd^2), those of theta at wd t = pi.
+  const double J = 0.01, k = 4e4, c = 0.4, A = 1e-3, w = std::sqrt(k / J), z = c / (2 * std::sqrt(k * J));
+  const double wd = w * std::sqrt(1 - z * z), s = z * w, pi = std::numbers::pi;
+  const auto m = test::oscillator(J, k, c, 0.0);
+  const Solution sol = simulate(m, Excitation({}, 1), given({A}, {0.0}), span(0.02));
+  const Quantity omega{Quantity::Kind::omega, 0}, alpha{Quantity::Kind::alpha, 0}, twist{Quantity::Kind::twist, 0};
+  const double t_w = std::atan(wd / s) / wd;  // theta_dot's first extremum: a minimum (theta_ddot - to +)
+  int sign = 0;
+  const auto e = first_extremum(sol, omega, 0.0, 0.02, 0, &sign);
+  REQUIRE(e);
+  CHECK(std::abs(*e - t_w) <= 1e-12);
+  CHECK(sign == -1);
+  // A maximum is asked for: the minimum is passed over, and the next extremum, half a period later, is it.
+  const auto e_max = first_extremum(sol, omega, 0.0, 0.02, +1, &sign);
+  REQUIRE(e_max);
+  CHECK(std::abs(*e_max - (t_w + pi / wd)) <= 1e-12);
+  CHECK(sign == +1);
+  // theta_ddot starts at its minimum -A w^2 and rises: its first extremum is the maximum at
+  // wd t = pi + atan(2 s wd / (s^2 - wd^2)) (the angle in (pi/2, pi) for light damping).
+  const double t_a = (pi + std::atan(2 * s * wd / (s * s - wd * wd))) / wd;
+  const auto ea = first_extremum(sol, alpha, 0.0, 0.02, +1, &sign);
+  REQUIRE(ea);
+  CHECK(std::abs(*ea - t_a) <= 1e-12);
+  const auto et = first_extremum(sol, twist, 1e-6, 0.02, -1, &sign);  // theta falls from A: its minimum
+  REQUIRE(et);
+  CHECK(std::abs(*et - pi / wd) <= 1e-12);
+  // None in a window that ends before the first one.
+  CHECK(!first_extremum(sol, omega, 0.0, 0.9 * t_w, 0));
+}
+
 TEST_CASE("metrics at a one-DOF impact: Q2, Q4, Q5 and Q7 in closed form") {
   // Body J on a contact spring to ground (element from J to ground, so J is the element's 'a' side);
   // free flight at v into the +delta/2 boundary: in contact theta - delta/2 = (v/w) sin(w s).

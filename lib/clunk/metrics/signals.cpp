@@ -64,6 +64,18 @@ double SegmentScalar::operator()(double t) const {
   return v;
 }
 
+void SegmentScalar::state_row(Eigen::RowVectorXcd& p, double& k0, double& k1) const {
+  const SpectralPropagator& prop = *seg_->propagator;
+  const ModalCoeffs& k = seg_->coeffs;
+  // Re(r1 c') = Re(P1 c) + a0 + a1 tau; Re(r2 c'') = d/dtau Re(r2 c') = Re(P2 c') + b1
+  //           = Re(P22 c) + c0 + b1 + c1 tau.
+  double a0 = 0.0, a1 = 0.0, b0 = 0.0, b1 = 0.0, c0 = 0.0, c1 = 0.0;
+  p = r0_ + prop.derivative_row(r1_, k, a0, a1);
+  if (need2_) p += prop.derivative_row(prop.derivative_row(r2_, k, b0, b1), k, c0, c1);
+  k0 = constant_ + a0 + c0 + b1;
+  k1 = a1 + c1;
+}
+
 namespace {
 int sgn(double v) { return v > 0.0 ? 1 : v < 0.0 ? -1 : 0; }
 }  // namespace
@@ -72,37 +84,78 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
                                      int* found_sign) {
   t1 = std::min(t1, sol.t_end());
   if (!(t1 > t0)) return std::nullopt;
-  std::size_t seg = sol.segment_index(t0);
+  constexpr double kTol = 1e-13;  // s: the event search's tolerance, and the step off a root
   int prev = 0;  // sign of the derivative at the end of the previous piece (0 = none yet)
   const auto matches = [&](int a, int b) { return a != 0 && b == -a && (from_sign == 0 || a == from_sign); };
-  for (; seg < sol.segments().size(); ++seg) {
+  EventLocator loc;
+  Sample A, B;
+  for (std::size_t seg = sol.segment_index(t0); seg < sol.segments().size(); ++seg) {
     const Segment& sg = sol.segments()[seg];
     const double a = std::max(t0, sg.t_begin_s), b = std::min(t1, sg.t_end_s);
     if (a > t1) break;
     if (!(b > a)) continue;
-    const double rate = sg.propagator->max_rate();
-    const double h = rate > 0.0 ? (2.0 * std::numbers::pi / rate) / 32.0 : b - a;
-    const SegmentScalar deriv(sol, q, seg, true);
-    double ta = a;
-    double da = deriv(ta);
-    if (prev != 0 && matches(prev, sgn(da)) && ta > t0) {
+    const SpectralPropagator& p = *sg.propagator;
+    // The derivative as a witness on this segment: W(tau) = Re(p c) + kappa + kappa1 tau.
+    Witness w;
+    SegmentScalar(sol, q, seg, true).state_row(w.p, w.kappa, w.kappa1);
+    const double k0 = w.kappa, k1 = w.kappa1;
+    loc.bind(&p, &sg.coeffs, kTol);
+    const double tb = b - sg.t_begin_s;
+    double ta = a - sg.t_begin_s;
+    loc.sample(ta, A);
+    w.sigma = 1.0;
+    int cur = sgn(EventLocator::value(w, A));
+    if (prev != 0 && matches(prev, cur) && a > t0) {
       if (found_sign) *found_sign = prev;
-      return ta;  // a kink at the segment boundary
+      return a;  // a kink at the segment boundary
     }
-    while (ta < b) {
-      const double tb = std::min(ta + h, b);
-      const double db = deriv(tb);
-      if (matches(sgn(da), sgn(db))) {
-        const int before = sgn(da);
-        const double r = brent_root([&](double t) { return deriv(t); }, ta, tb);
-        if (found_sign) *found_sign = before;
-        return r;
+    // A quarter period of the fastest mode (measured: 1/8 to 1/32, or 1/2 to 2 periods, cost more).
+    const double H = p.max_rate() > 0.0 ? 0.5 * std::numbers::pi / p.max_rate() : tb - ta;
+    while (ta < tb) {
+      // A zero of the derivative where the piece starts: the sign is that just after it.
+      for (int step = 1; cur == 0 && step <= 8 && ta < tb; ++step) {
+        ta = std::min(tb, ta + kTol);
+        loc.sample(ta, A);
+        cur = sgn(EventLocator::value(w, A));
       }
-      if (sgn(db) != 0) prev = sgn(db);
-      else if (sgn(da) != 0) prev = sgn(da);
-      ta = tb;
-      da = db;
+      if (cur == 0) break;
+      // The first sign change of the derivative from cur, certified scan interval by scan interval.
+      w.sigma = cur;
+      w.kappa = cur * k0;
+      w.kappa1 = cur * k1;
+      std::optional<double> root;
+      while (!root && ta < tb) {
+        const double tn = std::min(ta + H, tb);
+        loc.sample(tn, B);
+        root = loc.find_first(w, A, B);
+        if (!root) {
+          std::swap(A, B);
+          ta = tn;
+        }
+      }
+      if (!root) break;
+      if (matches(cur, -cur)) {
+        if (found_sign) *found_sign = cur;
+        return sg.t_begin_s + *root;
+      }
+      // A sign change the other way: go on from just past it, with the sign it changed to.
+      ta = *root;
+      loc.sample(ta, A);
+      w.sigma = 1.0;
+      w.kappa = k0;
+      w.kappa1 = k1;
+      cur = -cur;
+      if (sgn(EventLocator::value(w, A)) != cur) {
+        cur = 0;  // on the root itself: step off it above
+        continue;
+      }
     }
+    w.sigma = 1.0;
+    w.kappa = k0;
+    w.kappa1 = k1;
+    loc.sample(tb, B);
+    if (const int end = sgn(EventLocator::value(w, B)); end != 0) prev = end;
+    else if (cur != 0) prev = cur;
   }
   return std::nullopt;
 }

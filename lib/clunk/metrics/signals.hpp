@@ -24,6 +24,10 @@ class SegmentScalar {
  public:
   SegmentScalar(const Solution& sol, const Quantity& q, std::size_t seg, bool derivative);
   double operator()(double t_s) const;
+  /// The same function as one row on c alone: value(t) = Re(p c(tau)) + k0 + k1 tau, tau = t - the
+  /// segment's start (SpectralPropagator::derivative_row applied to r1 once and to r2 twice): the form of
+  /// a witness of the event search.
+  void state_row(Eigen::RowVectorXcd& p, double& k0, double& k1) const;
 
  private:
   const Segment* seg_;
@@ -34,9 +38,11 @@ class SegmentScalar {
 };
 
 /// First t in (t0, t1] where the derivative of q changes sign from `from_sign` to -from_sign (+1: a
-/// maximum, -1: a minimum, 0: either). Each segment is scanned at 1/32 of its fastest period and a sign
-/// change refined by Brent to 1e-13 s; a sign change across a segment boundary is an extremum at the
-/// boundary. The returned sign (of the derivative before the extremum) is in *found_sign if given.
+/// maximum, -1: a minimum, 0: either). The derivative is a witness of the event search (SegmentScalar::
+/// state_row) and its sign changes are found by the same certificate (EventLocator::find_first: no sign
+/// change can hide between samples), refined by Brent to 1e-13 s; a sign change across a segment boundary
+/// is an extremum at the boundary. The returned sign (of the derivative before the extremum) is in
+/// *found_sign if given.
 std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0_s, double t1_s, int from_sign,
                                      int* found_sign = nullptr);
 

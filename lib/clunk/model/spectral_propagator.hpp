@@ -127,6 +127,10 @@ class SpectralPropagator {
   Eigen::VectorXd reconstruct(const Eigen::VectorXcd& c) const;
   /// The row p with g . x~ = Re(p c) for a real functional g on the balanced state.
   Eigen::RowVectorXcd functional(const Eigen::RowVectorXd& g) const;
+  /// A row on c' as one on c: Re(r c'(tau)) = Re(P c(tau)) + k0 + k1 tau exactly on the segment of
+  /// coefficients k, since c' = A_bar c + b0 + tau b1 coordinate by coordinate (modal: lambda c; free: the
+  /// input only; rigid: the input, N c_free and K c_modal; frozen: 0). Returns P; k0, k1 in r's unit.
+  Eigen::RowVectorXcd derivative_row(const Eigen::RowVectorXcd& r, const ModalCoeffs& k, double& k0, double& k1) const;
 
   /// Rigorous bounds M2 >= |d^2/dtau^2 Re(p c)| and M3 >= |d^3/dtau^3 Re(p c)| on [tau0, tau0 + h], given
   /// c'' at tau0. Used to certify that a witness has no root, or is convex or concave, on an interval.
