@@ -5,7 +5,8 @@
 #    every metric (1 and 2 threads), the map by the BDF at the paper's setting (all in-process, CPU time);
 # 2. whole-process CPU (user + sys) of `clunk map --json --threads 1`, median of 5 runs, against the
 #    in-process BDF map of step 1 (the BDF has no map command; its process start would only add to it);
-# 3. the large-model table, benchmarks/large_models.sh.
+# 3. SUNDIALS CVODE on the map (benchmarks/cvode_map.cpp), when built;
+# 4. the large-model table, benchmarks/large_models.sh.
 # Writes benchmarks/results/speed.json (raw), benchmarks/results/speed.md (the tables, with the load average
 # before and after) and replaces the table between the speed-table markers in README.md.
 set -euo pipefail
@@ -28,6 +29,13 @@ for _ in range(5):
     cpu.append((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
 print(statistics.median(cpu))
 PY
+# SUNDIALS CVODE with rootfinding on the same map (benchmarks/cvode_map.cpp, built when libsundials-dev is
+# installed): rtol 1e-9, the setting issue 12 measured, and 1e-8, the cheapest that reproduces every case's
+# exact event sequence. CPU time of the integrations only, best of 3.
+: >"$results/cvode_map.csv"
+if [ -x "$build/benchmarks/clunk_cvode_map" ]; then
+  for rtol in 1e-9 1e-8; do "$build/benchmarks/clunk_cvode_map" "$rtol" >>"$results/cvode_map.csv" 2>/dev/null; done
+fi
 bash "$here/large_models.sh" "$build" >"$results/large_models.csv"
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 /usr/bin/python3 - "$results" "$(cat "$tmp/process.txt")" "$load_before" "$load_after" "$root/README.md" <<'PY'
@@ -52,10 +60,21 @@ rows = [
     ("whole process `clunk map --json --threads 1` (CPU, median of 5)", f"{1e3 * process_s:.3g} ms"),
     ("the map by the BDF at the paper's setting (rtol 1e-3, atol 1e-6, hmax 4e-5 s, step-over), in-process", f"{bdf:.4g} ms"),
 ]
+# rtol,atol,cases,cases_with_exact_sequence,max_event_time_error_s,cvode_cpu_s,cvode_steps,cvode_rhs_evals
+cvode = {r[0]: r for r in csv.reader(open(f"{results}/cvode_map.csv"))}
+for rtol in ("1e-09", "1e-08"):
+    if rtol in cvode:
+        r = cvode[rtol]
+        rows.append((f"the map by SUNDIALS CVODE with rootfinding, rtol {float(rtol):g} ({r[3]} of {r[2]} exact event sequences, "
+                     f"event times within {float(r[4]):.1e} s), integration only", f"{1e3 * float(r[5]):.4g} ms"))
 lines = ["| case | time |", "|---|---|"] + [f"| {a} | {b} |" for a, b in rows]
+ratio = (f"the whole `clunk map --json` process, with every metric and its output, {bdf / (1e3 * process_s):.0f}× faster "
+         f"than the BDF's bare map")
+if "1e-09" in cvode:
+    ratio += (f", {1e3 * float(cvode['1e-09'][5]) / (1e3 * process_s):.0f}× less CPU than CVODE's bare map at rtol 1e-9"
+              + (f" and {1e3 * float(cvode['1e-08'][5]) / (1e3 * process_s):.0f}× less than at 1e-8" if "1e-08" in cvode else ""))
 lines += ["", f"Ratios in this run: the bare exact map is {bdf / bare:.0f}× faster than the BDF at the paper's setting; "
-          f"the whole `clunk map --json` process, with every metric and its output, {bdf / (1e3 * process_s):.0f}× faster "
-          f"than the BDF's bare map. Load average {load0} before, {load1} after.", ""]
+          f"{ratio}. Load average {load0} before, {load1} after.", ""]
 table = list(csv.DictReader(open(f"{results}/large_models.csv")))
 if table:
     cols = list(table[0].keys())
