@@ -136,6 +136,12 @@ TEST_CASE("first extrema of a speed, an acceleration and a twist against a dampe
   CHECK(std::abs(*et - pi / wd) <= 1e-12);
   // None in a window that ends before the first one.
   CHECK(!first_extremum(sol, omega, 0.0, 0.9 * t_w, 0));
+  // The certified extrema of theta_ddot = -A (w^2/wd) e^{-s t} (wd cos(wd t) - s sin(wd t)) over its first
+  // period: the minimum -A w^2 at the start, the maximum at t_a.
+  const auto accel = [&](double t) { return -A * (w * w / wd) * std::exp(-s * t) * (wd * std::cos(wd * t) - s * std::sin(wd * t)); };
+  const double T = 2 * pi / wd;
+  CHECK(certified_minimum(sol, alpha, 1.0, 0.0, T, 1e-12) == doctest::Approx(-A * w * w).epsilon(1e-12));
+  CHECK(-certified_minimum(sol, alpha, -1.0, 0.0, T, 1e-12) == doctest::Approx(accel(t_a)).epsilon(1e-12));
 }
 
 TEST_CASE("metrics at a one-DOF impact: Q2, Q4, Q5 and Q7 in closed form") {

@@ -161,10 +161,6 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
 }
 
 double certified_minimum(const Solution& sol, const Quantity& q, double sign, double t0, double t1, double eps) {
-  if (q.kind != Quantity::Kind::twist && q.kind != Quantity::Kind::omega)
-    throw std::logic_error("certified_minimum: a twist or a speed (a functional of the state) only");
-  const Model& m = sol.model();
-  const int n = m.n_inertias();
   t1 = std::min(t1, sol.t_end());
   EventLocator loc;
   Extremum best;
@@ -175,12 +171,12 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
     if (a > t1) break;
     if (b < a) continue;
     const SpectralPropagator& p = *sg.propagator;
-    Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(2 * n);
-    if (q.kind == Quantity::Kind::twist) g.head(n) = m.twist_row(q.index);
-    else g(n + q.index) = p.w0();
+    // q as a witness: sign (Re(p c) + k0 + k1 tau); a twist or a speed is a row alone (k0 = k1 = 0).
     Witness w;
+    SegmentScalar(sol, q, seg, false).state_row(w.p, w.kappa, w.kappa1);
     w.sigma = sign;
-    w.p = p.functional(g);
+    w.kappa *= sign;
+    w.kappa1 *= sign;
     loc.bind(&p, &sg.coeffs, 1e-13);
     const double h = p.max_rate() > 0.0 ? 0.5 * std::numbers::pi / p.max_rate() : b - a;
     loc.sample(a - sg.t_begin_s, lo);

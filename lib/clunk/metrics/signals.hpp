@@ -46,8 +46,8 @@ class SegmentScalar {
 std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0_s, double t1_s, int from_sign,
                                      int* found_sign = nullptr);
 
-/// The smallest value of sign * q over [t0, t1] (q a twist or a speed: a linear functional of the state),
-/// certified within eps (q's unit) by the event search's own exclusion (EventLocator::lower_minimum): each
+/// The smallest value of sign * q over [t0, t1] (any quantity: each segment's is a witness by
+/// SegmentScalar::state_row), certified within eps (q's unit) by the event search's own exclusion (EventLocator::lower_minimum): each
 /// segment is cut at a quarter period of its fastest mode, intervals whose Taylor lower bound cannot beat
 /// the best value are excluded, and an interior minimum is located by Brent on the derivative.
 double certified_minimum(const Solution& sol, const Quantity& q, double sign, double t0_s, double t1_s, double eps);

@@ -5,8 +5,8 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <mutex>
-#include <numbers>
 
 #include "clunk/errors.hpp"
 #include "clunk/util/workers.hpp"
@@ -34,35 +34,23 @@ const MetricColumn kMetricColumns[] = {{"Q2", "Q2", "J"},         {"Q3", "Q3", "
                                        {"Q5", "Q5", "N_m"},       {"Q6", "Q6", "rad_s2"},     {"Q7", "Q7", "rad2_s4"},
                                        {"Q7*", "Q7star", "rad_s2"}};
 
-// The largest |theta_ddot| of any body over the run, and that body: on every segment, the ends and the
-// interior extrema (sign changes of the exact jerk on a scan at 1/32 of the fastest period, Brent-refined).
+// The largest |theta_ddot| of any body over the run, and that body: for each body the larger of the
+// certified maximum and minus the certified minimum (certified_minimum on +-theta_ddot: the event search's
+// certificate, no extremum can hide between samples), within 1e-12 of the largest value at a segment end.
 std::pair<double, int> peak_alpha(const Solution& sol) {
+  const int n = sol.model().n_inertias();
+  double scale = 0.0;
+  for (const Segment& sg : sol.segments())
+    for (const double t : {sg.t_begin_s, sg.t_end_s})
+      scale = std::max(scale, sol.state(t).alpha_rad_s2.cwiseAbs().maxCoeff());
+  const double eps = 1e-12 * std::max(scale, std::numeric_limits<double>::min());
   double best = 0.0;
   int body = 0;
-  const int n = sol.model().n_inertias();
-  for (std::size_t seg = 0; seg < sol.segments().size(); ++seg) {
-    const Segment& sg = sol.segments()[seg];
-    const double a = sg.t_begin_s, b = sg.t_end_s;
-    const double rate = sg.propagator->max_rate();
-    const double h = rate > 0.0 ? (2.0 * std::numbers::pi / rate) / 32.0 : b - a;
-    for (int i = 0; i < n; ++i) {
-      const Quantity q{Quantity::Kind::alpha, i};
-      const SegmentScalar value(sol, q, seg, false), jerk(sol, q, seg, true);
-      const auto consider = [&](double t) {
-        const double v = std::abs(value(t));
-        if (v > best) best = v, body = i;
-      };
-      consider(a);
-      consider(b);
-      if (!(b > a) || !(h > 0.0)) continue;
-      double ta = a, ja = jerk(ta);
-      while (ta < b) {
-        const double tb = std::min(ta + h, b);
-        const double jb = jerk(tb);
-        if ((ja < 0.0 && jb > 0.0) || (ja > 0.0 && jb < 0.0)) consider(brent_root([&](double t) { return jerk(t); }, ta, tb));
-        ta = tb;
-        ja = jb;
-      }
+  for (int i = 0; i < n; ++i) {
+    const Quantity q{Quantity::Kind::alpha, i};
+    for (const double sign : {1.0, -1.0}) {
+      const double v = -certified_minimum(sol, q, sign, sol.t_begin(), sol.t_end(), eps);
+      if (v > best) best = v, body = i;
     }
   }
   return {best, body};
