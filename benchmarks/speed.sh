@@ -65,7 +65,7 @@ cvode = {r[0]: r for r in csv.reader(open(f"{results}/cvode_map.csv"))}
 for rtol in ("1e-09", "1e-08"):
     if rtol in cvode:
         r = cvode[rtol]
-        rows.append((f"the map by SUNDIALS CVODE with rootfinding, rtol {float(rtol):g} ({r[3]} of {r[2]} exact event sequences, "
+        rows.append((f"the map by SUNDIALS CVODE with rootfinding, rtol {float(rtol):.0e}".replace("e-0", "e-") + f" ({r[3]} of {r[2]} exact event sequences, "
                      f"event times within {float(r[4]):.1e} s), integration only", f"{1e3 * float(r[5]):.4g} ms"))
 lines = ["| case | time |", "|---|---|"] + [f"| {a} | {b} |" for a, b in rows]
 ratio = (f"the whole `clunk map --json` process, with every metric and its output, {bdf / (1e3 * process_s):.0f}× faster "
