@@ -30,7 +30,7 @@ for _ in range(5):
 print(statistics.median(cpu))
 PY
 # SUNDIALS CVODE with rootfinding on the same map (benchmarks/cvode_map.cpp, built when libsundials-dev is
-# installed): rtol 1e-9, the setting issue 12 measured, and 1e-8, the cheapest that reproduces every case's
+# installed by hand; scripts/install-deps.sh leaves it out): rtol 1e-9, the setting issue 12 measured, and 1e-8, the cheapest that reproduces every case's
 # exact event sequence. CPU time of the integrations only, best of 3.
 : >"$results/cvode_map.csv"
 if [ -x "$build/benchmarks/clunk_cvode_map" ]; then
