@@ -95,16 +95,17 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
     if (a > t1) break;
     if (!(b > a)) continue;
     const SpectralPropagator& p = *sg.propagator;
-    // The derivative as a witness on this segment: W(tau) = Re(p c) + kappa + kappa1 tau.
-    Witness w;
-    SegmentScalar(sol, q, seg, true).state_row(w.p, w.kappa, w.kappa1);
-    const double k0 = w.kappa, k1 = w.kappa1;
+    // The derivative on this segment, W(tau) = Re(r c) + k0 + k1 tau; the witness is cur W (positive
+    // until W changes sign from cur).
+    Eigen::RowVectorXcd r;
+    double k0 = 0.0, k1 = 0.0;
+    SegmentScalar(sol, q, seg, true).state_row(r, k0, k1);
+    const auto W = [&](const Sample& s) { return real_dot(r, s.c) + k0 + k1 * s.tau; };
     loc.bind(&p, &sg.coeffs, kTol);
     const double tb = b - sg.t_begin_s;
     double ta = a - sg.t_begin_s;
     loc.sample(ta, A);
-    w.sigma = 1.0;
-    int cur = sgn(EventLocator::value(w, A));
+    int cur = sgn(W(A));
     if (prev != 0 && matches(prev, cur) && a > t0) {
       if (found_sign) *found_sign = prev;
       return a;  // a kink at the segment boundary
@@ -112,14 +113,16 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
     // A quarter period of the fastest mode (measured: 1/8 to 1/32, or 1/2 to 2 periods, cost more).
     const double H = p.max_rate() > 0.0 ? 0.5 * std::numbers::pi / p.max_rate() : tb - ta;
     while (ta < tb) {
-      // A zero of the derivative where the piece starts: the sign is that just after it.
+      // On a zero of the derivative (where the piece starts, or a root passed over): the sign just after it.
       for (int step = 1; cur == 0 && step <= 8 && ta < tb; ++step) {
         ta = std::min(tb, ta + kTol);
         loc.sample(ta, A);
-        cur = sgn(EventLocator::value(w, A));
+        cur = sgn(W(A));
       }
       if (cur == 0) break;
       // The first sign change of the derivative from cur, certified scan interval by scan interval.
+      Witness w;
+      w.p = r;
       w.sigma = cur;
       w.kappa = cur * k0;
       w.kappa1 = cur * k1;
@@ -138,23 +141,13 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
         if (found_sign) *found_sign = cur;
         return sg.t_begin_s + *root;
       }
-      // A sign change the other way: go on from just past it, with the sign it changed to.
+      // A sign change the other way: go on from the root with the sign it changed to (0 if on it exactly).
       ta = *root;
       loc.sample(ta, A);
-      w.sigma = 1.0;
-      w.kappa = k0;
-      w.kappa1 = k1;
-      cur = -cur;
-      if (sgn(EventLocator::value(w, A)) != cur) {
-        cur = 0;  // on the root itself: step off it above
-        continue;
-      }
+      cur = sgn(W(A)) == -cur ? -cur : 0;
     }
-    w.sigma = 1.0;
-    w.kappa = k0;
-    w.kappa1 = k1;
     loc.sample(tb, B);
-    if (const int end = sgn(EventLocator::value(w, B)); end != 0) prev = end;
+    if (const int end = sgn(W(B)); end != 0) prev = end;
     else if (cur != 0) prev = cur;
   }
   return std::nullopt;
