@@ -88,6 +88,7 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
   int prev = 0;  // sign of the derivative at the end of the previous piece (0 = none yet)
   const auto matches = [&](int a, int b) { return a != 0 && b == -a && (from_sign == 0 || a == from_sign); };
   EventLocator loc;
+  loc.refine_on_kernel(true);  // a peak's time within 1e-13 s; its value does not depend on it to first order
   Sample A, B;
   for (std::size_t seg = sol.segment_index(t0); seg < sol.segments().size(); ++seg) {
     const Segment& sg = sol.segments()[seg];
@@ -97,14 +98,15 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
     const SpectralPropagator& p = *sg.propagator;
     // The derivative on this segment, W(tau) = Re(r c) + k0 + k1 tau; the witness is cur W (positive
     // until W changes sign from cur).
-    Eigen::RowVectorXcd r;
-    double k0 = 0.0, k1 = 0.0;
-    SegmentScalar(sol, q, seg, true).state_row(r, k0, k1);
-    const auto W = [&](const Sample& s) { return real_dot(r, s.c) + k0 + k1 * s.tau; };
+    // W = +1 times the derivative; the witness of a search is cur W (its kernel is the same).
+    Witness plus;
+    SegmentScalar(sol, q, seg, true).state_row(plus.p, plus.kappa, plus.kappa1);
     loc.bind(&p, &sg.coeffs, kTol);
+    loc.prepare(plus);
+    const auto W = [&](const Sample& s) { return loc.value_at(plus, s); };
     const double tb = b - sg.t_begin_s;
     double ta = a - sg.t_begin_s;
-    loc.sample(ta, A);
+    loc.point(ta, A);
     int cur = sgn(W(A));
     if (prev != 0 && matches(prev, cur) && a > t0) {
       if (found_sign) *found_sign = prev;
@@ -116,20 +118,19 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
       // On a zero of the derivative (where the piece starts, or a root passed over): the sign just after it.
       for (int step = 1; cur == 0 && step <= 8 && ta < tb; ++step) {
         ta = std::min(tb, ta + kTol);
-        loc.sample(ta, A);
+        loc.point(ta, A);
         cur = sgn(W(A));
       }
       if (cur == 0) break;
       // The first sign change of the derivative from cur, certified scan interval by scan interval.
-      Witness w;
-      w.p = r;
+      Witness w = plus;
       w.sigma = cur;
-      w.kappa = cur * k0;
-      w.kappa1 = cur * k1;
+      w.kappa = cur * plus.kappa;
+      w.kappa1 = cur * plus.kappa1;
       std::optional<double> root;
       while (!root && ta < tb) {
         const double tn = std::min(ta + H, tb);
-        loc.sample(tn, B);
+        loc.point(tn, B);
         root = loc.find_first(w, A, B);
         if (!root) {
           std::swap(A, B);
@@ -143,10 +144,10 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
       }
       // A sign change the other way: go on from the root with the sign it changed to (0 if on it exactly).
       ta = *root;
-      loc.sample(ta, A);
+      loc.point(ta, A);
       cur = sgn(W(A)) == -cur ? -cur : 0;
     }
-    loc.sample(tb, B);
+    loc.point(tb, B);
     if (const int end = sgn(W(B)); end != 0) prev = end;
     else if (cur != 0) prev = cur;
   }
@@ -156,6 +157,7 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
 double certified_minimum(const Solution& sol, const Quantity& q, double sign, double t0, double t1, double eps) {
   t1 = std::min(t1, sol.t_end());
   EventLocator loc;
+  loc.refine_on_kernel(true);  // a peak's time within 1e-13 s; its value does not depend on it to first order
   Extremum best;
   Sample lo, hi;
   for (std::size_t seg = sol.segment_index(t0); seg < sol.segments().size(); ++seg) {
@@ -171,15 +173,16 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
     w.kappa *= sign;
     w.kappa1 *= sign;
     loc.bind(&p, &sg.coeffs, 1e-13);
+    loc.prepare(w);
     const double h = p.max_rate() > 0.0 ? 0.5 * std::numbers::pi / p.max_rate() : b - a;
-    loc.sample(a - sg.t_begin_s, lo);
+    loc.point(a - sg.t_begin_s, lo);
     if (!(b > a)) {
-      best.value = std::min(best.value, EventLocator::value(w, lo));
+      best.value = std::min(best.value, loc.value_at(w, lo));
       continue;
     }
     for (double ta = a; ta < b;) {
       const double tb = std::min(ta + h, b);
-      loc.sample(tb - sg.t_begin_s, hi);
+      loc.point(tb - sg.t_begin_s, hi);
       loc.lower_minimum(w, lo, hi, eps, best);
       std::swap(lo, hi);
       ta = tb;

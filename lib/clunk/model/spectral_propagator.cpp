@@ -18,8 +18,10 @@ using cd = std::complex<double>;
 
 }  // namespace
 
-void exp_expm1(cd z, cd& ez, cd& em1) {
-  // e^z - 1 = (e^x - 1) cos y - 2 sin^2(y/2) + i e^x sin y: no cancellation for any z; one sincos of y/2.
+namespace {
+// e^z - 1 = (e^x - 1) cos y - 2 sin^2(y/2) + i e^x sin y: no cancellation for any z; one sincos of y/2.
+// Also gives e^x = |e^z|.
+inline double exp_expm1_abs(cd z, cd& ez, cd& em1) {
   const double x = z.real(), y = z.imag();
   double sh = 0.0, ch = 1.0;
   if (y != 0.0) {
@@ -29,7 +31,11 @@ void exp_expm1(cd z, cd& ez, cd& em1) {
   const double ex = std::exp(x), sy = 2.0 * sh * ch, cy = 1.0 - 2.0 * sh * sh;
   ez = cd(ex * cy, ex * sy);
   em1 = cd(std::expm1(x) * cy - 2.0 * sh * sh, ex * sy);
+  return ex;
 }
+}  // namespace
+
+void exp_expm1(cd z, cd& ez, cd& em1) { exp_expm1_abs(z, ez, em1); }
 
 cd phi2(cd z, cd em1) {
   if (z.imag() == 0.0 && em1.imag() == 0.0) {
@@ -399,6 +405,7 @@ void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::Matrix
   if (!failure.empty()) throw NumericalError(failure);
   inv_lambda_ = lambda_.cwiseInverse();
   abs_lambda_ = lambda_.cwiseAbs();
+  n_evaluated_ = static_cast<int>(std::count_if(pair_.begin(), pair_.end(), [](std::int8_t k) { return k != 2; }));
   max_rate_ = nm > 0 ? lambda_.cwiseAbs().maxCoeff() : 0.0;
 }
 
@@ -445,10 +452,37 @@ void SpectralPropagator::derivative(const ModalCoeffs& k, double tau, const Eige
   }
 }
 
+void SpectralPropagator::exponentials(const ModalCoeffs& k, double tau, ModalPoint& pt) const {
+  const int m = mr_ + ms_, nm = ne_ - m;
+  pt.tau = tau;
+  pt.modes.resize(static_cast<std::size_t>(n_evaluated_));
+  ModalPoint::Mode* out = pt.modes.data();
+  for (int q = 0; q < nm; ++q) {
+    if (pair_[static_cast<std::size_t>(q)] == 2) continue;  // the conjugate of the previous coordinate
+    const int j = m + q;
+    const cd z = lambda_(q) * tau;
+    ModalPoint::Mode& md = *out++;
+    md.ex = exp_expm1_abs(z, md.ez, md.em1);
+    // Only coupled modes (always real) read phi3; phi2 also where the input has a slope.
+    const bool need2 = k.b1(j) != 0.0 || coupled_(q);
+    md.p2 = need2 ? phi2(z, md.em1) : cd(0.0);
+    md.p3 = coupled_(q) ? phi3(z, md.p2) : cd(0.0);
+  }
+}
+
 void SpectralPropagator::evaluate(const ModalCoeffs& k, double tau, Eigen::VectorXcd& c, Eigen::VectorXcd& cdot) const {
+  ModalPoint pt;
+  exponentials(k, tau, pt);
+  evaluate(k, pt, c, cdot);
+}
+
+void SpectralPropagator::evaluate(const ModalCoeffs& k, const ModalPoint& pt, Eigen::VectorXcd& c,
+                                  Eigen::VectorXcd& cdot) const {
   const int m = mr_ + ms_;
+  const double tau = pt.tau;
   c.resize(n_);
   cdot.resize(n_);
+  const ModalPoint::Mode* md = pt.modes.data();
   for (int j = m; j < ne_; ++j) {
     const int q = j - m;
     const std::int8_t kind = pair_[static_cast<std::size_t>(q)];
@@ -457,19 +491,16 @@ void SpectralPropagator::evaluate(const ModalCoeffs& k, double tau, Eigen::Vecto
       continue;
     }
     // xi = e^z xi0 + (e^z - 1)/l b0 + tau^2 phi2(z) b1, z = l tau (l != 0 in the modal part).
-    const cd z = lambda_(q) * tau;
-    cd ez, em1;
-    exp_expm1(z, ez, em1);
+    const cd ez = md->ez, em1 = md->em1, p2 = md->p2;
     cd v = ez * k.c0(j) + em1 * inv_lambda_(q) * k.b0(j);
-    cd p2 = 0.0;
-    if (k.b1(j) != 0.0 || coupled_(q)) p2 = phi2(z, em1);
     if (k.b1(j) != 0.0) v += tau * tau * p2 * k.b1(j);
     if (coupled_(q)) {
       // integral of xi over [0, tau] for the rigid coordinates it drives (see the constructor)
       // kept in cdot until derivative() below overwrites it: no shared scratch, no allocation
-      cdot(j) = em1 * inv_lambda_(q) * k.c0(j) + tau * tau * p2 * k.b0(j) + tau * tau * tau * phi3(z, p2) * k.b1(j);
+      cdot(j) = em1 * inv_lambda_(q) * k.c0(j) + tau * tau * p2 * k.b0(j) + tau * tau * tau * md->p3 * k.b1(j);
     }
     c(j) = v;
+    ++md;
   }
   for (int j = ne_; j < n_; ++j) c(j) = k.c0(j);
   const double t2 = 0.5 * tau * tau, t3 = tau * tau * tau / 6.0;
@@ -483,6 +514,122 @@ void SpectralPropagator::evaluate(const ModalCoeffs& k, double tau, Eigen::Vecto
     c(i) = v;
   }
   derivative(k, tau, c, cdot);
+}
+
+void SpectralPropagator::row_kernel(const Eigen::RowVectorXcd& r, const ModalCoeffs& k, RowKernel& f) const {
+  const int m = mr_ + ms_, nm = ne_ - m;
+  f.terms.resize(static_cast<std::size_t>(n_evaluated_));
+  // Polynomial part: free velocities a_s = c0 + tau b0 + tau^2/2 b1; rigid displacements
+  // a_r = c0 + tau b0 + tau^2/2 b1 + N (tau c0_s + tau^2/2 b0_s + tau^3/6 b1_s); frozen coordinates constant.
+  cd p0 = 0.0, p1 = 0.0, p2 = 0.0, p3 = 0.0;
+  for (int i = 0; i < mr_; ++i) {
+    p0 += r(i) * k.c0(i);
+    p1 += r(i) * k.b0(i);
+    p2 += 0.5 * r(i) * k.b1(i);
+  }
+  for (int j = 0; j < ms_; ++j) {
+    const int s = mr_ + j;
+    cd rn = 0.0;  // what the free coordinate feeds into the rigid ones through N, seen by r
+    for (int i = 0; i < mr_; ++i) rn += r(i) * N_(i, j);
+    p0 += r(s) * k.c0(s);
+    p1 += r(s) * k.b0(s) + rn * k.c0(s);
+    p2 += 0.5 * (r(s) * k.b1(s) + rn * k.b0(s));
+    p3 += rn * k.b1(s) / 6.0;
+  }
+  for (int j = ne_; j < n_; ++j) p0 += r(j) * k.c0(j);
+  f.a0 = p0.real();
+  f.a1 = p1.real();
+  f.a2 = p2.real();
+  f.a3 = p3.real();
+  double k1sum = 0.0;
+  f.slope = false;
+  RowKernel::Term* t = f.terms.data();
+  for (int q = 0; q < nm; ++q) {
+    const std::int8_t kind = pair_[static_cast<std::size_t>(q)];
+    if (kind == 2) continue;
+    const int j = m + q;
+    // The row on this coordinate, its conjugate partner folded in: Re(r2 conj(c)) = Re(conj(r2) c).
+    const cd rt = kind == 1 ? r(j) + std::conj(r(j + 1)) : r(j);
+    // What the rigid coordinates take of this (real, slow) mode through K: sum_i r_i K_iq times its integral.
+    cd D = 0.0;
+    if (coupled_(q))
+      for (int i = 0; i < mr_; ++i) D += r(i) * K_(i, q);
+    const cd l = lambda_(q), il = inv_lambda_(q);
+    const cd c0 = k.c0(j), b0 = k.b0(j), b1 = k.b1(j);
+    const cd B0 = b0 * il, B1 = b1 * il, H = l * c0 + b0, G = l * H + b1;
+    // xi = e^z c0 + (e^z - 1) B0 + tau^2 phi2 b1; xi' = e^z H + (e^z - 1) B1; xi'' = e^z G;
+    // integral of xi = (e^z - 1) c0 / l + tau^2 phi2 b0 + tau^3 phi3 b1.
+    t->v0 = rt * c0;
+    t->v1 = rt * B0 + D * c0 * il;
+    t->v2 = rt * b1 + D * b0;
+    t->v3 = D * b1;
+    t->d0 = rt * H + D * c0;
+    t->d1 = rt * B1 + D * B0;
+    t->d2 = D * b1;
+    t->k0 = rt * G + D * H;
+    t->k1 = D * B1;
+    f.slope = f.slope || t->v2 != 0.0 || t->v3 != 0.0 || t->d2 != 0.0;
+    t->g2 = std::sqrt(std::norm(t->k0 + t->k1));
+    t->g3 = abs_lambda_(q) * t->g2;
+    t->re_lambda = l.real();
+    k1sum += t->k1.real();
+    ++t;
+  }
+  f.u0 = 2.0 * f.a2 - k1sum;
+}
+
+namespace {
+inline double re_mul(cd a, cd b) { return a.real() * b.real() - a.imag() * b.imag(); }
+}  // namespace
+
+KernelValues SpectralPropagator::kernel_values(const RowKernel& f, const ModalPoint& pt) {
+  const double tau = pt.tau;
+  const std::size_t n = f.terms.size();
+  const RowKernel::Term* t = f.terms.data();
+  const ModalPoint::Mode* md = pt.modes.data();
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0;
+  for (std::size_t e = 0; e < n; ++e) {
+    const cd ez = md[e].ez, em1 = md[e].em1;
+    s0 += re_mul(t[e].v0, ez) + re_mul(t[e].v1, em1);
+    s1 += re_mul(t[e].d0, ez) + re_mul(t[e].d1, em1);
+    s2 += re_mul(t[e].k0, ez) + re_mul(t[e].k1, em1);
+  }
+  if (f.slope) {
+    double v2 = 0.0, v3 = 0.0, d2 = 0.0;
+    for (std::size_t e = 0; e < n; ++e) {
+      v2 += re_mul(t[e].v2, md[e].p2);
+      v3 += re_mul(t[e].v3, md[e].p3);
+      d2 += re_mul(t[e].d2, md[e].p2);
+    }
+    s0 += tau * tau * (v2 + tau * v3);
+    s1 += tau * tau * d2;
+  }
+  return {s0 + (f.a0 + tau * (f.a1 + tau * (f.a2 + tau * f.a3))), s1 + (f.a1 + tau * (2.0 * f.a2 + tau * 3.0 * f.a3)),
+          s2 + (2.0 * f.a2 + 6.0 * f.a3 * tau)};
+}
+
+// Brent reads one of the three; the other sums cost a few products a mode next to the point's exponentials.
+double SpectralPropagator::kernel_value(const RowKernel& f, const ModalPoint& pt) { return kernel_values(f, pt).f; }
+double SpectralPropagator::kernel_rate(const RowKernel& f, const ModalPoint& pt) { return kernel_values(f, pt).d; }
+
+void SpectralPropagator::derivative_bounds(const RowKernel& f, const ModalPoint& pt, double h, double& M2, double& M3) {
+  // f'' = Re sum Gamma e^z + u0 + 6 a3 tau with Gamma = k0 + k1, and the third derivative is
+  // Re sum lambda Gamma e^z + 6 a3; on [tau0, tau0 + h], |e^z| <= e^{Re z(tau0)} e^{max(0, Re lambda) h}.
+  const std::size_t n = f.terms.size();
+  const RowKernel::Term* t = f.terms.data();
+  const ModalPoint::Mode* md = pt.modes.data();
+  double s2 = 0.0, s3 = 0.0;
+  for (std::size_t e = 0; e < n; ++e) {
+    const double a = (t[e].re_lambda > 0.0 ? std::exp(t[e].re_lambda * h) : 1.0) * md[e].ex;
+    s2 += t[e].g2 * a;
+    s3 += t[e].g3 * a;
+  }
+  const double u1 = 6.0 * f.a3;
+  M2 = s2 + std::max(std::abs(f.u0 + u1 * pt.tau), std::abs(f.u0 + u1 * (pt.tau + h)));
+  M3 = s3 + std::abs(u1);
+  // Rounding in the bound itself: a relative margin.
+  M2 *= 1.0 + 1e-12;
+  M3 *= 1.0 + 1e-12;
 }
 
 void SpectralPropagator::second_derivative(const ModalCoeffs& k, const Eigen::VectorXcd& cdot,

@@ -47,6 +47,48 @@ struct ModalCoeffs {
   Eigen::VectorXcd b1;  ///< projected input slope
 };
 
+/// The exponentials of one local time for each evaluated modal coordinate (a conjugate pair counts once,
+/// in the order of the coordinates): all that a functional of the state needs there besides powers of tau
+/// (SpectralPropagator::RowKernel).
+struct ModalPoint {
+  struct Mode {
+    std::complex<double> ez;   ///< e^z, z = lambda tau
+    std::complex<double> em1;  ///< e^z - 1 (no cancellation near 0)
+    std::complex<double> p2;   ///< phi2(z), where the input slope or a rigid coupling needs it (else 0)
+    std::complex<double> p3;   ///< phi3(z), for a coupled mode (else 0)
+    double ex;                 ///< e^{Re z} = |e^z| (for the derivative bounds)
+  };
+  double tau = 0.0;
+  std::vector<Mode> modes;
+};
+
+/// A real functional f(tau) = Re(r c(tau)) of the state on one segment, folded to one coefficient per
+/// exponential (issue 12, the witness kernel): with z = lambda tau for each evaluated mode,
+///   f   = Re sum [v0 e^z + v1 (e^z - 1) + v2 tau^2 phi2(z) + v3 tau^3 phi3(z)] + a0 + a1 tau + a2 tau^2 + a3 tau^3
+///   f'  = Re sum [d0 e^z + d1 (e^z - 1) + d2 tau^2 phi2(z)]                  + a1 + 2 a2 tau + 3 a3 tau^2
+///   f'' = Re sum [k0 e^z + k1 (e^z - 1)]                                      + 2 a2 + 6 a3 tau
+/// exactly, where a conjugate pair counts once (r_q + conj(r_q+1) on the first coordinate) and the rigid
+/// coordinates' polynomials and their couplings to slow modes are folded in. f, f', f'' at a point cost
+/// O(modes) products and no exponential beyond the point's; the bounds of the second and third derivatives
+/// on an interval come from |k0 + k1| e^{Re z}, since (d/dtau)^2 e^z = lambda^2 e^z.
+struct RowKernel {
+  struct Term {
+    std::complex<double> v0, v1, v2, v3, d0, d1, d2, k0, k1;
+    double g2;  ///< |k0 + k1|: |modal part of f''| <= sum g2 e^{Re z}
+    double g3;  ///< |lambda| g2: the same for the third derivative
+    double re_lambda;
+  };
+  std::vector<Term> terms;  ///< one per evaluated mode, in ModalPoint's order
+  double a0 = 0.0, a1 = 0.0, a2 = 0.0, a3 = 0.0;
+  double u0 = 0.0;  ///< the constant of f'' with the (e^z - 1) terms folded into e^z: 2 a2 - Re sum k1
+  bool slope = false;  ///< some v2, v3 or d2 is non-zero (the point's phi2/phi3 are read)
+};
+
+/// f, f' and f'' of a kernel at one point, in one pass.
+struct KernelValues {
+  double f = 0.0, d = 0.0, c = 0.0;
+};
+
 class SpectralPropagator {
  public:
   /// How the decomposition's O(n^3) products and T^-1 are formed. `dense`: dense products with A~ and the
@@ -112,6 +154,19 @@ class SpectralPropagator {
 
   /// c(tau) and c'(tau).
   void evaluate(const ModalCoeffs& k, double tau_s, Eigen::VectorXcd& c, Eigen::VectorXcd& cdot) const;
+  /// The same from the exponentials of pt (exponentials(k, tau, pt)): bit for bit evaluate's result.
+  void evaluate(const ModalCoeffs& k, const ModalPoint& pt, Eigen::VectorXcd& c, Eigen::VectorXcd& cdot) const;
+  /// The exponentials of every modal coordinate at tau (no allocation once pt has the segment's size).
+  void exponentials(const ModalCoeffs& k, double tau_s, ModalPoint& pt) const;
+  /// The closed form of Re(r c(tau)) on the segment of coefficients k (see RowKernel).
+  void row_kernel(const Eigen::RowVectorXcd& r, const ModalCoeffs& k, RowKernel& out) const;
+  /// f, or f', of a kernel at a point.
+  static double kernel_value(const RowKernel& f, const ModalPoint& pt);
+  static double kernel_rate(const RowKernel& f, const ModalPoint& pt);
+  /// f, f' and f'' at once.
+  static KernelValues kernel_values(const RowKernel& f, const ModalPoint& pt);
+  /// Rigorous bounds M2 and M3 on the second and third derivatives of f on [pt.tau, pt.tau + h].
+  static void derivative_bounds(const RowKernel& f, const ModalPoint& pt, double h_s, double& M2, double& M3);
   /// c'(tau) from c(tau) (cheap: no exponentials).
   void derivative(const ModalCoeffs& k, double tau_s, const Eigen::VectorXcd& c, Eigen::VectorXcd& cdot) const;
   /// c''(tau) from c'(tau).
@@ -159,6 +214,7 @@ class SpectralPropagator {
   /// Per modal coordinate: 0 real eigenvalue, 1 first of a conjugate pair, 2 its conjugate (c = conj of
   /// the previous coordinate for every real state, so it is not evaluated separately).
   std::vector<std::int8_t> pair_;
+  int n_evaluated_ = 0;  ///< modal coordinates that are not the conjugate of the previous one
   Eigen::MatrixXd N_;        ///< m_r x m_s chain coupling
   Eigen::MatrixXd K_;        ///< m_r x n_modal coupling of slow real modes into the rigid coordinates
   Eigen::Array<bool, Eigen::Dynamic, 1> coupled_;  ///< modal coordinates with a non-zero column of K_

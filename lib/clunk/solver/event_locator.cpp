@@ -38,6 +38,25 @@ void EventLocator::bind(const SpectralPropagator* prop, const ModalCoeffs* coeff
   prop_ = prop;
   coeffs_ = coeffs;
   tol_ = tol;
+  ++binding_;
+}
+
+void EventLocator::prepare(Witness& w) const {
+  prop_->row_kernel(w.p, *coeffs_, w.kernel);
+  w.kernel_locator = this;
+  w.kernel_binding = binding_;
+}
+
+void EventLocator::check_prepared(const Witness& w) const {
+  if (w.kernel_locator != this || w.kernel_binding != binding_)
+    throw std::logic_error("EventLocator: witness not prepared for the bound segment");
+}
+
+double EventLocator::value_at(const Witness& w, const Sample& s) const {
+  return w.sigma * SpectralPropagator::kernel_value(w.kernel, s.pt) + w.kappa + w.kappa1 * s.tau;
+}
+double EventLocator::rate_at(const Witness& w, const Sample& s) const {
+  return w.sigma * SpectralPropagator::kernel_rate(w.kernel, s.pt) + w.kappa1;
 }
 
 Sample EventLocator::sample(double tau) const {
@@ -49,8 +68,15 @@ Sample EventLocator::sample(double tau) const {
 void EventLocator::sample(double tau, Sample& s) const {
   ++evaluations_;
   s.tau = tau;
-  prop_->evaluate(*coeffs_, tau, s.c, s.cdot);
+  prop_->exponentials(*coeffs_, tau, s.pt);
+  prop_->evaluate(*coeffs_, s.pt, s.c, s.cdot);
   prop_->second_derivative(*coeffs_, s.cdot, s.cddot);
+}
+
+void EventLocator::point(double tau, Sample& s) const {
+  ++evaluations_;
+  s.tau = tau;
+  prop_->exponentials(*coeffs_, tau, s.pt);
 }
 
 namespace {
@@ -59,28 +85,37 @@ struct BrentContext {
   const SpectralPropagator* prop;
   const ModalCoeffs* coeffs;
   bool derivative;
-  Eigen::VectorXcd* c;  // the locator's scratch: evaluated in place, no allocation per iteration
+  ModalPoint* pt;  // the locator's scratch: evaluated in place, no allocation per iteration
+  Eigen::VectorXcd* c;
   Eigen::VectorXcd* cd;
+  bool kernel;
 };
 
-double brent_fn(double tau, void* params) {
-  const auto* ctx = static_cast<const BrentContext*>(params);
-  const Witness& w = *ctx->w;
-  // The full closed form, then the witness row: the same rounding as the scan's samples.
-  ctx->prop->evaluate(*ctx->coeffs, tau, *ctx->c, *ctx->cd);
-  const double r = real_dot(w.p, ctx->derivative ? *ctx->cd : *ctx->c);
-  return ctx->derivative ? w.sigma * r + w.kappa1 : w.sigma * r + w.kappa + w.kappa1 * tau;
+// By default Brent refines on the whole closed form and then the witness row (not the kernel): the refined
+// root then depends only on the bracket, and the brackets only on the scan's decisions, so the kernel moves
+// no event time that it does not move a decision for. With refine_on_kernel it sums the kernel instead.
+double full_value(const BrentContext& ctx, double tau) {
+  const Witness& w = *ctx.w;
+  ctx.prop->exponentials(*ctx.coeffs, tau, *ctx.pt);
+  if (ctx.kernel)
+    return ctx.derivative ? w.sigma * SpectralPropagator::kernel_rate(w.kernel, *ctx.pt) + w.kappa1
+                          : w.sigma * SpectralPropagator::kernel_value(w.kernel, *ctx.pt) + w.kappa + w.kappa1 * tau;
+  ctx.prop->evaluate(*ctx.coeffs, *ctx.pt, *ctx.c, *ctx.cd);
+  const double r = real_dot(w.p, ctx.derivative ? *ctx.cd : *ctx.c);
+  return ctx.derivative ? w.sigma * r + w.kappa1 : w.sigma * r + w.kappa + w.kappa1 * tau;
 }
+
+double brent_fn(double tau, void* params) { return full_value(*static_cast<const BrentContext*>(params), tau); }
 }  // namespace
 
 double EventLocator::brent_fn_value(const Witness& w, double tau) {
   ++evaluations_;
-  prop_->evaluate(*coeffs_, tau, scratch_c_, scratch_cd_);
-  return w.sigma * real_dot(w.p, scratch_c_) + w.kappa + w.kappa1 * tau;
+  const BrentContext ctx{&w, prop_, coeffs_, false, &scratch_, &scratch_c_, &scratch_cd_, refine_on_kernel_};
+  return full_value(ctx, tau);
 }
 
 double EventLocator::brent(const Witness& w, double lo, double hi, bool derivative) {
-  BrentContext ctx{&w, prop_, coeffs_, derivative, &scratch_c_, &scratch_cd_};
+  BrentContext ctx{&w, prop_, coeffs_, derivative, &scratch_, &scratch_c_, &scratch_cd_, refine_on_kernel_};
   gsl_function F{&brent_fn, &ctx};
   if (gsl_root_fsolver_set(solver_, &F, lo, hi) != GSL_SUCCESS)
     throw NumericalError("Brent bracket does not straddle zero");
@@ -97,14 +132,19 @@ double EventLocator::brent(const Witness& w, double lo, double hi, bool derivati
 }
 
 std::optional<double> EventLocator::find_first(const Witness& w, const Sample& a, const Sample& b) {
+  check_prepared(w);
   excluded_at_once_ = false;
   subdivisions_left_ = max_subdivisions;
   return recurse(w, a, b, 0);
 }
 
 EventLocator::Interval EventLocator::interval(const Witness& w, const Sample& a, const Sample& b) {
-  Interval v{b.tau - a.tau, value(w, a), value(w, b), rate(w, a), rate(w, b), 0.0, 0.0};
-  prop_->derivative_bounds(w.p, *coeffs_, a.cddot, v.h, v.M2, v.M3);
+  const KernelValues ka = SpectralPropagator::kernel_values(w.kernel, a.pt);
+  const KernelValues kb = SpectralPropagator::kernel_values(w.kernel, b.pt);
+  const double s = w.sigma;
+  Interval v{b.tau - a.tau, s * ka.f + w.kappa + w.kappa1 * a.tau, s * kb.f + w.kappa + w.kappa1 * b.tau,
+             s * ka.d + w.kappa1, s * kb.d + w.kappa1, 0.0, 0.0, s * ka.c + s * kb.c};
+  SpectralPropagator::derivative_bounds(w.kernel, a.pt, v.h, v.M2, v.M3);
   if (!std::isfinite(v.wa) || !std::isfinite(v.wb) || !std::isfinite(v.da) || !std::isfinite(v.db) || !std::isfinite(v.M2) ||
       !std::isfinite(v.M3))
     throw NumericalError("event search: the witness or its derivative bounds are not finite (overflow)");
@@ -115,13 +155,12 @@ EventLocator::Interval EventLocator::interval(const Witness& w, const Sample& a,
 }
 
 std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, const Sample& b, int depth) {
-  const auto [h, wa, wb, da, db, M2, M3] = interval(w, a, b);
+  const auto [h, wa, wb, da, db, M2, M3, c2] = interval(w, a, b);
   if (wb > 0.0 && taylor_lower_bound(wa, da, wb, db, M2, h) > 0.0) {
     excluded_at_once_ = depth == 0;
     return std::nullopt;
   }
 
-  const double c2 = curvature(w, a) + curvature(w, b);
   const bool concave = 0.5 * (c2 + M3 * h) <= 0.0;
   const bool convex = 0.5 * (c2 - M3 * h) >= 0.0;
   if (concave) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, a.tau, b.tau, false));
@@ -139,15 +178,16 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
     return std::nullopt;
   }
   Sample& m = pool_[static_cast<std::size_t>(depth)];
-  sample(a.tau + 0.5 * h, m);
+  point(a.tau + 0.5 * h, m);
   if (auto r = recurse(w, a, m, depth + 1)) return r;
   return recurse(w, m, b, depth + 1);
 }
 
 void EventLocator::lower_minimum(const Witness& w, const Sample& a, const Sample& b, double eps, Extremum& best) {
+  check_prepared(w);
   subdivisions_left_ = max_subdivisions;
   for (const Sample* s : {&a, &b}) {
-    const double v = value(w, *s);
+    const double v = value_at(w, *s);
     if (v < best.value) best = {s->tau, v};
   }
   minimum_recurse(w, a, b, 0, eps, best);
@@ -155,9 +195,8 @@ void EventLocator::lower_minimum(const Witness& w, const Sample& a, const Sample
 
 void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double eps,
                                    Extremum& best) {
-  const auto [h, wa, wb, da, db, M2, M3] = interval(w, a, b);
+  const auto [h, wa, wb, da, db, M2, M3, c2] = interval(w, a, b);
   if (taylor_lower_bound(wa, da, wb, db, M2, h) >= best.value - eps) return;
-  const double c2 = curvature(w, a) + curvature(w, b);
   if (0.5 * (c2 + M3 * h) <= 0.0) return;  // concave: the minimum is at an end, already counted
   if (0.5 * (c2 - M3 * h) >= 0.0) {        // convex: an interior minimum only where w' turns from - to +
     if (da >= 0.0 || db <= 0.0) return;
@@ -171,8 +210,8 @@ void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Samp
     return;
   }
   Sample& m = pool_[static_cast<std::size_t>(depth)];
-  sample(a.tau + 0.5 * h, m);
-  const double vm = value(w, m);
+  point(a.tau + 0.5 * h, m);
+  const double vm = value_at(w, m);
   if (vm < best.value) best = {m.tau, vm};
   minimum_recurse(w, a, m, depth + 1, eps, best);
   minimum_recurse(w, m, b, depth + 1, eps, best);

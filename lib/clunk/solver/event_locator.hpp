@@ -25,6 +25,7 @@
 #include <gsl/gsl_roots.h>
 
 #include <Eigen/Dense>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <vector>
@@ -50,11 +51,19 @@ struct Witness {
   int boundary = 1;    ///< which breakpoint it watches (index among the element's breakpoints; -1 for friction)
   WitnessKind kind = WitnessKind::piece;
   Eigen::RowVectorXcd p;  ///< the watched quantity is Re(p c) (+ the affine part for a breakaway)
+  /// Re(p c(tau)) in closed form on the segment it was prepared for (EventLocator::prepare); sigma and the
+  /// kappas stay outside it, so they may change after preparation, p may not.
+  RowKernel kernel;
+  const void* kernel_locator = nullptr;
+  std::uint64_t kernel_binding = 0;
 };
 
 /// The exact state of a segment at one local time, in modal coordinates.
+/// The modal exponentials there (all a prepared witness needs: EventLocator::point) and, from
+/// EventLocator::sample only, the whole state c, c', c''.
 struct Sample {
   double tau = 0.0;
+  ModalPoint pt;
   Eigen::VectorXcd c, cdot, cddot;
 };
 
@@ -76,9 +85,19 @@ class EventLocator {
   Sample sample(double tau) const;
   /// The same into s, reusing its storage (no allocation once s has the segment's size).
   void sample(double tau, Sample& s) const;
+  /// Only the modal exponentials at tau (s.c, s.cdot, s.cddot are left as they were): enough for the
+  /// prepared witnesses' values (value_at, find_first, lower_minimum), at a fraction of the cost.
+  void point(double tau, Sample& s) const;
+  /// Computes w's kernel for the bound segment; required before find_first, lower_minimum and value_at,
+  /// and again after each bind or change of w.p.
+  void prepare(Witness& w) const;
+  /// w, w' and w'' from the whole state of a sample (sample(), not point()).
   static double value(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.c) + w.kappa + w.kappa1 * s.tau; }
   static double rate(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.cdot) + w.kappa1; }
   static double curvature(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.cddot); }
+  /// w and w' from a prepared witness's kernel (any sample or point of the bound segment).
+  double value_at(const Witness& w, const Sample& s) const;
+  double rate_at(const Witness& w, const Sample& s) const;
 
   /// First root of w in (a.tau, b.tau]; requires w(a) > 0 (the solver shifts a witness that starts on its
   /// boundary by its rounding scale, see simulate.hpp). Throws NumericalError if the derivative bounds are
@@ -91,6 +110,11 @@ class EventLocator {
   /// holds the smallest value so far (start it at +infinity or at a value already known) and its time;
   /// the result is within eps of the true minimum. Throws NumericalError as find_first does.
   void lower_minimum(const Witness& w, const Sample& a, const Sample& b, double eps, Extremum& best);
+
+  /// Whether Brent refines roots on the prepared witness's kernel (the metrics' searches: a fraction of the
+  /// cost) instead of the whole closed form and the witness row (the default, the solver's: its event times
+  /// depend only on the brackets, so they do not move with the rounding of the certificate's kernel).
+  void refine_on_kernel(bool on) { refine_on_kernel_ = on; }
 
   /// Interval budget of one find_first: a tangency costs about 2 x 60 intervals, a certified interval 1.
   static constexpr int max_subdivisions = 20000;
@@ -106,7 +130,7 @@ class EventLocator {
   void minimum_recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double eps, Extremum& best);
   /// Values, slopes and derivative bounds of w on [a, b], checked finite and charged to the interval budget.
   struct Interval {
-    double h, wa, wb, da, db, M2, M3;
+    double h, wa, wb, da, db, M2, M3, c2;  ///< c2: w''(a) + w''(b)
   };
   Interval interval(const Witness& w, const Sample& a, const Sample& b);
   double brent(const Witness& w, double lo, double hi, bool derivative);
@@ -124,7 +148,11 @@ class EventLocator {
   int subdivisions_left_ = 0;
   /// Midpoint samples of the recursions, one per depth (reused: no allocation in the search).
   std::vector<Sample> pool_ = std::vector<Sample>(kMaxDepth + 2);
-  Eigen::VectorXcd scratch_c_, scratch_cd_;  ///< Brent's evaluations, in place
+  void check_prepared(const Witness& w) const;
+  std::uint64_t binding_ = 0;  ///< counts binds: a witness's kernel is of the binding it was prepared in
+  ModalPoint scratch_;         ///< Brent's evaluations, in place
+  Eigen::VectorXcd scratch_c_, scratch_cd_;
+  bool refine_on_kernel_ = false;
   static constexpr int kMaxDepth = 60;
 };
 

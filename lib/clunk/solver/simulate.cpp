@@ -110,7 +110,7 @@ std::vector<Witness> witnesses_for(const Model& model, const SpectralPropagator&
     g.head(n) = model.twist_row(e);
     const Eigen::RowVectorXcd p = prop.functional(g);
     for (const BoundaryWitness& bw : model.witnesses(e, prop.config().state[static_cast<std::size_t>(e)]))
-      out.push_back({e, bw.sigma, bw.kappa_rad, 0.0, bw.to, bw.boundary, WitnessKind::piece, p});
+      out.push_back({e, bw.sigma, bw.kappa_rad, 0.0, bw.to, bw.boundary, WitnessKind::piece, p, {}, nullptr, 0});
   }
   for (int e : model.friction_elements()) {
     const std::int8_t s = Model::friction_state(prop.config(), e);
@@ -119,15 +119,15 @@ std::vector<Witness> witnesses_for(const Model& model, const SpectralPropagator&
       // psi_dot = w0 g . (theta_dot / w0): the velocity half of the balanced state.
       Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(2 * n);
       g.tail(n) = prop.w0() * model.twist_row(e);
-      out.push_back({e, s > 0 ? 1.0 : -1.0, 0.0, 0.0, kStick, kSlipEnd, WitnessKind::slip_end, prop.functional(g)});
+      out.push_back({e, s > 0 ? 1.0 : -1.0, 0.0, 0.0, kStick, kSlipEnd, WitnessKind::slip_end, prop.functional(g), {}, nullptr, 0});
       continue;
     }
     const auto j = static_cast<int>(std::find(prop.stuck().begin(), prop.stuck().end(), e) - prop.stuck().begin());
     const Eigen::RowVectorXd v = prop.stick_input(j);
     const double l0 = v.dot(u0 + prop.offsets()), l1 = v.dot(u1);
     const Eigen::RowVectorXcd p = prop.stick_row(j);
-    out.push_back({e, -1.0, Tf - l0, -l1, kSlipPositive, kBreakPositive, WitnessKind::breakaway, p});
-    out.push_back({e, 1.0, Tf + l0, l1, kSlipNegative, kBreakNegative, WitnessKind::breakaway, p});
+    out.push_back({e, -1.0, Tf - l0, -l1, kSlipPositive, kBreakPositive, WitnessKind::breakaway, p, {}, nullptr, 0});
+    out.push_back({e, 1.0, Tf + l0, l1, kSlipNegative, kBreakNegative, WitnessKind::breakaway, p, {}, nullptr, 0});
   }
   return out;
 }
@@ -296,6 +296,8 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
 
   std::size_t scan_budget = opt.max_scan_intervals;
   Sample s0, b;  // samples of the segment start and of the scan (reused across segments)
+  ModalPoint end_pt;  // the state at each segment's end (storage reused)
+  Eigen::VectorXcd end_c, end_cd;
   while (true) {
     // The excitation piece of this segment is the one after the last breakpoint at or before t (t lands on
     // breakpoints exactly, so this comparison is exact).
@@ -316,11 +318,14 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
         seg.coeffs.b0 = p.project_accel(Jinv.cwiseProduct(seg.u0_N_m + p.offsets() + p.frozen_torque(seg.coeffs.c0)));
       else
         seg.coeffs.b0 = p.project_accel(Jinv.cwiseProduct(seg.u0_N_m + p.offsets()));
-      seg.coeffs.b1 = p.project_accel(Jinv.cwiseProduct(seg.u1_N_m_s));
+      // A constant torque (the common case): its slope projects to zero exactly, without the product.
+      if (seg.u1_N_m_s.isZero(0.0)) seg.coeffs.b1.setZero(p.n_state());
+      else seg.coeffs.b1 = p.project_accel(Jinv.cwiseProduct(seg.u1_N_m_s));
       if (!seg.coeffs.c0.allFinite() || !seg.coeffs.b0.allFinite() || !seg.coeffs.b1.allFinite())
         throw NumericalError("non-finite state or input at t = " + number_text(t));
       wits = witnesses_for(model, p, seg.u0_N_m, seg.u1_N_m_s);
       loc.bind(&p, &seg.coeffs, tol);
+      for (Witness& w : wits) loc.prepare(w);
       loc.sample(0.0, s0);
       start.assign(wits.size(), StartClass::safe);
       bool any = false;
@@ -385,7 +390,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
         throw NumericalError("scan limit: more than " + std::to_string(opt.max_scan_intervals) +
                              " scan intervals (max_scan_intervals) before t = " + number_text(t + a.tau) + " s");
       --scan_budget;
-      loc.sample(tb, b);
+      loc.point(tb, b);  // the witnesses' kernels need only the exponentials
       ++summary.scan_intervals;
       bool all_at_once = true;
       for (std::size_t i = 0; i < wits.size(); ++i) {
@@ -404,10 +409,9 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     // A segment that reaches its breakpoint ends on it exactly (t + (t_stop - t) may round below it).
     seg.t_end_s = first ? std::min(t + tau_end, t_stop) : t_stop;
     {
-      Eigen::VectorXcd c, cd;
-      p.evaluate(seg.coeffs, tau_end, c, cd);
-      const Eigen::VectorXd xs = p.reconstruct(c);
-      x = xs;
+      p.exponentials(seg.coeffs, tau_end, end_pt);
+      p.evaluate(seg.coeffs, end_pt, end_c, end_cd);
+      x = p.reconstruct(end_c);
       x.tail(n) *= w0;
       if (!x.allFinite()) throw NumericalError("non-finite state at t = " + number_text(seg.t_end_s));
       if (!(x.head(n).cwiseAbs().maxCoeff() <= max_angle))

@@ -123,6 +123,7 @@ std::vector<ZeroCrossing> zero_crossings(const Solution& sol, int element, int m
     Witness w;
     w.element = element;
     w.p = twist_row(m, P, element);
+    loc.prepare(w);
     const double tau_end = seg.t_end_s - seg.t_begin_s;
     double tau = t - seg.t_begin_s;
     const double h0 = P.max_rate() > 0.0 ? 0.5 * std::numbers::pi / P.max_rate() : tau_end;
