@@ -379,7 +379,7 @@ TEST_CASE("parameter paths reach ratios, twist gains and curve points") {
 TEST_CASE("the decompositions' cache is bounded: a full cache evicts, one decomposition beyond the bound stops the run") {
   const Scene sc = two_clearances_scene();
   const Solution full = simulate(sc);
-  const std::size_t each = SpectralPropagator::memory_bytes(sc.model->n_inertias());
+  const std::size_t each = SpectralPropagator::memory_bytes(*sc.model);
   REQUIRE(full.summary().configurations >= 4);
   CHECK(full.summary().decomposition_bytes == full.summary().configurations * each);
   CHECK(full.summary().cache_evictions == 0);

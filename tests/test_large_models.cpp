@@ -147,7 +147,7 @@ TEST_CASE("a 40-inertia chain's decompositions agree with independent methods in
 TEST_CASE("results do not depend on the decomposition cache's bound, and its counters follow from the events") {
   const Scene sc = chain_scene(10, 5, 0.25);
   const Model& m = *sc.model;
-  const std::size_t each = SpectralPropagator::memory_bytes(m.n_inertias());
+  const std::size_t each = SpectralPropagator::memory_bytes(m);
   const Solution ref = simulate(sc);  // default bound: nothing evicted
   const std::vector<Event>& ev = ref.events();
   REQUIRE(ev.size() > 50);

@@ -27,6 +27,7 @@
 #include "clunk/sweeps/hdf5_table.hpp"
 #include "clunk/util/number_text.hpp"
 #include "clunk/util/read_file.hpp"
+#include "json_text.hpp"
 #include "output.hpp"
 #include "safe_file.hpp"
 
@@ -150,6 +151,40 @@ TEST_CASE("JSON doubles from nlohmann::json read back as the same double") {
     REQUIRE_MESSAGE(same_bits(nlohmann::json::parse(s).get<double>(), v), s);
     REQUIRE_MESSAGE(same_bits(read_double(s), v), s);
   }
+}
+
+TEST_CASE("json_text: nlohmann's layout byte for byte, each real in the shortest text that reads back") {
+  using cli::append_json_number;
+  using cli::json_text;
+  // Reals whose shortest digits Grisu2 also finds, in every branch of nlohmann's number format (integral
+  // with ".0", a point inside, 0.000ddd, exponent of one, two and three digits, signed zero), with strings
+  // that need escaping, non-ASCII text, nesting, empty containers, integers of both signs and non-finite
+  // reals (null): the text must be dump()'s at every indentation.
+  const nlohmann::json doc = {
+      {"reals", {0.025, 80.0, 1e-13, 1.5e-07, -0.0, 0.0, 1e22, 1e15, 1e16, 123456.789, -0.000125, 1e-4, 5e-324, 1.7976931348623157e308,
+                 std::nan(""), -std::numeric_limits<double>::infinity()}},
+      {"ints", {0, -7, 42, std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::uint64_t>::max()}},
+      {"text", {"plain", "quote \" and \\ back", "tab\tnew\nline\u0001", "J\u00e4ger \u2013 \u00b5s"}},
+      {"nest", {{"a", nlohmann::json::array()}, {"b", nlohmann::json::object()}, {"c", {{"d", {true, false, nullptr}}}}}},
+      {"z", "last"}};
+  for (int indent : {-1, 0, 1, 2, 4}) CHECK(json_text(doc, indent) == doc.dump(indent));
+  // Any real: reads back bit for bit, and is never longer than nlohmann's Grisu2 text.
+  std::mt19937_64 rng(11);
+  std::size_t shorter = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const double v = std::bit_cast<double>(rng());
+    if (!std::isfinite(v)) continue;
+    std::string s;
+    append_json_number(s, v);
+    const std::string g = nlohmann::json(v).dump();
+    REQUIRE_MESSAGE(same_bits(nlohmann::json::parse(s).get<double>(), v), s);
+    REQUIRE_MESSAGE(same_bits(read_double(s), v), s);
+    REQUIRE_MESSAGE(s.size() <= g.size(), s << " vs " << g);
+    shorter += s.size() < g.size();
+  }
+  MESSAGE(shorter << " of 100000 random doubles one digit shorter than Grisu2's");
+  // Invalid UTF-8 is refused as nlohmann refuses it.
+  CHECK_THROWS_AS(json_text(nlohmann::json("bad \xff byte")), nlohmann::json::type_error);
 }
 
 TEST_CASE("simulate CSV: every value read back with strtod is bit for bit the library's, in its shortest text") {

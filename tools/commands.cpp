@@ -1,3 +1,4 @@
+#include "json_text.hpp"
 #include "commands.hpp"
 
 #include <algorithm>
@@ -103,7 +104,7 @@ int run_modes(const ModesArgs& a) {
     nlohmann::json j = modes_json(m, config, modes);
     j["provenance"] = provenance_json(sc, {{"analysis", "modal"}, {"configuration", m.describe(config)}});
     j["scene"] = sc.source;
-    std::cout << j.dump(2) << '\n';
+    std::cout << json_text(j, 2) << '\n';
     return 0;
   }
   std::printf("clunk modes: scene %s (%s), configuration %s\n\n", sc.name.c_str(), sc.source.c_str(),
@@ -232,7 +233,7 @@ int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOverride
                      {"max_theta_error_rad", dtheta},
                      {"max_omega_error_rad_s", domega},
                      {"grid_rate_Hz", a.rate}};
-    std::cout << j.dump(2) << '\n';
+    std::cout << json_text(j, 2) << '\n';
     return 0;
   }
   std::printf("clunk simulate --compare: scene %s, %g <= t <= %g s\n", sc.name.c_str(), sc.t_begin_s, sc.t_end_s);
@@ -361,7 +362,7 @@ int run_converge(const ConvergeArgs& a) {
                      {"Tm_N_m", r.Tm_N_m}, {"dTm_N_m", r.dTm_N_m}, {"exact_peak_rad_s2", r.exact_peak_rad_s2},
                      {"exact_peak_time_s", r.exact_peak_time_s}, {"exact_t_d_s", r.exact_t_d_s},
                      {"study1", rows_json(r.study1, kPaperTable1)}, {"study2", rows_json(r.study2, kPaperTable2)}};
-    std::cout << j.dump(2) << '\n';
+    std::cout << json_text(j, 2) << '\n';
     return 0;
   }
   std::printf("clunk converge: Tm = %g N m, dTm = %g N m; first primary impact (exact) at %.9f s\n", r.Tm_N_m, r.dTm_N_m, r.exact_t_d_s);
@@ -406,7 +407,7 @@ int run_stability(bool json) {
                    {"max_theta_error_rad", r.max_theta_error_rad}, {"energy_residual_rel", r.energy_residual_rel},
                    {"wall_time_s", r.wall_time_s}, {"bdf_steps", r.steps},
                    {"friction_sign_changes", r.friction_sign_changes}, {"verdict", r.verdict}});
-    std::cout << nlohmann::json{{"provenance", prov}, {"rows", j}}.dump(2) << '\n';
+    std::cout << json_text(nlohmann::json{{"provenance", prov}, {"rows", j}}, 2) << '\n';
     return 0;
   }
   std::printf("| scene | method | events | missed | spurious | worst event error (s) | max theta error (rad) | time (ms) | outcome |\n");

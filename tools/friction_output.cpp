@@ -1,3 +1,4 @@
+#include "json_text.hpp"
 #include "friction_output.hpp"
 
 #include <cstdio>
@@ -55,7 +56,7 @@ std::string friction_study_text(const FrictionStudy& s) {
 }
 
 void add_friction_study_outputs(OutputDir& out, const FrictionStudy& s, const nlohmann::json& provenance, bool plots) {
-  out.add("friction.json", friction_study_json(s, provenance).dump(1) + "\n");
+  out.add("friction.json", json_text(friction_study_json(s, provenance), 1) + "\n");
   std::ostringstream csv, dat;
   csv << provenance_comment_lines(provenance)
       << "friction_" << s.element << "_N_m,Q1,events,breakaways,breakaways_before_d,sticks,friction_work_J,t_d_s,Q2_d_J,Q3_d_rad_s2,Q4_d_rad_s,"

@@ -1,4 +1,5 @@
 // clunk map's output: the JSON, the text table and the files (CSV, figures) of an excitation map.
+#include "json_text.hpp"
 #include "map_output.hpp"
 
 #include <cmath>
@@ -259,7 +260,7 @@ MapTables map_tables(const MapResult& r) {
 void add_map_outputs(OutputDir& out, const Scene& sc, const MapResult& r, const MapOptions& o, bool plots, bool hdf5) {
   const nlohmann::json prov = map_provenance(sc, o);
   out.set_provenance(provenance_comment_lines(prov));
-  out.add("map.json", map_json(sc, r, o).dump(1) + "\n");
+  out.add("map.json", json_text(map_json(sc, r, o), 1) + "\n");
   const MapTables t = map_tables(r);
   if (hdf5) {
     out.add("map.h5", hdf5_groups_image({{"q1", t.q1}, {"metrics", t.metrics}, {"deviations", t.deviations}}, provenance_attributes(prov)));

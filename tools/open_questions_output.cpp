@@ -1,4 +1,5 @@
 // Output of the open-question studies: text, JSON, CSV and gnuplot figures.
+#include "json_text.hpp"
 #include "open_questions_output.hpp"
 
 #include <algorithm>
@@ -124,7 +125,7 @@ std::string zero_crossing_text(const ZeroCrossingRun& run, const ZeroCrossingMap
 
 void add_zero_crossing_outputs(OutputDir& out, const ZeroCrossingRun& run, const ZeroCrossingMap& map, bool plots) {
   out.set_provenance(provenance_comment_lines(run.provenance));
-  out.add("zero_crossing.json", zero_crossing_json(run, map, true).dump() + "\n");
+  out.add("zero_crossing.json", json_text(zero_crossing_json(run, map, true), -1) + "\n");
   std::ostringstream csv;
   // The twist and its rates are the study element's (column_names.hpp: psi_dot_k23_rad_s).
   csv << "direction,Tm_N_m,dTm_N_m,ratio,ramp_time_s,t_zero_s,zero_direction,phase_deg,amplitude_" << run.element << "_rad,"
@@ -343,7 +344,7 @@ std::string clearance_location_text(const ClearanceLocationRun& run, const Clear
 void add_clearance_location_outputs(OutputDir& out, const ClearanceLocationRun& run, const Model& model,
                                     const ClearanceLocationResult& r, bool plots) {
   out.set_provenance(provenance_comment_lines(run.provenance));
-  out.add("clearance_location.json", clearance_location_json(run, model, r, true).dump(1) + "\n");
+  out.add("clearance_location.json", json_text(clearance_location_json(run, model, r, true), 1) + "\n");
   std::ostringstream rank, cases, dat;
   rank << "rank,placement,cases,with_impact,mean_abs_Q4_rad_s,mean_abs_Q5_N_m,mean_Q6_rad_s2,mean_Q7star_rad_s2,max_Q7star_rad_s2,"
           "mean_t_d_s\n";

@@ -1,3 +1,4 @@
+#include "json_text.hpp"
 #include "output.hpp"
 
 #include <algorithm>
@@ -31,7 +32,7 @@ namespace {
 // `j` as dump(2) writes it nested `depth` levels deep: a line break inside it is followed by the
 // indentation of that depth (a string's own line breaks are escaped, so every '\n' is a layout one).
 void write_nested(std::ostream& out, const nlohmann::json& j, int depth) {
-  const std::string text = j.dump(2);
+  const std::string text = json_text(j, 2);
   const std::string indent(static_cast<std::size_t>(2 * depth), ' ');
   std::size_t at = 0;
   for (std::size_t nl; (nl = text.find('\n', at)) != std::string::npos; at = nl + 1)
@@ -43,7 +44,7 @@ void write_nested(std::ostream& out, const nlohmann::json& j, int depth) {
 
 void JsonObjectStream::key(const std::string& k) {
   if (!first_ && !(last_key_ < k)) throw std::logic_error("JsonObjectStream: key '" + k + "' out of nlohmann::json's order");
-  out_ << (first_ ? "{\n  " : ",\n  ") << nlohmann::json(k).dump() << ": ";
+  out_ << (first_ ? "{\n  " : ",\n  ") << json_text(nlohmann::json(k)) << ": ";
   first_ = false;
   last_key_ = k;
 }

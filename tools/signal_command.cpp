@@ -4,6 +4,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "json_text.hpp"
 #include "clunk/util/read_file.hpp"
 #include "clunk/util/sha256.hpp"
 #include "provenance.hpp"
@@ -49,7 +50,7 @@ int run_signal(const SignalArgs& a) {
     nlohmann::json prov = provenance_json({{"analysis", "sampled signal (trapezoidal windowed mean square)"}});
     prov["input_file"] = a.file;
     if (const auto text = read_whole_file(a.file)) prov["input_sha256"] = sha256_hex(*text);
-    std::cout << nlohmann::json{{"provenance", prov}, {"file", a.file}, {"column", a.column}, {"tw1_s", a.tw1}, {"tw2_s", a.tw2}, {"impacts", j}}.dump(2) << '\n';
+    std::cout << json_text(nlohmann::json{{"provenance", prov}, {"file", a.file}, {"column", a.column}, {"tw1_s", a.tw1}, {"tw2_s", a.tw2}, {"impacts", j}}, 2) << '\n';
     return 0;
   }
   std::printf("clunk signal: %s, column %s, %zu samples, window tw1 = %g s, tw2 = %g s\n", a.file.c_str(), a.column.c_str(),

@@ -5,6 +5,7 @@
 #include <memory>
 #include <sstream>
 
+#include "json_text.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/util/number_text.hpp"
 #include "clunk/metrics/impacts.hpp"
@@ -69,7 +70,7 @@ int run_controlled(const ControlledArgs& a) {
   solver["impact_velocity_rad_s"] = o.impact_velocity_rad_s;
   const nlohmann::json prov = provenance_json(sc, solver);
   if (a.json) {
-    std::cout << nlohmann::json{{"provenance", prov}, {"cases", controlled_json(rows, half)}}.dump(2) << '\n';
+    std::cout << json_text(nlohmann::json{{"provenance", prov}, {"cases", controlled_json(rows, half)}}, 2) << '\n';
   } else {
     std::printf("%s", controlled_table(rows, half, paper).c_str());
   }

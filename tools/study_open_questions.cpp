@@ -9,6 +9,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "json_text.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/simulation.hpp"
@@ -105,7 +106,7 @@ int run_reference(const StudyArgs& a, const Scene& sc, int element) {
     j["t_d_s"] = nullptr;
     if (ia.t_c_s) j["t_c_s"] = *ia.t_c_s;
     if (ia.d) j["t_d_s"] = ia.impacts[*ia.d].t_s;
-    std::cout << j.dump(2) << '\n';
+    std::cout << json_text(j, 2) << '\n';
     return 0;
   }
   std::printf("linear reference of %s (every clearance closed), element %s, mode %d: %zu zero crossings\n", sc.source.c_str(),
@@ -163,7 +164,7 @@ int run_zero_crossing_command(const StudyArgs& a) {
     add_zero_crossing_outputs(out, run, map, !a.no_plots);
     out.commit();
   }
-  if (a.json) std::cout << zero_crossing_json(run, map, false).dump(2) << '\n';
+  if (a.json) std::cout << json_text(zero_crossing_json(run, map, false), 2) << '\n';
   else if (!a.quiet) std::printf("%s\n%zu cases in %.1f s on %d thread(s)\n", zero_crossing_text(run, map).c_str(), map.cases.size(), wall, a.threads);
   if (!a.out.empty() && !a.json && !a.quiet)
     std::printf("wrote %s/{zero_crossing.json,cases.csv,phase_bins.csv,zc_*.dat,zc_severity_*,zc_map_*}\n", a.out.c_str());
@@ -202,7 +203,7 @@ int run_clearance_location_command(const StudyArgs& a) {
     add_clearance_location_outputs(out, run, m, r, !a.no_plots);
     out.commit();
   }
-  if (a.json) std::cout << clearance_location_json(run, m, r, false).dump(2) << '\n';
+  if (a.json) std::cout << json_text(clearance_location_json(run, m, r, false), 2) << '\n';
   else if (!a.quiet) {
     std::size_t n = 0;
     for (const PlacementResult& p : r.placements) n += p.cases.size();
@@ -243,7 +244,7 @@ int run_friction_command(const StudyArgs& a) {
     add_friction_study_outputs(out, r, prov, !a.no_plots);
     out.commit();
   }
-  if (a.json) std::cout << friction_study_json(r, prov).dump(2) << '\n';
+  if (a.json) std::cout << json_text(friction_study_json(r, prov), 2) << '\n';
   else if (!a.quiet) std::printf("%s%zu cases in %.1f s on %d thread(s)\n", friction_study_text(r).c_str(), r.cases.size(), wall, a.threads);
   if (!a.out.empty() && !a.json && !a.quiet) std::printf("wrote %s/{friction.json,friction.csv,friction.dat,friction.png,friction.svg}\n", a.out.c_str());
   return 0;

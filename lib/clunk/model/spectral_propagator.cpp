@@ -91,9 +91,17 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
     // Graph components: engaged springs (R), engaged springs or active dampers (S).
     decompose(model.J(), model.stiffness(config), model.damping(config), floating_groups(model, config, false),
               floating_groups(model, config, true), model.describe(config));
-    return;
+  } else {
+    reduce_and_decompose(model, config);
   }
-  reduce_and_decompose(model, config);
+  // The rows of the nonlinear elements' twists, which every segment of this configuration watches.
+  twist_functionals_.resize(static_cast<std::size_t>(model.n_elements()));
+  const int n = model.n_inertias();
+  for (int e : model.nonlinear_elements()) {
+    Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(2 * n);
+    g.head(n) = model.twist_row(e);
+    twist_functionals_[static_cast<std::size_t>(e)] = functional(g);
+  }
 }
 
 void SpectralPropagator::reduce_and_decompose(const Model& model, const Configuration& config) {

@@ -38,26 +38,34 @@ void EventLocator::bind(const SpectralPropagator* prop, const ModalCoeffs* coeff
   prop_ = prop;
   coeffs_ = coeffs;
   tol_ = tol;
-  ++binding_;
+  bound_at_ = ++counter_;
 }
 
-void EventLocator::prepare(Witness& w) const {
+void EventLocator::prepare(Witness& w) {
   prop_->row_kernel(w.p, *coeffs_, w.kernel);
   w.kernel_locator = this;
-  w.kernel_binding = binding_;
+  w.kernel_id = ++counter_;
 }
 
 void EventLocator::check_prepared(const Witness& w) const {
-  if (w.kernel_locator != this || w.kernel_binding != binding_)
+  if (w.kernel_locator != this || w.kernel_id <= bound_at_)
     throw std::logic_error("EventLocator: witness not prepared for the bound segment");
 }
 
+const KernelValues& EventLocator::kernel_values(const Witness& w, const Sample& s) const {
+  for (int i = 0; i < s.memo_size; ++i)
+    if (s.memo[static_cast<std::size_t>(i)].id == w.kernel_id) return s.memo[static_cast<std::size_t>(i)].v;
+  // Full: the oldest entry makes room (a scan reads one or two witnesses a point).
+  const int slot = s.memo_size < static_cast<int>(s.memo.size()) ? s.memo_size++ : 0;
+  Sample::Memo& m = s.memo[static_cast<std::size_t>(slot)];
+  m = {w.kernel_id, SpectralPropagator::kernel_values(w.kernel, s.pt)};
+  return m.v;
+}
+
 double EventLocator::value_at(const Witness& w, const Sample& s) const {
-  return w.sigma * SpectralPropagator::kernel_value(w.kernel, s.pt) + w.kappa + w.kappa1 * s.tau;
+  return w.sigma * kernel_values(w, s).f + w.kappa + w.kappa1 * s.tau;
 }
-double EventLocator::rate_at(const Witness& w, const Sample& s) const {
-  return w.sigma * SpectralPropagator::kernel_rate(w.kernel, s.pt) + w.kappa1;
-}
+double EventLocator::rate_at(const Witness& w, const Sample& s) const { return w.sigma * kernel_values(w, s).d + w.kappa1; }
 
 Sample EventLocator::sample(double tau) const {
   Sample s;
@@ -68,6 +76,7 @@ Sample EventLocator::sample(double tau) const {
 void EventLocator::sample(double tau, Sample& s) const {
   ++evaluations_;
   s.tau = tau;
+  s.memo_size = 0;
   prop_->exponentials(*coeffs_, tau, s.pt);
   prop_->evaluate(*coeffs_, s.pt, s.c, s.cdot);
   prop_->second_derivative(*coeffs_, s.cdot, s.cddot);
@@ -76,6 +85,7 @@ void EventLocator::sample(double tau, Sample& s) const {
 void EventLocator::point(double tau, Sample& s) const {
   ++evaluations_;
   s.tau = tau;
+  s.memo_size = 0;
   prop_->exponentials(*coeffs_, tau, s.pt);
 }
 
@@ -139,8 +149,8 @@ std::optional<double> EventLocator::find_first(const Witness& w, const Sample& a
 }
 
 EventLocator::Interval EventLocator::interval(const Witness& w, const Sample& a, const Sample& b) {
-  const KernelValues ka = SpectralPropagator::kernel_values(w.kernel, a.pt);
-  const KernelValues kb = SpectralPropagator::kernel_values(w.kernel, b.pt);
+  const KernelValues ka = kernel_values(w, a);
+  const KernelValues kb = kernel_values(w, b);
   const double s = w.sigma;
   Interval v{b.tau - a.tau, s * ka.f + w.kappa + w.kappa1 * a.tau, s * kb.f + w.kappa + w.kappa1 * b.tau,
              s * ka.d + w.kappa1, s * kb.d + w.kappa1, 0.0, 0.0, s * ka.c + s * kb.c};

@@ -25,6 +25,7 @@
 #include <gsl/gsl_roots.h>
 
 #include <Eigen/Dense>
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -55,7 +56,7 @@ struct Witness {
   /// kappas stay outside it, so they may change after preparation, p may not.
   RowKernel kernel;
   const void* kernel_locator = nullptr;
-  std::uint64_t kernel_binding = 0;
+  std::uint64_t kernel_id = 0;  ///< the preparation (unique within its locator; copies share it)
 };
 
 /// The exact state of a segment at one local time, in modal coordinates.
@@ -65,6 +66,14 @@ struct Sample {
   double tau = 0.0;
   ModalPoint pt;
   Eigen::VectorXcd c, cdot, cddot;
+  /// The kernel values of the last few witnesses read here (by kernel_id): a scan point is the right end
+  /// of one interval and the left end of the next. Cleared when the point is recomputed.
+  struct Memo {
+    std::uint64_t id;
+    KernelValues v;
+  };
+  mutable std::array<Memo, 4> memo{};
+  mutable int memo_size = 0;
 };
 
 /// A value of a witness and the local time where it is taken.
@@ -90,7 +99,7 @@ class EventLocator {
   void point(double tau, Sample& s) const;
   /// Computes w's kernel for the bound segment; required before find_first, lower_minimum and value_at,
   /// and again after each bind or change of w.p.
-  void prepare(Witness& w) const;
+  void prepare(Witness& w);
   /// w, w' and w'' from the whole state of a sample (sample(), not point()).
   static double value(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.c) + w.kappa + w.kappa1 * s.tau; }
   static double rate(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.cdot) + w.kappa1; }
@@ -149,7 +158,10 @@ class EventLocator {
   /// Midpoint samples of the recursions, one per depth (reused: no allocation in the search).
   std::vector<Sample> pool_ = std::vector<Sample>(kMaxDepth + 2);
   void check_prepared(const Witness& w) const;
-  std::uint64_t binding_ = 0;  ///< counts binds: a witness's kernel is of the binding it was prepared in
+  /// Counts binds and preparations: a witness's kernel is valid while its id is above the last bind's.
+  std::uint64_t counter_ = 0, bound_at_ = 0;
+  /// w's kernel values at s, from s's memo or computed (and remembered).
+  const KernelValues& kernel_values(const Witness& w, const Sample& s) const;
   ModalPoint scratch_;         ///< Brent's evaluations, in place
   Eigen::VectorXcd scratch_c_, scratch_cd_;
   bool refine_on_kernel_ = false;

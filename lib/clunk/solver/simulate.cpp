@@ -44,7 +44,7 @@ Workspace::Workspace(const Model& model, SpectralPropagator::Eigensolver eigenso
     : model_(&model),
       eigensolver_(eigensolver),
       w0_(velocity_scale(model)),
-      each_(SpectralPropagator::memory_bytes(model.n_inertias())),
+      each_(SpectralPropagator::memory_bytes(model)),
       locator_(std::make_unique<EventLocator>()) {}
 Workspace::~Workspace() = default;
 
@@ -106,9 +106,7 @@ std::vector<Witness> witnesses_for(const Model& model, const SpectralPropagator&
   std::vector<Witness> out;
   const int n = model.n_inertias();
   for (int e : model.nonlinear_elements()) {
-    Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(2 * n);
-    g.head(n) = model.twist_row(e);
-    const Eigen::RowVectorXcd p = prop.functional(g);
+    const Eigen::RowVectorXcd& p = prop.twist_functional(e);
     for (const BoundaryWitness& bw : model.witnesses(e, prop.config().state[static_cast<std::size_t>(e)]))
       out.push_back({e, bw.sigma, bw.kappa_rad, 0.0, bw.to, bw.boundary, WitnessKind::piece, p, {}, nullptr, 0});
   }
@@ -444,7 +442,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     for (const Segment& sg : segments) held.push_back(sg.propagator.get());
     std::sort(held.begin(), held.end());
     summary.solution_decomposition_bytes = static_cast<std::size_t>(std::unique(held.begin(), held.end()) - held.begin()) *
-                                           SpectralPropagator::memory_bytes(n);
+                                           SpectralPropagator::memory_bytes(model);
   }
   summary.evaluations = loc.evaluations() - eval0;
   summary.root_iterations = loc.root_iterations() - iter0;
