@@ -1,5 +1,6 @@
 #include "clunk/metrics/impulse_metrics.hpp"
 
+#include <array>
 #include <cmath>
 #include <complex>
 #include <limits>
@@ -46,18 +47,27 @@ using cd = std::complex<double>;
 // psi_m(z) = integral_0^1 x^m e^{z x} dx, m = 0, 1, 2, given ez = e^z.
 void psi012(cd z, cd ez, cd psi[3]) {
   if (std::norm(z) < 1.0) {
-    // sum_k z^k / (k! (k + m + 1)); the terms beyond k = 25 are below 1/26! < 3e-27.
+    // sum_k z^k / (k! (k + m + 1)); the terms beyond k = 25 are below 1/26! < 3e-27, and the sum stops
+    // once a term is below 1e-20 (for |z| < 1 the integrand of psi_m turns by under 1 rad and is at least
+    // e^{-1} in modulus, so |psi_m| > cos(1) e^{-1} / (m + 1) > 0.06).
+    static constexpr auto inv = [] {
+      std::array<double, 29> v{};
+      for (std::size_t i = 1; i < v.size(); ++i) v[i] = 1.0 / static_cast<double>(i);
+      return v;
+    }();
     psi[0] = psi[1] = psi[2] = 0.0;
     cd term = 1.0;
-    for (int k = 0; k <= 25; ++k) {
-      for (int m = 0; m < 3; ++m) psi[m] += term / static_cast<double>(k + m + 1);
-      term *= z / static_cast<double>(k + 1);
+    for (std::size_t k = 0; k <= 25; ++k) {
+      for (std::size_t m = 0; m < 3; ++m) psi[m] += term * inv[k + m + 1];
+      term *= z * inv[k + 1];
+      if (std::norm(term) < 1e-40) break;
     }
     return;
   }
-  psi[0] = (ez - 1.0) / z;
-  psi[1] = (ez - psi[0]) / z;
-  psi[2] = (ez - 2.0 * psi[1]) / z;
+  const cd iz = std::conj(z) / std::norm(z);
+  psi[0] = (ez - 1.0) * iz;
+  psi[1] = (ez - psi[0]) * iz;
+  psi[2] = (ez - 2.0 * psi[1]) * iz;
 }
 
 // Closed form of the integral of (theta_ddot_i W0 e^{xi (t - a)})^2 over the piece [a, b] of segment seg, or

@@ -474,7 +474,7 @@ void SpectralPropagator::exponentials(const ModalCoeffs& k, double tau, ModalPoi
     // Only coupled modes (always real) read phi3; phi2 also where the input has a slope.
     const bool need2 = k.b1(j) != 0.0 || coupled_(q);
     md.p2 = need2 ? phi2(z, md.em1) : cd(0.0);
-    md.p3 = coupled_(q) ? phi3(z, md.p2) : cd(0.0);
+    md.p3 = coupled_(q) && k.b1(j) != 0.0 ? phi3(z, md.p2) : cd(0.0);  // it multiplies b1 alone
   }
 }
 
@@ -485,7 +485,7 @@ void SpectralPropagator::evaluate(const ModalCoeffs& k, double tau, Eigen::Vecto
 }
 
 void SpectralPropagator::evaluate(const ModalCoeffs& k, const ModalPoint& pt, Eigen::VectorXcd& c,
-                                  Eigen::VectorXcd& cdot) const {
+                                  Eigen::VectorXcd& cdot, bool with_rate) const {
   const int m = mr_ + ms_;
   const double tau = pt.tau;
   c.resize(n_);
@@ -521,7 +521,7 @@ void SpectralPropagator::evaluate(const ModalCoeffs& k, const ModalPoint& pt, Ei
       if (coupled_(q)) v += K_(i, q) * cdot(m + q);
     c(i) = v;
   }
-  derivative(k, tau, c, cdot);
+  if (with_rate) derivative(k, tau, c, cdot);
 }
 
 void SpectralPropagator::row_kernel(const Eigen::RowVectorXcd& r, const ModalCoeffs& k, RowKernel& f) const {

@@ -157,8 +157,10 @@ class SpectralPropagator {
 
   /// c(tau) and c'(tau).
   void evaluate(const ModalCoeffs& k, double tau_s, Eigen::VectorXcd& c, Eigen::VectorXcd& cdot) const;
-  /// The same from the exponentials of pt (exponentials(k, tau, pt)): bit for bit evaluate's result.
-  void evaluate(const ModalCoeffs& k, const ModalPoint& pt, Eigen::VectorXcd& c, Eigen::VectorXcd& cdot) const;
+  /// The same from the exponentials of pt (exponentials(k, tau, pt)): bit for bit evaluate's result. Without
+  /// `with_rate`, c alone (cdot is scratch).
+  void evaluate(const ModalCoeffs& k, const ModalPoint& pt, Eigen::VectorXcd& c, Eigen::VectorXcd& cdot,
+                bool with_rate = true) const;
   /// The exponentials of every modal coordinate at tau (no allocation once pt has the segment's size).
   void exponentials(const ModalCoeffs& k, double tau_s, ModalPoint& pt) const;
   /// The closed form of Re(r c(tau)) on the segment of coefficients k (see RowKernel).

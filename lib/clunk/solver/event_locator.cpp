@@ -110,7 +110,7 @@ double full_value(const BrentContext& ctx, double tau) {
   if (ctx.kernel)
     return ctx.derivative ? w.sigma * SpectralPropagator::kernel_rate(w.kernel, *ctx.pt) + w.kappa1
                           : w.sigma * SpectralPropagator::kernel_value(w.kernel, *ctx.pt) + w.kappa + w.kappa1 * tau;
-  ctx.prop->evaluate(*ctx.coeffs, *ctx.pt, *ctx.c, *ctx.cd);
+  ctx.prop->evaluate(*ctx.coeffs, *ctx.pt, *ctx.c, *ctx.cd, ctx.derivative);
   const double r = real_dot(w.p, ctx.derivative ? *ctx.cd : *ctx.c);
   return ctx.derivative ? w.sigma * r + w.kappa1 : w.sigma * r + w.kappa + w.kappa1 * tau;
 }
