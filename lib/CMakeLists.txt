@@ -30,6 +30,7 @@ add_library(clunk
   ${CMAKE_CURRENT_BINARY_DIR}/version.cpp
   clunk/util/sha256.cpp
   clunk/util/brent.cpp
+  clunk/util/json_text.cpp
   clunk/model/model.cpp
   clunk/model/excitation.cpp
   clunk/model/state_space.cpp

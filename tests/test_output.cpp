@@ -27,7 +27,7 @@
 #include "clunk/sweeps/hdf5_table.hpp"
 #include "clunk/util/number_text.hpp"
 #include "clunk/util/read_file.hpp"
-#include "json_text.hpp"
+#include "clunk/util/json_text.hpp"
 #include "output.hpp"
 #include "safe_file.hpp"
 
@@ -154,8 +154,8 @@ TEST_CASE("JSON doubles from nlohmann::json read back as the same double") {
 }
 
 TEST_CASE("json_text: nlohmann's layout byte for byte, each real in the shortest text that reads back") {
-  using cli::append_json_number;
-  using cli::json_text;
+  using clunk::append_json_number;
+  using clunk::json_text;
   // Reals whose shortest digits Grisu2 also finds, in every branch of nlohmann's number format (integral
   // with ".0", a point inside, 0.000ddd, exponent of one, two and three digits, signed zero), with strings
   // that need escaping, non-ASCII text, nesting, empty containers, integers of both signs and non-finite
@@ -168,6 +168,9 @@ TEST_CASE("json_text: nlohmann's layout byte for byte, each real in the shortest
       {"nest", {{"a", nlohmann::json::array()}, {"b", nlohmann::json::object()}, {"c", {{"d", {true, false, nullptr}}}}}},
       {"z", "last"}};
   for (int indent : {-1, 0, 1, 2, 4}) CHECK(json_text(doc, indent) == doc.dump(indent));
+  // An ordered_json (the sweep tables' JSON lines) keeps its members' insertion order, as its dump() does.
+  const nlohmann::ordered_json row = {{"z", 0.1}, {"a", {1, 2.5, "x"}}, {"m", nullptr}};
+  for (int indent : {-1, 2}) CHECK(json_text(row, indent) == row.dump(indent));
   // Any real: reads back bit for bit, and is never longer than nlohmann's Grisu2 text.
   std::mt19937_64 rng(11);
   std::size_t shorter = 0;

@@ -1,4 +1,3 @@
-#include "json_text.hpp"
 #include "commands.hpp"
 
 #include <algorithm>
@@ -17,6 +16,7 @@
 #include "clunk/studies/stability.hpp"
 #include "clunk/sweeps/hdf5_table.hpp"
 #include "clunk/util/number_text.hpp"
+#include "clunk/util/json_text.hpp"
 #include "cli_checks.hpp"
 #include "common_options.hpp"
 #include "output.hpp"

@@ -1,10 +1,10 @@
-#include "json_text.hpp"
 #include "friction_output.hpp"
 
 #include <cstdio>
 #include <sstream>
 
 #include "clunk/util/number_text.hpp"
+#include "clunk/util/json_text.hpp"
 #include "provenance.hpp"
 
 namespace clunk::cli {

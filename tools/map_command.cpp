@@ -5,12 +5,12 @@
 #include <iostream>
 #include <memory>
 
-#include "json_text.hpp"
 #include "clunk/util/number_text.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/sweeps/hdf5_table.hpp"
 #include "clunk/simulation.hpp"
+#include "clunk/util/json_text.hpp"
 #include "cli_checks.hpp"
 #include "commands.hpp"
 #include "common_options.hpp"

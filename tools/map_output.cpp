@@ -1,5 +1,4 @@
 // clunk map's output: the JSON, the text table and the files (CSV, figures) of an excitation map.
-#include "json_text.hpp"
 #include "map_output.hpp"
 
 #include <cmath>
@@ -9,6 +8,7 @@
 
 #include "clunk/util/number_text.hpp"
 #include "clunk/sweeps/hdf5_table.hpp"
+#include "clunk/util/json_text.hpp"
 #include "column_names.hpp"
 #include "output.hpp"
 #include "provenance.hpp"

@@ -1,5 +1,4 @@
 // Output of the open-question studies: text, JSON, CSV and gnuplot figures.
-#include "json_text.hpp"
 #include "open_questions_output.hpp"
 
 #include <algorithm>
@@ -9,6 +8,7 @@
 #include <sstream>
 
 #include "clunk/util/number_text.hpp"
+#include "clunk/util/json_text.hpp"
 #include "column_names.hpp"
 #include "output.hpp"
 #include "provenance.hpp"

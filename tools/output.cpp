@@ -1,4 +1,3 @@
-#include "json_text.hpp"
 #include "output.hpp"
 
 #include <algorithm>
@@ -10,6 +9,7 @@
 #include "clunk/util/number_text.hpp"
 #include "column_names.hpp"
 #include "clunk/sweeps/hdf5_table.hpp"
+#include "clunk/util/json_text.hpp"
 #include "progress.hpp"
 #include "provenance.hpp"
 #include "safe_file.hpp"

@@ -4,12 +4,12 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "json_text.hpp"
 #include "clunk/util/read_file.hpp"
 #include "clunk/util/sha256.hpp"
 #include "provenance.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/metrics/sampled_signal.hpp"
+#include "clunk/util/json_text.hpp"
 #include "cli_checks.hpp"
 #include "commands.hpp"
 #include "common_options.hpp"

@@ -5,13 +5,13 @@
 #include <memory>
 #include <sstream>
 
-#include "json_text.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/util/number_text.hpp"
 #include "clunk/metrics/impacts.hpp"
 #include "clunk/metrics/signals.hpp"
 #include "clunk/simulation.hpp"
 #include "clunk/studies/controlled_impact.hpp"
+#include "clunk/util/json_text.hpp"
 #include "cli_checks.hpp"
 #include "commands.hpp"
 #include "common_options.hpp"

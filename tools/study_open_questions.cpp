@@ -9,7 +9,6 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "json_text.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/simulation.hpp"
@@ -17,6 +16,7 @@
 #include "clunk/studies/friction.hpp"
 #include "clunk/studies/zero_crossing.hpp"
 #include "clunk/util/number_text.hpp"
+#include "clunk/util/json_text.hpp"
 #include "cli_checks.hpp"
 #include "commands.hpp"
 #include "common_options.hpp"

@@ -9,6 +9,7 @@
 #include "clunk/sweeps/hdf5_table.hpp"
 #include "clunk/sweeps/sweep.hpp"
 #include "clunk/util/number_text.hpp"
+#include "clunk/util/json_text.hpp"
 
 namespace clunk {
 namespace {
@@ -215,7 +216,7 @@ std::string table_csv_row(const std::vector<Column>& columns, const Row& row) {
 std::string table_jsonl_row(const std::vector<Column>& columns, const Row& row) {
   ojson j = ojson::object();
   for (std::size_t i = 0; i < columns.size(); ++i) j[columns[i].name] = json_cell(row[i]);
-  return j.dump() + "\n";
+  return json_text(j) + "\n";
 }
 
 std::string format_from_extension(const std::string& path) {
@@ -234,7 +235,7 @@ void stream_table(const SweepTable& t, const std::string& format, const std::fun
     sink(table_csv_header(t.columns));
     for (const Row& r : t.rows) sink(table_csv_row(t.columns, r));
   } else if (format == "jsonl") {
-    if (!t.provenance.empty()) sink(ojson{{"provenance", provenance_object(t.provenance)}}.dump() + "\n");
+    if (!t.provenance.empty()) sink(json_text(ojson{{"provenance", provenance_object(t.provenance)}}) + "\n");
     for (const Row& r : t.rows) sink(table_jsonl_row(t.columns, r));
   } else if (format == "hdf5") {
     sink(hdf5_table_image(t));
@@ -369,7 +370,7 @@ std::string journal_header(const std::string& fingerprint) {
 std::string journal_line(std::size_t index, const Row& row) {
   ojson cells = ojson::array();
   for (const Cell& c : row) cells.push_back(json_cell(c));
-  return ojson{{"case", index}, {"row", cells}}.dump() + "\n";
+  return json_text(ojson{{"case", index}, {"row", cells}}) + "\n";
 }
 
 std::map<std::size_t, Row> parse_journal(std::string_view text, const std::vector<Column>& columns,

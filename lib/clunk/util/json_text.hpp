@@ -9,13 +9,16 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-namespace clunk::cli {
+namespace clunk {
 
 /// Appends the text of `j`: indent < 0 is compact, as dump(-1); indent >= 0 pretty-prints as dump(indent),
 /// with `depth` levels of indentation already open (a member of an object being streamed: depth 1).
-void append_json_text(std::string& out, const nlohmann::json& j, int indent = -1, int depth = 0);
-std::string json_text(const nlohmann::json& j, int indent = -1);
+/// For nlohmann::json and nlohmann::ordered_json (whose members keep their insertion order).
+template <class Json>
+void append_json_text(std::string& out, const Json& j, int indent = -1, int depth = 0);
+template <class Json>
+std::string json_text(const Json& j, int indent = -1);
 /// One real as json_text writes it.
 void append_json_number(std::string& out, double v);
 
-}  // namespace clunk::cli
+}  // namespace clunk

@@ -1,11 +1,11 @@
-#include "json_text.hpp"
+#include "clunk/util/json_text.hpp"
 
 #include <charconv>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
 
-namespace clunk::cli {
+namespace clunk {
 
 void append_json_number(std::string& out, double v) {
   if (!std::isfinite(v)) {
@@ -88,15 +88,16 @@ void newline(std::string& out, int indent, int level) {
   out.append(static_cast<std::size_t>(indent) * static_cast<std::size_t>(level), ' ');
 }
 
-void append_value(std::string& out, const nlohmann::json& j, int indent, int level) {
+template <class Json>
+void append_value(std::string& out, const Json& j, int indent, int level) {
   using t = nlohmann::json::value_t;
   switch (j.type()) {
     case t::null: out += "null"; return;
-    case t::boolean: out += j.get<bool>() ? "true" : "false"; return;
-    case t::number_integer: append_integer(out, j.get<std::int64_t>()); return;
-    case t::number_unsigned: append_integer(out, j.get<std::uint64_t>()); return;
-    case t::number_float: append_json_number(out, j.get<double>()); return;
-    case t::string: append_string(out, j.get_ref<const std::string&>()); return;
+    case t::boolean: out += j.template get<bool>() ? "true" : "false"; return;
+    case t::number_integer: append_integer(out, j.template get<std::int64_t>()); return;
+    case t::number_unsigned: append_integer(out, j.template get<std::uint64_t>()); return;
+    case t::number_float: append_json_number(out, j.template get<double>()); return;
+    case t::string: append_string(out, j.template get_ref<const std::string&>()); return;
     case t::object: {
       if (j.empty()) {
         out += "{}";
@@ -123,7 +124,7 @@ void append_value(std::string& out, const nlohmann::json& j, int indent, int lev
       }
       out += '[';
       bool first = true;
-      for (const nlohmann::json& e : j) {
+      for (const Json& e : j) {
         if (!first) out += ',';
         first = false;
         if (indent >= 0) newline(out, indent, level + 1);
@@ -141,14 +142,21 @@ void append_value(std::string& out, const nlohmann::json& j, int indent, int lev
 
 }  // namespace
 
-void append_json_text(std::string& out, const nlohmann::json& j, int indent, int depth) {
+template <class Json>
+void append_json_text(std::string& out, const Json& j, int indent, int depth) {
   append_value(out, j, indent, depth);
 }
 
-std::string json_text(const nlohmann::json& j, int indent) {
+template <class Json>
+std::string json_text(const Json& j, int indent) {
   std::string out;
   append_json_text(out, j, indent);
   return out;
 }
 
-}  // namespace clunk::cli
+template void append_json_text(std::string&, const nlohmann::json&, int, int);
+template void append_json_text(std::string&, const nlohmann::ordered_json&, int, int);
+template std::string json_text(const nlohmann::json&, int);
+template std::string json_text(const nlohmann::ordered_json&, int);
+
+}  // namespace clunk
