@@ -94,14 +94,26 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
   } else {
     reduce_and_decompose(model, config);
   }
-  // The rows of the nonlinear elements' twists, which every segment of this configuration watches.
-  twist_functionals_.resize(static_cast<std::size_t>(model.n_elements()));
-  const int n = model.n_inertias();
-  for (int e : model.nonlinear_elements()) {
-    Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(2 * n);
-    g.head(n) = model.twist_row(e);
-    twist_functionals_[static_cast<std::size_t>(e)] = functional(g);
+  // The rows of the nonlinear elements' twists, which every segment of this configuration watches: kept
+  // for a small model (where forming them would be a tenth of a segment's work), formed on demand for a
+  // large one (where they would add a tenth to the memory of the cached decompositions).
+  if (!structured_) {
+    twist_functionals_.resize(static_cast<std::size_t>(model.n_elements()));
+    for (int e : model.nonlinear_elements()) twist_functionals_[static_cast<std::size_t>(e)] = form_twist_functional(model, e);
   }
+}
+
+Eigen::RowVectorXcd SpectralPropagator::form_twist_functional(const Model& model, int e) const {
+  const int n = model.n_inertias();
+  Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(2 * n);
+  g.head(n) = model.twist_row(e);
+  return functional(g);
+}
+
+Eigen::RowVectorXcd SpectralPropagator::twist_functional(const Model& model, int e) const {
+  if (static_cast<std::size_t>(e) < twist_functionals_.size() && twist_functionals_[static_cast<std::size_t>(e)].size() > 0)
+    return twist_functionals_[static_cast<std::size_t>(e)];
+  return form_twist_functional(model, e);
 }
 
 void SpectralPropagator::reduce_and_decompose(const Model& model, const Configuration& config) {

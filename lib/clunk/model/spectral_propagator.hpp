@@ -141,11 +141,11 @@ class SpectralPropagator {
   /// Whether LAPACK's dgeev (not Eigen's EigenSolver) computed the eigensolution.
   bool used_lapack() const { return lapack_; }
   /// Memory a decomposition of `model` holds (bytes): the complex bases T and T^-1 (2n x 2n each for n
-  /// inertias) dominate; the couplings and per-mode vectors are bounded by the same again over 2n; and one
-  /// row of 2n for each nonlinear element's twist (twist_functional).
+  /// inertias) dominate; the couplings and per-mode vectors are bounded by the same again over 2n; and, for a
+  /// small model, one row of 2n for each nonlinear element's twist (twist_functional).
   static std::size_t memory_bytes(const Model& model) {
     const std::size_t m = 2 * static_cast<std::size_t>(model.n_inertias());
-    const std::size_t rows = model.nonlinear_elements().size();
+    const std::size_t rows = m < kStructuredFrom ? model.nonlinear_elements().size() : 0;
     return 2 * m * m * sizeof(std::complex<double>) + m * m * sizeof(double) + 8 * m * sizeof(std::complex<double>) +
            rows * (m * sizeof(std::complex<double>) + 32) + 256;
   }
@@ -187,8 +187,9 @@ class SpectralPropagator {
   Eigen::VectorXd reconstruct(const Eigen::VectorXcd& c) const;
   /// The row p with g . x~ = Re(p c) for a real functional g on the balanced state.
   Eigen::RowVectorXcd functional(const Eigen::RowVectorXd& g) const;
-  /// functional() of nonlinear element e's twist (rad), computed with the decomposition.
-  const Eigen::RowVectorXcd& twist_functional(int e) const { return twist_functionals_[static_cast<std::size_t>(e)]; }
+  /// functional() of nonlinear element e's twist (rad) of `model` (the one decomposed): computed with the
+  /// decomposition of a small model (Method::dense), formed on each call for a large one.
+  Eigen::RowVectorXcd twist_functional(const Model& model, int e) const;
   /// A row on c' as one on c: Re(r c'(tau)) = Re(P c(tau)) + k0 + k1 tau exactly on the segment of
   /// coefficients k, since c' = A_bar c + b0 + tau b1 coordinate by coordinate (modal: lambda c; free: the
   /// input only; rigid: the input, N c_free and K c_modal; frozen: 0). Returns P; k0, k1 in r's unit.
@@ -226,7 +227,8 @@ class SpectralPropagator {
   Eigen::MatrixXd K_;        ///< m_r x n_modal coupling of slow real modes into the rigid coordinates
   Eigen::Array<bool, Eigen::Dynamic, 1> coupled_;  ///< modal coordinates with a non-zero column of K_
   Eigen::MatrixXcd T_, Tinv_;
-  std::vector<Eigen::RowVectorXcd> twist_functionals_;  ///< by element (empty for the linear ones)
+  std::vector<Eigen::RowVectorXcd> twist_functionals_;  ///< by element (empty for the linear ones, and when structured)
+  Eigen::RowVectorXcd form_twist_functional(const Model& model, int e) const;
   double max_rate_ = 0.0;
   double condition_ = 1.0;
 };

@@ -16,6 +16,9 @@
 //     minimum is located by Brent on w', and a root exists iff w(min) <= 0. This decides double crossings
 //     inside one interval and grazing touches (w' = 0 at the touch) exactly.
 //  3. Else the interval is halved, left half first, so the first root is the one found.
+// Every value, slope and bound here is read from the witness's kernel (SpectralPropagator::RowKernel: one
+// coefficient per modal exponential, prepared once per segment) at points that hold only the exponentials;
+// the whole state is formed only where a caller asks for it (sample()).
 // Roots are refined with GSL's Brent bracketer to the event-time tolerance. The recursion stops at a depth
 // guard (interval below 1e-3 of the tolerance); a tangency that never certifies there is counted. Bounds
 // that overflow, or a search that would need more than max_subdivisions intervals, are numerical trouble

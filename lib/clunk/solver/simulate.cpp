@@ -106,7 +106,7 @@ std::vector<Witness> witnesses_for(const Model& model, const SpectralPropagator&
   std::vector<Witness> out;
   const int n = model.n_inertias();
   for (int e : model.nonlinear_elements()) {
-    const Eigen::RowVectorXcd& p = prop.twist_functional(e);
+    const Eigen::RowVectorXcd p = prop.twist_functional(model, e);
     for (const BoundaryWitness& bw : model.witnesses(e, prop.config().state[static_cast<std::size_t>(e)]))
       out.push_back({e, bw.sigma, bw.kappa_rad, 0.0, bw.to, bw.boundary, WitnessKind::piece, p, {}, nullptr, 0});
   }
