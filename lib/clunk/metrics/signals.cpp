@@ -47,9 +47,13 @@ SegmentScalar::SegmentScalar(const Solution& sol, const Quantity& q, std::size_t
     }
   }
   if (shift + 1 > 2 && q.kind == Quantity::Kind::alpha) throw std::logic_error("third derivative not available");
-  r0_ = p.functional(g0);
-  r1_ = p.functional(g1);
-  r2_ = p.functional(g2);
+  // A functional that reads nothing is the zero row, exactly (no product with the basis).
+  const auto row = [&](const Eigen::RowVectorXd& g) {
+    return g.isZero(0.0) ? Eigen::RowVectorXcd::Zero(p.n_state()).eval() : p.functional(g);
+  };
+  r0_ = row(g0);
+  r1_ = row(g1);
+  r2_ = row(g2);
   need2_ = g2.cwiseAbs().maxCoeff() > 0.0;
 }
 
@@ -180,10 +184,13 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
       best.value = std::min(best.value, loc.value_at(w, lo));
       continue;
     }
-    for (double ta = a; ta < b;) {
-      const double tb = std::min(ta + h, b);
+    // The interval doubles while whole intervals are excluded at once, as the event scan's does (only the
+    // cost depends on it), and returns to the quarter period when one is not.
+    for (double ta = a, step = h; ta < b;) {
+      const double tb = std::min(ta + step, b);
       loc.point(tb - sg.t_begin_s, hi);
       loc.lower_minimum(w, lo, hi, eps, best);
+      step = loc.last_excluded_at_once() ? 2.0 * step : h;
       std::swap(lo, hi);
       ta = tb;
     }

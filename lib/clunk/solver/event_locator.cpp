@@ -196,6 +196,7 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
 void EventLocator::lower_minimum(const Witness& w, const Sample& a, const Sample& b, double eps, Extremum& best) {
   check_prepared(w);
   subdivisions_left_ = max_subdivisions;
+  excluded_at_once_ = false;
   for (const Sample* s : {&a, &b}) {
     const double v = value_at(w, *s);
     if (v < best.value) best = {s->tau, v};
@@ -206,7 +207,10 @@ void EventLocator::lower_minimum(const Witness& w, const Sample& a, const Sample
 void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double eps,
                                    Extremum& best) {
   const auto [h, wa, wb, da, db, M2, M3, c2] = interval(w, a, b);
-  if (taylor_lower_bound(wa, da, wb, db, M2, h) >= best.value - eps) return;
+  if (taylor_lower_bound(wa, da, wb, db, M2, h) >= best.value - eps) {
+    excluded_at_once_ = depth == 0;
+    return;
+  }
   if (0.5 * (c2 + M3 * h) <= 0.0) return;  // concave: the minimum is at an end, already counted
   if (0.5 * (c2 - M3 * h) >= 0.0) {        // convex: an interior minimum only where w' turns from - to +
     if (da >= 0.0 || db <= 0.0) return;

@@ -134,7 +134,8 @@ class EventLocator {
   std::size_t evaluations() const { return evaluations_; }
   std::size_t root_iterations() const { return root_iterations_; }
   std::size_t unresolved() const { return unresolved_; }
-  /// Whether the last find_first excluded a root on the whole interval at once (no subdivision).
+  /// Whether the last find_first excluded a root (lower_minimum: a lower value) on the whole interval at
+  /// once (no subdivision).
   bool last_excluded_at_once() const { return excluded_at_once_; }
 
  private:
