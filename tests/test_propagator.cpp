@@ -12,6 +12,73 @@ using clunk::test::van_loan;
 
 namespace {
 
+// The witness kernel (issue 12) against the whole closed form it folds: for functionals of every kind
+// (a twist, a speed, a mix of all coordinates) its f, f' and f'' agree with Re(r c), Re(r c'), Re(r c'') of
+// evaluate() and second_derivative(); and its bounds M2, M3 on [tau, tau + h] are never below the second
+// and third derivatives (the third from next_derivative) at 201 points of the interval, nor above the
+// bounds formed from the whole state there.
+void check_kernel(const Model& m, const SpectralPropagator& p, const ModalCoeffs& k) {
+  const int n = m.n_inertias();
+  std::vector<Eigen::RowVectorXd> gs;
+  Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(2 * n);
+  g(0) = 1.0;
+  g(n - 1) = -1.0;
+  gs.push_back(g);  // a twist across the whole chain
+  g.setZero();
+  g(2 * n - 1) = p.w0();
+  gs.push_back(g);  // the speed of the last inertia
+  for (int i = 0; i < 2 * n; ++i) g(i) = 0.3 + 0.1 * i * (i % 2 ? -1.0 : 1.0);
+  gs.push_back(g);  // every coordinate
+  for (const Eigen::RowVectorXd& gi : gs) {
+    const Eigen::RowVectorXcd r = p.functional(gi);
+    RowKernel f;
+    p.row_kernel(r, k, f);
+    for (double tau : {0.0, 1e-6, 3e-4, 4e-3, 0.03}) {
+      Eigen::VectorXcd c, cd, cdd;
+      p.evaluate(k, tau, c, cd);
+      p.second_derivative(k, cd, cdd);
+      ModalPoint pt;
+      p.exponentials(k, tau, pt);
+      const KernelValues v = SpectralPropagator::kernel_values(f, pt);
+      const auto scale = [&](const Eigen::VectorXcd& x) { return (r.cwiseAbs().transpose().cwiseProduct(x.cwiseAbs())).sum(); };
+      CAPTURE(tau);
+      CAPTURE(m.describe(p.config()));
+      CHECK(std::abs(v.f - real_dot(r, c)) <= 1e-12 * scale(c));
+      CHECK(std::abs(v.d - real_dot(r, cd)) <= 1e-12 * scale(cd));
+      CHECK(std::abs(v.c - real_dot(r, cdd)) <= 1e-12 * scale(cdd));
+      CHECK(SpectralPropagator::kernel_value(f, pt) == v.f);
+      CHECK(SpectralPropagator::kernel_rate(f, pt) == v.d);
+    }
+    for (const auto& [tau0, h] : {std::pair{0.0, 2e-4}, std::pair{1e-3, 1e-3}, std::pair{0.01, 0.02}}) {
+      ModalPoint pt;
+      p.exponentials(k, tau0, pt);
+      double M2 = 0.0, M3 = 0.0;
+      SpectralPropagator::derivative_bounds(f, pt, h, M2, M3);
+      double max2 = 0.0, max3 = 0.0;
+      for (int i = 0; i <= 200; ++i) {
+        Eigen::VectorXcd c, cd, cdd, c3;
+        p.evaluate(k, tau0 + h * i / 200.0, c, cd);
+        p.second_derivative(k, cd, cdd);
+        p.next_derivative(cdd, c3);
+        max2 = std::max(max2, std::abs(real_dot(r, cdd)));
+        max3 = std::max(max3, std::abs(real_dot(r, c3)));
+      }
+      CAPTURE(tau0);
+      CAPTURE(h);
+      CHECK(max2 <= M2);
+      CHECK(max3 <= M3);
+      // Never looser than the bound from the whole state (a conjugate pair taken together, not apart).
+      Eigen::VectorXcd c, cd, cdd;
+      p.evaluate(k, tau0, c, cd);
+      p.second_derivative(k, cd, cdd);
+      double M2s = 0.0, M3s = 0.0;
+      p.derivative_bounds(r, k, cdd, h, M2s, M3s);
+      CHECK(M2 <= M2s * (1.0 + 1e-9));
+      CHECK(M3 <= M3s * (1.0 + 1e-9));
+    }
+  }
+}
+
 void check_configuration(const Model& m, const Configuration& config, const Eigen::VectorXd& torque,
                          const Eigen::VectorXd& slope, const Eigen::VectorXd& x0_phys) {
   const double w0 = velocity_scale(m);
@@ -25,6 +92,7 @@ void check_configuration(const Model& m, const Configuration& config, const Eige
   Eigen::VectorXd b0 = Eigen::VectorXd::Zero(2 * n), b1 = Eigen::VectorXd::Zero(2 * n);
   b0.tail(n) = Jinv.cwiseProduct(torque + m.offsets(config)) / w0;
   b1.tail(n) = Jinv.cwiseProduct(slope) / w0;
+  check_kernel(m, p, k);
   const Eigen::MatrixXd A = state_matrix(m, config, w0);
   for (double tau : {0.0, 1e-6, 3e-4, 4e-3, 0.03}) {
     Eigen::VectorXcd c, cd;

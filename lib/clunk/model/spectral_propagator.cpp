@@ -561,7 +561,6 @@ void SpectralPropagator::row_kernel(const Eigen::RowVectorXcd& r, const ModalCoe
   f.a1 = p1.real();
   f.a2 = p2.real();
   f.a3 = p3.real();
-  double k1sum = 0.0;
   f.slope = false;
   RowKernel::Term* t = f.terms.data();
   for (int q = 0; q < nm; ++q) {
@@ -589,13 +588,14 @@ void SpectralPropagator::row_kernel(const Eigen::RowVectorXcd& r, const ModalCoe
     t->k0 = rt * G + D * H;
     t->k1 = D * B1;
     f.slope = f.slope || t->v2 != 0.0 || t->v3 != 0.0 || t->d2 != 0.0;
-    t->g2 = std::sqrt(std::norm(t->k0 + t->k1));
-    t->g3 = abs_lambda_(q) * t->g2;
+    t->r0 = D * H;
+    t->r1 = D * B1;
+    t->gA = std::sqrt(std::norm(rt * G));
+    t->gB = std::sqrt(std::norm(D * G));
+    t->g3 = std::sqrt(std::norm((rt * l + D) * G));
     t->re_lambda = l.real();
-    k1sum += t->k1.real();
     ++t;
   }
-  f.u0 = 2.0 * f.a2 - k1sum;
 }
 
 namespace {
@@ -633,19 +633,23 @@ double SpectralPropagator::kernel_value(const RowKernel& f, const ModalPoint& pt
 double SpectralPropagator::kernel_rate(const RowKernel& f, const ModalPoint& pt) { return kernel_values(f, pt).d; }
 
 void SpectralPropagator::derivative_bounds(const RowKernel& f, const ModalPoint& pt, double h, double& M2, double& M3) {
-  // f'' = Re sum Gamma e^z + u0 + 6 a3 tau with Gamma = k0 + k1, and the third derivative is
-  // Re sum lambda Gamma e^z + 6 a3; on [tau0, tau0 + h], |e^z| <= e^{Re z(tau0)} e^{max(0, Re lambda) h}.
+  // On [tau0, tau0 + h] with s = tau - tau0: |e^{z(tau)}| <= e^{Re z(tau0)} e^{max(0, Re lambda) h}. The
+  // modal part of f'' is Re sum r G e^z; the rigid part R(tau) is at most |R(tau0)| + h max |R'| with
+  // R' = Re sum D G e^z + 6 a3; the third derivative is Re sum (r lambda + D) G e^z + 6 a3 (RowKernel).
   const std::size_t n = f.terms.size();
   const RowKernel::Term* t = f.terms.data();
   const ModalPoint::Mode* md = pt.modes.data();
-  double s2 = 0.0, s3 = 0.0;
+  double own = 0.0, grow = 0.0, s3 = 0.0, R = 0.0;
   for (std::size_t e = 0; e < n; ++e) {
     const double a = (t[e].re_lambda > 0.0 ? std::exp(t[e].re_lambda * h) : 1.0) * md[e].ex;
-    s2 += t[e].g2 * a;
+    own += t[e].gA * a;
+    grow += t[e].gB * a;
     s3 += t[e].g3 * a;
+    R += re_mul(t[e].r0, md[e].ez) + re_mul(t[e].r1, md[e].em1);
   }
   const double u1 = 6.0 * f.a3;
-  M2 = s2 + std::max(std::abs(f.u0 + u1 * pt.tau), std::abs(f.u0 + u1 * (pt.tau + h)));
+  R += 2.0 * f.a2 + u1 * pt.tau;
+  M2 = own + std::abs(R) + h * (grow + std::abs(u1));
   M3 = s3 + std::abs(u1);
   // Rounding in the bound itself: a relative margin.
   M2 *= 1.0 + 1e-12;

@@ -68,19 +68,24 @@ struct ModalPoint {
 ///   f'  = Re sum [d0 e^z + d1 (e^z - 1) + d2 tau^2 phi2(z)]                  + a1 + 2 a2 tau + 3 a3 tau^2
 ///   f'' = Re sum [k0 e^z + k1 (e^z - 1)]                                      + 2 a2 + 6 a3 tau
 /// exactly, where a conjugate pair counts once (r_q + conj(r_q+1) on the first coordinate) and the rigid
-/// coordinates' polynomials and their couplings to slow modes are folded in. f, f', f'' at a point cost
-/// O(modes) products and no exponential beyond the point's; the bounds of the second and third derivatives
-/// on an interval come from |k0 + k1| e^{Re z}, since (d/dtau)^2 e^z = lambda^2 e^z.
+/// coordinates' polynomials and their couplings to slow modes (D = sum_i r_i K_iq) are folded in. f, f', f''
+/// at a point cost O(modes) products and no exponential beyond the point's. The bounds of the second and
+/// third derivatives on an interval (derivative_bounds) split f'' as the modal coordinates' own part,
+/// Re sum r G e^z (G = xi''(0), and xi'' = G e^z grows by e^{Re lambda s}), and the rigid coordinates' part
+/// R(tau) = Re sum D xi'(tau) + 2 a2 + 6 a3 tau, bounded by |R(tau0)| + h max|R'| with
+/// R' = Re sum D G e^z + 6 a3: the whole-state bound's construction, with each sum over coordinates taken
+/// before the modulus (never looser).
 struct RowKernel {
   struct Term {
     std::complex<double> v0, v1, v2, v3, d0, d1, d2, k0, k1;
-    double g2;  ///< |k0 + k1|: |modal part of f''| <= sum g2 e^{Re z}
-    double g3;  ///< |lambda| g2: the same for the third derivative
+    std::complex<double> r0, r1;  ///< R's modal part: Re sum [r0 e^z + r1 (e^z - 1)] = Re sum D xi'
+    double gA;  ///< |r G|: the modal coordinate's own f''
+    double gB;  ///< |D G|: R' of the rigid coordinates it drives
+    double g3;  ///< |(r lambda + D) G|: its part of the third derivative
     double re_lambda;
   };
   std::vector<Term> terms;  ///< one per evaluated mode, in ModalPoint's order
   double a0 = 0.0, a1 = 0.0, a2 = 0.0, a3 = 0.0;
-  double u0 = 0.0;  ///< the constant of f'' with the (e^z - 1) terms folded into e^z: 2 a2 - Re sum k1
   bool slope = false;  ///< some v2, v3 or d2 is non-zero (the point's phi2/phi3 are read)
 };
 
