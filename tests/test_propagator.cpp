@@ -49,7 +49,8 @@ void check_kernel(const Model& m, const SpectralPropagator& p, const ModalCoeffs
       CHECK(SpectralPropagator::kernel_value(f, pt) == v.f);
       CHECK(SpectralPropagator::kernel_rate(f, pt) == v.d);
     }
-    for (const auto& [tau0, h] : {std::pair{0.0, 2e-4}, std::pair{1e-3, 1e-3}, std::pair{0.01, 0.02}}) {
+    for (const std::pair<double, double>& span : {std::pair{0.0, 2e-4}, std::pair{1e-3, 1e-3}, std::pair{0.01, 0.02}}) {
+      const double tau0 = span.first, h = span.second;  // named copies: CAPTURE cannot take a structured binding (clang 14)
       ModalPoint pt;
       p.exponentials(k, tau0, pt);
       double M2 = 0.0, M3 = 0.0;
