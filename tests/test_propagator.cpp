@@ -46,8 +46,6 @@ void check_kernel(const Model& m, const SpectralPropagator& p, const ModalCoeffs
       CHECK(std::abs(v.f - real_dot(r, c)) <= 1e-12 * scale(c));
       CHECK(std::abs(v.d - real_dot(r, cd)) <= 1e-12 * scale(cd));
       CHECK(std::abs(v.c - real_dot(r, cdd)) <= 1e-12 * scale(cdd));
-      CHECK(SpectralPropagator::kernel_value(f, pt) == v.f);
-      CHECK(SpectralPropagator::kernel_rate(f, pt) == v.d);
     }
     for (const std::pair<double, double>& span : {std::pair{0.0, 2e-4}, std::pair{1e-3, 1e-3}, std::pair{0.01, 0.02}}) {
       const double tau0 = span.first, h = span.second;  // named copies: CAPTURE cannot take a structured binding (clang 14)

@@ -201,7 +201,8 @@ class SpectralPropagator {
   Eigen::RowVectorXcd derivative_row(const Eigen::RowVectorXcd& r, const ModalCoeffs& k, double& k0, double& k1) const;
 
   /// Rigorous bounds M2 >= |d^2/dtau^2 Re(p c)| and M3 >= |d^3/dtau^3 Re(p c)| on [tau0, tau0 + h], given
-  /// c'' at tau0. Used to certify that a witness has no root, or is convex or concave, on an interval.
+  /// c'' at tau0, from the whole state. The event search now uses the kernel's bounds (below); this one is
+  /// their reference (tests/test_propagator.cpp: the kernel's are never looser).
   void derivative_bounds(const Eigen::RowVectorXcd& p, const ModalCoeffs& k, const Eigen::VectorXcd& cddot_tau0,
                          double h_s, double& M2, double& M3) const;
 
