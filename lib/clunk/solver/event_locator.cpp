@@ -99,6 +99,12 @@ struct BrentContext {
   Eigen::VectorXcd* c;
   Eigen::VectorXcd* cd;
   bool kernel;
+  // The bracket's ends, whose exponentials the search has (gsl_root_fsolver_set reads both ends again), and
+  // their kernel values (what the kernel refinement would compute there). A null point: not known.
+  double lo, hi;
+  const ModalPoint* lo_pt;
+  const ModalPoint* hi_pt;
+  double flo, fhi;
 };
 
 // By default Brent refines on the whole closed form and then the witness row (not the kernel): the refined
@@ -106,11 +112,14 @@ struct BrentContext {
 // no event time that it does not move a decision for. With refine_on_kernel it sums the kernel instead.
 double full_value(const BrentContext& ctx, double tau) {
   const Witness& w = *ctx.w;
-  ctx.prop->exponentials(*ctx.coeffs, tau, *ctx.pt);
+  const ModalPoint* known = tau == ctx.lo ? ctx.lo_pt : tau == ctx.hi ? ctx.hi_pt : nullptr;
+  if (known && ctx.kernel) return tau == ctx.lo ? ctx.flo : ctx.fhi;
+  if (!known) ctx.prop->exponentials(*ctx.coeffs, tau, *ctx.pt);
+  const ModalPoint& pt = known ? *known : *ctx.pt;
   if (ctx.kernel)
-    return ctx.derivative ? w.sigma * SpectralPropagator::kernel_rate(w.kernel, *ctx.pt) + w.kappa1
-                          : w.sigma * SpectralPropagator::kernel_value(w.kernel, *ctx.pt) + w.kappa + w.kappa1 * tau;
-  ctx.prop->evaluate(*ctx.coeffs, *ctx.pt, *ctx.c, *ctx.cd, ctx.derivative);
+    return ctx.derivative ? w.sigma * SpectralPropagator::kernel_rate(w.kernel, pt) + w.kappa1
+                          : w.sigma * SpectralPropagator::kernel_value(w.kernel, pt) + w.kappa + w.kappa1 * tau;
+  ctx.prop->evaluate(*ctx.coeffs, pt, *ctx.c, *ctx.cd, ctx.derivative);
   const double r = real_dot(w.p, ctx.derivative ? *ctx.cd : *ctx.c);
   return ctx.derivative ? w.sigma * r + w.kappa1 : w.sigma * r + w.kappa + w.kappa1 * tau;
 }
@@ -118,27 +127,31 @@ double full_value(const BrentContext& ctx, double tau) {
 double brent_fn(double tau, void* params) { return full_value(*static_cast<const BrentContext*>(params), tau); }
 }  // namespace
 
-double EventLocator::brent_fn_value(const Witness& w, double tau) {
+double EventLocator::brent_fn_value(const Witness& w, double tau, ModalPoint& pt) {
   ++evaluations_;
-  const BrentContext ctx{&w, prop_, coeffs_, false, &scratch_, &scratch_c_, &scratch_cd_, refine_on_kernel_};
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const BrentContext ctx{&w,  prop_, coeffs_, false,   &pt,    &scratch_c_, &scratch_cd_, refine_on_kernel_,
+                         nan, nan,   nullptr, nullptr, nan, nan};
   return full_value(ctx, tau);
 }
 
-double EventLocator::brent(const Witness& w, double lo, double hi, bool derivative) {
-  BrentContext ctx{&w, prop_, coeffs_, derivative, &scratch_, &scratch_c_, &scratch_cd_, refine_on_kernel_};
+double EventLocator::brent(const Witness& w, const End& lo, const End& hi, bool derivative) {
+  BrentContext ctx{&w,     prop_,  coeffs_, derivative, &scratch_, &scratch_c_, &scratch_cd_, refine_on_kernel_,
+                   lo.tau, hi.tau, lo.pt,   hi.pt,      lo.f,      hi.f};
   gsl_function F{&brent_fn, &ctx};
-  if (gsl_root_fsolver_set(solver_, &F, lo, hi) != GSL_SUCCESS)
+  if (gsl_root_fsolver_set(solver_, &F, lo.tau, hi.tau) != GSL_SUCCESS)
     throw NumericalError("Brent bracket does not straddle zero");
+  double a = lo.tau, b = hi.tau;
   for (int it = 0; it < 200; ++it) {
     ++root_iterations_;
     ++evaluations_;
     if (gsl_root_fsolver_iterate(solver_) != GSL_SUCCESS) throw NumericalError("Brent iteration failed");
-    lo = gsl_root_fsolver_x_lower(solver_);
-    hi = gsl_root_fsolver_x_upper(solver_);
-    if (gsl_root_test_interval(lo, hi, tol_, 0.0) == GSL_SUCCESS) break;
+    a = gsl_root_fsolver_x_lower(solver_);
+    b = gsl_root_fsolver_x_upper(solver_);
+    if (gsl_root_test_interval(a, b, tol_, 0.0) == GSL_SUCCESS) break;
   }
   // The upper end is on the far side of the crossing (the bracket is kept), so the new state is entered.
-  return hi;
+  return b;
 }
 
 std::optional<double> EventLocator::find_first(const Witness& w, const Sample& a, const Sample& b) {
@@ -173,13 +186,15 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
 
   const bool concave = 0.5 * (c2 + M3 * h) <= 0.0;
   const bool convex = 0.5 * (c2 - M3 * h) >= 0.0;
-  if (concave) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, a.tau, b.tau, false));
+  const End A{a.tau, &a.pt, wa}, B{b.tau, &b.pt, wb};
+  if (concave) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B, false));
   if (convex) {
     if (da >= 0.0) return std::nullopt;
-    if (db <= 0.0) return wb <= 0.0 ? std::optional<double>(brent(w, a.tau, b.tau, false)) : std::nullopt;
-    const double tm = brent(w, a.tau, b.tau, true);
-    if (brent_fn_value(w, tm) > 0.0) return std::nullopt;
-    return brent(w, a.tau, tm, false);
+    if (db <= 0.0) return wb <= 0.0 ? std::optional<double>(brent(w, A, B, false)) : std::nullopt;
+    const double tm = brent(w, {a.tau, &a.pt, da}, {b.tau, &b.pt, db}, true);
+    const double wm = brent_fn_value(w, tm, scratch_m_);
+    if (wm > 0.0) return std::nullopt;
+    return brent(w, A, {tm, &scratch_m_, wm}, false);
   }
 
   if (depth >= kMaxDepth || h <= 1e-3 * tol_) {
@@ -214,8 +229,8 @@ void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Samp
   if (0.5 * (c2 + M3 * h) <= 0.0) return;  // concave: the minimum is at an end, already counted
   if (0.5 * (c2 - M3 * h) >= 0.0) {        // convex: an interior minimum only where w' turns from - to +
     if (da >= 0.0 || db <= 0.0) return;
-    const double tm = brent(w, a.tau, b.tau, true);
-    const double v = brent_fn_value(w, tm);
+    const double tm = brent(w, {a.tau, &a.pt, da}, {b.tau, &b.pt, db}, true);
+    const double v = brent_fn_value(w, tm, scratch_m_);
     if (v < best.value) best = {tm, v};
     return;
   }

@@ -146,9 +146,16 @@ class EventLocator {
     double h, wa, wb, da, db, M2, M3, c2;  ///< c2: w''(a) + w''(b)
   };
   Interval interval(const Witness& w, const Sample& a, const Sample& b);
-  double brent(const Witness& w, double lo, double hi, bool derivative);
-  /// w at tau from its row alone (no full state).
-  double brent_fn_value(const Witness& w, double tau);
+  /// An end of a bracket: its time, exponentials and the kernel's w there (w' for a derivative search).
+  struct End {
+    double tau;
+    const ModalPoint* pt;
+    double f;
+  };
+  /// The root of w (w' for `derivative`) between the ends, whose exponentials are not computed again.
+  double brent(const Witness& w, const End& lo, const End& hi, bool derivative);
+  /// w at tau (evaluated into pt), as brent's function.
+  double brent_fn_value(const Witness& w, double tau, ModalPoint& pt);
 
   const SpectralPropagator* prop_ = nullptr;
   const ModalCoeffs* coeffs_ = nullptr;
@@ -167,6 +174,7 @@ class EventLocator {
   /// w's kernel values at s, from s's memo or computed (and remembered).
   const KernelValues& kernel_values(const Witness& w, const Sample& s) const;
   ModalPoint scratch_;         ///< Brent's evaluations, in place
+  ModalPoint scratch_m_;       ///< a convex interval's minimum (an end of the bracket that follows)
   Eigen::VectorXcd scratch_c_, scratch_cd_;
   bool refine_on_kernel_ = false;
   static constexpr int kMaxDepth = 60;
