@@ -237,10 +237,31 @@ TEST_CASE("the friction study: T_f = 0 is the frictionless scene, a T_f above th
   CHECK(s.cases[1].friction_work_J > 0.0);
   CHECK(s.cases[2].breakaways == 0);
   CHECK(s.cases[2].friction_work_J == 0.0);
-  const Solution locked = test::run_scene(with_parameters(sc, {{"element.damper.friction", 1e12}}));
-  const Solution above = test::run_scene(with_parameters(sc, {{"element.damper.friction", 1.01 * lock}}));
-  REQUIRE(locked.events().size() == above.events().size());
-  for (std::size_t i = 0; i < locked.events().size(); ++i) CHECK(locked.events()[i].t_s == above.events()[i].t_s);
+  // On the same scan grid (a fixed scan step) the two runs bracket every root alike, so the never-firing
+  // breakaway witness changes no bit. With the adaptive scan the grid follows every witness's margin, the
+  // breakaway's too (563 and 613 scan intervals): the same events, refined from other brackets.
+  const auto run = [&](double friction_N_m, double scan_step_s) {
+    const Scene f = with_parameters(sc, {{"element.damper.friction", friction_N_m}});
+    SimulationOptions so;
+    so.t_begin_s = f.t_begin_s;
+    so.t_end_s = f.t_end_s;
+    so.scan_step_s = scan_step_s;
+    return simulate(f.model, f.excitation, f.initial_state(), so);
+  };
+  for (double step : {1e-4, 0.0}) {
+    CAPTURE(step);
+    const Solution locked = run(1e12, step);
+    const Solution above = run(1.01 * lock, step);
+    REQUIRE(locked.events().size() == above.events().size());
+    for (std::size_t i = 0; i < locked.events().size(); ++i) {
+      const Event& l = locked.events()[i];
+      const Event& u = above.events()[i];
+      CHECK(l.element == u.element);
+      CHECK(l.from == u.from);
+      CHECK(l.to == u.to);
+      if (step > 0.0) CHECK(l.t_s == u.t_s);
+    }
+  }
   // Bad input.
   o.friction_N_m = {-1.0};
   CHECK_THROWS_AS(run_friction_study(sc, o), InputError);

@@ -1,6 +1,7 @@
 #include "clunk/model/spectral_propagator.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -19,6 +20,10 @@ using cd = std::complex<double>;
 }  // namespace
 
 namespace {
+// 1/i for the series below (a product instead of a division in each dependent step).
+constexpr std::array<double, 19> kInv = {0.0,       1.0,        1.0 / 2,  1.0 / 3,  1.0 / 4,  1.0 / 5,  1.0 / 6,
+                                         1.0 / 7,   1.0 / 8,    1.0 / 9,  1.0 / 10, 1.0 / 11, 1.0 / 12, 1.0 / 13,
+                                         1.0 / 14,  1.0 / 15,   1.0 / 16, 1.0 / 17, 1.0 / 18};
 // e^z - 1 = (e^x - 1) cos y - 2 sin^2(y/2) + i e^x sin y: no cancellation for any z; one sincos of y/2.
 // Also gives e^x = |e^z|.
 inline double exp_expm1_abs(cd z, cd& ez, cd& em1) {
@@ -28,9 +33,19 @@ inline double exp_expm1_abs(cd z, cd& ez, cd& em1) {
     sh = std::sin(0.5 * y);
     ch = std::cos(0.5 * y);
   }
-  const double ex = std::exp(x), sy = 2.0 * sh * ch, cy = 1.0 - 2.0 * sh * sh;
+  // One transcendental for e^x and e^x - 1: above x = -1/2 e^x = 1 + expm1(x) (within 1.2 ulp), below it
+  // e^x - 1 = exp(x) - 1 lies in (-1, -0.39] (within 2 ulp).
+  double ex, xm1;
+  if (x > -0.5) {
+    xm1 = std::expm1(x);
+    ex = 1.0 + xm1;
+  } else {
+    ex = std::exp(x);
+    xm1 = ex - 1.0;
+  }
+  const double sy = 2.0 * sh * ch, cy = 1.0 - 2.0 * sh * sh;
   ez = cd(ex * cy, ex * sy);
-  em1 = cd(std::expm1(x) * cy - 2.0 * sh * sh, ex * sy);
+  em1 = cd(xm1 * cy - 2.0 * sh * sh, ex * sy);
   return ex;
 }
 }  // namespace
@@ -43,7 +58,7 @@ cd phi2(cd z, cd em1) {
     const double x = z.real();
     if (x * x < 0.25) {
       double s2 = 1.0;
-      for (int i = 17; i >= 3; --i) s2 = 1.0 + x * s2 / static_cast<double>(i);
+      for (int i = 17; i >= 3; --i) s2 = 1.0 + x * (s2 * kInv[static_cast<std::size_t>(i)]);
       return 0.5 * s2;
     }
     const double inv = x / (x * x);
@@ -51,7 +66,7 @@ cd phi2(cd z, cd em1) {
   }
   if (std::norm(z) < 0.25) {
     cd s2 = 1.0;  // phi2 = (1/2)(1 + z/3 (1 + z/4 (...))); truncation below 0.5^16/18! < 1e-20
-    for (int i = 17; i >= 3; --i) s2 = 1.0 + z * s2 / static_cast<double>(i);
+    for (int i = 17; i >= 3; --i) s2 = 1.0 + z * (s2 * kInv[static_cast<std::size_t>(i)]);
     return 0.5 * s2;
   }
   const cd inv = std::conj(z) / std::norm(z);
@@ -63,14 +78,14 @@ cd phi3(cd z, cd p2) {
     const double x = z.real();
     if (x * x < 0.25) {
       double s3 = 1.0;
-      for (int i = 18; i >= 4; --i) s3 = 1.0 + x * s3 / static_cast<double>(i);
+      for (int i = 18; i >= 4; --i) s3 = 1.0 + x * (s3 * kInv[static_cast<std::size_t>(i)]);
       return s3 / 6.0;
     }
     return (p2.real() - 0.5) / x;
   }
   if (std::norm(z) < 0.25) {
     cd s3 = 1.0;  // phi3 = (1/6)(1 + z/4 (1 + z/5 (...))); truncation below 0.5^16/19! < 1e-21
-    for (int i = 18; i >= 4; --i) s3 = 1.0 + z * s3 / static_cast<double>(i);
+    for (int i = 18; i >= 4; --i) s3 = 1.0 + z * (s3 * kInv[static_cast<std::size_t>(i)]);
     return s3 / 6.0;
   }
   return (p2 - 0.5) / z;
