@@ -92,7 +92,6 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
   int prev = 0;  // sign of the derivative at the end of the previous piece (0 = none yet)
   const auto matches = [&](int a, int b) { return a != 0 && b == -a && (from_sign == 0 || a == from_sign); };
   EventLocator loc;
-  loc.refine_on_kernel(true);  // a peak's time within 1e-13 s; its value does not depend on it to first order
   Sample A, B;
   for (std::size_t seg = sol.segment_index(t0); seg < sol.segments().size(); ++seg) {
     const Segment& sg = sol.segments()[seg];
@@ -161,7 +160,6 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
 double certified_minimum(const Solution& sol, const Quantity& q, double sign, double t0, double t1, double eps) {
   t1 = std::min(t1, sol.t_end());
   EventLocator loc;
-  loc.refine_on_kernel(true);  // a peak's time within 1e-13 s; its value does not depend on it to first order
   Extremum best;
   Sample lo, hi;
   for (std::size_t seg = sol.segment_index(t0); seg < sol.segments().size(); ++seg) {

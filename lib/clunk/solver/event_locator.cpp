@@ -96,48 +96,32 @@ struct BrentContext {
   const ModalCoeffs* coeffs;
   bool derivative;
   ModalPoint* pt;  // the locator's scratch: evaluated in place, no allocation per iteration
-  Eigen::VectorXcd* c;
-  Eigen::VectorXcd* cd;
-  bool kernel;
-  // The bracket's ends, whose exponentials the search has (gsl_root_fsolver_set reads both ends again), and
-  // their kernel values (what the kernel refinement would compute there). A null point: not known.
-  double lo, hi;
-  const ModalPoint* lo_pt;
-  const ModalPoint* hi_pt;
-  double flo, fhi;
+  // The bracket's ends and the kernel's values there, known from the search (gsl_root_fsolver_set would
+  // compute both again).
+  double lo, hi, flo, fhi;
 };
 
-// By default Brent refines on the whole closed form and then the witness row (not the kernel): the refined
-// root then depends only on the bracket, and the brackets only on the scan's decisions, so the kernel moves
-// no event time that it does not move a decision for. With refine_on_kernel it sums the kernel instead.
-double full_value(const BrentContext& ctx, double tau) {
+// w (or w') from the prepared witness's kernel: the point's exponentials and one sum over the modes.
+double kernel_fn(const BrentContext& ctx, double tau) {
+  if (tau == ctx.lo) return ctx.flo;
+  if (tau == ctx.hi) return ctx.fhi;
   const Witness& w = *ctx.w;
-  const ModalPoint* known = tau == ctx.lo ? ctx.lo_pt : tau == ctx.hi ? ctx.hi_pt : nullptr;
-  if (known && ctx.kernel) return tau == ctx.lo ? ctx.flo : ctx.fhi;
-  if (!known) ctx.prop->exponentials(*ctx.coeffs, tau, *ctx.pt);
-  const ModalPoint& pt = known ? *known : *ctx.pt;
-  if (ctx.kernel)
-    return ctx.derivative ? w.sigma * SpectralPropagator::kernel_rate(w.kernel, pt) + w.kappa1
-                          : w.sigma * SpectralPropagator::kernel_value(w.kernel, pt) + w.kappa + w.kappa1 * tau;
-  ctx.prop->evaluate(*ctx.coeffs, pt, *ctx.c, *ctx.cd, ctx.derivative);
-  const double r = real_dot(w.p, ctx.derivative ? *ctx.cd : *ctx.c);
-  return ctx.derivative ? w.sigma * r + w.kappa1 : w.sigma * r + w.kappa + w.kappa1 * tau;
+  ctx.prop->exponentials(*ctx.coeffs, tau, *ctx.pt);
+  return ctx.derivative ? w.sigma * SpectralPropagator::kernel_rate(w.kernel, *ctx.pt) + w.kappa1
+                        : w.sigma * SpectralPropagator::kernel_value(w.kernel, *ctx.pt) + w.kappa + w.kappa1 * tau;
 }
 
-double brent_fn(double tau, void* params) { return full_value(*static_cast<const BrentContext*>(params), tau); }
+double brent_fn(double tau, void* params) { return kernel_fn(*static_cast<const BrentContext*>(params), tau); }
 }  // namespace
 
-double EventLocator::brent_fn_value(const Witness& w, double tau, ModalPoint& pt) {
+double EventLocator::brent_fn_value(const Witness& w, double tau) {
   ++evaluations_;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const BrentContext ctx{&w,  prop_, coeffs_, false,   &pt,    &scratch_c_, &scratch_cd_, refine_on_kernel_,
-                         nan, nan,   nullptr, nullptr, nan, nan};
-  return full_value(ctx, tau);
+  return kernel_fn({&w, prop_, coeffs_, false, &scratch_, nan, nan, nan, nan}, tau);
 }
 
 double EventLocator::brent(const Witness& w, const End& lo, const End& hi, bool derivative) {
-  BrentContext ctx{&w,     prop_,  coeffs_, derivative, &scratch_, &scratch_c_, &scratch_cd_, refine_on_kernel_,
-                   lo.tau, hi.tau, lo.pt,   hi.pt,      lo.f,      hi.f};
+  BrentContext ctx{&w, prop_, coeffs_, derivative, &scratch_, lo.tau, hi.tau, lo.f, hi.f};
   gsl_function F{&brent_fn, &ctx};
   if (gsl_root_fsolver_set(solver_, &F, lo.tau, hi.tau) != GSL_SUCCESS)
     throw NumericalError("Brent bracket does not straddle zero");
@@ -186,15 +170,15 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
 
   const bool concave = 0.5 * (c2 + M3 * h) <= 0.0;
   const bool convex = 0.5 * (c2 - M3 * h) >= 0.0;
-  const End A{a.tau, &a.pt, wa}, B{b.tau, &b.pt, wb};
+  const End A{a.tau, wa}, B{b.tau, wb};
   if (concave) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B, false));
   if (convex) {
     if (da >= 0.0) return std::nullopt;
     if (db <= 0.0) return wb <= 0.0 ? std::optional<double>(brent(w, A, B, false)) : std::nullopt;
-    const double tm = brent(w, {a.tau, &a.pt, da}, {b.tau, &b.pt, db}, true);
-    const double wm = brent_fn_value(w, tm, scratch_m_);
+    const double tm = brent(w, {a.tau, da}, {b.tau, db}, true);
+    const double wm = brent_fn_value(w, tm);
     if (wm > 0.0) return std::nullopt;
-    return brent(w, A, {tm, &scratch_m_, wm}, false);
+    return brent(w, A, {tm, wm}, false);
   }
 
   if (depth >= kMaxDepth || h <= 1e-3 * tol_) {
@@ -229,8 +213,8 @@ void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Samp
   if (0.5 * (c2 + M3 * h) <= 0.0) return;  // concave: the minimum is at an end, already counted
   if (0.5 * (c2 - M3 * h) >= 0.0) {        // convex: an interior minimum only where w' turns from - to +
     if (da >= 0.0 || db <= 0.0) return;
-    const double tm = brent(w, {a.tau, &a.pt, da}, {b.tau, &b.pt, db}, true);
-    const double v = brent_fn_value(w, tm, scratch_m_);
+    const double tm = brent(w, {a.tau, da}, {b.tau, db}, true);
+    const double v = brent_fn_value(w, tm);
     if (v < best.value) best = {tm, v};
     return;
   }

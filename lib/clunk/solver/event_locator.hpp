@@ -19,10 +19,10 @@
 // Every value, slope and bound here is read from the witness's kernel (SpectralPropagator::RowKernel: one
 // coefficient per modal exponential, prepared once per segment) at points that hold only the exponentials;
 // the whole state is formed only where a caller asks for it (sample()).
-// Roots are refined with GSL's Brent bracketer to the event-time tolerance. The recursion stops at a depth
-// guard (interval below 1e-3 of the tolerance); a tangency that never certifies there is counted. Bounds
-// that overflow, or a search that would need more than max_subdivisions intervals, are numerical trouble
-// (NumericalError), never an endless bisection.
+// Roots are refined with GSL's Brent bracketer on the kernel to the event-time tolerance. The recursion
+// stops at a depth guard (interval below 1e-3 of the tolerance); a tangency that never certifies there is
+// counted. Bounds that overflow, or a search that would need more than max_subdivisions intervals, are
+// numerical trouble (NumericalError), never an endless bisection.
 #pragma once
 
 #include <gsl/gsl_roots.h>
@@ -123,11 +123,6 @@ class EventLocator {
   /// the result is within eps of the true minimum. Throws NumericalError as find_first does.
   void lower_minimum(const Witness& w, const Sample& a, const Sample& b, double eps, Extremum& best);
 
-  /// Whether Brent refines roots on the prepared witness's kernel (the metrics' searches: a fraction of the
-  /// cost) instead of the whole closed form and the witness row (the default, the solver's: its event times
-  /// depend only on the brackets, so they do not move with the rounding of the certificate's kernel).
-  void refine_on_kernel(bool on) { refine_on_kernel_ = on; }
-
   /// Interval budget of one find_first: a tangency costs about 2 x 60 intervals, a certified interval 1.
   static constexpr int max_subdivisions = 20000;
 
@@ -146,16 +141,14 @@ class EventLocator {
     double h, wa, wb, da, db, M2, M3, c2;  ///< c2: w''(a) + w''(b)
   };
   Interval interval(const Witness& w, const Sample& a, const Sample& b);
-  /// An end of a bracket: its time, exponentials and the kernel's w there (w' for a derivative search).
+  /// An end of a bracket: its time and the kernel's w there (w' for a derivative search).
   struct End {
-    double tau;
-    const ModalPoint* pt;
-    double f;
+    double tau, f;
   };
-  /// The root of w (w' for `derivative`) between the ends, whose exponentials are not computed again.
+  /// The root of w (w' for `derivative`) between the ends, by Brent on the kernel.
   double brent(const Witness& w, const End& lo, const End& hi, bool derivative);
-  /// w at tau (evaluated into pt), as brent's function.
-  double brent_fn_value(const Witness& w, double tau, ModalPoint& pt);
+  /// w at tau from its kernel (into the scratch point).
+  double brent_fn_value(const Witness& w, double tau);
 
   const SpectralPropagator* prop_ = nullptr;
   const ModalCoeffs* coeffs_ = nullptr;
@@ -173,10 +166,7 @@ class EventLocator {
   std::uint64_t counter_ = 0, bound_at_ = 0;
   /// w's kernel values at s, from s's memo or computed (and remembered).
   const KernelValues& kernel_values(const Witness& w, const Sample& s) const;
-  ModalPoint scratch_;         ///< Brent's evaluations, in place
-  ModalPoint scratch_m_;       ///< a convex interval's minimum (an end of the bracket that follows)
-  Eigen::VectorXcd scratch_c_, scratch_cd_;
-  bool refine_on_kernel_ = false;
+  ModalPoint scratch_;  ///< Brent's evaluations, in place
   static constexpr int kMaxDepth = 60;
 };
 
