@@ -126,9 +126,16 @@ Eigen::RowVectorXcd SpectralPropagator::form_twist_functional(const Model& model
 }
 
 Eigen::RowVectorXcd SpectralPropagator::twist_functional(const Model& model, int e) const {
+  Eigen::RowVectorXcd r;
+  twist_functional(model, e, r);
+  return r;
+}
+
+void SpectralPropagator::twist_functional(const Model& model, int e, Eigen::RowVectorXcd& out) const {
   if (static_cast<std::size_t>(e) < twist_functionals_.size() && twist_functionals_[static_cast<std::size_t>(e)].size() > 0)
-    return twist_functionals_[static_cast<std::size_t>(e)];
-  return form_twist_functional(model, e);
+    out = twist_functionals_[static_cast<std::size_t>(e)];  // copied into out's storage
+  else
+    out = form_twist_functional(model, e);
 }
 
 void SpectralPropagator::reduce_and_decompose(const Model& model, const Configuration& config) {

@@ -195,6 +195,8 @@ class SpectralPropagator {
   /// functional() of nonlinear element e's twist (rad) of `model` (the one decomposed): computed with the
   /// decomposition of a small model (Method::dense), formed on each call for a large one.
   Eigen::RowVectorXcd twist_functional(const Model& model, int e) const;
+  /// The same into out (no allocation once out has the size of a row).
+  void twist_functional(const Model& model, int e, Eigen::RowVectorXcd& out) const;
   /// A row on c' as one on c: Re(r c'(tau)) = Re(P c(tau)) + k0 + k1 tau exactly on the segment of
   /// coefficients k, since c' = A_bar c + b0 + tau b1 coordinate by coordinate (modal: lambda c; free: the
   /// input only; rigid: the input, N c_free and K c_modal; frozen: 0). Returns P; k0, k1 in r's unit.

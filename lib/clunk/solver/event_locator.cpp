@@ -41,6 +41,12 @@ void EventLocator::bind(const SpectralPropagator* prop, const ModalCoeffs* coeff
   bound_at_ = ++counter_;
 }
 
+Sample& EventLocator::midpoint(int depth) {
+  const auto d = static_cast<std::size_t>(depth);
+  while (pool_.size() <= d) pool_.emplace_back();  // a deque: the shallower depths' samples stay in place
+  return pool_[d];
+}
+
 void EventLocator::prepare(Witness& w) {
   prop_->row_kernel(w.p, *coeffs_, w.kernel);
   w.kernel_locator = this;
@@ -186,7 +192,7 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
     ++unresolved_;
     return std::nullopt;
   }
-  Sample& m = pool_[static_cast<std::size_t>(depth)];
+  Sample& m = midpoint(depth);
   point(a.tau + 0.5 * h, m);
   if (auto r = recurse(w, a, m, depth + 1)) return r;
   return recurse(w, m, b, depth + 1);
@@ -222,7 +228,7 @@ void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Samp
     ++unresolved_;
     return;
   }
-  Sample& m = pool_[static_cast<std::size_t>(depth)];
+  Sample& m = midpoint(depth);
   point(a.tau + 0.5 * h, m);
   const double vm = value_at(w, m);
   if (vm < best.value) best = {m.tau, vm};

@@ -30,6 +30,7 @@
 #include <Eigen/Dense>
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <limits>
 #include <optional>
 #include <vector>
@@ -160,7 +161,8 @@ class EventLocator {
   bool excluded_at_once_ = false;
   int subdivisions_left_ = 0;
   /// Midpoint samples of the recursions, one per depth (reused: no allocation in the search).
-  std::vector<Sample> pool_ = std::vector<Sample>(kMaxDepth + 2);
+  std::deque<Sample> pool_;  ///< grown to the deepest recursion seen
+  Sample& midpoint(int depth);
   void check_prepared(const Witness& w) const;
   /// Counts binds and preparations: a witness's kernel is valid while its id is above the last bind's.
   std::uint64_t counter_ = 0, bound_at_ = 0;

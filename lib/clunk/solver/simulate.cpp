@@ -98,17 +98,35 @@ namespace {
 // Boundary ids of the friction witnesses, for the "crossed at this instant" bookkeeping.
 constexpr int kSlipEnd = -1, kBreakPositive = -2, kBreakNegative = -3;
 
-// The witnesses of a segment: the breakpoints of every nonlinear element's piece, and for every friction
-// element either its twist rate (slipping) or its stuck torque against +-T_f (u0, u1: the segment's
-// external torque and its slope, N m and N m/s).
-std::vector<Witness> witnesses_for(const Model& model, const SpectralPropagator& prop, const Eigen::VectorXd& u0,
-                                   const Eigen::VectorXd& u1) {
-  std::vector<Witness> out;
+// The witnesses of a segment, into `out`: the breakpoints of every nonlinear element's piece, and for
+// every friction element either its twist rate (slipping) or its stuck torque against +-T_f (u0, u1: the
+// segment's external torque and its slope, N m and N m/s). The elements of `out` are reused (their rows'
+// and kernels' storage stays allocated from segment to segment).
+void witnesses_for(const Model& model, const SpectralPropagator& prop, const Eigen::VectorXd& u0, const Eigen::VectorXd& u1,
+                   std::vector<Witness>& out) {
+  std::size_t count = 0;
+  const auto add = [&](int e, double sigma, double kappa, double kappa1, std::int8_t to, int boundary, WitnessKind kind) -> Witness& {
+    if (count == out.size()) out.emplace_back();
+    Witness& w = out[count++];
+    w.element = e;
+    w.sigma = sigma;
+    w.kappa = kappa;
+    w.kappa1 = kappa1;
+    w.to = to;
+    w.boundary = boundary;
+    w.kind = kind;
+    w.kernel_locator = nullptr;
+    w.kernel_id = 0;
+    return w;
+  };
   const int n = model.n_inertias();
   for (int e : model.nonlinear_elements()) {
-    const Eigen::RowVectorXcd p = prop.twist_functional(model, e);
-    for (const BoundaryWitness& bw : model.witnesses(e, prop.config().state[static_cast<std::size_t>(e)]))
-      out.push_back({e, bw.sigma, bw.kappa_rad, 0.0, bw.to, bw.boundary, WitnessKind::piece, p, {}, nullptr, 0});
+    const std::size_t first = count;
+    for (const BoundaryWitness& bw : model.witnesses(e, prop.config().state[static_cast<std::size_t>(e)])) {
+      Witness& w = add(e, bw.sigma, bw.kappa_rad, 0.0, bw.to, bw.boundary, WitnessKind::piece);
+      if (count - 1 == first) prop.twist_functional(model, e, w.p);
+      else w.p = out[first].p;
+    }
   }
   for (int e : model.friction_elements()) {
     const std::int8_t s = Model::friction_state(prop.config(), e);
@@ -117,17 +135,16 @@ std::vector<Witness> witnesses_for(const Model& model, const SpectralPropagator&
       // psi_dot = w0 g . (theta_dot / w0): the velocity half of the balanced state.
       Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(2 * n);
       g.tail(n) = prop.w0() * model.twist_row(e);
-      out.push_back({e, s > 0 ? 1.0 : -1.0, 0.0, 0.0, kStick, kSlipEnd, WitnessKind::slip_end, prop.functional(g), {}, nullptr, 0});
+      add(e, s > 0 ? 1.0 : -1.0, 0.0, 0.0, kStick, kSlipEnd, WitnessKind::slip_end).p = prop.functional(g);
       continue;
     }
     const auto j = static_cast<int>(std::find(prop.stuck().begin(), prop.stuck().end(), e) - prop.stuck().begin());
     const Eigen::RowVectorXd v = prop.stick_input(j);
     const double l0 = v.dot(u0 + prop.offsets()), l1 = v.dot(u1);
-    const Eigen::RowVectorXcd p = prop.stick_row(j);
-    out.push_back({e, -1.0, Tf - l0, -l1, kSlipPositive, kBreakPositive, WitnessKind::breakaway, p, {}, nullptr, 0});
-    out.push_back({e, 1.0, Tf + l0, l1, kSlipNegative, kBreakNegative, WitnessKind::breakaway, p, {}, nullptr, 0});
+    add(e, -1.0, Tf - l0, -l1, kSlipPositive, kBreakPositive, WitnessKind::breakaway).p = prop.stick_row(j);
+    add(e, 1.0, Tf + l0, l1, kSlipNegative, kBreakNegative, WitnessKind::breakaway).p = prop.stick_row(j);
   }
-  return out;
+  out.resize(count);
 }
 
 // Fires witness w of element e at time t: the configuration `next` takes its new state and the event is
@@ -182,13 +199,14 @@ StartClass classify_start(Witness& w, const Sample& s, const SpectralPropagator&
   const double d0 = EventLocator::rate(w, s);
   const double d2 = EventLocator::curvature(w, s);
   const double r0 = 64.0 * std::numeric_limits<double>::epsilon() * std::abs(w.kappa) + rounding_scale(w.p, s.c);
-  const double r1 = rounding_scale(w.p, s.cdot) + rate * r0;
-  double rk = rounding_scale(w.p, s.cddot) + rate * r1;
   const double zero = tol * std::abs(d0) + tol * tol * std::abs(d2) + r0;
   if (!on_boundary) {
     if (w0 > zero) return StartClass::safe;
     if (w0 < -zero) return StartClass::immediate;
   }
+  // On its boundary: the derivatives' rounding scales decide which one is not noise.
+  const double r1 = rounding_scale(w.p, s.cdot) + rate * r0;
+  double rk = rounding_scale(w.p, s.cddot) + rate * r1;
   double dir = 0.0;
   if (std::abs(d0) > r1 && std::abs(d0) > tol * std::abs(d2)) {
     dir = d0;
@@ -293,6 +311,8 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   };
 
   std::size_t scan_budget = opt.max_scan_intervals;
+  std::vector<Witness> wits;  // the segment's witnesses (storage reused across segments)
+  std::vector<StartClass> start;
   Sample s0, b;  // samples of the segment start and of the scan (reused across segments)
   ModalPoint end_pt;  // the state at each segment's end (storage reused)
   Eigen::VectorXcd end_c, end_cd;
@@ -303,8 +323,6 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     const double piece_start = next_bp > 0 ? bps[next_bp - 1] : opt.t_begin_s;
     // Start a segment at t, firing every witness that leaves its state at this very instant.
     Segment seg;
-    std::vector<Witness> wits;
-    std::vector<StartClass> start;
     for (int k = 0;; ++k) {
       seg.propagator = workspace->propagator(config, opt.max_decomposition_bytes);
       const SpectralPropagator& p = *seg.propagator;
@@ -321,7 +339,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       else seg.coeffs.b1 = p.project_accel(Jinv.cwiseProduct(seg.u1_N_m_s));
       if (!seg.coeffs.c0.allFinite() || !seg.coeffs.b0.allFinite() || !seg.coeffs.b1.allFinite())
         throw NumericalError("non-finite state or input at t = " + number_text(t));
-      wits = witnesses_for(model, p, seg.u0_N_m, seg.u1_N_m_s);
+      witnesses_for(model, p, seg.u0_N_m, seg.u1_N_m_s, wits);
       loc.bind(&p, &seg.coeffs, tol);
       for (Witness& w : wits) loc.prepare(w);
       loc.sample(0.0, s0);
