@@ -93,6 +93,7 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
   const auto matches = [&](int a, int b) { return a != 0 && b == -a && (from_sign == 0 || a == from_sign); };
   EventLocator loc;
   Sample A, B;
+  Witness plus, w;  // storage reused from segment to segment
   for (std::size_t seg = sol.segment_index(t0); seg < sol.segments().size(); ++seg) {
     const Segment& sg = sol.segments()[seg];
     const double a = std::max(t0, sg.t_begin_s), b = std::min(t1, sg.t_end_s);
@@ -102,7 +103,6 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
     // The derivative on this segment, W(tau) = Re(r c) + k0 + k1 tau; the witness is cur W (positive
     // until W changes sign from cur).
     // W = +1 times the derivative; the witness of a search is cur W (its kernel is the same).
-    Witness plus;
     SegmentScalar(sol, q, seg, true).state_row(plus.p, plus.kappa, plus.kappa1);
     loc.bind(&p, &sg.coeffs, kTol);
     loc.prepare(plus);
@@ -126,7 +126,7 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
       }
       if (cur == 0) break;
       // The first sign change of the derivative from cur, certified scan interval by scan interval.
-      Witness w = plus;
+      w = plus;
       w.sigma = cur;
       w.kappa = cur * plus.kappa;
       w.kappa1 = cur * plus.kappa1;
@@ -162,6 +162,7 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
   EventLocator loc;
   Extremum best;
   Sample lo, hi;
+  Witness w;  // storage reused from segment to segment
   for (std::size_t seg = sol.segment_index(t0); seg < sol.segments().size(); ++seg) {
     const Segment& sg = sol.segments()[seg];
     const double a = std::max(t0, sg.t_begin_s), b = std::min(t1, sg.t_end_s);
@@ -169,7 +170,6 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
     if (b < a) continue;
     const SpectralPropagator& p = *sg.propagator;
     // q as a witness: sign (Re(p c) + k0 + k1 tau); a twist or a speed is a row alone (k0 = k1 = 0).
-    Witness w;
     SegmentScalar(sol, q, seg, false).state_row(w.p, w.kappa, w.kappa1);
     w.sigma = sign;
     w.kappa *= sign;
