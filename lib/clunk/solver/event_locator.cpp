@@ -174,9 +174,16 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
     return std::nullopt;
   }
 
+  // Monotone (w' bounded by (w'(a) + w'(b) -+ M2 h)/2 as w'' is above): increasing from w(a) > 0, no root;
+  // decreasing, a root iff w(b) <= 0, and only one.
+  const End A{a.tau, wa}, B{b.tau, wb};
+  if (0.5 * (da + db - M2 * h) > 0.0) {
+    excluded_at_once_ = depth == 0;
+    return std::nullopt;
+  }
+  if (0.5 * (da + db + M2 * h) < 0.0) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B, false));
   const bool concave = 0.5 * (c2 + M3 * h) <= 0.0;
   const bool convex = 0.5 * (c2 - M3 * h) >= 0.0;
-  const End A{a.tau, wa}, B{b.tau, wb};
   if (concave) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B, false));
   if (convex) {
     if (da >= 0.0) return std::nullopt;
@@ -216,7 +223,9 @@ void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Samp
     excluded_at_once_ = depth == 0;
     return;
   }
-  if (0.5 * (c2 + M3 * h) <= 0.0) return;  // concave: the minimum is at an end, already counted
+  // Monotone (w' of one sign, bounded as in recurse) or concave: the minimum is at an end, already counted.
+  if (0.5 * (da + db - M2 * h) >= 0.0 || 0.5 * (da + db + M2 * h) <= 0.0) return;
+  if (0.5 * (c2 + M3 * h) <= 0.0) return;
   if (0.5 * (c2 - M3 * h) >= 0.0) {        // convex: an interior minimum only where w' turns from - to +
     if (da >= 0.0 || db <= 0.0) return;
     const double tm = brent(w, {a.tau, da}, {b.tau, db}, true);

@@ -11,11 +11,13 @@
 // rigorous bounds M2 >= |w''| and M3 >= |w'''| on any interval. On [a, b]:
 //  1. If the two-sided Taylor lower bound max(w(a) + w'(a) x - M2 x^2/2, w(b) - w'(b)(h-x) - M2 (h-x)^2/2)
 //     is positive on the interval, w has no root there.
-//  2. Else, if w'' is certified of one sign ((w''(a) + w''(b) -+ M3 h)/2 bounds it), w is convex or concave
+//  2. Else, if w' is certified of one sign ((w'(a) + w'(b) -+ M2 h)/2 bounds it), w is monotone: increasing,
+//     no root (w(a) > 0); decreasing, a root iff w(b) <= 0, and it is unique.
+//  3. Else, if w'' is certified of one sign ((w''(a) + w''(b) -+ M3 h)/2 bounds it), w is convex or concave
 //     and has at most two roots: concave -> a root iff w(b) <= 0 (unique); convex -> if w' changes sign its
 //     minimum is located by Brent on w', and a root exists iff w(min) <= 0. This decides double crossings
 //     inside one interval and grazing touches (w' = 0 at the touch) exactly.
-//  3. Else the interval is halved, left half first, so the first root is the one found.
+//  4. Else the interval is halved, left half first, so the first root is the one found.
 // Every value, slope and bound here is read from the witness's kernel (SpectralPropagator::RowKernel: one
 // coefficient per modal exponential, prepared once per segment) at points that hold only the exponentials;
 // the whole state is formed only where a caller asks for it (sample()).
