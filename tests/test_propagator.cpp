@@ -4,6 +4,7 @@
 
 #include "clunk/model/state_space.hpp"
 #include "clunk/model/spectral_propagator.hpp"
+#include "clunk/solver/event_locator.hpp"
 #include "helpers.hpp"
 #include "van_loan.hpp"
 
@@ -46,6 +47,43 @@ void check_kernel(const Model& m, const SpectralPropagator& p, const ModalCoeffs
       CHECK(std::abs(v.f - real_dot(r, c)) <= 1e-12 * scale(c));
       CHECK(std::abs(v.d - real_dot(r, cd)) <= 1e-12 * scale(cd));
       CHECK(std::abs(v.c - real_dot(r, cdd)) <= 1e-12 * scale(cdd));
+    }
+    // A point stepped by h (products with e^{lambda h}, as the event scan steps) is the point computed
+    // afresh, to rounding: every mode's exponentials, and the kernel's f, f', f'' there.
+    for (const std::pair<double, double>& start : {std::pair{0.0, 1e-4}, std::pair{2.5e-3, 7e-4}, std::pair{0.01, 3e-3}}) {
+      const double tau0 = start.first, h = start.second;
+      ModalPoint from, factors, to, fresh;
+      p.exponentials(k, tau0, from);
+      p.step_factors(h, factors);
+      double tau = tau0;
+      for (int i = 1; i <= EventLocator::kMaxSteps; ++i) {
+        tau += h;
+        p.step(k, from, factors, tau, to);
+        p.exponentials(k, tau, fresh);
+        CAPTURE(tau);
+        CAPTURE(m.describe(p.config()));
+        CHECK(to.steps == i);
+        REQUIRE(to.modes.size() == fresh.modes.size());
+        for (std::size_t e = 0; e < to.modes.size(); ++e) {
+          const ModalPoint::Mode& a = to.modes[e];
+          const ModalPoint::Mode& b = fresh.modes[e];
+          const double mag = std::abs(b.ez) + std::abs(b.em1);
+          CHECK(std::abs(a.ez - b.ez) <= 1e-13 * std::abs(b.ez));
+          CHECK(std::abs(a.em1 - b.em1) <= 1e-13 * mag);
+          CHECK(std::abs(a.ex - b.ex) <= 1e-13 * b.ex);
+          CHECK(std::abs(a.p2 - b.p2) <= 1e-12 * (std::abs(b.p2) + 1e-300));
+          CHECK(std::abs(a.p3 - b.p3) <= 1e-12 * (std::abs(b.p3) + 1e-300));
+        }
+        const KernelValues vs = SpectralPropagator::kernel_values(f, to), vf = SpectralPropagator::kernel_values(f, fresh);
+        Eigen::VectorXcd c, cd, cdd;
+        p.evaluate(k, tau, c, cd);
+        p.second_derivative(k, cd, cdd);
+        const auto scale = [&](const Eigen::VectorXcd& x) { return (r.cwiseAbs().transpose().cwiseProduct(x.cwiseAbs())).sum(); };
+        CHECK(std::abs(vs.f - vf.f) <= 1e-13 * scale(c));
+        CHECK(std::abs(vs.d - vf.d) <= 1e-13 * scale(cd));
+        CHECK(std::abs(vs.c - vf.c) <= 1e-13 * scale(cdd));
+        std::swap(from, to);
+      }
     }
     for (const std::pair<double, double>& span : {std::pair{0.0, 2e-4}, std::pair{1e-3, 1e-3}, std::pair{0.01, 0.02}}) {
       const double tau0 = span.first, h = span.second;  // named copies: CAPTURE cannot take a structured binding (clang 14)

@@ -497,6 +497,7 @@ void SpectralPropagator::derivative(const ModalCoeffs& k, double tau, const Eige
 void SpectralPropagator::exponentials(const ModalCoeffs& k, double tau, ModalPoint& pt) const {
   const int m = mr_ + ms_, nm = ne_ - m;
   pt.tau = tau;
+  pt.steps = 0;
   pt.modes.resize(static_cast<std::size_t>(n_evaluated_));
   ModalPoint::Mode* out = pt.modes.data();
   for (int q = 0; q < nm; ++q) {
@@ -509,6 +510,54 @@ void SpectralPropagator::exponentials(const ModalCoeffs& k, double tau, ModalPoi
     const bool need2 = k.b1(j) != 0.0 || coupled_(q);
     md.p2 = need2 ? phi2(z, md.em1) : cd(0.0);
     md.p3 = coupled_(q) && k.b1(j) != 0.0 ? phi3(z, md.p2) : cd(0.0);  // it multiplies b1 alone
+  }
+}
+
+void SpectralPropagator::step_factors(double h, ModalPoint& f) const {
+  const int nm = ne_ - mr_ - ms_;
+  f.tau = h;
+  f.steps = 0;
+  f.modes.resize(static_cast<std::size_t>(n_evaluated_));
+  ModalPoint::Mode* out = f.modes.data();
+  for (int q = 0; q < nm; ++q) {
+    if (pair_[static_cast<std::size_t>(q)] == 2) continue;
+    ModalPoint::Mode& md = *out++;
+    md.ex = exp_expm1_abs(lambda_(q) * h, md.ez, md.em1);
+    md.p2 = md.p3 = 0.0;
+  }
+}
+
+void SpectralPropagator::step(const ModalCoeffs& k, const ModalPoint& from, const ModalPoint& f, double tau,
+                              ModalPoint& to) const {
+  const int m = mr_ + ms_, nm = ne_ - m;
+  to.tau = tau;
+  to.steps = from.steps + 1;
+  to.modes.resize(static_cast<std::size_t>(n_evaluated_));
+  const ModalPoint::Mode* a = from.modes.data();
+  const ModalPoint::Mode* g = f.modes.data();
+  ModalPoint::Mode* out = to.modes.data();
+  for (int q = 0; q < nm; ++q) {
+    if (pair_[static_cast<std::size_t>(q)] == 2) continue;
+    const int j = m + q;
+    ModalPoint::Mode& md = *out++;
+    if (g->ez.imag() == 0.0) {  // a real mode in real arithmetic
+      md.ez = a->ez.real() * g->ez.real();
+      md.em1 = a->em1.real() * g->ez.real() + g->em1.real();
+    } else {
+      md.ez = a->ez * g->ez;
+      md.em1 = a->em1 * g->ez + g->em1;
+    }
+    md.ex = a->ex * g->ex;
+    ++a;
+    ++g;
+    const bool need2 = k.b1(j) != 0.0 || coupled_(q);
+    if (!need2) {
+      md.p2 = md.p3 = 0.0;
+      continue;
+    }
+    const cd z = lambda_(q) * tau;
+    md.p2 = phi2(z, md.em1);
+    md.p3 = coupled_(q) && k.b1(j) != 0.0 ? phi3(z, md.p2) : cd(0.0);
   }
 }
 

@@ -60,6 +60,7 @@ struct ModalPoint {
   };
   double tau = 0.0;
   std::vector<Mode> modes;
+  int steps = 0;  ///< products since the exponentials were last computed afresh (SpectralPropagator::step)
 };
 
 /// A real functional f(tau) = Re(r c(tau)) of the state on one segment, folded to one coefficient per
@@ -168,6 +169,14 @@ class SpectralPropagator {
                 bool with_rate = true) const;
   /// The exponentials of every modal coordinate at tau (no allocation once pt has the segment's size).
   void exponentials(const ModalCoeffs& k, double tau_s, ModalPoint& pt) const;
+  /// The factors that step a point by h: e^{lambda h}, e^{lambda h} - 1 and e^{Re lambda h} of each
+  /// evaluated mode (in a ModalPoint at tau = h, without phi2, phi3).
+  void step_factors(double h_s, ModalPoint& f) const;
+  /// The exponentials at `from.tau` + h (f = step_factors(h)), labelled tau (the caller's fl(from.tau + h)):
+  /// e^{z+zh} = e^z e^{zh} and e^{z+zh} - 1 = (e^z - 1) e^{zh} + (e^{zh} - 1), products instead of
+  /// transcendentals, each adding a rounding or two to the point's. phi2 and phi3 are formed at tau as in
+  /// exponentials().
+  void step(const ModalCoeffs& k, const ModalPoint& from, const ModalPoint& f, double tau_s, ModalPoint& to) const;
   /// The closed form of Re(r c(tau)) on the segment of coefficients k (see RowKernel).
   void row_kernel(const Eigen::RowVectorXcd& r, const ModalCoeffs& k, RowKernel& out) const;
   /// f, or f', of a kernel at a point.

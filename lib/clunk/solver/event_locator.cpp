@@ -41,6 +41,29 @@ void EventLocator::bind(const SpectralPropagator* prop, const ModalCoeffs* coeff
   bound_at_ = ++counter_;
 }
 
+const ModalPoint& EventLocator::factors(double h) {
+  const Eigen::VectorXcd& lambda = prop_->eigenvalues();
+  for (const Factors& e : factors_)
+    if (e.h == h && e.lambda.size() == lambda.size() && e.lambda == lambda) return e.f;
+  constexpr std::size_t kCached = 16;  // once full, round robin
+  Factors& e = factors_.size() < kCached ? factors_.emplace_back() : factors_[factors_next_++ % kCached];
+  e.h = h;
+  e.lambda = lambda;
+  prop_->step_factors(h, e.f);
+  return e.f;
+}
+
+void EventLocator::step(const Sample& a, double h, double tb, Sample& b) {
+  if (a.pt.steps >= kMaxSteps || tb != a.tau + h || a.pt.tau != a.tau) {
+    point(tb, b);
+    return;
+  }
+  ++evaluations_;
+  b.tau = tb;
+  b.memo_size = 0;
+  prop_->step(*coeffs_, a.pt, factors(h), tb, b.pt);
+}
+
 Sample& EventLocator::midpoint(int depth) {
   const auto d = static_cast<std::size_t>(depth);
   while (pool_.size() <= d) pool_.emplace_back();  // a deque: the shallower depths' samples stay in place

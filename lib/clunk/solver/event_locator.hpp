@@ -103,6 +103,12 @@ class EventLocator {
   /// Only the modal exponentials at tau (s.c, s.cdot, s.cddot are left as they were): enough for the
   /// prepared witnesses' values (value_at, find_first, lower_minimum), at a fraction of the cost.
   void point(double tau, Sample& s) const;
+  /// The point b at tb = fl(a.tau + h) (a: a point of the bound segment): a's exponentials stepped by h
+  /// (SpectralPropagator::step, with the factors of each h cached for the segment), computed afresh every
+  /// kMaxSteps steps and wherever tb is not fl(a.tau + h) (a clipped interval). A scan at a steady interval
+  /// then costs products, not transcendentals, each point within kMaxSteps products' rounding of point(tb).
+  void step(const Sample& a, double h, double tb, Sample& b);
+  static constexpr int kMaxSteps = 8;
   /// Computes w's kernel for the bound segment; required before find_first, lower_minimum and value_at,
   /// and again after each bind or change of w.p.
   void prepare(Witness& w);
@@ -171,6 +177,16 @@ class EventLocator {
   /// w's kernel values at s, from s's memo or computed (and remembered).
   const KernelValues& kernel_values(const Witness& w, const Sample& s) const;
   ModalPoint scratch_;  ///< Brent's evaluations, in place
+  /// Step factors by step length and eigenvalues (they depend on nothing else, so a configuration's serve all
+  /// its segments: a scan's interval takes a few values, from the same quarter period on).
+  struct Factors {
+    double h;
+    Eigen::VectorXcd lambda;
+    ModalPoint f;
+  };
+  std::vector<Factors> factors_;
+  std::size_t factors_next_ = 0;
+  const ModalPoint& factors(double h);
   static constexpr int kMaxDepth = 60;
 };
 

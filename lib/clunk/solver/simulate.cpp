@@ -406,7 +406,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
         throw NumericalError("scan limit: more than " + std::to_string(opt.max_scan_intervals) +
                              " scan intervals (max_scan_intervals) before t = " + number_text(t + a.tau) + " s");
       --scan_budget;
-      loc.point(tb, b);  // the witnesses' kernels need only the exponentials
+      loc.step(a, H, tb, b);  // the witnesses' kernels need only the exponentials: stepped from a's
       ++summary.scan_intervals;
       bool all_at_once = true;
       for (std::size_t i = 0; i < wits.size(); ++i) {
