@@ -51,7 +51,12 @@ SegmentScalar::SegmentScalar(const Solution& sol, const Quantity& q, std::size_t
   const auto row = [&](const Eigen::RowVectorXd& g) {
     return g.isZero(0.0) ? Eigen::RowVectorXcd::Zero(p.n_state()).eval() : p.functional(g);
   };
-  r0_ = row(g0);
+  // A clearance's twist is the event search's own witness row, which a small model's decomposition keeps
+  // (SpectralPropagator::twist_functional: the same product, formed once).
+  if (q.kind == Quantity::Kind::twist && shift == 0 && m.element(q.index).has_clearance())
+    p.twist_functional(m, q.index, r0_);
+  else
+    r0_ = row(g0);
   r1_ = row(g1);
   r2_ = row(g2);
   need2_ = g2.cwiseAbs().maxCoeff() > 0.0;
