@@ -104,9 +104,10 @@ class EventLocator {
   /// prepared witnesses' values (value_at, find_first, lower_minimum), at a fraction of the cost.
   void point(double tau, Sample& s) const;
   /// The point b at tb = fl(a.tau + h) (a: a point of the bound segment): a's exponentials stepped by h
-  /// (SpectralPropagator::step, with the factors of each h cached for the segment), computed afresh every
-  /// kMaxSteps steps and wherever tb is not fl(a.tau + h) (a clipped interval). A scan at a steady interval
-  /// then costs products, not transcendentals, each point within kMaxSteps products' rounding of point(tb).
+  /// (SpectralPropagator::step, the factors cached by h and eigenvalues across segments), computed afresh
+  /// every kMaxSteps steps and wherever tb is not fl(a.tau + h) (a clipped interval). A scan at a steady
+  /// interval then costs products, not transcendentals, each point within kMaxSteps products' rounding of
+  /// point(tb).
   void step(const Sample& a, double h, double tb, Sample& b);
   static constexpr int kMaxSteps = 8;
   /// Computes w's kernel for the bound segment; required before find_first, lower_minimum and value_at,
