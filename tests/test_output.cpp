@@ -28,6 +28,7 @@
 #include "clunk/util/number_text.hpp"
 #include "clunk/util/read_file.hpp"
 #include "clunk/util/json_text.hpp"
+#include "map_output.hpp"
 #include "output.hpp"
 #include "safe_file.hpp"
 
@@ -354,6 +355,21 @@ TEST_CASE("JsonObjectStream: byte for byte nlohmann::json's dump(2)") {
   JsonObjectStream b(bad);
   b.member("scene", "x");
   CHECK_THROWS_AS(b.member("events", 1), std::logic_error);  // out of nlohmann's (sorted) order
+}
+
+TEST_CASE("clunk map --json, written case by case, is the whole tree's text byte for byte") {
+  MapOptions o;
+  o.simulation.t_end_s = 0.3;
+  o.threads = 1;
+  const Scene sc = paper_scene();
+  const MapResult r = run_map(sc, MapGrid{{50.0, 110.0}, {0.8, 1.35}}, o);
+  const nlohmann::json tree = map_json(sc, r, o);
+  REQUIRE(tree["cases"].size() == 4);
+  REQUIRE(!tree["cases"][0]["impacts"].empty());  // the cases carry impacts and their metrics
+  std::ostringstream out;
+  write_map_json(out, sc, r, o);
+  CHECK(out.str() == json_text(tree, 2) + "\n");
+  CHECK(nlohmann::json::parse(out.str()) == tree);  // read back by nlohmann's parser: the same values
 }
 
 TEST_CASE("Hdf5Writer: a table of many blocks reads back cell for cell, and the same table gives the same bytes" *

@@ -78,7 +78,7 @@ int run_map_command(const MapArgs& a) {
   const MapResult r = run_map(sc, grid, o);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!a.out.empty()) write_outputs(a.out, a.force, !a.no_plots, a.format == "hdf5", sc, r, o);
-  if (a.json) std::cout << json_text(map_json(sc, r, o), 2) << '\n';
+  if (a.json) write_map_json(std::cout, sc, r, o);
   else std::printf("%s\n%zu simulations and metrics in %.1f ms\n", map_text(sc, r, o).c_str(), r.cases.size(), 1e3 * wall);
   if (!a.out.empty() && !a.json) std::printf("wrote %s/{map.json,q1.csv,metrics.csv,deviations.csv,fig9_*,fig10_*}\n", a.out.c_str());
   return 0;

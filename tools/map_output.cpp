@@ -26,6 +26,37 @@ nlohmann::json map_provenance(const Scene& sc, const MapOptions& o) {
   return provenance_json(sc, solver);
 }
 
+nlohmann::json map_case_json(const MapCase& c) {
+  nlohmann::json cj{{"j", c.j}, {"k", c.k}, {"Tm_N_m", c.Tm_N_m}, {"dTm_N_m", c.dTm_N_m}, {"Q1", c.impacts.Q1},
+                    {"primaries", c.impacts.primaries}, {"secondaries", c.impacts.secondaries},
+                    {"single_sided", c.impacts.single_sided}, {"events", c.events}};
+  if (c.impacts.t_c_s) cj["t_c_s"] = *c.impacts.t_c_s;
+  if (c.impacts.t_f_s) cj["t_f_s"] = *c.impacts.t_f_s;
+  cj["impacts"] = nlohmann::json::array();
+  for (const Impact& im : c.impacts.impacts) {
+    nlohmann::json ij{{"t_s", im.t_s}, {"t_entry_s", im.t_entry_s}, {"side", im.side}, {"kind", to_string(im.kind)},
+                      {"depth_fraction", im.depth_fraction}};
+    if (!im.label.empty()) {
+      ij["label"] = im.label;
+      ij.update(impact_metrics_json(c.metrics.at(im.label)));
+    }
+    cj["impacts"].push_back(ij);
+  }
+  return cj;
+}
+
+namespace {
+nlohmann::json deviations_json(const MapResult& r) {
+  nlohmann::json dev;  // null when there are none
+  for (const auto& [p, t] : r.deviations) {
+    nlohmann::json tj{{"cases", t.cases}};
+    for (const auto& [k, v] : t.value) tj[k] = std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
+    dev[p] = tj;
+  }
+  return dev;
+}
+}  // namespace
+
 nlohmann::json map_json(const Scene& sc, const MapResult& r, const MapOptions& o) {
   nlohmann::json j;
   j["provenance"] = map_provenance(sc, o);
@@ -38,32 +69,27 @@ nlohmann::json map_json(const Scene& sc, const MapResult& r, const MapOptions& o
   j["Tm_N_m"] = r.grid.Tm_N_m;
   j["ratios"] = r.grid.ratios;
   j["cases"] = nlohmann::json::array();
-  for (const MapCase& c : r.cases) {
-    nlohmann::json cj{{"j", c.j}, {"k", c.k}, {"Tm_N_m", c.Tm_N_m}, {"dTm_N_m", c.dTm_N_m}, {"Q1", c.impacts.Q1},
-                      {"primaries", c.impacts.primaries}, {"secondaries", c.impacts.secondaries},
-                      {"single_sided", c.impacts.single_sided}, {"events", c.events}};
-    if (c.impacts.t_c_s) cj["t_c_s"] = *c.impacts.t_c_s;
-    if (c.impacts.t_f_s) cj["t_f_s"] = *c.impacts.t_f_s;
-    cj["impacts"] = nlohmann::json::array();
-    for (const Impact& im : c.impacts.impacts) {
-      nlohmann::json ij{{"t_s", im.t_s}, {"t_entry_s", im.t_entry_s}, {"side", im.side}, {"kind", to_string(im.kind)},
-                        {"depth_fraction", im.depth_fraction}};
-      if (!im.label.empty()) {
-        ij["label"] = im.label;
-        ij.update(impact_metrics_json(c.metrics.at(im.label)));
-      }
-      cj["impacts"].push_back(ij);
-    }
-    j["cases"].push_back(cj);
-  }
-  nlohmann::json dev;
-  for (const auto& [p, t] : r.deviations) {
-    nlohmann::json tj{{"cases", t.cases}};
-    for (const auto& [k, v] : t.value) tj[k] = std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
-    dev[p] = tj;
-  }
-  j["deviations"] = dev;
+  for (const MapCase& c : r.cases) j["cases"].push_back(map_case_json(c));
+  j["deviations"] = deviations_json(r);
   return j;
+}
+
+void write_map_json(std::ostream& out, const Scene& sc, const MapResult& r, const MapOptions& o) {
+  // map_json's members in its (std::map's) order, the cases one at a time: the text is json_text(map_json,
+  // 2) byte for byte (tests/test_output.cpp), without the whole tree in memory.
+  JsonObjectStream s(out);
+  s.member("Tm_N_m", r.grid.Tm_N_m);
+  s.member("body", sc.model->inertias()[static_cast<std::size_t>(o.metrics.body)].name);
+  s.array_member("cases", r.cases.size(), [&](std::size_t i) { return map_case_json(r.cases[i]); });
+  s.member("deviations", deviations_json(r));
+  s.member("element", sc.model->element(o.impacts.element).name);
+  s.member("min_depth_fraction", o.impacts.min_depth_fraction);
+  s.member("provenance", map_provenance(sc, o));
+  s.member("ratios", r.grid.ratios);
+  s.member("scene", sc.source);
+  s.member("tw1_s", o.metrics.window.tw1_s);
+  s.member("tw2_s", o.metrics.window.tw2_s);
+  s.end();
 }
 
 namespace {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <string>
 
 #include "clunk/maps/excitation_map.hpp"
@@ -10,10 +11,15 @@
 
 namespace clunk::cli {
 
-/// The whole result as JSON (clunk map --json, map.json).
 /// The map's provenance block (the scene, the simulation options, the thread count).
 nlohmann::json map_provenance(const Scene& sc, const MapOptions& o);
+/// One case of map_json's "cases": its grid point, Q1, its impacts and their metrics.
+nlohmann::json map_case_json(const MapCase& c);
+/// The whole result as JSON (map.json).
 nlohmann::json map_json(const Scene& sc, const MapResult& r, const MapOptions& o);
+/// json_text(map_json(sc, r, o), 2) and a line break, byte for byte, written case by case (clunk map
+/// --json): the memory it holds is one case's, not the whole tree's and its text.
+void write_map_json(std::ostream& out, const Scene& sc, const MapResult& r, const MapOptions& o);
 /// The text report: Q1 over the grid, Table 4 and the deviations.
 /// Q1 over the grid and Table 4 at each point as Markdown tables, to the paper's two decimals; with
 /// `paper_table4` (point -> the nine values as the paper prints them, in the order Q5/Q4, Q6/Q4, Q6/Q5,
