@@ -366,6 +366,8 @@ TEST_CASE("clunk map --json, written case by case, is the whole tree's text byte
   const nlohmann::json tree = map_json(sc, r, o);
   REQUIRE(tree["cases"].size() == 4);
   REQUIRE(!tree["cases"][0]["impacts"].empty());  // the cases carry impacts and their metrics
+  REQUIRE(tree["cases"][0]["impacts"][0].contains("label"));
+  REQUIRE(tree["cases"][0]["impacts"][0].contains("Q7star_rad_s2"));
   std::ostringstream out;
   write_map_json(out, sc, r, o);
   CHECK(out.str() == json_text(tree, 2) + "\n");

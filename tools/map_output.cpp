@@ -1,10 +1,13 @@
 // clunk map's output: the JSON, the text table and the files (CSV, figures) of an excitation map.
 #include "map_output.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <sstream>
+#include <string_view>
+#include <vector>
 
 #include "clunk/util/number_text.hpp"
 #include "clunk/sweeps/hdf5_table.hpp"
@@ -74,13 +77,119 @@ nlohmann::json map_json(const Scene& sc, const MapResult& r, const MapOptions& o
   return j;
 }
 
+namespace {
+
+// One JSON object's members, each value's text formed as it is added, written in nlohmann::json's order
+// (its std::map sorts the keys) and in json_text(..., 2)'s layout: the text json_text gives the same tree.
+// Keys are this file's literals and impact_metrics_json's, which need no escaping.
+class ObjectText {
+ public:
+  void number(const char* key, double v) {
+    open(key);
+    append_json_number(buf_, v);
+  }
+  void scalar(const char* key, const nlohmann::json& v) {
+    open(key);
+    append_json_text(buf_, v);
+  }
+  /// A value written by `f(text)` (nested values: the object's level + 1).
+  template <class F>
+  void nested(const char* key, F&& f) {
+    open(key);
+    f(buf_);
+  }
+  /// The object's text, `level` levels deep.
+  void write(std::string& out, int level) {
+    if (!members_.empty()) members_.back().end = buf_.size();
+    std::sort(members_.begin(), members_.end(), [](const Member& a, const Member& b) { return a.key < b.key; });
+    out += '{';
+    for (std::size_t i = 0; i < members_.size(); ++i) {
+      out += i ? ",\n" : "\n";
+      out.append(static_cast<std::size_t>(2 * (level + 1)), ' ');
+      out += '"';
+      out += members_[i].key;
+      out += "\": ";
+      out.append(buf_, members_[i].at, members_[i].end - members_[i].at);
+    }
+    out += '\n';
+    out.append(static_cast<std::size_t>(2 * level), ' ');
+    out += '}';
+  }
+
+ private:
+  struct Member {
+    std::string_view key;
+    std::size_t at = 0, end = 0;
+  };
+  void open(const char* key) {
+    if (!members_.empty()) members_.back().end = buf_.size();
+    members_.push_back({key, buf_.size(), 0});
+  }
+  std::string buf_;
+  std::vector<Member> members_;
+};
+
+// map_case_json(c)'s text as json_text(..., 2) writes it `level` levels deep.
+void append_case_text(std::string& out, const MapCase& c, int level) {
+  ObjectText o;
+  o.scalar("j", c.j);
+  o.scalar("k", c.k);
+  o.number("Tm_N_m", c.Tm_N_m);
+  o.number("dTm_N_m", c.dTm_N_m);
+  o.scalar("Q1", c.impacts.Q1);
+  o.scalar("primaries", c.impacts.primaries);
+  o.scalar("secondaries", c.impacts.secondaries);
+  o.scalar("single_sided", c.impacts.single_sided);
+  o.scalar("events", c.events);
+  if (c.impacts.t_c_s) o.number("t_c_s", *c.impacts.t_c_s);
+  if (c.impacts.t_f_s) o.number("t_f_s", *c.impacts.t_f_s);
+  o.nested("impacts", [&](std::string& text) {
+    const int at = level + 1;
+    if (c.impacts.impacts.empty()) {
+      text += "[]";
+      return;
+    }
+    text += '[';
+    bool first = true;
+    for (const Impact& im : c.impacts.impacts) {
+      text += first ? "\n" : ",\n";
+      first = false;
+      text.append(static_cast<std::size_t>(2 * (at + 1)), ' ');
+      ObjectText io;
+      io.number("t_s", im.t_s);
+      io.number("t_entry_s", im.t_entry_s);
+      io.scalar("side", im.side);
+      io.scalar("kind", to_string(im.kind));
+      io.number("depth_fraction", im.depth_fraction);
+      nlohmann::json metrics;  // kept as a tree: impact_metrics_json is the one list of these keys
+      if (!im.label.empty()) {
+        io.scalar("label", im.label);
+        metrics = impact_metrics_json(c.metrics.at(im.label));
+        for (auto it = metrics.begin(); it != metrics.end(); ++it) io.scalar(it.key().c_str(), it.value());
+      }
+      io.write(text, at + 1);
+    }
+    text += '\n';
+    text.append(static_cast<std::size_t>(2 * at), ' ');
+    text += ']';
+  });
+  o.write(out, level);
+}
+
+}  // namespace
+
 void write_map_json(std::ostream& out, const Scene& sc, const MapResult& r, const MapOptions& o) {
-  // map_json's members in its (std::map's) order, the cases one at a time: the text is json_text(map_json,
-  // 2) byte for byte (tests/test_output.cpp), without the whole tree in memory.
+  // map_json's members in its (std::map's) order, the cases one at a time, each written straight to text:
+  // json_text(map_json, 2) byte for byte (tests/test_output.cpp), without the tree in memory.
   JsonObjectStream s(out);
   s.member("Tm_N_m", r.grid.Tm_N_m);
   s.member("body", sc.model->inertias()[static_cast<std::size_t>(o.metrics.body)].name);
-  s.array_member("cases", r.cases.size(), [&](std::size_t i) { return map_case_json(r.cases[i]); });
+  std::string text;
+  s.array_text_member("cases", r.cases.size(), [&](std::size_t i) -> const std::string& {
+    text.clear();
+    append_case_text(text, r.cases[i], 2);
+    return text;
+  });
   s.member("deviations", deviations_json(r));
   s.member("element", sc.model->element(o.impacts.element).name);
   s.member("min_depth_fraction", o.impacts.min_depth_fraction);

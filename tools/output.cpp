@@ -67,6 +67,17 @@ void JsonObjectStream::array_member(const std::string& k, std::size_t n, const s
   out_ << "\n  ]";
 }
 
+void JsonObjectStream::array_text_member(const std::string& k, std::size_t n,
+                                         const std::function<const std::string&(std::size_t)>& element) {
+  key(k);
+  if (n == 0) {
+    out_ << "[]";
+    return;
+  }
+  for (std::size_t i = 0; i < n; ++i) out_ << (i ? ",\n    " : "[\n    ") << element(i);
+  out_ << "\n  ]";
+}
+
 void JsonObjectStream::end() { out_ << (first_ ? "{}\n" : "\n}\n"); }
 
 nlohmann::json summary_json(const SolverSummary& s) {

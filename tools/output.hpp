@@ -29,6 +29,9 @@ class JsonObjectStream {
   void member(const std::string& key, const nlohmann::json& value);
   /// A member whose value is an array of `n` elements, `element(i)` computed as each is written.
   void array_member(const std::string& key, std::size_t n, const std::function<nlohmann::json(std::size_t)>& element);
+  /// The same, each element given as its text already laid out two levels deep (as an element of this
+  /// object's array: json_text(element, 2) with every line break followed by four spaces).
+  void array_text_member(const std::string& key, std::size_t n, const std::function<const std::string&(std::size_t)>& element);
   void end();
 
  private:
