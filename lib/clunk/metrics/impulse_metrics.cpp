@@ -1,5 +1,6 @@
 #include "clunk/metrics/impulse_metrics.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <complex>
@@ -95,7 +96,8 @@ std::optional<double> piece_integral(const Solution& sol, std::size_t seg, int b
     const cd shift = sg.coeffs.b1(j) / lam(q);
     E[static_cast<std::size_t>(q)] = r(j) * (cdot(j) + shift);
     F -= r(j) * shift;
-    ez[static_cast<std::size_t>(q)] = std::exp(lam(q) * h);
+    const int qc = p.conjugate_of(q);
+    ez[static_cast<std::size_t>(q)] = qc < q ? std::conj(ez[static_cast<std::size_t>(qc)]) : std::exp(lam(q) * h);
     S += std::abs(E[static_cast<std::size_t>(q)]) + std::abs(r(j) * shift);
   }
   for (int j = mr; j < m; ++j) {
@@ -106,15 +108,24 @@ std::optional<double> piece_integral(const Solution& sol, std::size_t seg, int b
   const double e2x = std::exp(2.0 * xi * h);
   cd psi[3];
   cd sum = 0.0;
+  // The integrand is real, so the term of a pair of modes and the term of their conjugates are each other's
+  // conjugates: only the real part is kept, so one term of each such orbit is formed, counted twice (a pair
+  // that is its own conjugate, two real modes or a mode and its conjugate, once).
   for (int j = 0; j < nq; ++j) {
     const auto uj = static_cast<std::size_t>(j);
+    const int jc = p.conjugate_of(j);
     for (int k = j; k < nq; ++k) {
       const auto uk = static_cast<std::size_t>(k);
+      const int kc = p.conjugate_of(k);
+      const int lo = std::min(jc, kc), hi = std::max(jc, kc);
+      if (lo < j || (lo == j && hi < k)) continue;  // the conjugate pair (lo, hi) comes first and stands for it
+      const double orbit = lo == j && hi == k ? 1.0 : 2.0;
       psi012((lam(j) + lam(k) + 2.0 * xi) * h, ez[uj] * ez[uk] * e2x, psi);
-      sum += (k == j ? 1.0 : 2.0) * E[uj] * E[uk] * h * psi[0];
+      sum += orbit * (k == j ? 1.0 : 2.0) * E[uj] * E[uk] * h * psi[0];
     }
+    if (jc < j) continue;  // counted with its conjugate
     psi012((lam(j) + 2.0 * xi) * h, ez[uj] * e2x, psi);
-    sum += 2.0 * E[uj] * (F * h * psi[0] + G * h * h * psi[1]);
+    sum += (jc == j ? 2.0 : 4.0) * E[uj] * (F * h * psi[0] + G * h * h * psi[1]);
   }
   psi012(cd(2.0 * xi * h), cd(e2x), psi);
   sum += F * F * h * psi[0] + 2.0 * F * G * h * h * psi[1] + G * G * h * h * h * psi[2];

@@ -120,6 +120,13 @@ class SpectralPropagator {
   int n_rigid() const { return mr_; }
   int n_free() const { return ms_; }
   int n_modal() const { return ne_ - mr_ - ms_; }
+  /// The modal coordinate conjugate to modal coordinate q (0 <= q < n_modal()): q itself for a real
+  /// eigenvalue, else the other of its pair (their eigenvalues, and the coefficients of a real state, are
+  /// each other's conjugates).
+  int conjugate_of(int q) const {
+    const std::int8_t k = pair_[static_cast<std::size_t>(q)];
+    return k == 1 ? q + 1 : k == 2 ? q - 1 : q;
+  }
   /// Frozen coordinates of a stuck configuration: the stuck twists and their rates (2 per stuck element).
   int n_frozen() const { return nf_; }
   /// The stuck friction elements of this configuration, in element order (empty: nothing stuck).
