@@ -178,8 +178,17 @@ void fire(const Witness& w, double t, const Configuration& before, Configuration
 enum class StartClass { safe, clamped, immediate };
 
 // Rounding scale of Re(p v): the magnitude of the terms of the sum, times a safety factor.
+// |p_j| |v_j| as sqrt(|p_j|^2 |v_j|^2): one square root, not two hypot calls (the scale is a bound with a
+// factor 64 of margin, so the ulp between the two forms does not matter); std::abs where the squares could
+// leave the range of doubles.
 double rounding_scale(const Eigen::RowVectorXcd& p, const Eigen::VectorXcd& v) {
-  return 64.0 * std::numeric_limits<double>::epsilon() * p.cwiseAbs().cwiseProduct(v.cwiseAbs().transpose()).sum();
+  double sum = 0.0;
+  for (Eigen::Index j = 0; j < p.size(); ++j) {
+    const double a = std::norm(p(j)), b = std::norm(v(j));
+    const bool in_range = a < 1e280 && b < 1e280 && (a > 1e-280 || a == 0.0) && (b > 1e-280 || b == 0.0);
+    sum += in_range ? std::sqrt(a * b) : std::abs(p(j)) * std::abs(v(j));
+  }
+  return 64.0 * std::numeric_limits<double>::epsilon() * sum;
 }
 
 // Sign of a witness "just after" the segment start (see simulate.hpp). A witness within the event-time
