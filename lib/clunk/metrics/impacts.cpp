@@ -7,6 +7,7 @@
 
 #include "clunk/errors.hpp"
 #include "clunk/metrics/signals.hpp"
+#include "clunk/solver/event_locator.hpp"
 
 namespace clunk {
 
@@ -43,15 +44,20 @@ double lowest_period(const Solution& sol, double t) {
 
 // Deepest excursion of s*psi below the boundary s*delta/2 during [t0, t1], as a fraction of delta: the
 // certified minimum of s*psi, within 1e-12 delta.
-double visit_depth(const Solution& sol, int e, std::int8_t s, double t0, double t1) {
+double visit_depth(const Solution& sol, int e, std::int8_t s, double t0, double t1, EventLocator& loc) {
   const double delta = sol.model().element(e).clearance_rad;
-  const double extreme = certified_minimum(sol, {Quantity::Kind::twist, e}, s, t0, t1, 1e-12 * delta);
+  const double extreme = certified_minimum(sol, {Quantity::Kind::twist, e}, s, t0, t1, 1e-12 * delta, loc);
   return std::clamp((0.5 * delta - extreme) / delta, 0.0, 1.0);
 }
 
 }  // namespace
 
 ImpactAnalysis analyse_impacts(const Solution& sol, const ImpactOptions& opt) {
+  EventLocator loc;
+  return analyse_impacts(sol, opt, loc);
+}
+
+ImpactAnalysis analyse_impacts(const Solution& sol, const ImpactOptions& opt, EventLocator& loc) {
   const Model& m = sol.model();
   if (opt.element < 0 || opt.element >= m.n_elements() || !m.element(opt.element).has_clearance())
     throw InputError("metrics", "element", "must name a clearance element");
@@ -87,7 +93,7 @@ ImpactAnalysis analyse_impacts(const Solution& sol, const ImpactOptions& opt) {
       im.depth_fraction = 1.0;
     } else {
       im.kind = entry_slow ? ImpactKind::single_sided : ImpactKind::secondary;
-      im.depth_fraction = visit_depth(sol, opt.element, ev.to, *entry_t, ev.t_s);
+      im.depth_fraction = visit_depth(sol, opt.element, ev.to, *entry_t, ev.t_s, loc);
     }
     out.impacts.push_back(im);
     last_impact = ev.t_s;

@@ -91,12 +91,17 @@ int sgn(double v) { return v > 0.0 ? 1 : v < 0.0 ? -1 : 0; }
 
 std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0, double t1, int from_sign,
                                      int* found_sign) {
+  EventLocator loc;
+  return first_extremum(sol, q, t0, t1, from_sign, found_sign, loc);
+}
+
+std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0, double t1, int from_sign,
+                                     int* found_sign, EventLocator& loc) {
   t1 = std::min(t1, sol.t_end());
   if (!(t1 > t0)) return std::nullopt;
   constexpr double kTol = 1e-13;  // s: the event search's tolerance, and the step off a root
   int prev = 0;  // sign of the derivative at the end of the previous piece (0 = none yet)
   const auto matches = [&](int a, int b) { return a != 0 && b == -a && (from_sign == 0 || a == from_sign); };
-  EventLocator loc;
   Sample A, B;
   Witness plus, w;  // storage reused from segment to segment
   for (std::size_t seg = sol.segment_index(t0); seg < sol.segments().size(); ++seg) {
@@ -138,7 +143,7 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
       std::optional<double> root;
       while (!root && ta < tb) {
         const double tn = std::min(ta + H, tb);
-        loc.point(tn, B);
+        loc.step(A, H, tn, B);
         root = loc.find_first(w, A, B);
         if (!root) {
           std::swap(A, B);
@@ -163,8 +168,13 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
 }
 
 double certified_minimum(const Solution& sol, const Quantity& q, double sign, double t0, double t1, double eps) {
-  t1 = std::min(t1, sol.t_end());
   EventLocator loc;
+  return certified_minimum(sol, q, sign, t0, t1, eps, loc);
+}
+
+double certified_minimum(const Solution& sol, const Quantity& q, double sign, double t0, double t1, double eps,
+                         EventLocator& loc) {
+  t1 = std::min(t1, sol.t_end());
   Extremum best;
   Sample lo, hi;
   Witness w;  // storage reused from segment to segment
@@ -182,16 +192,18 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
     loc.bind(&p, &sg.coeffs, 1e-13);
     loc.prepare(w);
     const double h = p.max_rate() > 0.0 ? 0.5 * std::numbers::pi / p.max_rate() : b - a;
-    loc.point(a - sg.t_begin_s, lo);
-    if (!(b > a)) {
+    // In the segment's local time, where the scan steps its points (EventLocator::step).
+    const double ta0 = a - sg.t_begin_s, te = b - sg.t_begin_s;
+    loc.point(ta0, lo);
+    if (!(te > ta0)) {
       best.value = std::min(best.value, loc.value_at(w, lo));
       continue;
     }
     // The interval doubles while whole intervals are excluded at once, as the event scan's does (only the
     // cost depends on it), and returns to the quarter period when one is not.
-    for (double ta = a, step = h; ta < b;) {
-      const double tb = std::min(ta + step, b);
-      loc.point(tb - sg.t_begin_s, hi);
+    for (double ta = ta0, step = h; ta < te;) {
+      const double tb = std::min(ta + step, te);
+      loc.step(lo, step, tb, hi);
       loc.lower_minimum(w, lo, hi, eps, best);
       step = loc.last_excluded_at_once() ? 2.0 * step : h;
       std::swap(lo, hi);

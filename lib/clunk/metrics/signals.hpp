@@ -11,6 +11,10 @@
 #include "clunk/util/brent.hpp"  // brent_root, declared here before it moved to util
 
 namespace clunk {
+class EventLocator;
+}
+
+namespace clunk {
 
 struct Quantity {
   enum class Kind { omega, alpha, twist, element_torque };
@@ -45,12 +49,19 @@ class SegmentScalar {
 /// *found_sign if given.
 std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0_s, double t1_s, int from_sign,
                                      int* found_sign = nullptr);
+/// The same with the caller's locator: its step factors, cached by step length and eigenvalues, then serve
+/// every search of a solution (the scan steps its points by products, EventLocator::step).
+std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0_s, double t1_s, int from_sign,
+                                     int* found_sign, EventLocator& loc);
 
 /// The smallest value of sign * q over [t0, t1] (any quantity: each segment's is a witness by
 /// SegmentScalar::state_row), certified within eps (q's unit) by the event search's own exclusion (EventLocator::lower_minimum): each
 /// segment is cut at a quarter period of its fastest mode, intervals whose Taylor lower bound cannot beat
 /// the best value are excluded, and an interior minimum is located by Brent on the derivative.
 double certified_minimum(const Solution& sol, const Quantity& q, double sign, double t0_s, double t1_s, double eps);
+/// The same with the caller's locator (as first_extremum).
+double certified_minimum(const Solution& sol, const Quantity& q, double sign, double t0_s, double t1_s, double eps,
+                         EventLocator& loc);
 
 /// Integral of g(t) over [t0, t1] by adaptive Gauss-Kronrod (GSL qag, 61 points) on every segment piece
 /// and at the extra break times given; relative accuracy epsrel.
