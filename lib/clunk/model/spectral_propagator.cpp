@@ -699,9 +699,39 @@ KernelValues SpectralPropagator::kernel_values(const RowKernel& f, const ModalPo
           s2 + (2.0 * f.a2 + 6.0 * f.a3 * tau)};
 }
 
-// Brent reads one of the three; the other sums cost a few products a mode next to the point's exponentials.
-double SpectralPropagator::kernel_value(const RowKernel& f, const ModalPoint& pt) { return kernel_values(f, pt).f; }
-double SpectralPropagator::kernel_rate(const RowKernel& f, const ModalPoint& pt) { return kernel_values(f, pt).d; }
+// Brent reads one of the three: each alone, with kernel_values's operations in its order (the same bits).
+double SpectralPropagator::kernel_value(const RowKernel& f, const ModalPoint& pt) {
+  const double tau = pt.tau;
+  const std::size_t n = f.terms.size();
+  const RowKernel::Term* t = f.terms.data();
+  const ModalPoint::Mode* md = pt.modes.data();
+  double s0 = 0.0;
+  for (std::size_t e = 0; e < n; ++e) s0 += re_mul(t[e].v0, md[e].ez) + re_mul(t[e].v1, md[e].em1);
+  if (f.slope) {
+    double v2 = 0.0, v3 = 0.0;
+    for (std::size_t e = 0; e < n; ++e) {
+      v2 += re_mul(t[e].v2, md[e].p2);
+      v3 += re_mul(t[e].v3, md[e].p3);
+    }
+    s0 += tau * tau * (v2 + tau * v3);
+  }
+  return s0 + (f.a0 + tau * (f.a1 + tau * (f.a2 + tau * f.a3)));
+}
+
+double SpectralPropagator::kernel_rate(const RowKernel& f, const ModalPoint& pt) {
+  const double tau = pt.tau;
+  const std::size_t n = f.terms.size();
+  const RowKernel::Term* t = f.terms.data();
+  const ModalPoint::Mode* md = pt.modes.data();
+  double s1 = 0.0;
+  for (std::size_t e = 0; e < n; ++e) s1 += re_mul(t[e].d0, md[e].ez) + re_mul(t[e].d1, md[e].em1);
+  if (f.slope) {
+    double d2 = 0.0;
+    for (std::size_t e = 0; e < n; ++e) d2 += re_mul(t[e].d2, md[e].p2);
+    s1 += tau * tau * d2;
+  }
+  return s1 + (f.a1 + tau * (2.0 * f.a2 + tau * 3.0 * f.a3));
+}
 
 void SpectralPropagator::derivative_bounds(const RowKernel& f, const ModalPoint& pt, double h, double& M2, double& M3) {
   // On [tau0, tau0 + h] with s = tau - tau0: |e^{z(tau)}| <= e^{Re z(tau0)} e^{max(0, Re lambda) h}. The
