@@ -59,6 +59,7 @@ SegmentScalar::SegmentScalar(const Solution& sol, const Quantity& q, std::size_t
     r0_ = row(g0);
   r1_ = row(g1);
   r2_ = row(g2);
+  need1_ = !g1.isZero(0.0);
   need2_ = g2.cwiseAbs().maxCoeff() > 0.0;
 }
 
@@ -79,7 +80,9 @@ void SegmentScalar::state_row(Eigen::RowVectorXcd& p, double& k0, double& k1) co
   // Re(r1 c') = Re(P1 c) + a0 + a1 tau; Re(r2 c'') = d/dtau Re(r2 c') = Re(P2 c') + b1
   //           = Re(P22 c) + c0 + b1 + c1 tau.
   double a0 = 0.0, a1 = 0.0, b0 = 0.0, b1 = 0.0, c0 = 0.0, c1 = 0.0;
-  p = r0_ + prop.derivative_row(r1_, k, a0, a1);
+  // A zero row on c' adds nothing (derivative_row of it is zero, and a0 = a1 = 0).
+  if (need1_) p = r0_ + prop.derivative_row(r1_, k, a0, a1);
+  else p = r0_;
   if (need2_) p += prop.derivative_row(prop.derivative_row(r2_, k, b0, b1), k, c0, c1);
   k0 = constant_ + a0 + c0 + b1;
   k1 = a1 + c1;

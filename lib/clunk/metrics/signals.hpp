@@ -37,7 +37,7 @@ class SegmentScalar {
   const Segment* seg_;
   Eigen::RowVectorXcd r0_, r1_, r2_;
   double constant_ = 0.0;
-  bool need2_ = false;
+  bool need1_ = false, need2_ = false;  ///< the rows on c', c'' are not zero
   mutable Eigen::VectorXcd c_, cd_, cdd_;
 };
 
