@@ -89,6 +89,11 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/clunkConfigVersion.
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/clunkConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/clunkConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clunk)
 clunk_warnings(clunk)
+# Complex products and quotients by Fortran rules (GCC): no rescue of a NaN + i NaN result after each one
+# (C99 Annex G's recovery of infinities), quotients still range-reduced. Finite values give the same
+# results (the map and the example scenes bit for bit); the solver refuses non-finite values anyway.
+# 4.7 % of the map's instructions (issue 12). Clang 14 has no such option and keeps the default.
+target_compile_options(clunk PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fcx-fortran-rules>)
 # HDF5 (C API) for sweep tables, when installed (Debian: libhdf5-dev).
 enable_language(C)  # FindHDF5 test-compiles a C file
 find_package(HDF5 COMPONENTS C)
