@@ -362,12 +362,15 @@ TEST_CASE("clunk map --json, written case by case, is the whole tree's text byte
   o.simulation.t_end_s = 0.3;
   o.threads = 1;
   const Scene sc = paper_scene();
-  const MapResult r = run_map(sc, MapGrid{{50.0, 110.0}, {0.8, 1.35}}, o);
+  // Tm = 40 N m, r = 0.05 never crosses the gap: a case with no impacts (an empty array, no t_c_s).
+  const MapResult r = run_map(sc, MapGrid{{40.0, 110.0}, {0.05, 1.35}}, o);
   const nlohmann::json tree = map_json(sc, r, o);
   REQUIRE(tree["cases"].size() == 4);
-  REQUIRE(!tree["cases"][0]["impacts"].empty());  // the cases carry impacts and their metrics
-  REQUIRE(tree["cases"][0]["impacts"][0].contains("label"));
-  REQUIRE(tree["cases"][0]["impacts"][0].contains("Q7star_rad_s2"));
+  REQUIRE(tree["cases"][0]["impacts"].empty());
+  REQUIRE(!tree["cases"][0].contains("t_c_s"));
+  REQUIRE(!tree["cases"][1]["impacts"].empty());  // the others carry impacts and their metrics
+  REQUIRE(tree["cases"][1]["impacts"][0].contains("label"));
+  REQUIRE(tree["cases"][1]["impacts"][0].contains("Q7star_rad_s2"));
   std::ostringstream out;
   write_map_json(out, sc, r, o);
   CHECK(out.str() == json_text(tree, 2) + "\n");
