@@ -1,7 +1,8 @@
 // libFuzzer target: bytes -> parse_scene -> a short exact simulation. The run is capped so that every input
-// takes milliseconds: models of at most 16 inertias, at most 0.05 s and about 30 periods of the fastest
-// linearised mode of simulated time, at most 200 contact events and 1e5 scan intervals. InputError and NumericalError (event
-// storm, ill-conditioning, a non-finite state) are expected outcomes; anything else is a finding.
+// takes well under a second under the sanitizers: models of at most 16 inertias, at most 0.05 s and about 30
+// periods of the fastest linearised mode of simulated time, at most 200 contact events (fewer above 6
+// inertias, see below) and 1e5 scan intervals. InputError and NumericalError (event storm, ill-conditioning,
+// a non-finite state) are expected outcomes; anything else is a finding.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -22,7 +23,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     clunk::SimulationOptions opt;
     opt.t_begin_s = sc.t_begin_s;
     opt.t_end_s = sc.t_begin_s + span;
-    opt.max_events = 200;
+    // Each event can enter a contact state not met before, and so cost a decomposition (with friction, about
+    // 1.6 per event). Their cost, not the scan, bounds a run: under the sanitizers about 3.4 ms for 8 inertias
+    // and 19 ms for 16 (a chain with lash in every element). The cap shrinks as 1/n^2 to keep every input
+    // under about 0.5 s here, a tenth of the fuzzer's 5 s timeout on a machine 1.6x slower.
+    const int n = sc.model->n_inertias();
+    opt.max_events = static_cast<std::size_t>(std::clamp(200 * 36 / (n * n), 12, 200));
     opt.max_scan_intervals = 100000;
     (void)clunk::simulate(sc.model, sc.excitation, sc.initial_state(), opt, &ws);
   } catch (const clunk::InputError&) {
