@@ -249,3 +249,65 @@ TEST_CASE("e^z - 1 and phi2 are accurate near 0 and through the series/closed-fo
     }
   }
 }
+
+TEST_CASE("EventLocator: each root is refined to the resolution of double, not to the event tolerance") {
+  // A twist of the paper model across its open clearance (five modes) watched against levels it reaches at
+  // chosen times. At the root returned, the witness must be zero to its rounding (a few eps of the twist's
+  // size), not to what 1e-13 s of its motion would move it. Refined only to a bracket of the 1e-13 s event
+  // tolerance, Brent returned the bracket's upper end, up to 1e-13 s past the crossing, by an amount that
+  // depended on its path (doc/design.md, "Root precision").
+  const Scene sc = paper_scene();
+  const Model& m = *sc.model;
+  Eigen::VectorXd x0(10);
+  x0 << 0.013, 0.011, 0.0104, 0.0098, 0.0093, 1.2, -0.4, 2.5, 0.3, -0.8;
+  const double w0 = velocity_scale(m);
+  Configuration config = m.all_contact();
+  config.state[1] = 0;
+  const SpectralPropagator p(m, config, w0);
+  const Eigen::VectorXd Jinv = m.J().cwiseInverse();
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(5), slope = Eigen::VectorXd::Zero(5);
+  u(0) = 60.0;
+  slope(0) = -1600.0;
+  Eigen::VectorXd xs = x0;
+  xs.tail(5) /= w0;
+  const ModalCoeffs k{p.project_state(xs), p.project_accel(Jinv.cwiseProduct(u + m.offsets(config))),
+                      p.project_accel(Jinv.cwiseProduct(slope))};
+  Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(10);
+  g(1) = 1.0;
+  g(2) = -1.0;  // theta_2 - theta_3, the twist of k23
+  EventLocator loc;
+  loc.bind(&p, &k, 1e-13);
+  Witness w;
+  w.p = p.functional(g);
+  loc.prepare(w);
+  Sample s0 = loc.sample(0.0), s;
+  const double psi0 = loc.value_at(w, s0);  // sigma = 1, kappa = 0: psi(0)
+  const double eps = std::numeric_limits<double>::epsilon();
+  int roots = 0;
+  double worst_ulps = 0.0, worst_s = 0.0;
+  for (int i = 1; i <= 40; ++i) {
+    const double target = 6e-4 * i;
+    loc.point(target, s);
+    w.sigma = 1.0;
+    w.kappa = 0.0;
+    const double level = loc.value_at(w, s);  // psi(target): a level the twist passes then
+    w.sigma = psi0 > level ? 1.0 : -1.0;      // so that w(0) > 0
+    w.kappa = -w.sigma * level;
+    const std::optional<double> r = loc.find_first(w, s0, loc.sample(1.25 * target));
+    REQUIRE(r.has_value());  // w(target) = 0 to rounding: a root by 1.25 target at the latest
+    ++roots;
+    loc.point(*r, s);
+    const double at = loc.value_at(w, s), rate = std::abs(loc.rate_at(w, s));
+    // The witness's rounding: eps of the twist's size (its level, and the modal sum's terms of the same
+    // size); what is left over, divided by the rate, is time past the crossing.
+    const double scale = std::max(std::abs(level), std::abs(psi0));
+    CAPTURE(target);
+    CAPTURE(*r);
+    CHECK(at <= 0.0);
+    worst_ulps = std::max(worst_ulps, std::abs(at) / (eps * scale));
+    worst_s = std::max(worst_s, std::abs(at) / rate);
+  }
+  MESSAGE("roots " << roots << ": |w| at the root up to " << worst_ulps << " eps of the twist, " << worst_s << " s of its motion");
+  CHECK(roots == 40);
+  CHECK(worst_ulps <= 64.0);
+}

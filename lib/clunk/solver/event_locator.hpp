@@ -95,7 +95,8 @@ class EventLocator {
   EventLocator(const EventLocator&) = delete;
   EventLocator& operator=(const EventLocator&) = delete;
 
-  /// Binds the segment (propagator and coefficients); tol_s is the event-time tolerance.
+  /// Binds the segment (propagator and coefficients). tol_s is the event-time tolerance of the boundary
+  /// decisions (SimulationOptions::event_time_tol_s); roots themselves are refined to full precision.
   void bind(const SpectralPropagator* prop, const ModalCoeffs* coeffs, double tol_s);
   Sample sample(double tau) const;
   /// The same into s, reusing its storage (no allocation once s has the segment's size).
