@@ -451,12 +451,36 @@ void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::Matrix
   max_rate_ = nm > 0 ? lambda_.cwiseAbs().maxCoeff() : 0.0;
 }
 
+namespace {
+// c += M.middleCols(first, v.size()) (v / divisor) for a complex M and a real v, column by column: a complex times a real
+// is two products, where Eigen's complex product would cast v to complex and pay four (and allocate).
+void add_complex_times_real(const Eigen::MatrixXcd& M, Eigen::Index first, const Eigen::VectorXd& v, double divisor,
+                            Eigen::VectorXcd& c) {
+  const Eigen::Index rows = M.rows();
+  for (Eigen::Index k = 0; k < v.size(); ++k) {
+    const double vk = v(k) / divisor;
+    if (vk == 0.0) continue;
+    const std::complex<double>* col = M.col(first + k).data();
+    for (Eigen::Index j = 0; j < rows; ++j) c(j) += col[j] * vk;
+  }
+}
+}  // namespace
+
 Eigen::VectorXcd SpectralPropagator::project_state(const Eigen::VectorXd& x) const {
   // One step of iterative refinement: the plain product's error is ~cond(T) eps, and it would be paid at
   // every contact switch (an energy drift growing with the number of events); refined, it is ~eps.
-  const Eigen::VectorXcd xc = x.cast<cd>();
-  Eigen::VectorXcd c = Tinv_ * xc;
-  c += Tinv_ * (xc - T_ * c);
+  // x is real, and so is T c but for rounding (T's columns and c's coordinates come in conjugate pairs):
+  // the residual is taken on the real part alone, which keeps c's pairs exactly conjugate.
+  const Eigen::Index m = x.size();
+  Eigen::VectorXcd c = Eigen::VectorXcd::Zero(m);
+  add_complex_times_real(Tinv_, 0, x, 1.0, c);
+  Eigen::VectorXd r = x;
+  for (Eigen::Index j = 0; j < m; ++j) {
+    const double cr = c(j).real(), ci = c(j).imag();
+    const cd* col = T_.col(j).data();
+    for (Eigen::Index i = 0; i < m; ++i) r(i) -= col[i].real() * cr - col[i].imag() * ci;
+  }
+  add_complex_times_real(Tinv_, 0, r, 1.0, c);
   // Stuck: the rates of the stuck twists are zero by the constraint (at the stick event they are zero to
   // the event tolerance; the mass-weighted projection removes what is left, conserving momentum).
   if (nf_ > 0) c.tail(nf_ / 2).setZero();
@@ -465,7 +489,8 @@ Eigen::VectorXcd SpectralPropagator::project_state(const Eigen::VectorXd& x) con
 
 Eigen::VectorXcd SpectralPropagator::project_accel(const Eigen::VectorXd& accel) const {
   const int n = n_ / 2;
-  Eigen::VectorXcd c = Tinv_.rightCols(n) * (accel / w0_).cast<cd>();
+  Eigen::VectorXcd c = Eigen::VectorXcd::Zero(n_);
+  add_complex_times_real(Tinv_, n, accel, w0_, c);
   if (nf_ > 0) c.tail(nf_).setZero();  // the stuck twists do not move: their input is taken by the constraint
   return c;
 }
