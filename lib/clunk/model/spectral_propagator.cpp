@@ -814,7 +814,17 @@ double SpectralPropagator::oscillatory_rate(int n) const {
   return rates[static_cast<std::size_t>(std::clamp(n, 1, static_cast<int>(rates.size())) - 1)];
 }
 
-Eigen::VectorXd SpectralPropagator::reconstruct(const Eigen::VectorXcd& c) const { return (T_ * c).real(); }
+Eigen::VectorXd SpectralPropagator::reconstruct(const Eigen::VectorXcd& c) const {
+  // Re(T c) term by term: two products per entry, where the complex product would form the imaginary part
+  // too and drop it.
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(T_.rows());
+  for (Eigen::Index j = 0; j < T_.cols(); ++j) {
+    const double cr = c(j).real(), ci = c(j).imag();
+    const cd* col = T_.col(j).data();
+    for (Eigen::Index i = 0; i < T_.rows(); ++i) x(i) += col[i].real() * cr - col[i].imag() * ci;
+  }
+  return x;
+}
 
 Eigen::RowVectorXcd SpectralPropagator::functional(const Eigen::RowVectorXd& g) const { return g.cast<cd>() * T_; }
 
