@@ -275,39 +275,46 @@ TEST_CASE("EventLocator: each root is refined to the resolution of double, not t
   Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(10);
   g(1) = 1.0;
   g(2) = -1.0;  // theta_2 - theta_3, the twist of k23
-  EventLocator loc;
-  loc.bind(&p, &k, 1e-13);
-  Witness w;
-  w.p = p.functional(g);
-  loc.prepare(w);
-  Sample s0 = loc.sample(0.0), s;
-  const double psi0 = loc.value_at(w, s0);  // sigma = 1, kappa = 0: psi(0)
-  const double eps = std::numeric_limits<double>::epsilon();
-  int roots = 0;
-  double worst_ulps = 0.0, worst_s = 0.0;
-  for (int i = 1; i <= 40; ++i) {
-    const double target = 6e-4 * i;
-    loc.point(target, s);
-    w.sigma = 1.0;
-    w.kappa = 0.0;
-    const double level = loc.value_at(w, s);  // psi(target): a level the twist passes then
-    w.sigma = psi0 > level ? 1.0 : -1.0;      // so that w(0) > 0
-    w.kappa = -w.sigma * level;
-    const std::optional<double> r = loc.find_first(w, s0, loc.sample(1.25 * target));
-    REQUIRE(r.has_value());  // w(target) = 0 to rounding: a root by 1.25 target at the latest
-    ++roots;
-    loc.point(*r, s);
-    const double at = loc.value_at(w, s), rate = std::abs(loc.rate_at(w, s));
-    // The witness's rounding: eps of the twist's size (its level, and the modal sum's terms of the same
-    // size); what is left over, divided by the rate, is time past the crossing.
-    const double scale = std::max(std::abs(level), std::abs(psi0));
-    CAPTURE(target);
-    CAPTURE(*r);
-    CHECK(at <= 0.0);
-    worst_ulps = std::max(worst_ulps, std::abs(at) / (eps * scale));
-    worst_s = std::max(worst_s, std::abs(at) / rate);
+  // Bound at t = 0 and at t = 0.25 s: the bracket is two ulps of the absolute time (kRootRel |t|), so a
+  // segment that starts later has its roots refined to that coarser resolution, and no finer.
+  for (const double origin : {0.0, 0.25}) {
+    EventLocator loc;
+    loc.bind(&p, &k, 1e-13, origin);
+    Witness w;
+    w.p = p.functional(g);
+    loc.prepare(w);
+    Sample s0 = loc.sample(0.0), s;
+    const double psi0 = loc.value_at(w, s0);  // sigma = 1, kappa = 0: psi(0)
+    const double eps = std::numeric_limits<double>::epsilon();
+    int roots = 0;
+    double worst = 0.0, worst_ulps = 0.0;
+    for (int i = 1; i <= 40; ++i) {
+      const double target = 6e-4 * i;
+      loc.point(target, s);
+      w.sigma = 1.0;
+      w.kappa = 0.0;
+      const double level = loc.value_at(w, s);  // psi(target): a level the twist passes then
+      w.sigma = psi0 > level ? 1.0 : -1.0;      // so that w(0) > 0
+      w.kappa = -w.sigma * level;
+      const std::optional<double> r = loc.find_first(w, s0, loc.sample(1.25 * target));
+      REQUIRE(r.has_value());  // w(target) = 0 to rounding: a root by 1.25 target at the latest
+      ++roots;
+      loc.point(*r, s);
+      const double at = loc.value_at(w, s), rate = std::abs(loc.rate_at(w, s));
+      // What may be left at the root: the witness's rounding (eps of the twist's size, its level and the
+      // modal sum's terms of the same size) and its motion over the bracket, two ulps of the absolute time.
+      const double scale = std::max(std::abs(level), std::abs(psi0));
+      const double allowed = 64.0 * eps * scale + rate * EventLocator::kRootRel * (origin + *r);
+      CAPTURE(origin);
+      CAPTURE(target);
+      CAPTURE(*r);
+      CHECK(at <= 0.0);
+      CHECK(std::abs(at) <= allowed);
+      worst = std::max(worst, std::abs(at) / allowed);
+      worst_ulps = std::max(worst_ulps, std::abs(at) / (eps * scale));
+    }
+    MESSAGE("origin " << origin << " s, " << roots << " roots: |w| at the root up to " << worst_ulps
+                      << " eps of the twist, " << worst << " of what is allowed");
+    CHECK(roots == 40);
   }
-  MESSAGE("roots " << roots << ": |w| at the root up to " << worst_ulps << " eps of the twist, " << worst_s << " s of its motion");
-  CHECK(roots == 40);
-  CHECK(worst_ulps <= 64.0);
 }

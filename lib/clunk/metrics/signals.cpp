@@ -117,7 +117,7 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
     // until W changes sign from cur).
     // W = +1 times the derivative; the witness of a search is cur W (its kernel is the same).
     SegmentScalar(sol, q, seg, true).state_row(plus.p, plus.kappa, plus.kappa1);
-    loc.bind(&p, &sg.coeffs, kTol);
+    loc.bind(&p, &sg.coeffs, kTol, sg.t_begin_s);
     loc.prepare(plus);
     const auto W = [&](const Sample& s) { return loc.value_at(plus, s); };
     const double tb = b - sg.t_begin_s;
@@ -192,7 +192,7 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
     w.sigma = sign;
     w.kappa *= sign;
     w.kappa1 *= sign;
-    loc.bind(&p, &sg.coeffs, 1e-13);
+    loc.bind(&p, &sg.coeffs, 1e-13, sg.t_begin_s);
     loc.prepare(w);
     const double h = p.max_rate() > 0.0 ? 0.5 * std::numbers::pi / p.max_rate() : b - a;
     // In the segment's local time, where the scan steps its points (EventLocator::step).

@@ -35,10 +35,11 @@ EventLocator::EventLocator() {
 
 EventLocator::~EventLocator() { gsl_root_fsolver_free(solver_); }
 
-void EventLocator::bind(const SpectralPropagator* prop, const ModalCoeffs* coeffs, double tol) {
+void EventLocator::bind(const SpectralPropagator* prop, const ModalCoeffs* coeffs, double tol, double t_origin_s) {
   prop_ = prop;
   coeffs_ = coeffs;
   tol_ = tol;
+  root_floor_s_ = kRootRel * std::abs(t_origin_s) + std::numeric_limits<double>::min();
   bound_at_ = ++counter_;
 }
 
@@ -150,14 +151,6 @@ double EventLocator::brent_fn_value(const Witness& w, double tau) {
   return kernel_fn({&w, prop_, coeffs_, false, &scratch_, nan, nan, nan, nan}, tau);
 }
 
-// Every root is refined to the resolution of double: the bracket closes to 2 eps |tau| (two ulps or so;
-// 1e-18 s where tau is near 0), not to the event tolerance. The root then no longer depends on the path
-// Brent takes. Stopped at a 1e-13 s bracket it did, and the metrics with it: by up to 4e-7 relative
-// between Brent and bisection on the 45-case map, against 2e-11 at full precision (doc/design.md,
-// "Root precision"). GSL's Brent keeps a bracket and shrinks it down to eps |b|, which passes this test.
-constexpr double kRootFloor_s = 1e-18;
-constexpr double kRootRel = 2.0 * std::numeric_limits<double>::epsilon();
-
 double EventLocator::brent(const Witness& w, const End& lo, const End& hi, bool derivative) {
   BrentContext ctx{&w, prop_, coeffs_, derivative, &scratch_, lo.tau, hi.tau, lo.f, hi.f};
   gsl_function F{&brent_fn, &ctx};
@@ -170,7 +163,7 @@ double EventLocator::brent(const Witness& w, const End& lo, const End& hi, bool 
     if (gsl_root_fsolver_iterate(solver_) != GSL_SUCCESS) throw NumericalError("Brent iteration failed");
     a = gsl_root_fsolver_x_lower(solver_);
     b = gsl_root_fsolver_x_upper(solver_);
-    if (gsl_root_test_interval(a, b, kRootFloor_s, kRootRel) == GSL_SUCCESS) break;
+    if (gsl_root_test_interval(a, b, root_floor_s_, kRootRel) == GSL_SUCCESS) break;
   }
   // The upper end is on the far side of the crossing (the bracket is kept), so the new state is entered.
   return b;

@@ -96,8 +96,16 @@ class EventLocator {
   EventLocator& operator=(const EventLocator&) = delete;
 
   /// Binds the segment (propagator and coefficients). tol_s is the event-time tolerance of the boundary
-  /// decisions (SimulationOptions::event_time_tol_s); roots themselves are refined to full precision.
-  void bind(const SpectralPropagator* prop, const ModalCoeffs* coeffs, double tol_s);
+  /// decisions (SimulationOptions::event_time_tol_s). t_origin_s is the segment's start in absolute time: each
+  /// root is refined to the resolution of double there, a bracket of 2 eps |t_origin + tau| (kRootRel).
+  void bind(const SpectralPropagator* prop, const ModalCoeffs* coeffs, double tol_s, double t_origin_s);
+  /// Roots are refined to a bracket of kRootRel |t| (two ulps or so of the absolute time t), not to the
+  /// event tolerance: the root then does not depend on the path Brent takes. Stopped at a 1e-13 s bracket
+  /// it did, and the metrics with it, by up to 4e-7 relative between Brent and bisection on the 45-case
+  /// map, against 2e-11 at full precision (doc/design.md, "Root precision"). Finer than the absolute time
+  /// resolves would be lost when the event time t_origin + tau is formed. GSL's Brent keeps a bracket and
+  /// shrinks it down to eps |tau|, which passes this test.
+  static constexpr double kRootRel = 2.0 * std::numeric_limits<double>::epsilon();
   Sample sample(double tau) const;
   /// The same into s, reusing its storage (no allocation once s has the segment's size).
   void sample(double tau, Sample& s) const;
@@ -164,6 +172,7 @@ class EventLocator {
   const SpectralPropagator* prop_ = nullptr;
   const ModalCoeffs* coeffs_ = nullptr;
   double tol_ = 1e-13;
+  double root_floor_s_ = 0.0;  ///< kRootRel |t_origin| (+ the smallest normal, so never 0)
   gsl_root_fsolver* solver_ = nullptr;
   mutable std::size_t evaluations_ = 0;
   std::size_t root_iterations_ = 0;

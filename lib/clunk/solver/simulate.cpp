@@ -349,7 +349,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       if (!seg.coeffs.c0.allFinite() || !seg.coeffs.b0.allFinite() || !seg.coeffs.b1.allFinite())
         throw NumericalError("non-finite state or input at t = " + number_text(t));
       witnesses_for(model, p, seg.u0_N_m, seg.u1_N_m_s, wits);
-      loc.bind(&p, &seg.coeffs, tol);
+      loc.bind(&p, &seg.coeffs, tol, t);
       for (Witness& w : wits) loc.prepare(w);
       loc.sample(0.0, s0);
       start.assign(wits.size(), StartClass::safe);

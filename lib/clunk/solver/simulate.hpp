@@ -36,8 +36,8 @@ struct SimulationOptions {
   double t_end_s = 0.5;
   /// Event-time tolerance of the boundary decisions: a witness that a segment starts within this time of
   /// its boundary (at its rate) counts as on it, and the search gives up on intervals 1000 times shorter.
-  /// Each crossing time itself is refined to the resolution of double (a bracket of 2 eps |tau|, tau the
-  /// time from the segment's start), whatever this is set to.
+  /// Each crossing time itself is refined to the resolution of double (a bracket of 2 eps |t|, t the
+  /// absolute time), whatever this is set to.
   double event_time_tol_s = 1e-13;
   /// Scan interval; 0 = a quarter period of the fastest mode of each configuration. Only speed depends
   /// on it: the scan is certified for any interval.

@@ -119,7 +119,7 @@ std::vector<ZeroCrossing> zero_crossings(const Solution& sol, int element, int m
     const std::size_t si = sol.segment_index(t);
     const Segment& seg = sol.segments()[si];
     const SpectralPropagator& P = *seg.propagator;
-    loc.bind(&P, &seg.coeffs, kTol_s);
+    loc.bind(&P, &seg.coeffs, kTol_s, seg.t_begin_s);
     Witness w;
     w.element = element;
     w.p = twist_row(m, P, element);
