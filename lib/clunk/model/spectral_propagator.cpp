@@ -452,8 +452,9 @@ void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::Matrix
 }
 
 namespace {
-// c += M.middleCols(first, v.size()) (v / divisor) for a complex M and a real v, column by column: a complex times a real
-// is two products, where Eigen's complex product would cast v to complex and pay four (and allocate).
+// c += M.middleCols(first, v.size()) (v / divisor) for a complex M and a real v, column by column: a
+// complex times a real is two products, where Eigen's complex product would cast v to complex and pay four
+// (and allocate).
 void add_complex_times_real(const Eigen::MatrixXcd& M, Eigen::Index first, const Eigen::VectorXd& v, double divisor,
                             Eigen::VectorXcd& c) {
   const Eigen::Index rows = M.rows();

@@ -102,9 +102,9 @@ class EventLocator {
   /// Roots are refined to a bracket of kRootRel |t| (two ulps or so of the absolute time t), not to the
   /// event tolerance: the root then does not depend on the path Brent takes. Stopped at a 1e-13 s bracket
   /// it did, and the metrics with it, by up to 4e-7 relative between Brent and bisection on the 45-case
-  /// map, against 2e-11 at full precision (doc/design.md, "Root precision"). Finer than the absolute time
-  /// resolves would be lost when the event time t_origin + tau is formed. GSL's Brent keeps a bracket and
-  /// shrinks it down to eps |tau|, which passes this test.
+  /// map, against 2.4e-10 at this precision (doc/design.md, "Root precision"). Finer than the absolute
+  /// time resolves would be lost when the event time t_origin + tau is formed. GSL's Brent keeps a bracket
+  /// and shrinks it down to eps |tau|, which passes this test.
   static constexpr double kRootRel = 2.0 * std::numeric_limits<double>::epsilon();
   Sample sample(double tau) const;
   /// The same into s, reusing its storage (no allocation once s has the segment's size).
