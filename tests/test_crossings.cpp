@@ -133,4 +133,3 @@ TEST_CASE("a crossing that coincides with an excitation breakpoint") {
   const double expect = 0.5 * delta + (3.0 / k) * (1 - std::cos(w * s)) + (v / w) * std::sin(w * s);
   CHECK(sol.state(t1 + s).theta_rad(0) == doctest::Approx(expect).epsilon(1e-11));
 }
-

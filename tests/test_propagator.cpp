@@ -116,6 +116,16 @@ void check_kernel(const Model& m, const SpectralPropagator& p, const ModalCoeffs
   }
 }
 
+// A segment's coefficients from a physical state (rad, rad/s), a torque (N m) and its slope (N m/s).
+ModalCoeffs coefficients(const Model& m, const SpectralPropagator& p, const Configuration& config,
+                         const Eigen::VectorXd& torque, const Eigen::VectorXd& slope, const Eigen::VectorXd& x0_phys) {
+  const Eigen::VectorXd Jinv = m.J().cwiseInverse();
+  Eigen::VectorXd x0 = x0_phys;
+  x0.tail(m.n_inertias()) /= p.w0();
+  return {p.project_state(x0), p.project_accel(Jinv.cwiseProduct(torque + m.offsets(config))),
+          p.project_accel(Jinv.cwiseProduct(slope))};
+}
+
 void check_configuration(const Model& m, const Configuration& config, const Eigen::VectorXd& torque,
                          const Eigen::VectorXd& slope, const Eigen::VectorXd& x0_phys) {
   const double w0 = velocity_scale(m);
@@ -124,8 +134,7 @@ void check_configuration(const Model& m, const Configuration& config, const Eige
   const Eigen::VectorXd Jinv = m.J().cwiseInverse();
   Eigen::VectorXd x0 = x0_phys;
   x0.tail(n) /= w0;
-  ModalCoeffs k{p.project_state(x0), p.project_accel(Jinv.cwiseProduct(torque + m.offsets(config))),
-                p.project_accel(Jinv.cwiseProduct(slope))};
+  const ModalCoeffs k = coefficients(m, p, config, torque, slope, x0_phys);
   Eigen::VectorXd b0 = Eigen::VectorXd::Zero(2 * n), b1 = Eigen::VectorXd::Zero(2 * n);
   b0.tail(n) = Jinv.cwiseProduct(torque + m.offsets(config)) / w0;
   b1.tail(n) = Jinv.cwiseProduct(slope) / w0;
@@ -260,18 +269,13 @@ TEST_CASE("EventLocator: each root is refined to the resolution of double, not t
   const Model& m = *sc.model;
   Eigen::VectorXd x0(10);
   x0 << 0.013, 0.011, 0.0104, 0.0098, 0.0093, 1.2, -0.4, 2.5, 0.3, -0.8;
-  const double w0 = velocity_scale(m);
   Configuration config = m.all_contact();
   config.state[1] = 0;
-  const SpectralPropagator p(m, config, w0);
-  const Eigen::VectorXd Jinv = m.J().cwiseInverse();
+  const SpectralPropagator p(m, config, velocity_scale(m));
   Eigen::VectorXd u = Eigen::VectorXd::Zero(5), slope = Eigen::VectorXd::Zero(5);
   u(0) = 60.0;
   slope(0) = -1600.0;
-  Eigen::VectorXd xs = x0;
-  xs.tail(5) /= w0;
-  const ModalCoeffs k{p.project_state(xs), p.project_accel(Jinv.cwiseProduct(u + m.offsets(config))),
-                      p.project_accel(Jinv.cwiseProduct(slope))};
+  const ModalCoeffs k = coefficients(m, p, config, u, slope, x0);
   Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(10);
   g(1) = 1.0;
   g(2) = -1.0;  // theta_2 - theta_3, the twist of k23

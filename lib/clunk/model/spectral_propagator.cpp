@@ -472,16 +472,9 @@ Eigen::VectorXcd SpectralPropagator::project_state(const Eigen::VectorXd& x) con
   // every contact switch (an energy drift growing with the number of events); refined, it is ~eps.
   // x is real, and so is T c but for rounding (T's columns and c's coordinates come in conjugate pairs):
   // the residual is taken on the real part alone, which keeps c's pairs exactly conjugate.
-  const Eigen::Index m = x.size();
-  Eigen::VectorXcd c = Eigen::VectorXcd::Zero(m);
+  Eigen::VectorXcd c = Eigen::VectorXcd::Zero(x.size());
   add_complex_times_real(Tinv_, 0, x, 1.0, c);
-  Eigen::VectorXd r = x;
-  for (Eigen::Index j = 0; j < m; ++j) {
-    const double cr = c(j).real(), ci = c(j).imag();
-    const cd* col = T_.col(j).data();
-    for (Eigen::Index i = 0; i < m; ++i) r(i) -= col[i].real() * cr - col[i].imag() * ci;
-  }
-  add_complex_times_real(Tinv_, 0, r, 1.0, c);
+  add_complex_times_real(Tinv_, 0, x - reconstruct(c), 1.0, c);
   // Stuck: the rates of the stuck twists are zero by the constraint (at the stick event they are zero to
   // the event tolerance; the mass-weighted projection removes what is left, conserving momentum).
   if (nf_ > 0) c.tail(nf_ / 2).setZero();
