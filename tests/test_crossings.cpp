@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "clunk/solver/simulate.hpp"
@@ -86,6 +87,41 @@ TEST_CASE("double crossing inside one scan interval is found, and a near miss is
       const double v = std::sqrt(1.0 - 4e-9);
       const Solution sol = simulate(m, push, given({0.0}, {v}), span(1.5, scan));
       CHECK(sol.events().empty());
+    }
+  }
+}
+
+TEST_CASE("a near touch decided by the minimum's sign: entered by a margin of 1e-9 to 1e-14 rad, or missed by it") {
+  // J = 1 under T = -t from psi = 0 at speed 1/2: psi = t/2 - t^3/6 peaks at 1/3 at t = 1. With delta/2 = 1/3 - m
+  // the gap is entered just before t = 1; with delta/2 = 1/3 + m it never is. The search locates the minimum
+  // of the convex witness delta/2 - psi by Brent on its (quadratic, so not one-step) derivative and stops as
+  // soon as the minimum's sign is decided (EventLocator::convex_minimum): it must decide both ways correctly
+  // down to margins a hundred times the witness's rounding.
+  const double eps = std::numeric_limits<double>::epsilon();
+  const Excitation push = Excitation::ramp(0, 1, 0.0, -10.0, 0.0, 10.0);
+  for (const double margin : {1e-9, 1e-12, 1e-14}) {
+    for (const double scan : {0.0, 0.3, 5.0}) {
+      CAPTURE(margin);
+      CAPTURE(scan);
+      {
+        const double delta = 2.0 * (1.0 / 3.0 - margin);
+        const auto model = oscillator(1.0, 1e4, 0.0, delta);
+        const Solution sol = simulate(model, push, given({0.0}, {0.5}), span(2.0, scan));
+        REQUIRE(sol.events().size() >= 1);
+        CHECK(sol.events()[0].to == 1);
+        // The entry: t/2 - t^3/6 = delta/2 by Newton in long double from below t = 1 (psi rises there).
+        const long double L = 0.5L * delta;
+        long double t = 1.0L - std::sqrt(2.0L * (1.0L / 3.0L - L));
+        for (int it = 0; it < 60; ++it) t -= (t / 2 - t * t * t / 6 - L) / (0.5L - t * t / 2);
+        const double slope = 0.5 - 0.5 * static_cast<double>(t * t);
+        // psi's rounding (a few ulps of 1/3) over its slope at the crossing
+        CHECK(std::abs(sol.events()[0].t_s - static_cast<double>(t)) <= 4.0 * eps / slope);
+      }
+      {
+        const auto model = oscillator(1.0, 1e4, 0.0, 2.0 * (1.0 / 3.0 + margin));
+        const Solution sol = simulate(model, push, given({0.0}, {0.5}), span(2.0, scan));
+        CHECK(sol.events().empty());
+      }
     }
   }
 }

@@ -718,31 +718,24 @@ KernelValues SpectralPropagator::kernel_values(const RowKernel& f, const ModalPo
           s2 + (2.0 * f.a2 + 6.0 * f.a3 * tau)};
 }
 
-// Brent reads one of the three: each alone, with kernel_values's operations in its order (the same bits).
-namespace {
-template <bool Rate>
-double kernel_one(const RowKernel& f, const ModalPoint& pt) {
+// Brent reads f alone: kernel_values's operations for it, in its order (the same bits).
+double SpectralPropagator::kernel_value(const RowKernel& f, const ModalPoint& pt) {
   const double tau = pt.tau;
   const std::size_t n = f.terms.size();
   const RowKernel::Term* t = f.terms.data();
   const ModalPoint::Mode* md = pt.modes.data();
   double s = 0.0;
-  for (std::size_t e = 0; e < n; ++e)
-    s += Rate ? re_mul(t[e].d0, md[e].ez) + re_mul(t[e].d1, md[e].em1) : re_mul(t[e].v0, md[e].ez) + re_mul(t[e].v1, md[e].em1);
+  for (std::size_t e = 0; e < n; ++e) s += re_mul(t[e].v0, md[e].ez) + re_mul(t[e].v1, md[e].em1);
   if (f.slope) {
-    double u2 = 0.0, u3 = 0.0;  // value: v2, v3; rate: d2
+    double v2 = 0.0, v3 = 0.0;
     for (std::size_t e = 0; e < n; ++e) {
-      u2 += re_mul(Rate ? t[e].d2 : t[e].v2, md[e].p2);
-      if (!Rate) u3 += re_mul(t[e].v3, md[e].p3);
+      v2 += re_mul(t[e].v2, md[e].p2);
+      v3 += re_mul(t[e].v3, md[e].p3);
     }
-    s += Rate ? tau * tau * u2 : tau * tau * (u2 + tau * u3);
+    s += tau * tau * (v2 + tau * v3);
   }
-  return Rate ? s + (f.a1 + tau * (2.0 * f.a2 + tau * 3.0 * f.a3)) : s + (f.a0 + tau * (f.a1 + tau * (f.a2 + tau * f.a3)));
+  return s + (f.a0 + tau * (f.a1 + tau * (f.a2 + tau * f.a3)));
 }
-}  // namespace
-
-double SpectralPropagator::kernel_value(const RowKernel& f, const ModalPoint& pt) { return kernel_one<false>(f, pt); }
-double SpectralPropagator::kernel_rate(const RowKernel& f, const ModalPoint& pt) { return kernel_one<true>(f, pt); }
 
 void SpectralPropagator::derivative_bounds(const RowKernel& f, const ModalPoint& pt, double h, double& M2, double& M3) {
   // On [tau0, tau0 + h] with s = tau - tau0: |e^{z(tau)}| <= e^{Re z(tau0)} e^{max(0, Re lambda) h}. The

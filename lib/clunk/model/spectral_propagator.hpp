@@ -186,9 +186,8 @@ class SpectralPropagator {
   void step(const ModalCoeffs& k, const ModalPoint& from, const ModalPoint& f, double tau_s, ModalPoint& to) const;
   /// The closed form of Re(r c(tau)) on the segment of coefficients k (see RowKernel).
   void row_kernel(const Eigen::RowVectorXcd& r, const ModalCoeffs& k, RowKernel& out) const;
-  /// f, or f', of a kernel at a point.
+  /// f of a kernel at a point.
   static double kernel_value(const RowKernel& f, const ModalPoint& pt);
-  static double kernel_rate(const RowKernel& f, const ModalPoint& pt);
   /// f, f' and f'' at once.
   static KernelValues kernel_values(const RowKernel& f, const ModalPoint& pt);
   /// Rigorous bounds M2 and M3 on the second and third derivatives of f on [pt.tau, pt.tau + h].

@@ -125,48 +125,85 @@ struct BrentContext {
   const Witness* w;
   const SpectralPropagator* prop;
   const ModalCoeffs* coeffs;
-  bool derivative;
+  // A minimum search (EventLocator::convex_minimum): the function is w', and each point reads w as well.
+  bool minimum;
   ModalPoint* pt;  // the locator's scratch: evaluated in place, no allocation per iteration
   // The bracket's ends and the kernel's values there, known from the search (gsl_root_fsolver_set would
   // compute both again).
   double lo, hi, flo, fhi;
+  // For a minimum search, the last point's time, w and w' (tau is NaN until a point is evaluated).
+  double last_tau = std::numeric_limits<double>::quiet_NaN(), last_f = 0.0, last_d = 0.0;
 };
 
-// w (or w') from the prepared witness's kernel: the point's exponentials and one sum over the modes.
-double kernel_fn(const BrentContext& ctx, double tau) {
+// w (or w' for a minimum search) from the prepared witness's kernel: the point's exponentials and one sum over
+// the modes (three for a minimum search).
+double kernel_fn(BrentContext& ctx, double tau) {
   if (tau == ctx.lo) return ctx.flo;
   if (tau == ctx.hi) return ctx.fhi;
   const Witness& w = *ctx.w;
   ctx.prop->exponentials(*ctx.coeffs, tau, *ctx.pt);
-  return ctx.derivative ? w.sigma * SpectralPropagator::kernel_rate(w.kernel, *ctx.pt) + w.kappa1
-                        : w.sigma * SpectralPropagator::kernel_value(w.kernel, *ctx.pt) + w.kappa + w.kappa1 * tau;
+  const ModalPoint& pt = *ctx.pt;
+  if (ctx.minimum) {
+    const KernelValues v = SpectralPropagator::kernel_values(w.kernel, pt);
+    ctx.last_tau = tau;
+    ctx.last_f = w.sigma * v.f + w.kappa + w.kappa1 * tau;
+    ctx.last_d = w.sigma * v.d + w.kappa1;
+    return ctx.last_d;
+  }
+  return w.sigma * SpectralPropagator::kernel_value(w.kernel, pt) + w.kappa + w.kappa1 * tau;
 }
 
-double brent_fn(double tau, void* params) { return kernel_fn(*static_cast<const BrentContext*>(params), tau); }
+double brent_fn(double tau, void* params) { return kernel_fn(*static_cast<BrentContext*>(params), tau); }
 }  // namespace
 
 double EventLocator::brent_fn_value(const Witness& w, double tau) {
   ++evaluations_;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  return kernel_fn({&w, prop_, coeffs_, false, &scratch_, nan, nan, nan, nan}, tau);
+  BrentContext ctx{&w, prop_, coeffs_, false, &scratch_, nan, nan, nan, nan};
+  return kernel_fn(ctx, tau);
 }
 
-double EventLocator::brent(const Witness& w, const End& lo, const End& hi, bool derivative) {
-  BrentContext ctx{&w, prop_, coeffs_, derivative, &scratch_, lo.tau, hi.tau, lo.f, hi.f};
+namespace {
+// GSL's Brent on ctx's function from ctx's bracket, until the bracket closes to kRootRel |t| (floor_s: that at
+// the segment's start) or settled(lower, upper) holds. Returns the upper end: the far side of a crossing, so
+// that the new state is entered.
+template <class Settled>
+double run_brent(gsl_root_fsolver* solver, BrentContext& ctx, double floor_s, std::size_t& iterations,
+                 std::size_t& evaluations, const Settled& settled) {
   gsl_function F{&brent_fn, &ctx};
-  if (gsl_root_fsolver_set(solver_, &F, lo.tau, hi.tau) != GSL_SUCCESS)
+  if (gsl_root_fsolver_set(solver, &F, ctx.lo, ctx.hi) != GSL_SUCCESS)
     throw NumericalError("Brent bracket does not straddle zero");
-  double a = lo.tau, b = hi.tau;
+  double b = ctx.hi;
   for (int it = 0; it < 200; ++it) {
-    ++root_iterations_;
-    ++evaluations_;
-    if (gsl_root_fsolver_iterate(solver_) != GSL_SUCCESS) throw NumericalError("Brent iteration failed");
-    a = gsl_root_fsolver_x_lower(solver_);
-    b = gsl_root_fsolver_x_upper(solver_);
-    if (gsl_root_test_interval(a, b, root_floor_s_, kRootRel) == GSL_SUCCESS) break;
+    ++iterations;
+    ++evaluations;
+    if (gsl_root_fsolver_iterate(solver) != GSL_SUCCESS) throw NumericalError("Brent iteration failed");
+    const double a = gsl_root_fsolver_x_lower(solver);
+    b = gsl_root_fsolver_x_upper(solver);
+    if (settled(a, b) || gsl_root_test_interval(a, b, floor_s, EventLocator::kRootRel) == GSL_SUCCESS) break;
   }
-  // The upper end is on the far side of the crossing (the bracket is kept), so the new state is entered.
   return b;
+}
+}  // namespace
+
+double EventLocator::brent(const Witness& w, const End& lo, const End& hi) {
+  BrentContext ctx{&w, prop_, coeffs_, false, &scratch_, lo.tau, hi.tau, lo.f, hi.f};
+  return run_brent(solver_, ctx, root_floor_s_, root_iterations_, evaluations_, [](double, double) { return false; });
+}
+
+EventLocator::Minimum EventLocator::convex_minimum(const Witness& w, const End& lo, const End& hi, double value_tol) {
+  BrentContext ctx{&w, prop_, coeffs_, true, &scratch_, lo.tau, hi.tau, lo.f, hi.f};
+  bool early = false;
+  const double b = run_brent(solver_, ctx, root_floor_s_, root_iterations_, evaluations_, [&](double lower, double upper) {
+    // w is convex on the bracket, which holds w's minimum t*: at any x in it w(x) - w(t*) <= w'(x) (x - t*),
+    // at most |w'(x)| (upper - lower). Brent's last point is its estimate, inside the bracket.
+    if (!(ctx.last_tau >= lower && ctx.last_tau <= upper)) return false;
+    const double excess = std::abs(ctx.last_d) * (upper - lower);
+    early = value_tol < 0.0 ? ctx.last_f < 0.0 || ctx.last_f - excess > 0.0 : excess <= value_tol;
+    return early;
+  });
+  if (early) return {ctx.last_tau, ctx.last_f};
+  return {b, brent_fn_value(w, b)};
 }
 
 std::optional<double> EventLocator::find_first(const Witness& w, const Sample& a, const Sample& b) {
@@ -206,17 +243,18 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
     excluded_at_once_ = depth == 0;
     return std::nullopt;
   }
-  if (0.5 * (da + db + M2 * h) < 0.0) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B, false));
+  if (0.5 * (da + db + M2 * h) < 0.0) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B));
   const bool concave = 0.5 * (c2 + M3 * h) <= 0.0;
   const bool convex = 0.5 * (c2 - M3 * h) >= 0.0;
-  if (concave) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B, false));
+  if (concave) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B));
   if (convex) {
     if (da >= 0.0) return std::nullopt;
-    if (db <= 0.0) return wb <= 0.0 ? std::optional<double>(brent(w, A, B, false)) : std::nullopt;
-    const double tm = brent(w, {a.tau, da}, {b.tau, db}, true);
-    const double wm = brent_fn_value(w, tm);
-    if (wm > 0.0) return std::nullopt;
-    return brent(w, A, {tm, wm}, false);
+    if (db <= 0.0) return wb <= 0.0 ? std::optional<double>(brent(w, A, B)) : std::nullopt;
+    // w's minimum; settled as soon as w is negative there (the root is then the one before it) or the
+    // minimum is certified positive.
+    const Minimum mn = convex_minimum(w, {a.tau, da}, {b.tau, db}, -1.0);
+    if (mn.value > 0.0) return std::nullopt;
+    return brent(w, A, {mn.tau, mn.value});
   }
 
   if (depth >= kMaxDepth || h <= 1e-3 * tol_) {
@@ -253,9 +291,9 @@ void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Samp
   if (0.5 * (c2 + M3 * h) <= 0.0) return;
   if (0.5 * (c2 - M3 * h) >= 0.0) {        // convex: an interior minimum only where w' turns from - to +
     if (da >= 0.0 || db <= 0.0) return;
-    const double tm = brent(w, {a.tau, da}, {b.tau, db}, true);
-    const double v = brent_fn_value(w, tm);
-    if (v < best.value) best = {tm, v};
+    // Located to within a thousandth of eps of the minimum's value.
+    const Minimum mn = convex_minimum(w, {a.tau, da}, {b.tau, db}, 1e-3 * eps);
+    if (mn.value < best.value) best = {mn.tau, mn.value};
     return;
   }
   if (depth >= kMaxDepth || h <= 1e-3 * tol_) {

@@ -164,10 +164,18 @@ class EventLocator {
   struct End {
     double tau, f;
   };
-  /// The root of w (w' for `derivative`) between the ends, by Brent on the kernel.
-  double brent(const Witness& w, const End& lo, const End& hi, bool derivative);
+  /// The root of w between the ends, by Brent on the kernel.
+  double brent(const Witness& w, const End& lo, const End& hi);
   /// w at tau from its kernel (into the scratch point).
   double brent_fn_value(const Witness& w, double tau);
+  /// The minimum of a convex w between ends where w' < 0 (lo) and w' > 0 (hi), by Brent on w', each point
+  /// reading w as well. value_tol < 0: stopped as soon as the sign of the minimum is decided (w < 0 at a
+  /// point, or w(x) - |w'(x)| (bracket width) > 0, a lower bound of the minimum by convexity); value_tol
+  /// >= 0: as soon as that bound is within value_tol of w(x). Else to the root precision (kRootRel).
+  struct Minimum {
+    double tau, value;
+  };
+  Minimum convex_minimum(const Witness& w, const End& lo, const End& hi, double value_tol);
 
   const SpectralPropagator* prop_ = nullptr;
   const ModalCoeffs* coeffs_ = nullptr;
