@@ -15,8 +15,9 @@
 //     no root (w(a) > 0); decreasing, a root iff w(b) <= 0, and it is unique.
 //  3. Else, if w'' is certified of one sign ((w''(a) + w''(b) -+ M3 h)/2 bounds it), w is convex or concave
 //     and has at most two roots: concave -> a root iff w(b) <= 0 (unique); convex -> if w' changes sign its
-//     minimum is located by Brent on w', and a root exists iff w(min) <= 0. This decides double crossings
-//     inside one interval and grazing touches (w' = 0 at the touch) exactly.
+//     minimum is sought by Brent on w', and a root exists iff w(min) <= 0; the search stops once that sign is
+//     decided (convex_minimum). This decides double crossings inside one interval and grazing touches
+//     (w' = 0 at the touch) exactly.
 //  4. Else the interval is halved, left half first, so the first root is the one found.
 // Every value, slope and bound here is read from the witness's kernel (SpectralPropagator::RowKernel: one
 // coefficient per modal exponential, prepared once per segment) at points that hold only the exponentials;
