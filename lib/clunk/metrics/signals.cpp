@@ -187,8 +187,14 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
     if (a > t1) break;
     if (b < a) continue;
     const SpectralPropagator& p = *sg.propagator;
-    // q as a witness: sign (Re(p c) + k0 + k1 tau); a twist or a speed is a row alone (k0 = k1 = 0).
-    SegmentScalar(sol, q, seg, false).state_row(w.p, w.kappa, w.kappa1);
+    // q as a witness: sign (Re(p c) + k0 + k1 tau); a twist or a speed is a row alone (k0 = k1 = 0). A
+    // clearance's twist (the gap depths) is the decomposition's own row, as SegmentScalar would copy it.
+    if (q.kind == Quantity::Kind::twist && sol.model().element(q.index).has_clearance()) {
+      p.twist_functional(sol.model(), q.index, w.p);
+      w.kappa = w.kappa1 = 0.0;
+    } else {
+      SegmentScalar(sol, q, seg, false).state_row(w.p, w.kappa, w.kappa1);
+    }
     w.sigma = sign;
     w.kappa *= sign;
     w.kappa1 *= sign;
