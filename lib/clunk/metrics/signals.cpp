@@ -53,7 +53,7 @@ SegmentScalar::SegmentScalar(const Solution& sol, const Quantity& q, std::size_t
   };
   // A clearance's twist is the event search's own witness row, which a small model's decomposition keeps
   // (SpectralPropagator::twist_functional: the same product, formed once).
-  if (q.kind == Quantity::Kind::twist && shift == 0 && m.element(q.index).has_clearance())
+  if (is_kept_twist(m, q, derivative))
     p.twist_functional(m, q.index, r0_);
   else
     r0_ = row(g0);
@@ -88,6 +88,16 @@ void SegmentScalar::state_row(Eigen::RowVectorXcd& p, double& k0, double& k1) co
   k1 = a1 + c1;
 }
 
+void SegmentScalar::state_row(const Solution& sol, const Quantity& q, std::size_t seg, bool derivative,
+                              Eigen::RowVectorXcd& p, double& k0, double& k1) {
+  if (is_kept_twist(sol.model(), q, derivative)) {  // r0 alone, no constant: state_row would copy it
+    sol.segments()[seg].propagator->twist_functional(sol.model(), q.index, p);
+    k0 = k1 = 0.0;
+    return;
+  }
+  SegmentScalar(sol, q, seg, derivative).state_row(p, k0, k1);
+}
+
 namespace {
 int sgn(double v) { return v > 0.0 ? 1 : v < 0.0 ? -1 : 0; }
 }  // namespace
@@ -116,7 +126,7 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
     // The derivative on this segment, W(tau) = Re(r c) + k0 + k1 tau; the witness is cur W (positive
     // until W changes sign from cur).
     // W = +1 times the derivative; the witness of a search is cur W (its kernel is the same).
-    SegmentScalar(sol, q, seg, true).state_row(plus.p, plus.kappa, plus.kappa1);
+    SegmentScalar::state_row(sol, q, seg, true, plus.p, plus.kappa, plus.kappa1);
     loc.bind(&p, &sg.coeffs, kTol, sg.t_begin_s);
     loc.prepare(plus);
     const auto W = [&](const Sample& s) { return loc.value_at(plus, s); };
@@ -187,14 +197,8 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
     if (a > t1) break;
     if (b < a) continue;
     const SpectralPropagator& p = *sg.propagator;
-    // q as a witness: sign (Re(p c) + k0 + k1 tau); a twist or a speed is a row alone (k0 = k1 = 0). A
-    // clearance's twist (the gap depths) is the decomposition's own row, as SegmentScalar would copy it.
-    if (q.kind == Quantity::Kind::twist && sol.model().element(q.index).has_clearance()) {
-      p.twist_functional(sol.model(), q.index, w.p);
-      w.kappa = w.kappa1 = 0.0;
-    } else {
-      SegmentScalar(sol, q, seg, false).state_row(w.p, w.kappa, w.kappa1);
-    }
+    // q as a witness: sign (Re(p c) + k0 + k1 tau); a twist or a speed is a row alone (k0 = k1 = 0).
+    SegmentScalar::state_row(sol, q, seg, false, w.p, w.kappa, w.kappa1);
     w.sigma = sign;
     w.kappa *= sign;
     w.kappa1 *= sign;

@@ -32,8 +32,16 @@ class SegmentScalar {
   /// segment's start (SpectralPropagator::derivative_row applied to r1 once and to r2 twice): the form of
   /// a witness of the event search.
   void state_row(Eigen::RowVectorXcd& p, double& k0, double& k1) const;
+  /// SegmentScalar(sol, q, seg, derivative).state_row(p, k0, k1), without forming the SegmentScalar where
+  /// the row is the decomposition's own (a clearance's twist): the same bits.
+  static void state_row(const Solution& sol, const Quantity& q, std::size_t seg, bool derivative, Eigen::RowVectorXcd& p,
+                        double& k0, double& k1);
 
  private:
+  /// Whether q's row is a clearance's twist, which the decomposition keeps (SpectralPropagator::twist_functional).
+  static bool is_kept_twist(const Model& m, const Quantity& q, bool derivative) {
+    return q.kind == Quantity::Kind::twist && !derivative && m.element(q.index).has_clearance();
+  }
   const Segment* seg_;
   Eigen::RowVectorXcd r0_, r1_, r2_;
   double constant_ = 0.0;
