@@ -71,7 +71,11 @@ target_compile_features(clunk PUBLIC cxx_std_20)
 find_package(Threads REQUIRED)
 # GSL and toml++ are private: no installed header includes them (the event locator, which holds a GSL solver,
 # and the TOML-level parser are internal and not installed).
-target_link_libraries(clunk PUBLIC Eigen3::Eigen Threads::Threads PRIVATE GSL::gsl tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+target_link_libraries(clunk PUBLIC Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
+# toml++ header-only: its parser is compiled into scene.cpp, the one file that includes it, so no process
+# loads libtomlplusplus.so at start-up (issue 12).
+get_target_property(_toml_include tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(clunk SYSTEM PRIVATE ${_toml_include})
 set_target_properties(clunk PROPERTIES EXPORT_NAME clunk)
 
 # install(EXPORT): find_package(clunk) gives clunk::clunk (examples/ is a consumer, built by the test suite).
@@ -94,31 +98,65 @@ clunk_warnings(clunk)
 # results (the map and the example scenes bit for bit); the solver refuses non-finite values anyway.
 # 4.7 % of the map's instructions (issue 12). Clang 14 has no such option and keeps the default.
 target_compile_options(clunk PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fcx-fortran-rules>)
+# Executables link a dependency's static archives where Debian ships them, shared objects (the Python
+# module) its shared libraries. Every process pays for each shared library it loads (the loader's symbol
+# lookups and relocations, and page faults at some 8 us each on this project's virtual machine; see
+# doc/design.md, "The command line's start-up").
+# clunk_by_consumer(NAME SHARED_LIBS STATIC_LIBS): the INTERFACE target NAME gives executables STATIC_LIBS
+# and every other consumer SHARED_LIBS, chosen by the consumer's type; both are in the export set.
+function(clunk_by_consumer name shared_libs static_libs)
+  add_library(${name}_shared INTERFACE)
+  target_link_libraries(${name}_shared INTERFACE ${shared_libs})
+  add_library(${name}_static INTERFACE)
+  target_link_libraries(${name}_static INTERFACE ${static_libs})
+  add_library(${name} INTERFACE)
+  target_link_libraries(${name} INTERFACE
+                        $<IF:$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>,$<TARGET_NAME:${name}_static>,$<TARGET_NAME:${name}_shared>>)
+  install(TARGETS ${name} ${name}_shared ${name}_static EXPORT clunkTargets)
+endfunction()
+
+# GSL: libgsl.a and libgslcblas.a (libgsl-dev) for executables.
+string(REGEX REPLACE "\\.so$" ".a" _gsl_archive "${GSL_LIBRARY}")
+string(REGEX REPLACE "\\.so$" ".a" _gslcblas_archive "${GSL_CBLAS_LIBRARY}")
+if(GSL_LIBRARY MATCHES "\\.so$" AND EXISTS "${_gsl_archive}" AND EXISTS "${_gslcblas_archive}")
+  clunk_by_consumer(clunk_gsl GSL::gsl "${_gsl_archive};${_gslcblas_archive};m")
+  message(STATUS "GSL: executables link ${_gsl_archive}")
+else()
+  clunk_by_consumer(clunk_gsl GSL::gsl GSL::gsl)
+endif()
+target_link_libraries(clunk PRIVATE clunk_gsl)
+
 # HDF5 (C API) for sweep tables, when installed (Debian: libhdf5-dev).
 enable_language(C)  # FindHDF5 test-compiles a C file
 find_package(HDF5 COMPONENTS C)
 if(HDF5_FOUND)
   target_compile_definitions(clunk PRIVATE CLUNK_HAVE_HDF5 ${HDF5_DEFINITIONS})
   target_include_directories(clunk SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-  # Executables link HDF5's static archive when there is one: Debian's shared libhdf5 pulls in some 30 other
-  # libraries (curl, krb5, gnutls: its S3 driver), about 13 ms of every process's start-up, while the
-  # archive's objects that clunk uses need only libsz and libz. The archive is not position-independent,
-  # so shared objects (the Python module) link the shared library. Both are INTERFACE targets of the
-  # export set, chosen by the consumer's type.
+  # Debian's shared libhdf5 pulls in some 30 other libraries (curl, krb5, gnutls: its S3 driver), about
+  # 13 ms of every process's start-up, while the archive's objects that clunk uses need only libsz and libz.
+  # The archive is not position-independent, so shared objects (the Python module) link the shared library.
   string(REGEX REPLACE "\\.so$" ".a" _hdf5_archive "${HDF5_C_LIBRARY_hdf5}")
-  add_library(clunk_hdf5_shared INTERFACE)
-  target_link_libraries(clunk_hdf5_shared INTERFACE ${HDF5_LIBRARIES})
-  add_library(clunk_hdf5_static INTERFACE)
   if(HDF5_C_LIBRARY_hdf5 MATCHES "\\.so$" AND EXISTS "${_hdf5_archive}")
-    target_link_libraries(clunk_hdf5_static INTERFACE "${_hdf5_archive}" ${HDF5_C_LIBRARY_sz} ${HDF5_C_LIBRARY_z}
-                          ${CMAKE_DL_LIBS} m)
-    message(STATUS "HDF5: executables link ${_hdf5_archive}")
+    # Its codecs' archives too when all three exist (libsz's needs libaec's, which libsz.so loads itself).
+    get_filename_component(_libdir "${HDF5_C_LIBRARY_sz}" DIRECTORY)
+    set(_codecs)
+    foreach(_lib ${HDF5_C_LIBRARY_sz} ${_libdir}/libaec.so ${HDF5_C_LIBRARY_z})
+      string(REGEX REPLACE "\\.so$" ".a" _archive "${_lib}")
+      if(_lib MATCHES "\\.so$" AND EXISTS "${_archive}")
+        list(APPEND _codecs "${_archive}")
+      endif()
+    endforeach()
+    list(LENGTH _codecs _n)
+    if(NOT _n EQUAL 3)
+      set(_codecs "${HDF5_C_LIBRARY_sz};${HDF5_C_LIBRARY_z}")
+    endif()
+    set(_hdf5_archives "${_hdf5_archive};${_codecs}")
+    clunk_by_consumer(clunk_hdf5 "${HDF5_LIBRARIES}" "${_hdf5_archives};${CMAKE_DL_LIBS};m")
+    message(STATUS "HDF5: executables link ${_hdf5_archives}")
   else()
-    target_link_libraries(clunk_hdf5_static INTERFACE ${HDF5_LIBRARIES})
+    clunk_by_consumer(clunk_hdf5 "${HDF5_LIBRARIES}" "${HDF5_LIBRARIES}")
   endif()
-  install(TARGETS clunk_hdf5_shared clunk_hdf5_static EXPORT clunkTargets)
-  target_link_libraries(clunk PRIVATE
-                        $<IF:$<STREQUAL:$<TARGET_PROPERTY:TYPE>,EXECUTABLE>,$<TARGET_NAME:clunk_hdf5_static>,$<TARGET_NAME:clunk_hdf5_shared>>)
+  target_link_libraries(clunk PRIVATE clunk_hdf5)
 else()
   message(STATUS "HDF5 not found: clunk sweep writes CSV and JSON lines only")
 endif()

@@ -26,7 +26,7 @@ add_executable(clunk_tests
   test_output.cpp
   test_large_models.cpp
 )
-target_link_libraries(clunk_tests PRIVATE clunk::clunk clunk_cli_core GSL::gsl doctest::doctest nlohmann_json::nlohmann_json)  # GSL: the tests of the private event locator; clunk_cli_core: the command line's writers (test_output)
+target_link_libraries(clunk_tests PRIVATE clunk::clunk clunk_cli_core clunk_gsl doctest::doctest nlohmann_json::nlohmann_json)  # GSL (clunk_gsl: lib/CMakeLists.txt): the tests of the private event locator; clunk_cli_core: the command line's writers (test_output)
 clunk_warnings(clunk_tests)
 target_compile_definitions(clunk_tests PRIVATE CLUNK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doctest_discover_tests(clunk_tests)

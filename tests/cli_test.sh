@@ -6,6 +6,16 @@ clunk=$1
 src=$2
 . "$(dirname "$0")/cli_lib.sh"
 
+# Each subcommand is registered alone when it is named first (tools/clunk.cpp): its help, so registered,
+# is its own, with the description that the whole help (every subcommand registered) lists for that name.
+check help 0 "" -- "$clunk" --help
+sed -n '/^Subcommands:/,$p' "$tmp/out" | sed -n 's/^  \([a-z-]*\)  *\(.*\)$/\1\t\2/p' >"$tmp/subcommands"
+[ "$(wc -l <"$tmp/subcommands")" -eq 12 ] || { echo "FAIL help: expected 12 subcommands"; cat "$tmp/subcommands"; fail=1; }
+while IFS=$'\t' read -r name description; do
+  check "help-$name" 0 "" -- "$clunk" "$name" --help
+  [ "$(head -1 "$tmp/out")" = "$description" ] || { echo "FAIL help-$name: first line is not '$description'"; fail=1; }
+  grep -qF "Usage: $clunk $name [OPTIONS]" "$tmp/out" || { echo "FAIL help-$name: no usage line of $name"; fail=1; }
+done <"$tmp/subcommands"
 check modes-json 0 "" -- "$clunk" modes --json
 grep -q '"undamped_f_Hz"' "$tmp/out" || { echo "FAIL modes-json: no undamped_f_Hz"; fail=1; }
 check simulate-json 0 "" -- "$clunk" simulate --json

@@ -9,3 +9,14 @@ add_executable(clunk_cli clunk.cpp)
 set_target_properties(clunk_cli PROPERTIES OUTPUT_NAME clunk)
 target_link_libraries(clunk_cli PRIVATE clunk_cli_core)
 clunk_warnings(clunk_cli)
+# The CLI's start-up (issue 12): libstdc++ and libgcc linked in (each shared library costs the loader
+# symbol lookups and page faults), and relative relocations packed (DT_RELR: fewer pages written at load).
+# Not under the sanitizers, whose runtimes interpose the C++ allocation functions.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT CLUNK_SANITIZE)
+  target_link_options(clunk_cli PRIVATE -static-libstdc++ -static-libgcc)
+endif()
+include(CheckLinkerFlag)
+check_linker_flag(CXX "-Wl,-z,pack-relative-relocs" CLUNK_LINKER_HAS_RELR)
+if(CLUNK_LINKER_HAS_RELR)
+  target_link_options(clunk_cli PRIVATE "-Wl,-z,pack-relative-relocs")
+endif()

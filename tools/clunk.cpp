@@ -7,6 +7,8 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "clunk/errors.hpp"
@@ -30,13 +32,24 @@ int main(int argc, char** argv) {
   CLI::App app{"clunk: exact event-driven simulation of torsional systems with clearances"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "clunk " + std::string(clunk::version()) + " (git " + std::string(clunk::git_commit()) + ")");
-  std::vector<clunk::cli::Command> commands{clunk::cli::register_modes(app), clunk::cli::register_simulate(app),
-                                           clunk::cli::register_map(app), clunk::cli::register_converge(app),
-                                           clunk::cli::register_stability(app),
-                                           clunk::cli::register_controlled(app), clunk::cli::register_phase(app),
-                                           clunk::cli::register_signal(app), clunk::cli::register_paper(app), clunk::cli::register_sweep(app),
-                                           clunk::cli::register_study(app),
-                                           clunk::cli::register_report(app)};
+  // Only the subcommand named first on the command line is registered when there is one: registering
+  // every option of every subcommand was 2.2 M instructions of each run's start-up (issue 12). With no
+  // name first (--help, --version, a typo) all are, for the whole help and CLI11's own messages.
+  // tests/cli_test.sh checks each name against the subcommand its function registers.
+  using Register = clunk::cli::Command (*)(CLI::App&);
+  static constexpr std::pair<std::string_view, Register> kSubcommands[] = {
+      {"modes", clunk::cli::register_modes},         {"simulate", clunk::cli::register_simulate},
+      {"map", clunk::cli::register_map},             {"converge", clunk::cli::register_converge},
+      {"stability", clunk::cli::register_stability}, {"controlled", clunk::cli::register_controlled},
+      {"phase", clunk::cli::register_phase},         {"signal", clunk::cli::register_signal},
+      {"paper", clunk::cli::register_paper},         {"sweep", clunk::cli::register_sweep},
+      {"study", clunk::cli::register_study},         {"report", clunk::cli::register_report}};
+  std::vector<clunk::cli::Command> commands;
+  const std::string_view first = argc > 1 ? std::string_view(argv[1]) : std::string_view();
+  for (const auto& [name, add] : kSubcommands)
+    if (name == first) commands.push_back(add(app));
+  if (commands.empty())
+    for (const auto& [name, add] : kSubcommands) commands.push_back(add(app));
   clunk::cli::set_command_line(argc, argv);
   try {
     app.parse(argc, argv);
