@@ -85,7 +85,7 @@ Csv read_csv(const std::string& path) {
   return c;
 }
 
-std::size_t column(const Csv& c, const std::string& name) {
+std::size_t column_index(const Csv& c, const std::string& name) {
   for (std::size_t i = 0; i < c.header.size(); ++i)
     if (c.header[i] == name) return i;
   FAIL("no column " << name);
@@ -207,7 +207,7 @@ TEST_CASE("simulate CSV: every value read back with strtod is bit for bit the li
   for (std::size_t r = 0; r < csv.rows.size(); ++r) {
     const std::vector<std::string>& row = csv.rows[r];
     REQUIRE(row.size() == csv.header.size());
-    const double t = read_double(row[column(csv, "t_s")]);
+    const double t = read_double(row[column_index(csv, "t_s")]);
     const double t_want = r + 1 < csv.rows.size() ? 0.0 + static_cast<double>(r) / rate : t_end;
     REQUIRE(same_bits(t, t_want));
     const State s = sol.state(t);
@@ -229,7 +229,7 @@ TEST_CASE("simulate CSV: every value read back with strtod is bit for bit the li
     for (const auto& w : want) {  // no structured binding: INFO captures it, which clang 14 refuses
       const std::string& name = w.first;
       const double value = w.second;
-      const std::string& field = row[column(csv, name)];
+      const std::string& field = row[column_index(csv, name)];
       INFO(name << " at t = " << field);
       REQUIRE(same_bits(read_double(field), value));
       CHECK(field == shortest_number_text(value));  // the shortest such text, not merely one that reads back

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <sstream>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "clunk/util/number_text.hpp"
@@ -88,6 +89,10 @@ class ObjectText {
     open(key);
     append_json_number(buf_, v);
   }
+  void boolean(const char* key, bool v) {
+    open(key);
+    buf_ += v ? "true" : "false";
+  }
   void scalar(const char* key, const nlohmann::json& v) {
     open(key);
     append_json_text(buf_, v);
@@ -161,11 +166,12 @@ void append_case_text(std::string& out, const MapCase& c, int level) {
       io.scalar("side", im.side);
       io.scalar("kind", to_string(im.kind));
       io.number("depth_fraction", im.depth_fraction);
-      nlohmann::json metrics;  // kept as a tree: impact_metrics_json is the one list of these keys
       if (!im.label.empty()) {
         io.scalar("label", im.label);
-        metrics = impact_metrics_json(c.metrics.at(im.label));
-        for (auto it = metrics.begin(); it != metrics.end(); ++it) io.scalar(it.key().c_str(), it.value());
+        visit_impact_metrics(c.metrics.at(im.label), [&](const char* key, auto value) {
+          if constexpr (std::is_same_v<decltype(value), bool>) io.boolean(key, value);
+          else io.number(key, value);
+        });
       }
       io.write(text, at + 1);
     }

@@ -101,13 +101,9 @@ nlohmann::json summary_json(const SolverSummary& s) {
 }
 
 nlohmann::json impact_metrics_json(const ImpactMetrics& m) {
-  namespace col = column;
-  return {{col::kQ2, m.Q2},          {col::kQ3, m.Q3},
-          {col::kQ4, m.Q4},          {col::kQ5, m.Q5},
-          {col::kQ6, m.Q6},          {col::kQ7, m.Q7},
-          {col::kQ7star, m.Q7star},  {"t_peak_Q4_s", m.t_peak_Q4_s},
-          {"t_peak_Q5_s", m.t_peak_Q5_s}, {"interrupted_Q4", m.interrupted_Q4},
-          {"interrupted_Q5", m.interrupted_Q5}, {"interrupted_Q6", m.interrupted_Q6}};
+  nlohmann::json j = nlohmann::json::object();
+  visit_impact_metrics(m, [&](const char* key, auto value) { j[key] = value; });
+  return j;
 }
 
 nlohmann::json modes_json(const Model& model, const Configuration& config, const ModalAnalysis& m) {

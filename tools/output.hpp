@@ -11,6 +11,7 @@
 #include "clunk/model/modal.hpp"
 #include "clunk/scene/scene.hpp"
 #include "clunk/solution/solution.hpp"
+#include "column_names.hpp"
 
 namespace clunk::cli {
 
@@ -43,7 +44,25 @@ class JsonObjectStream {
 nlohmann::json summary_json(const SolverSummary& s);
 nlohmann::json modes_json(const Model& model, const Configuration& config, const ModalAnalysis& m);
 /// Q2-Q7 and Q7* of one impact with their units (column_names.hpp: Q2_J ... Q7star_rad_s2), the times of
-/// the Q4 and Q5 peaks (t_peak_Q4_s, t_peak_Q5_s) and whether a window cut them short (interrupted_Q4 ...).
+/// the Q4 and Q5 peaks (t_peak_Q4_s, t_peak_Q5_s) and whether a window cut them short (interrupted_Q4 ...):
+/// f(key, double) or f(key, bool) for each, in that order. The one list of these keys.
+template <class F>
+void visit_impact_metrics(const ImpactMetrics& m, F&& f) {
+  namespace col = column;
+  f(col::kQ2, m.Q2);
+  f(col::kQ3, m.Q3);
+  f(col::kQ4, m.Q4);
+  f(col::kQ5, m.Q5);
+  f(col::kQ6, m.Q6);
+  f(col::kQ7, m.Q7);
+  f(col::kQ7star, m.Q7star);
+  f("t_peak_Q4_s", m.t_peak_Q4_s);
+  f("t_peak_Q5_s", m.t_peak_Q5_s);
+  f("interrupted_Q4", m.interrupted_Q4);
+  f("interrupted_Q5", m.interrupted_Q5);
+  f("interrupted_Q6", m.interrupted_Q6);
+}
+/// visit_impact_metrics's members as a JSON object.
 nlohmann::json impact_metrics_json(const ImpactMetrics& m);
 
 /// The sample times of a CSV, one at a time (so in fixed memory): t0, t0 + 1/rate, t0 + 2/rate, ... up to
