@@ -1,4 +1,5 @@
 // Large models (issue 12): the bounded decomposition cache and the decomposition itself.
+#include <dlfcn.h>
 #include <doctest/doctest.h>
 
 #include <set>
@@ -240,6 +241,32 @@ TEST_CASE("a configuration decomposed twice gives bit-identical numbers") {
     Eigen::RowVectorXd g = Eigen::RowVectorXd::LinSpaced(2 * m.n_inertias(), 0.5, 2.0);
     CHECK(a.functional(g) == b.functional(g));
   }
+}
+
+TEST_CASE("OpenBLAS runs each decomposition on one thread, also after a program raised its thread count") {
+  REQUIRE(lapack::available());  // OpenBLAS: scripts/install-deps.sh installs it
+  const Scene sc = chain_scene(40, 8, 0.3);
+  const Model& m = *sc.model;
+  const Configuration cfg = m.all_contact();
+  const double w0 = velocity_scale(m);
+  using E = SpectralPropagator::Eigensolver;
+  const auto structured = SpectralPropagator::Method::structured;
+  const SpectralPropagator a(m, cfg, w0, structured, E::lapack);
+  REQUIRE(a.used_lapack());
+  // The library clunk loaded, as another user of it in the process (numpy) sees it.
+  void* handle = dlopen("libopenblas.so.0", RTLD_NOW | RTLD_NOLOAD);
+  REQUIRE(handle != nullptr);
+  const auto get = reinterpret_cast<int (*)()>(dlsym(handle, "openblas_get_num_threads"));
+  const auto set = reinterpret_cast<void (*)(int)>(dlsym(handle, "openblas_set_num_threads"));
+  REQUIRE((get != nullptr && set != nullptr));
+  CHECK(get() == 1);
+  set(2);
+  REQUIRE(get() == 2);  // CI has two cores; OpenBLAS caps the count at the machine's
+  const SpectralPropagator b(m, cfg, w0, structured, E::lapack);
+  CHECK(get() == 1);
+  CHECK(b.eigenvalues() == a.eigenvalues());
+  CHECK(b.condition() == a.condition());
+  dlclose(handle);
 }
 
 TEST_CASE("LAPACK's dgeev and Eigen's EigenSolver decompose a large model alike, and its events agree") {

@@ -13,35 +13,48 @@ using Dgeev = void (*)(const char* jobvl, const char* jobvr, const int* n, doubl
                        double* wi, double* vl, const int* ldvl, double* vr, const int* ldvr, double* work,
                        const int* lwork, int* info);
 using SetThreads = void (*)(int);
+using GetThreads = int (*)();
+
+struct OpenBlas {
+  Dgeev dgeev = nullptr;
+  SetThreads set_threads = nullptr;
+  GetThreads get_threads = nullptr;
+};
 
 // Immutable once loaded (a function-local static: initialised once, thread-safe). The handle is never
 // closed: OpenBLAS's threads live until the process ends.
-Dgeev load() {
+OpenBlas load() {
 #ifdef CLUNK_OPENBLAS_PATH
   void* handle = dlopen(CLUNK_OPENBLAS_PATH, RTLD_NOW | RTLD_LOCAL);
-  if (handle == nullptr) return nullptr;
-  const auto set_threads = reinterpret_cast<SetThreads>(dlsym(handle, "openblas_set_num_threads"));
-  const auto dgeev = reinterpret_cast<Dgeev>(dlsym(handle, "dgeev_"));
-  if (set_threads == nullptr || dgeev == nullptr) return nullptr;
-  set_threads(1);
-  return dgeev;
+  if (handle == nullptr) return {};
+  OpenBlas lib{reinterpret_cast<Dgeev>(dlsym(handle, "dgeev_")),
+               reinterpret_cast<SetThreads>(dlsym(handle, "openblas_set_num_threads")),
+               reinterpret_cast<GetThreads>(dlsym(handle, "openblas_get_num_threads"))};
+  if (lib.dgeev == nullptr || lib.set_threads == nullptr || lib.get_threads == nullptr) return {};
+  lib.set_threads(1);
+  return lib;
 #else
-  return nullptr;
+  return {};
 #endif
 }
 
-Dgeev dgeev_fn() {
-  static const Dgeev fn = load();
-  return fn;
+const OpenBlas& openblas() {
+  static const OpenBlas lib = load();
+  return lib;
 }
 
 }  // namespace
 
-bool available() { return dgeev_fn() != nullptr; }
+bool available() { return openblas().dgeev != nullptr; }
 
 bool eigen_decomposition(const Eigen::MatrixXd& A, Eigen::VectorXcd& lambda, Eigen::MatrixXcd& V) {
-  const Dgeev dgeev = dgeev_fn();
+  const OpenBlas& lib = openblas();
+  const Dgeev dgeev = lib.dgeev;
   if (dgeev == nullptr || A.rows() != A.cols()) return false;
+  // One thread for every call, not only the first: the count is the process's (numpy shares it when it
+  // uses the same OpenBLAS), and a program may have raised it since. clunk only ever sets one, so its own
+  // concurrent decompositions cannot undo each other's setting.
+  if (lib.get_threads() != 1) lib.set_threads(1);
   const int n = static_cast<int>(A.rows());
   const int ld = std::max(1, n);
   Eigen::MatrixXd a = A;  // overwritten by dgeev
