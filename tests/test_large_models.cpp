@@ -243,14 +243,21 @@ TEST_CASE("a configuration decomposed twice gives bit-identical numbers") {
   }
 }
 
-TEST_CASE("OpenBLAS runs each decomposition on one thread, also after a program raised its thread count") {
-  REQUIRE(lapack::available());  // OpenBLAS: scripts/install-deps.sh installs it
+namespace {
+// The 40-inertia chain with 8 clearances that the dgeev tests decompose (2n = 80: dgeev by default).
+struct DgeevChain {
+  DgeevChain() { REQUIRE(lapack::available()); }  // OpenBLAS: scripts/install-deps.sh installs it
   const Scene sc = chain_scene(40, 8, 0.3);
   const Model& m = *sc.model;
-  const Configuration cfg = m.all_contact();
+  const int n = m.n_inertias();
   const double w0 = velocity_scale(m);
-  using E = SpectralPropagator::Eigensolver;
-  const auto structured = SpectralPropagator::Method::structured;
+};
+using E = SpectralPropagator::Eigensolver;
+constexpr auto structured = SpectralPropagator::Method::structured;
+}  // namespace
+
+TEST_CASE_FIXTURE(DgeevChain, "OpenBLAS runs each decomposition on one thread, also after a program raised its thread count") {
+  const Configuration cfg = m.all_contact();
   const SpectralPropagator a(m, cfg, w0, structured, E::lapack);
   REQUIRE(a.used_lapack());
   // The library clunk loaded, as another user of it in the process (numpy) sees it.
@@ -269,14 +276,7 @@ TEST_CASE("OpenBLAS runs each decomposition on one thread, also after a program 
   dlclose(handle);
 }
 
-TEST_CASE("LAPACK's dgeev and Eigen's EigenSolver decompose a large model alike, and its events agree") {
-  REQUIRE(lapack::available());  // OpenBLAS: scripts/install-deps.sh installs it
-  const Scene sc = chain_scene(40, 8, 0.3);
-  const Model& m = *sc.model;
-  const int n = m.n_inertias();
-  const double w0 = velocity_scale(m);
-  using E = SpectralPropagator::Eigensolver;
-  const auto structured = SpectralPropagator::Method::structured;
+TEST_CASE_FIXTURE(DgeevChain, "LAPACK's dgeev and Eigen's EigenSolver decompose a large model alike, and its events agree") {
   Eigen::VectorXd x0 = Eigen::VectorXd::LinSpaced(2 * n, 0.002, -0.001);
   x0.tail(n) = Eigen::VectorXd::LinSpaced(n, 1.5, -0.7) / w0;
   for (int variant = 0; variant < 2; ++variant) {
