@@ -40,6 +40,8 @@ printf 'name = "x"\n\xff\n' >"$tmp/latin1.toml"
 check scene-bad-utf8 2 "latin1.toml: line 2 (byte offset 11): invalid UTF-8: byte 0xFF never occurs in UTF-8" -- "$clunk" modes --scene "$tmp/latin1.toml"
 printf '[\n' >"$tmp/header.toml"  # toml++ 3.3.0 violates an assertion on it
 check scene-header 2 "header.toml: line 1 (byte offset 1): a table header needs a key after '[', saw a line break" -- "$clunk" simulate --scene "$tmp/header.toml"
+printf 'a = [}1]\n' >"$tmp/brace.toml"  # toml++ 3.3.0 violates an assertion on it
+check scene-array-brace 2 "brace.toml: line 1 (byte offset 5): an array needs a value or ']' here, saw '}'" -- "$clunk" simulate --scene "$tmp/brace.toml"
 check bad-open 2 "names no element" -- "$clunk" modes --open k99
 check bad-tend 2 "t_end" -- "$clunk" simulate --t-end -1
 check bad-option 2 "" -- "$clunk" simulate --no-such-option

@@ -133,10 +133,18 @@ int inertia_index(const Reader& r, const std::vector<Inertia>& in, const std::st
 //    character after a header's '[' or '[[' (and spaces/tabs) is neither ']' nor a key start
 //    (A-Za-z0-9_- or a quote), e.g. "[\n", "[=", "[[[a]]]", TOML_ASSERT_ASSUME fails: assert() aborts
 //    without NDEBUG, and clang's -DNDEBUG build turns it into __builtin_assume (undefined behaviour).
+// 3. parse_date_time() calls parse_time() after a date's 'T' or 't' without its precondition, a digit:
+//    "1979-05-27Te07:32:00Z" fails TOML_ASSERT_ASSUME(is_decimal_digit(*cp)) (a date's ' ' is looked past
+//    only when a digit follows it).
+// 4. parse_array() calls parse_value() on a '}' where an array expects a value (after '[' or a comma):
+//    "[}1]" fails TOML_ASSERT_ASSUME(!is_value_terminator(*cp)) (commas and ']' it handles itself).
+// 3 and 4 were found by fuzz/ once toml++ was compiled into scene.cpp with its assertions live (session 12).
 //
 // So before toml++ sees the text: it must be valid UTF-8; non-ASCII is allowed only inside strings and
 // comments (TOML 1.0 allows it nowhere else), and not as the first character after a backslash (and
-// whitespace) in a multi-line basic string; every table header has a key start or ']' after its brackets.
+// whitespace) in a multi-line basic string; every table header has a key start or ']' after its brackets;
+// a value that starts as a date and goes on with 'T' or 't' has a digit next; and no '}' stands where an
+// array expects a value.
 // The scan below follows toml++'s own tokenisation closely enough that, up to the point where toml++
 // reports its first error, it sees the same strings, comments and bare values.
 
@@ -152,6 +160,7 @@ class TextCheck {
     bool fresh = true;   // nothing but blanks yet on this top-level line: '[' opens a table header
     bool run = false;    // inside a bare value (number, date, boolean): everything up to a terminator
     std::string nest;    // open arrays '[' and inline tables '{'
+    bool array_value = false;  // an array expects a value here: right after its '[' or a comma in it
     while (i < s_.size()) {
       const char c = s_[i];
       if (run) {
@@ -173,32 +182,37 @@ class TextCheck {
           continue;
         case '"': case '\'':
           i = string(i);
-          fresh = false;
+          fresh = array_value = false;
           continue;
         case '[':
           if (fresh && nest.empty()) table_header(i), header = key = true;
-          else if (!key) nest += '[';
+          else if (!key) nest += '[', array_value = true;
           fresh = false;
           break;
         case '{':
           if (!key) nest += '{', key = true;
-          fresh = false;
+          fresh = array_value = false;
           break;
         case ']':
           if (header) header = key = false;
           else if (!nest.empty() && nest.back() == '[') nest.pop_back();
+          array_value = false;
           break;
         case '}':
+          if (array_value && !nest.empty() && nest.back() == '[')
+            fail(i, "an array needs a value or ']' here, saw '}'");
           if (!nest.empty() && nest.back() == '{') nest.pop_back(), key = false;
           break;
         case ',':
           if (!nest.empty() && nest.back() == '{') key = true;
+          array_value = !nest.empty() && nest.back() == '[';
           break;
         default:  // '=' and '.' separate keys; in a value they start one, like any other character
           if (static_cast<unsigned char>(c) >= 0x80) outside(i);
           if (c == '=' && key && !header) key = false;
           else run = !key;
-          fresh = false;
+          if (run) date_time_separator(i);
+          fresh = array_value = false;
       }
       ++i;
     }
@@ -291,6 +305,16 @@ class TextCheck {
       }
     }
     return i;
+  }
+
+  // A bare value at i that starts as a date (YYYY-MM-DD) and goes on with 'T' or 't' needs a digit next.
+  void date_time_separator(std::size_t i) const {
+    const auto digit = [&](std::size_t k) { return i + k < s_.size() && s_[i + k] >= '0' && s_[i + k] <= '9'; };
+    for (std::size_t k : {0u, 1u, 2u, 3u, 5u, 6u, 8u, 9u})
+      if (!digit(k)) return;
+    if (s_[i + 4] != '-' || s_[i + 7] != '-' || i + 10 >= s_.size() || (s_[i + 10] != 'T' && s_[i + 10] != 't'))
+      return;
+    if (!digit(11)) fail(i + 10, std::string("a date-time needs the hour's digits after '") + s_[i + 10] + "'");
   }
 
   void table_header(std::size_t i) const {
