@@ -1,6 +1,6 @@
 // The text checks in front of toml++ 3.3.0 (lib/clunk/scene/scene.cpp): invalid UTF-8, and the inputs on
 // which that toml++ reaches __builtin_unreachable (upstream issue 295, PR 305) or fails an assertion in
-// parse_key (PR 301), parse_time or parse_value (found by fuzz/ in session 12). Each is rejected with one InputError naming the file, the line, the byte offset and
+// parse_key (PR 301), parse_time or parse_value (three, found by fuzz/ in session 12). Each is rejected with one InputError naming the file, the line, the byte offset and
 // the reason; non-ASCII where toml++ handles it (strings, comments, quoted keys) still parses.
 #include <doctest/doctest.h>
 
@@ -77,10 +77,16 @@ TEST_CASE("dates and arrays on which toml++ 3.3.0 fails parse_time's or parse_va
   rejects("a = [1, }]", "x.toml: line 1 (byte offset 8): an array needs a value or ']' here, saw '}'");
   rejects("a = [[ # c\n }]]", "x.toml: line 2 (byte offset 12): an array needs a value or ']' here, saw '}'");
   rejects("a = {b = [{c = 1}, }]}", "x.toml: line 1 (byte offset 19): an array needs a value or ']' here, saw '}'");
+  // A date-shaped value, a space, one digit and the end of the value (fuzz/: "J= 9207-05-J= 1,-27900").
+  rejects("J= 9207-05-J= 1,-27900", "x.toml: line 1 (byte offset 14): a date and a space need a time (HH:MM) after them, saw one digit");
+  rejects("a = [1979-05-27 0]", "x.toml: line 1 (byte offset 16): a date and a space need a time (HH:MM) after them, saw one digit");
+  rejects("a = 19_79-05-27 0\n", "x.toml: line 1 (byte offset 16): a date and a space need a time (HH:MM) after them, saw one digit");
   // toml++ reports these itself: a '}' after an array's value, a space after a date, a date-like key.
   CHECK_THROWS_WITH_AS(parse_scene("a = [1}]", "x.toml"),
                        "x.toml: line 1: Error while parsing array: expected comma or closing ']', saw '}'", InputError);
   CHECK_THROWS_AS(parse_scene("a = 1979-05-27 x", "x.toml"), InputError);
+  CHECK_THROWS_WITH_AS(parse_scene("a = 1979-05-27 0", "x.toml"),
+                       "x.toml: line 1: Error while parsing key-value pair: expected a comment or whitespace, saw '0'", InputError);
   CHECK_THROWS_WITH_AS(parse_scene("1979-05-27Tx = 1\n" + kScene, "x.toml"), "x.toml: 1979-05-27Tx: unknown key", InputError);
   // Well-formed values of these shapes still reach the validator.
   CHECK_THROWS_WITH_AS(parse_scene("a = {b = [1, {c = 2}, [3]], d = [[], {}], t = 1979-05-27T07:32:00Z}\n" + kScene, "x.toml"),

@@ -138,13 +138,16 @@ int inertia_index(const Reader& r, const std::vector<Inertia>& in, const std::st
 //    only when a digit follows it).
 // 4. parse_array() calls parse_value() on a '}' where an array expects a value (after '[' or a comma):
 //    "[}1]" fails TOML_ASSERT_ASSUME(!is_value_terminator(*cp)) (commas and ']' it handles itself).
-// 3 and 4 were found by fuzz/ once toml++ was compiled into scene.cpp with its assertions live (session 12).
+// 5. parse_value() looks past a space after a 10-character value shaped like a date (YYYY-MM-DD, its '_'
+//    left out) when a digit follows, and scans on after that one digit without checking for the end of the
+//    value: "J = 9207-05-J= 1,": TOML_ASSERT_ASSUME(!is_value_terminator(*cp)) fails on the ','.
+// 3 to 5 were found by fuzz/ once toml++ was compiled into scene.cpp with its assertions live (session 12).
 //
 // So before toml++ sees the text: it must be valid UTF-8; non-ASCII is allowed only inside strings and
 // comments (TOML 1.0 allows it nowhere else), and not as the first character after a backslash (and
 // whitespace) in a multi-line basic string; every table header has a key start or ']' after its brackets;
-// a value that starts as a date and goes on with 'T' or 't' has a digit next; and no '}' stands where an
-// array expects a value.
+// a value that starts as a date and goes on with 'T' or 't' has a digit next; a date-shaped value is not
+// followed by a space, one digit and the end of a value; and no '}' stands where an array expects a value.
 // The scan below follows toml++'s own tokenisation closely enough that, up to the point where toml++
 // reports its first error, it sees the same strings, comments and bare values.
 
@@ -211,7 +214,7 @@ class TextCheck {
           if (static_cast<unsigned char>(c) >= 0x80) outside(i);
           if (c == '=' && key && !header) key = false;
           else run = !key;
-          if (run) date_time_separator(i);
+          if (run) date_time_separator(i), date_space_digit(i);
           fresh = array_value = false;
       }
       ++i;
@@ -315,6 +318,18 @@ class TextCheck {
     if (s_[i + 4] != '-' || s_[i + 7] != '-' || i + 10 >= s_.size() || (s_[i + 10] != 'T' && s_[i + 10] != 't'))
       return;
     if (!digit(11)) fail(i + 10, std::string("a date-time needs the hour's digits after '") + s_[i + 10] + "'");
+  }
+
+  // A bare value at i of 10 characters besides '_', with '-' as its 5th and 8th, followed by a space, one
+  // digit and the end of a value (toml++'s terminators): never TOML (a date-time's time has a ':').
+  void date_space_digit(std::size_t i) const {
+    std::string chars;
+    std::size_t j = i;
+    for (; j < s_.size() && !terminator(s_[j]) && chars.size() <= 10; ++j)
+      if (s_[j] != '_') chars += s_[j];
+    if (chars.size() != 10 || chars[4] != '-' || chars[7] != '-' || j + 2 >= s_.size() || s_[j] != ' ') return;
+    if (s_[j + 1] >= '0' && s_[j + 1] <= '9' && terminator(s_[j + 2]))
+      fail(j + 1, "a date and a space need a time (HH:MM) after them, saw one digit");
   }
 
   void table_header(std::size_t i) const {
