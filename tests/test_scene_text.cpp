@@ -81,6 +81,9 @@ TEST_CASE("dates and arrays on which toml++ 3.3.0 fails parse_time's or parse_va
   rejects("J= 9207-05-J= 1,-27900", "x.toml: line 1 (byte offset 14): a date and a space need a time (HH:MM) after them, saw one digit");
   rejects("a = [1979-05-27 0]", "x.toml: line 1 (byte offset 16): a date and a space need a time (HH:MM) after them, saw one digit");
   rejects("a = 19_79-05-27 0\n", "x.toml: line 1 (byte offset 16): a date and a space need a time (HH:MM) after them, saw one digit");
+  // toml++ ends a value at its vertical whitespace \v and \f as well (fuzz/: "J = 9207-05-J= 0\v").
+  rejects("J = 9207-05-J= 0\vk", "x.toml: line 1 (byte offset 15): a date and a space need a time (HH:MM) after them, saw one digit");
+  rejects("a = 1979-05-27 0\f", "x.toml: line 1 (byte offset 15): a date and a space need a time (HH:MM) after them, saw one digit");
   // toml++ reports these itself: a '}' after an array's value, a space after a date, a date-like key.
   CHECK_THROWS_WITH_AS(parse_scene("a = [1}]", "x.toml"),
                        "x.toml: line 1: Error while parsing array: expected comma or closing ']', saw '}'", InputError);

@@ -321,14 +321,16 @@ class TextCheck {
   }
 
   // A bare value at i of 10 characters besides '_', with '-' as its 5th and 8th, followed by a space, one
-  // digit and the end of a value (toml++'s terminators): never TOML (a date-time's time has a ':').
+  // digit and the end of a value (toml++'s terminators, its vertical whitespace \v and \f included): never
+  // TOML (a date-time's time has a ':').
   void date_space_digit(std::size_t i) const {
     std::string chars;
     std::size_t j = i;
     for (; j < s_.size() && !terminator(s_[j]) && chars.size() <= 10; ++j)
       if (s_[j] != '_') chars += s_[j];
     if (chars.size() != 10 || chars[4] != '-' || chars[7] != '-' || j + 2 >= s_.size() || s_[j] != ' ') return;
-    if (s_[j + 1] >= '0' && s_[j + 1] <= '9' && terminator(s_[j + 2]))
+    const char end = s_[j + 2];
+    if (s_[j + 1] >= '0' && s_[j + 1] <= '9' && (terminator(end) || end == '\v' || end == '\f'))
       fail(j + 1, "a date and a space need a time (HH:MM) after them, saw one digit");
   }
 
