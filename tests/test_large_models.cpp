@@ -268,7 +268,7 @@ TEST_CASE_FIXTURE(DgeevChain, "OpenBLAS runs each decomposition on one thread, a
   REQUIRE((get != nullptr && set != nullptr));
   CHECK(get() == 1);
   set(2);
-  REQUIRE(get() == 2);  // CI has two cores; OpenBLAS caps the count at the machine's
+  REQUIRE(get() == 2);  // OpenBLAS takes any count up to its build's 64, on any number of cores
   const SpectralPropagator b(m, cfg, w0, structured, E::lapack);
   CHECK(get() == 1);
   CHECK(b.eigenvalues() == a.eigenvalues());

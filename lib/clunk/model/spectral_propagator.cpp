@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Sparse>
@@ -793,6 +794,12 @@ void SpectralPropagator::next_derivative(const Eigen::VectorXcd& ck, Eigen::Vect
 }
 
 double SpectralPropagator::oscillatory_rate(int n) const {
+  if (n <= 1) {  // the slowest: a minimum, without the list (the impact analysis asks at every gap entry)
+    double slowest = std::numeric_limits<double>::infinity();
+    for (int q = 0; q < n_modal(); ++q)
+      if (pair_[static_cast<std::size_t>(q)] == 1) slowest = std::min(slowest, abs_lambda_(q));
+    return std::isinf(slowest) ? max_rate_ : slowest;
+  }
   std::vector<double> rates;
   for (int q = 0; q < n_modal(); ++q)
     if (pair_[static_cast<std::size_t>(q)] == 1) rates.push_back(abs_lambda_(q));
