@@ -83,14 +83,23 @@ void EventLocator::check_prepared(const Witness& w) const {
     throw std::logic_error("EventLocator: witness not prepared for the bound segment");
 }
 
-const KernelValues& EventLocator::kernel_values(const Witness& w, const Sample& s) const {
+void EventLocator::share_kernel(const Witness& from, Witness& w) const {
+  check_prepared(from);
+  if (w.p != from.p) throw std::logic_error("EventLocator::share_kernel: the witnesses watch different rows");
+  w.kernel = from.kernel;
+  w.kernel_locator = from.kernel_locator;
+  w.kernel_id = from.kernel_id;
+}
+
+Sample::Memo& EventLocator::memo(const Witness& w, const Sample& s) const {
   for (int i = 0; i < s.memo_size; ++i)
-    if (s.memo[static_cast<std::size_t>(i)].id == w.kernel_id) return s.memo[static_cast<std::size_t>(i)].v;
-  // Full: the oldest entry makes room (a scan reads one or two witnesses a point).
+    if (s.memo[static_cast<std::size_t>(i)].id == w.kernel_id) return s.memo[static_cast<std::size_t>(i)];
+  // Full: the first entry makes room (a scan reads one or two kernels a point).
   const int slot = s.memo_size < static_cast<int>(s.memo.size()) ? s.memo_size++ : 0;
   Sample::Memo& m = s.memo[static_cast<std::size_t>(slot)];
-  m = {w.kernel_id, SpectralPropagator::kernel_values(w.kernel, s.pt)};
-  return m.v;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  m = {w.kernel_id, SpectralPropagator::kernel_values(w.kernel, s.pt), nan, nan, nan};
+  return m;
 }
 
 double EventLocator::value_at(const Witness& w, const Sample& s) const {
@@ -214,12 +223,21 @@ std::optional<double> EventLocator::find_first(const Witness& w, const Sample& a
 }
 
 EventLocator::Interval EventLocator::interval(const Witness& w, const Sample& a, const Sample& b) {
-  const KernelValues ka = kernel_values(w, a);
-  const KernelValues kb = kernel_values(w, b);
+  Sample::Memo& ma = memo(w, a);  // a's entry: its values, and its bounds if an interval of length h had them
+  const KernelValues& ka = ma.v;
+  const KernelValues& kb = kernel_values(w, b);
   const double s = w.sigma;
   Interval v{b.tau - a.tau, s * ka.f + w.kappa + w.kappa1 * a.tau, s * kb.f + w.kappa + w.kappa1 * b.tau,
              s * ka.d + w.kappa1, s * kb.d + w.kappa1, 0.0, 0.0, s * ka.c + s * kb.c};
-  SpectralPropagator::derivative_bounds(w.kernel, a.pt, v.h, v.M2, v.M3);
+  if (ma.bounds_h == v.h) {
+    v.M2 = ma.M2;
+    v.M3 = ma.M3;
+  } else {
+    SpectralPropagator::derivative_bounds(w.kernel, a.pt, v.h, v.M2, v.M3);
+    ma.bounds_h = v.h;
+    ma.M2 = v.M2;
+    ma.M3 = v.M3;
+  }
   if (!std::isfinite(v.wa) || !std::isfinite(v.wb) || !std::isfinite(v.da) || !std::isfinite(v.db) || !std::isfinite(v.M2) ||
       !std::isfinite(v.M3))
     throw NumericalError("event search: the witness or its derivative bounds are not finite (overflow)");

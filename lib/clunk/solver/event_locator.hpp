@@ -78,6 +78,10 @@ struct Sample {
   struct Memo {
     std::uint64_t id;
     KernelValues v;
+    /// The kernel's derivative bounds on [tau, tau + bounds_h] (SpectralPropagator::derivative_bounds: they
+    /// depend only on the kernel, this point and h), once an interval starting here has formed them; NaN
+    /// until then. Witnesses that share a kernel (the two boundaries of one element) share them too.
+    double bounds_h, M2, M3;
   };
   mutable std::array<Memo, 4> memo{};
   mutable int memo_size = 0;
@@ -123,6 +127,10 @@ class EventLocator {
   /// Computes w's kernel for the bound segment; required before find_first, lower_minimum and value_at,
   /// and again after each bind or change of w.p.
   void prepare(Witness& w);
+  /// Gives w the kernel of `from`, prepared for the bound segment, instead of computing it again: for a
+  /// witness of the same row p (an element's other boundary). The two then share their values at each point
+  /// and their bounds on each interval (Sample::Memo), and each keeps its own sigma and kappas.
+  void share_kernel(const Witness& from, Witness& w) const;
   /// w, w' and w'' from the whole state of a sample (sample(), not point()).
   static double value(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.c) + w.kappa + w.kappa1 * s.tau; }
   static double rate(const Witness& w, const Sample& s) { return w.sigma * real_dot(w.p, s.cdot) + w.kappa1; }
@@ -195,7 +203,9 @@ class EventLocator {
   /// Counts binds and preparations: a witness's kernel is valid while its id is above the last bind's.
   std::uint64_t counter_ = 0, bound_at_ = 0;
   /// w's kernel values at s, from s's memo or computed (and remembered).
-  const KernelValues& kernel_values(const Witness& w, const Sample& s) const;
+  const KernelValues& kernel_values(const Witness& w, const Sample& s) const { return memo(w, s).v; }
+  /// s's memo entry of w's kernel, its values computed if it had none.
+  Sample::Memo& memo(const Witness& w, const Sample& s) const;
   ModalPoint scratch_;  ///< Brent's evaluations, in place
   /// Step factors by step length and eigenvalues (they depend on nothing else, so a configuration's serve all
   /// its segments: a scan's interval takes a few values, from the same quarter period on).

@@ -350,7 +350,13 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
         throw NumericalError("non-finite state or input at t = " + number_text(t));
       witnesses_for(model, p, seg.u0_N_m, seg.u1_N_m_s, wits);
       loc.bind(&p, &seg.coeffs, tol, t);
-      for (Witness& w : wits) loc.prepare(w);
+      // An element's witnesses watch one row (witnesses_for): the first one's kernel serves the others.
+      for (std::size_t i = 0; i < wits.size(); ++i) {
+        const bool same_row = i > 0 && wits[i].kind == WitnessKind::piece && wits[i - 1].kind == WitnessKind::piece &&
+                              wits[i].element == wits[i - 1].element;
+        if (same_row) loc.share_kernel(wits[i - 1], wits[i]);
+        else loc.prepare(wits[i]);
+      }
       loc.sample(0.0, s0);
       start.assign(wits.size(), StartClass::safe);
       bool any = false;
