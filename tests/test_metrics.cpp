@@ -9,6 +9,7 @@
 #include "clunk/metrics/impacts.hpp"
 #include "clunk/metrics/impulse_metrics.hpp"
 #include "clunk/metrics/signals.hpp"
+#include "clunk/scene/parameters.hpp"
 #include "helpers.hpp"
 
 using namespace clunk;
@@ -103,6 +104,86 @@ TEST_CASE("the certified minimum of a twist against a damped oscillator's closed
   const double cert = certified_minimum(sol, q, 1.0, 0.0, t1, 1e-15);
   CHECK(cert <= grid + 1e-18);
   CHECK(grid - cert <= A * w * w * h * h / 8);
+}
+
+namespace {
+// Checks a run with its gap visits of element e measured by the scan against the same run without: the
+// segments and events the same, bit for bit; each measured visit depth within the certificate's 1e-12 delta
+// (plus the reference's 1e-15 delta) of certified_minimum over the visit; every other field NaN. Returns
+// the number of depths checked.
+int check_measured_visits(const Scene& sc, int e) {
+  SimulationOptions plain_opt;
+  plain_opt.t_begin_s = sc.t_begin_s;
+  plain_opt.t_end_s = sc.t_end_s;
+  SimulationOptions measured_opt = plain_opt;
+  measured_opt.visit_depth_element = e;
+  const Solution plain = simulate(sc.model, sc.excitation, sc.initial_state(), plain_opt);
+  const Solution measured = simulate(sc.model, sc.excitation, sc.initial_state(), measured_opt);
+  REQUIRE(measured.segments().size() == plain.segments().size());
+  for (std::size_t i = 0; i < plain.segments().size(); ++i) {
+    CHECK(measured.segments()[i].t_begin_s == plain.segments()[i].t_begin_s);
+    CHECK(measured.segments()[i].t_end_s == plain.segments()[i].t_end_s);
+  }
+  REQUIRE(measured.events().size() == plain.events().size());
+  // The summary counts the event search's work alone.
+  CHECK(measured.summary().evaluations == plain.summary().evaluations);
+  CHECK(measured.summary().root_iterations == plain.summary().root_iterations);
+  CHECK(measured.summary().scan_intervals == plain.summary().scan_intervals);
+  CHECK(measured.summary().unresolved_tangencies == plain.summary().unresolved_tangencies);
+  const double delta = sc.model->element(e).clearance_rad;
+  int checked = 0;
+  std::int8_t side = 0;  // the side the current visit of e entered from (0: none yet, or the centre)
+  double entry = 0.0;
+  for (std::size_t i = 0; i < plain.events().size(); ++i) {
+    const Event& a = plain.events()[i];
+    const Event& b = measured.events()[i];
+    CHECK(b.t_s == a.t_s);
+    CHECK((b.element == a.element && b.from == a.from && b.to == a.to && b.friction == a.friction));
+    CHECK(std::isnan(a.visit_extreme_rad));
+    const bool exit = b.element == e && !b.friction && b.from == 0;
+    if (exit && side != 0 && b.t_s > entry) {
+      REQUIRE(std::isfinite(b.visit_extreme_rad));
+      const double ref = certified_minimum(plain, {Quantity::Kind::twist, e}, side, entry, b.t_s, 1e-15 * delta);
+      CHECK(std::abs(b.visit_extreme_rad - ref) <= 1e-12 * delta + 1e-15 * delta);
+      ++checked;
+    } else {
+      CHECK(std::isnan(b.visit_extreme_rad));
+    }
+    if (exit) side = 0;
+    if (b.element == e && !b.friction && b.to == 0) {
+      side = b.from;
+      entry = b.t_s;
+    }
+  }
+  // The impact analysis reads the measured depths, or searches them itself: the same depths either way.
+  ImpactOptions io;
+  io.element = e;
+  const ImpactAnalysis x = analyse_impacts(plain, io), y = analyse_impacts(measured, io);
+  REQUIRE(x.impacts.size() == y.impacts.size());
+  for (std::size_t i = 0; i < x.impacts.size(); ++i)
+    CHECK(std::abs(x.impacts[i].depth_fraction - y.impacts[i].depth_fraction) <= 2e-12);
+  CHECK(x.Q1 == y.Q1);
+  return checked;
+}
+}  // namespace
+
+TEST_CASE("gap depths measured by the solver's scan: the same run, and each depth as certified_minimum finds it") {
+  const Scene paper = paper_scene();
+  const MapGrid g = paper_map_grid();
+  int checked = 0;
+  for (double Tm : {g.Tm_N_m.front(), g.Tm_N_m.back()})
+    for (double r : g.ratios) checked += check_measured_visits(paper.with_ramp(Tm, -r * Tm), 1);
+  CHECK(checked > 100);  // the map's rebounds: a test over a handful would prove little
+  // Two clearances, each measured in turn while the other's visits stay unmeasured.
+  const Scene two = with_parameters(paper, {{"element.k45.clearance", 0.005}});
+  CHECK(check_measured_visits(two, 1) > 0);
+  CHECK(check_measured_visits(two, 3) > 0);
+  // Only a clearance can be measured.
+  SimulationOptions o;
+  o.visit_depth_element = 0;  // k12: no clearance
+  CHECK_THROWS_AS(simulate(paper.model, paper.excitation, paper.initial_state(), o), InputError);
+  o.visit_depth_element = -2;
+  CHECK_THROWS_AS(simulate(paper.model, paper.excitation, paper.initial_state(), o), InputError);
 }
 
 TEST_CASE("first extrema of a speed, an acceleration and a twist against a damped oscillator's closed form") {

@@ -10,6 +10,7 @@ SimulationOptions simulation_options(const Scene& scene, const SimulationOverrid
   if (ov.max_decomposition_bytes) o.max_decomposition_bytes = *ov.max_decomposition_bytes;
   if (ov.event_time_tol_s) o.event_time_tol_s = *ov.event_time_tol_s;
   if (ov.scan_step_s) o.scan_step_s = *ov.scan_step_s;
+  if (ov.visit_depth_element) o.visit_depth_element = *ov.visit_depth_element;
   return o;
 }
 

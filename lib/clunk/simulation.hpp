@@ -21,6 +21,7 @@ struct SimulationOverrides {
   std::optional<std::size_t> max_decomposition_bytes;  ///< SimulationOptions::max_decomposition_bytes
   std::optional<double> event_time_tol_s;           ///< SimulationOptions::event_time_tol_s
   std::optional<double> scan_step_s;                ///< SimulationOptions::scan_step_s
+  std::optional<int> visit_depth_element;           ///< SimulationOptions::visit_depth_element
 };
 
 /// The exact solver's options for `scene`: its time span, with `overrides` applied. Not validated here:

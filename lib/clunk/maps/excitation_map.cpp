@@ -67,7 +67,12 @@ MapCase run_case(const Scene& scene, const MapGrid& grid, std::size_t index, con
   c.dTm_N_m = -grid.ratios[index % nk] * c.Tm_N_m;
   const Scene sc = scene.with_ramp(c.Tm_N_m, c.dTm_N_m);
   const auto t0 = std::chrono::steady_clock::now();
-  const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), opt.simulation, &ws);
+  SimulationOptions so = opt.simulation;
+  // The impact analysis reads the visits' depths (a non-clearance element is refused by it, as before).
+  if (opt.impacts.element >= 0 && opt.impacts.element < sc.model->n_elements() &&
+      sc.model->element(opt.impacts.element).has_clearance())
+    so.visit_depth_element = opt.impacts.element;
+  const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), so, &ws);
   c.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   c.events = sol.events().size();
   CaseAnalysis a = analyse_case(sol, opt.impacts, opt.metrics);

@@ -42,11 +42,15 @@ double lowest_period(const Solution& sol, double t) {
   return rate > 0.0 ? 2.0 * std::numbers::pi / rate : std::numeric_limits<double>::infinity();
 }
 
-// Deepest excursion of s*psi below the boundary s*delta/2 during [t0, t1], as a fraction of delta: the
-// certified minimum of s*psi, within 1e-12 delta.
-double visit_depth(const Solution& sol, int e, std::int8_t s, double t0, double t1, EventLocator& loc) {
+// Deepest excursion of s*psi below the boundary s*delta/2 during the visit [t0, t1] that `exit` ends, as a
+// fraction of delta: the certified minimum of s*psi, within 1e-12 delta. The solver's scan measured it when
+// asked (SimulationOptions::visit_depth_element); else it is searched here, over the same visit.
+double visit_depth(const Solution& sol, const Event& exit, std::int8_t s, double t0, double t1, EventLocator& loc) {
+  const int e = exit.element;
   const double delta = sol.model().element(e).clearance_rad;
-  const double extreme = certified_minimum(sol, {Quantity::Kind::twist, e}, s, t0, t1, 1e-12 * delta, loc);
+  const double extreme = std::isfinite(exit.visit_extreme_rad)
+                             ? exit.visit_extreme_rad
+                             : certified_minimum(sol, {Quantity::Kind::twist, e}, s, t0, t1, 1e-12 * delta, loc);
   return std::clamp((0.5 * delta - extreme) / delta, 0.0, 1.0);
 }
 
@@ -93,7 +97,7 @@ ImpactAnalysis analyse_impacts(const Solution& sol, const ImpactOptions& opt, Ev
       im.depth_fraction = 1.0;
     } else {
       im.kind = entry_slow ? ImpactKind::single_sided : ImpactKind::secondary;
-      im.depth_fraction = visit_depth(sol, opt.element, ev.to, *entry_t, ev.t_s, loc);
+      im.depth_fraction = visit_depth(sol, ev, ev.to, *entry_t, ev.t_s, loc);
     }
     out.impacts.push_back(im);
     last_impact = ev.t_s;

@@ -7,6 +7,7 @@
 
 #include <Eigen/Dense>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -25,6 +26,12 @@ struct Event {
   std::int8_t from = 0;
   std::int8_t to = 0;
   bool friction = false;
+  /// For a gap exit (from == 0) of the clearance SimulationOptions::visit_depth_element, recorded by the
+  /// solver's own scan: the smallest s psi (rad) over the gap visit this event ends, s = +-1 the side the
+  /// visit was entered from, certified within 1e-12 of the clearance (the deepest excursion from that side's
+  /// boundary, as certified_minimum gives it). NaN otherwise: not asked for, another element, a visit entered
+  /// from the centre (a run that starts in the gap) or one with no segment (entered and left at one instant).
+  double visit_extreme_rad = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Segment {

@@ -34,6 +34,9 @@ bool SimulationOptions::IsValid(std::string* error) const {
   if (max_scan_intervals == 0) return fail("max_scan_intervals = 0. Violated constraint: max_scan_intervals > 0");
   if (max_decomposition_bytes == 0)
     return fail("max_decomposition_bytes = 0. Violated constraint: max_decomposition_bytes > 0");
+  if (visit_depth_element < -1)
+    return fail("visit_depth_element = " + std::to_string(visit_depth_element) +
+                ". Violated constraint: visit_depth_element >= -1 (-1: none)");
   if (max_events_per_instant < 1)
     return fail("max_events_per_instant = " + std::to_string(max_events_per_instant) +
                 ". Violated constraint: max_events_per_instant >= 1");
@@ -319,6 +322,44 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
            std::find(crossed.begin(), crossed.end(), std::make_pair(e, kBreakNegative)) != crossed.end();
   };
 
+  // The gap visits of opt.visit_depth_element, measured by the scan (Event::visit_extreme_rad): the
+  // side the current visit entered from (0: none, or entered from the centre), and the smallest s psi so
+  // far, from the witness of the element's other boundary (sigma = s) with its offsets dropped.
+  const int depth_e = opt.visit_depth_element;
+  if (depth_e >= 0 && (depth_e >= model.n_elements() || !model.element(depth_e).has_clearance()))
+    throw InputError("options", "visit_depth_element", "must name a clearance element");
+  const double depth_eps = depth_e >= 0 ? 1e-12 * model.element(depth_e).clearance_rad : 0.0;
+  std::int8_t visit_side = 0;
+  Extremum visit_min;
+  Witness depth_w;
+  Sample visit_end;
+  std::size_t events_seen = 0;
+  // The measurement's own work, kept out of the summary's counters (they count the event search's, so the
+  // whole Solution but the measured field is the same with or without it).
+  std::size_t depth_evaluations = 0, depth_iterations = 0, depth_unresolved = 0;
+  const auto measure_visit = [&](const Sample& lo, const Sample& hi) {
+    const std::size_t e0 = loc.evaluations(), i0 = loc.root_iterations(), u0 = loc.unresolved();
+    loc.lower_minimum(depth_w, lo, hi, depth_eps, visit_min);
+    depth_evaluations += loc.evaluations() - e0;
+    depth_iterations += loc.root_iterations() - i0;
+    depth_unresolved += loc.unresolved() - u0;
+  };
+  const auto follow_visits = [&] {
+    events_seen = std::min(events_seen, events.size());  // a friction event may have been merged away
+    for (; events_seen < events.size(); ++events_seen) {
+      Event& ev = events[events_seen];
+      if (ev.element != depth_e || ev.friction) continue;
+      if (ev.from == 0) {
+        if (visit_side != 0 && std::isfinite(visit_min.value)) ev.visit_extreme_rad = visit_min.value;
+        visit_side = 0;
+      }
+      if (ev.to == 0) {
+        visit_side = ev.from;
+        visit_min = Extremum{};
+      }
+    }
+  };
+
   std::size_t scan_budget = opt.max_scan_intervals;
   std::vector<Witness> wits;  // the segment's witnesses (storage reused across segments)
   std::vector<StartClass> start;
@@ -381,6 +422,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
         fire(wits[i], t, config, next, events, crossed);
         any = true;
       }
+      if (depth_e >= 0) follow_visits();
       if (!any) break;
       config = next;
       if (k + 1 >= opt.max_events_per_instant)
@@ -408,6 +450,18 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
                            " s (fastest mode " + number_text(p.max_rate() / (2.0 * std::numbers::pi)) +
                            " Hz) would need more than the " + std::to_string(opt.max_scan_intervals) +
                            " scan intervals allowed (max_scan_intervals)");
+    // In a visit of the measured gap: the witness of the other boundary, sigma = visit_side, watches
+    // visit_side psi; without its offsets (0 for a clearance's twist, but for a rounding shift when it starts
+    // on its boundary) its minima are those of visit_side psi. It shares the witness's kernel.
+    bool measure = false;
+    if (depth_e >= 0 && visit_side != 0 && config.state[static_cast<std::size_t>(depth_e)] == 0) {
+      for (const Witness& w : wits)
+        if (w.kind == WitnessKind::piece && w.element == depth_e && w.sigma == visit_side) {
+          depth_w = w;
+          depth_w.kappa = depth_w.kappa1 = 0.0;
+          measure = true;
+        }
+    }
     double H = H0;
     Sample& a = s0;  // the scan's left end, then each interval's right end in turn (storage reused)
     std::optional<double> first;
@@ -432,6 +486,10 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
           first_w = i;
         }
       }
+      // The visit's minimum on the interval, unless the segment ends inside it (then below, to its end).
+      // From the points the search stepped and the values and bounds it formed there (Sample::Memo); it
+      // does not touch H, so the scan, and every event, is the same whether the depth is measured or not.
+      if (measure && !first) measure_visit(a, b);
       H = all_at_once ? std::min(2.0 * H, Hmax) : std::max(0.5 * H, H0);
       std::swap(a, b);
     }
@@ -441,6 +499,13 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     seg.t_end_s = first ? std::min(t + tau_end, t_stop) : t_stop;
     {
       p.exponentials(seg.coeffs, tau_end, end_pt);
+      if (measure && first) {
+        // The last interval, from its left end (b, after the swap) to the event.
+        visit_end.tau = tau_end;
+        visit_end.pt = end_pt;
+        visit_end.memo_size = 0;
+        measure_visit(b, visit_end);
+      }
       p.evaluate(seg.coeffs, end_pt, end_c, end_cd);
       x = p.reconstruct(end_c);
       x.tail(n) *= w0;
@@ -455,6 +520,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     if (first) {
       Configuration next = config;
       fire(wits[first_w], t, config, next, events, crossed);
+      if (depth_e >= 0) follow_visits();
       config = std::move(next);
       if (events.size() > opt.max_events)
         throw NumericalError("event storm: more than " + std::to_string(opt.max_events) + " events before t = " + number_text(t));
@@ -477,9 +543,9 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     summary.solution_decomposition_bytes = static_cast<std::size_t>(std::unique(held.begin(), held.end()) - held.begin()) *
                                            SpectralPropagator::memory_bytes(model);
   }
-  summary.evaluations = loc.evaluations() - eval0;
-  summary.root_iterations = loc.root_iterations() - iter0;
-  summary.unresolved_tangencies = loc.unresolved() - unresolved0;
+  summary.evaluations = loc.evaluations() - eval0 - depth_evaluations;
+  summary.root_iterations = loc.root_iterations() - iter0 - depth_iterations;
+  summary.unresolved_tangencies = loc.unresolved() - unresolved0 - depth_unresolved;
   summary.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return Solution(std::move(model_ptr), std::move(segments), std::move(events), std::move(summary));
 }

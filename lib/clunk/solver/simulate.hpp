@@ -57,6 +57,12 @@ struct SimulationOptions {
   /// taken back from there rather than computed twice: the bound limits what a workspace keeps across runs,
   /// not what one Solution needs (SolverSummary::solution_decomposition_bytes). Default 256 MiB.
   std::size_t max_decomposition_bytes = std::size_t{256} << 20;
+  /// A clearance element whose gap visits the scan measures as it goes (Event::visit_extreme_rad: the
+  /// depth of each visit, which the impact analysis needs for a visit that returns to its side), from the
+  /// points and bounds the event search forms anyway; -1 (the default): none, at no cost. Nothing else of
+  /// the Solution depends on it: its segments, events and summary (whose counters count the event search's
+  /// work alone) are the same, bit for bit, but for the summary's wall time.
+  int visit_depth_element = -1;
 
   /// Ceres-style check; the message names the option, its value and the violated constraint.
   bool IsValid(std::string* error) const;

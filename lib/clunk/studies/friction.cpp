@@ -60,7 +60,9 @@ FrictionStudy run_friction_study(const Scene& scene, const FrictionStudyOptions&
         FrictionCase c;
         c.friction_N_m = o.friction_N_m[i];
         const Scene sc = with_friction(scene, out.element, c.friction_N_m);
-        const Solution sol = simulate(sc);
+        SimulationOverrides ov;  // the impact analysis below reads the visits' depths
+        if (ce.has_clearance()) ov.visit_depth_element = clearance;
+        const Solution sol = simulate(sc, ov);
         c.events = sol.events().size();
         for (const Event& e : sol.events()) {
           if (!e.friction || e.element != o.element) continue;

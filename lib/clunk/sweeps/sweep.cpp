@@ -106,7 +106,10 @@ Row run_sweep_case(const Scene& scene, const Design& design, std::size_t index) 
   try {
     const int element = metrics_element(scene);
     const Scene sc = with_parameters(scene, assignments);
-    const Solution sol = simulate(sc);
+    SimulationOverrides ov;
+    // The impact analysis reads the visits' depths (a non-clearance element is refused by it, as before).
+    if (sc.model->element(element).has_clearance()) ov.visit_depth_element = element;
+    const Solution sol = simulate(sc, ov);
     ImpactOptions io;
     io.element = element;
     io.min_depth_fraction = sc.metrics.min_depth_fraction;
