@@ -1,4 +1,5 @@
-// libFuzzer target: bytes -> parse_scene -> a short exact simulation. The run is capped so that every input
+// libFuzzer target: bytes -> parse_scene -> a short exact simulation (the first clearance's gap depths
+// measured by its scan, SimulationOptions::visit_depth_element). The run is capped so that every input
 // takes well under a second under the sanitizers: models of at most 16 inertias, at most 0.05 s and about 30
 // periods of the fastest linearised mode of simulated time, at most 200 contact events (fewer above 6
 // inertias, see below) and 1e5 scan intervals. InputError and NumericalError (event storm, ill-conditioning,
@@ -30,6 +31,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const int n = sc.model->n_inertias();
     opt.max_events = static_cast<std::size_t>(std::clamp(200 * 36 / (n * n), 12, 200));
     opt.max_scan_intervals = 100000;
+    // The gap visits of the first clearance measured by the scan, as a map or a sweep runs it.
+    const auto& clearances = sc.model->clearance_elements();
+    if (!clearances.empty()) opt.visit_depth_element = clearances.front();
     (void)clunk::simulate(sc.model, sc.excitation, sc.initial_state(), opt, &ws);
   } catch (const clunk::InputError&) {
   } catch (const clunk::NumericalError&) {

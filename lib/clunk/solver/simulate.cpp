@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <span>
 #include <sstream>
 
 #include "clunk/errors.hpp"
@@ -103,10 +104,11 @@ constexpr int kSlipEnd = -1, kBreakPositive = -2, kBreakNegative = -3;
 
 // The witnesses of a segment, into `out`: the breakpoints of every nonlinear element's piece, and for
 // every friction element either its twist rate (slipping) or its stuck torque against +-T_f (u0, u1: the
-// segment's external torque and its slope, N m and N m/s). The elements of `out` are reused (their rows'
-// and kernels' storage stays allocated from segment to segment).
-void witnesses_for(const Model& model, const SpectralPropagator& prop, const Eigen::VectorXd& u0, const Eigen::VectorXd& u1,
-                   std::vector<Witness>& out) {
+// segment's external torque and its slope, N m and N m/s). Returns them, the first elements of `out`, which
+// only grows: its elements are reused (their rows' and kernels' storage stays allocated from segment to
+// segment, also across one with fewer witnesses).
+std::span<Witness> witnesses_for(const Model& model, const SpectralPropagator& prop, const Eigen::VectorXd& u0,
+                                 const Eigen::VectorXd& u1, std::vector<Witness>& out) {
   std::size_t count = 0;
   const auto add = [&](int e, double sigma, double kappa, double kappa1, std::int8_t to, int boundary, WitnessKind kind) -> Witness& {
     if (count == out.size()) out.emplace_back();
@@ -147,7 +149,7 @@ void witnesses_for(const Model& model, const SpectralPropagator& prop, const Eig
     add(e, -1.0, Tf - l0, -l1, kSlipPositive, kBreakPositive, WitnessKind::breakaway).p = prop.stick_row(j);
     add(e, 1.0, Tf + l0, l1, kSlipNegative, kBreakNegative, WitnessKind::breakaway).p = prop.stick_row(j);
   }
-  out.resize(count);
+  return {out.data(), count};
 }
 
 // Fires witness w of element e at time t: the configuration `next` takes its new state and the event is
@@ -337,9 +339,18 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   // The measurement's own work, kept out of the summary's counters (they count the event search's, so the
   // whole Solution but the measured field is the same with or without it).
   std::size_t depth_evaluations = 0, depth_iterations = 0, depth_unresolved = 0;
+  // A measurement that fails (NumericalError: no certificate within the search's budget) leaves the visit
+  // unmeasured, so that the run goes on as it would without it, and the impact analysis searches that
+  // visit itself (and reports the trouble only if it needs that depth: a visit that crosses does not).
+  bool visit_failed = false;
   const auto measure_visit = [&](const Sample& lo, const Sample& hi) {
+    if (visit_failed) return;
     const std::size_t e0 = loc.evaluations(), i0 = loc.root_iterations(), u0 = loc.unresolved();
-    loc.lower_minimum(depth_w, lo, hi, depth_eps, visit_min);
+    try {
+      loc.lower_minimum(depth_w, lo, hi, depth_eps, visit_min);
+    } catch (const NumericalError&) {
+      visit_failed = true;
+    }
     depth_evaluations += loc.evaluations() - e0;
     depth_iterations += loc.root_iterations() - i0;
     depth_unresolved += loc.unresolved() - u0;
@@ -350,18 +361,20 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       Event& ev = events[events_seen];
       if (ev.element != depth_e || ev.friction) continue;
       if (ev.from == 0) {
-        if (visit_side != 0 && std::isfinite(visit_min.value)) ev.visit_extreme_rad = visit_min.value;
+        if (visit_side != 0 && !visit_failed && std::isfinite(visit_min.value)) ev.visit_extreme_rad = visit_min.value;
         visit_side = 0;
       }
       if (ev.to == 0) {
         visit_side = ev.from;
         visit_min = Extremum{};
+        visit_failed = false;
       }
     }
   };
 
   std::size_t scan_budget = opt.max_scan_intervals;
-  std::vector<Witness> wits;  // the segment's witnesses (storage reused across segments)
+  std::vector<Witness> wit_pool;  // storage of the segments' witnesses, reused across segments
+  std::span<Witness> wits;        // the segment's witnesses
   std::vector<StartClass> start;
   Sample s0, b;  // samples of the segment start and of the scan (reused across segments)
   ModalPoint end_pt;  // the state at each segment's end (storage reused)
@@ -389,7 +402,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       else seg.coeffs.b1 = p.project_accel(Jinv.cwiseProduct(seg.u1_N_m_s));
       if (!seg.coeffs.c0.allFinite() || !seg.coeffs.b0.allFinite() || !seg.coeffs.b1.allFinite())
         throw NumericalError("non-finite state or input at t = " + number_text(t));
-      witnesses_for(model, p, seg.u0_N_m, seg.u1_N_m_s, wits);
+      wits = witnesses_for(model, p, seg.u0_N_m, seg.u1_N_m_s, wit_pool);
       loc.bind(&p, &seg.coeffs, tol, t);
       // An element's witnesses watch one row (witnesses_for): the first one's kernel serves the others.
       for (std::size_t i = 0; i < wits.size(); ++i) {
