@@ -195,8 +195,76 @@ double run_brent(gsl_root_fsolver* solver, BrentContext& ctx, double floor_s, st
 }
 }  // namespace
 
-double EventLocator::brent(const Witness& w, const End& lo, const End& hi) {
+namespace {
+// Newton on the cubic Hermite interpolant of values f0 > 0, f1 <= 0 and slopes d0, d1 (per unit of the
+// interval) at 0 and 1, from t: its root in (0, 1), or NaN if the iteration leaves it or the cubic does not
+// fall there.
+double hermite_newton(double f0, double f1, double d0, double d1, double t) {
+  for (int it = 0; it < 8; ++it) {
+    const double t2 = t * t, t3 = t2 * t;
+    const double p = (2 * t3 - 3 * t2 + 1) * f0 + (t3 - 2 * t2 + t) * d0 + (3 * t2 - 2 * t3) * f1 + (t3 - t2) * d1;
+    const double dp = (6 * t2 - 6 * t) * (f0 - f1) + (3 * t2 - 4 * t + 1) * d0 + (3 * t2 - 2 * t) * d1;
+    if (!(dp < 0.0)) return std::numeric_limits<double>::quiet_NaN();
+    const double step = p / dp;
+    t -= step;
+    if (!(t > 0.0 && t < 1.0)) return std::numeric_limits<double>::quiet_NaN();
+    if (std::abs(step) <= 1e-12 * t) break;
+  }
+  return t;
+}
+// Its root: from the secant's, or else from the end where it is not positive (a witness that starts rising
+// from near zero, concave, crosses late: Newton from the start runs uphill).
+double hermite_root(double f0, double f1, double d0, double d1) {
+  const double t = hermite_newton(f0, f1, d0, d1, f0 / (f0 - f1));
+  return std::isfinite(t) ? t : hermite_newton(f0, f1, d0, d1, 1.0);
+}
+}  // namespace
+
+double EventLocator::brent(const Witness& w, const End& lo, const End& hi, double dlo, double dhi) {
   BrentContext ctx{&w, prop_, coeffs_, false, &scratch_, lo.tau, hi.tau, lo.f, hi.f};
+  // Before Brent, the bracket is cut close around the root (doc/design.md, "Root cuts"): at the root of the
+  // ends' cubic Hermite interpolant (x1), then on both sides of the estimate xn = x1 + step + bend, where
+  // step = -w/w' is the Newton step from x1 and bend = -w'' step^2 / (2 w') its error to second order (w, w',
+  // w'' from the one kernel evaluation at x1), at a quarter of the root tolerance plus 1e-4 |bend| from it.
+  // Each point only narrows the bracket (its sign decides the side), so the certificate is the one Brent
+  // gives: a sign change across a bracket of kRootRel |t|. When the cut bracket already passes that test,
+  // nothing is left for Brent to do; when a cut misses (the root beyond a side), Brent starts from what the
+  // cuts left.
+  const double h = hi.tau - lo.tau;
+  const double t1 = std::isfinite(dlo) && std::isfinite(dhi) ? hermite_root(lo.f, hi.f, dlo * h, dhi * h)
+                                                             : std::numeric_limits<double>::quiet_NaN();
+  const double x1 = lo.tau + t1 * h;
+  if (std::isfinite(t1) && x1 > ctx.lo && x1 < ctx.hi) {
+    // w, w', w'' at x: the bracket's end on its side (f > 0: the lower).
+    const auto cut = [&](double x) {
+      ++evaluations_;
+      ++root_iterations_;
+      prop_->exponentials(*coeffs_, x, scratch_);
+      const KernelValues v = SpectralPropagator::kernel_values(w.kernel, scratch_);
+      const KernelValues r{w.sigma * v.f + w.kappa + w.kappa1 * x, w.sigma * v.d + w.kappa1, w.sigma * v.c};
+      if (!std::isfinite(r.f)) throw NumericalError("event search: the witness is not finite inside its bracket (overflow)");
+      if (r.f > 0.0) {
+        ctx.lo = x;
+        ctx.flo = r.f;
+      } else {
+        ctx.hi = x;
+        ctx.fhi = r.f;
+      }
+      return r;
+    };
+    const KernelValues k1 = cut(x1);
+    const double step = -k1.f / k1.d;
+    if (k1.f != 0.0 && std::isfinite(step)) {
+      const double bend = -0.5 * k1.c * step * step / k1.d;  // the Newton step's own error, to second order
+      const double xn = x1 + step + bend;
+      const double margin = 1e-4 * std::abs(bend) + 0.25 * (kRootRel * std::abs(xn) + root_floor_s_);
+      const double far = xn + std::copysign(margin, step), near = xn - std::copysign(margin, step);
+      // The far side first: if the root lies beyond it, the near side would narrow nothing.
+      if (far > ctx.lo && far < ctx.hi && (cut(far).f > 0.0) != (k1.f > 0.0) && near > ctx.lo && near < ctx.hi)
+        cut(near);
+    }
+    if (gsl_root_test_interval(ctx.lo, ctx.hi, root_floor_s_, kRootRel) == GSL_SUCCESS) return ctx.hi;
+  }
   return run_brent(solver_, ctx, root_floor_s_, root_iterations_, evaluations_, [](double, double) { return false; });
 }
 
@@ -261,18 +329,18 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
     excluded_at_once_ = depth == 0;
     return std::nullopt;
   }
-  if (0.5 * (da + db + M2 * h) < 0.0) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B));
+  if (0.5 * (da + db + M2 * h) < 0.0) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B, da, db));
   const bool concave = 0.5 * (c2 + M3 * h) <= 0.0;
   const bool convex = 0.5 * (c2 - M3 * h) >= 0.0;
-  if (concave) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B));
+  if (concave) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B, da, db));
   if (convex) {
     if (da >= 0.0) return std::nullopt;
-    if (db <= 0.0) return wb <= 0.0 ? std::optional<double>(brent(w, A, B)) : std::nullopt;
+    if (db <= 0.0) return wb <= 0.0 ? std::optional<double>(brent(w, A, B, da, db)) : std::nullopt;
     // w's minimum; settled as soon as w is negative there (the root is then the one before it) or the
     // minimum is certified positive.
     const Minimum mn = convex_minimum(w, {a.tau, da}, {b.tau, db}, -1.0);
     if (mn.value > 0.0) return std::nullopt;
-    return brent(w, A, {mn.tau, mn.value});
+    return brent(w, A, {mn.tau, mn.value}, da, 0.0);
   }
 
   if (depth >= kMaxDepth || h <= 1e-3 * tol_) {

@@ -173,8 +173,8 @@ class EventLocator {
   struct End {
     double tau, f;
   };
-  /// The root of w between the ends, by Brent on the kernel.
-  double brent(const Witness& w, const End& lo, const End& hi);
+  /// The root of w between the ends, by Brent on the kernel; dlo, dhi: w' at the ends (NaN: unknown).
+  double brent(const Witness& w, const End& lo, const End& hi, double dlo, double dhi);
   /// w at tau from its kernel (into the scratch point).
   double brent_fn_value(const Witness& w, double tau);
   /// The minimum of a convex w between ends where w' < 0 (lo) and w' > 0 (hi), by Brent on w', each point
