@@ -268,15 +268,46 @@ double EventLocator::brent(const Witness& w, const End& lo, const End& hi, doubl
   return run_brent(solver_, ctx, root_floor_s_, root_iterations_, evaluations_, [](double, double) { return false; });
 }
 
-EventLocator::Minimum EventLocator::convex_minimum(const Witness& w, const End& lo, const End& hi, double value_tol) {
+EventLocator::Minimum EventLocator::convex_minimum(const Witness& w, const End& lo, const End& hi, double clo, double chi,
+                                                   double value_tol) {
   BrentContext ctx{&w, prop_, coeffs_, true, &scratch_, lo.tau, hi.tau, lo.f, hi.f};
+  // w is convex on the bracket, which holds w's minimum t*: at any x in it w(x) - w(t*) <= w'(x) (x - t*),
+  // at most |w'(x)| (upper - lower). The search is settled at a point x of the bracket [lower, upper] once
+  // that decides what is asked (see convex_minimum in the header).
+  const auto settled = [&](double x_f, double x_d, double lower, double upper) {
+    const double excess = std::abs(x_d) * (upper - lower);
+    return value_tol < 0.0 ? x_f < 0.0 || x_f - excess > 0.0 : excess <= value_tol;
+  };
+  // Cuts before Brent, as for a root (brent()): at the root of the cubic Hermite interpolant of w' from its
+  // values and w'' at the ends, then at the Newton step on w' from there; each narrows the bracket by the
+  // sign of w' and is tested at once.
+  const double h = hi.tau - lo.tau;
+  double x = std::isfinite(clo) && std::isfinite(chi) ? hermite_root(-lo.f, -hi.f, -clo * h, -chi * h)
+                                                      : std::numeric_limits<double>::quiet_NaN();
+  x = lo.tau + x * h;
+  for (int cut = 0; cut < 2 && std::isfinite(x) && x > ctx.lo && x < ctx.hi; ++cut) {
+    ++evaluations_;
+    ++root_iterations_;
+    prop_->exponentials(*coeffs_, x, scratch_);
+    const KernelValues v = SpectralPropagator::kernel_values(w.kernel, scratch_);
+    const double f = w.sigma * v.f + w.kappa + w.kappa1 * x, d = w.sigma * v.d + w.kappa1, c = w.sigma * v.c;
+    if (!std::isfinite(f) || !std::isfinite(d)) throw NumericalError("event search: the witness is not finite inside its bracket (overflow)");
+    if (d < 0.0) {
+      ctx.lo = x;
+      ctx.flo = d;
+    } else {
+      ctx.hi = x;
+      ctx.fhi = d;
+    }
+    if (settled(f, d, ctx.lo, ctx.hi)) return {x, f};
+    if (d == 0.0) return {x, f};  // the minimum itself
+    x -= d / c;
+  }
   bool early = false;
   const double b = run_brent(solver_, ctx, root_floor_s_, root_iterations_, evaluations_, [&](double lower, double upper) {
-    // w is convex on the bracket, which holds w's minimum t*: at any x in it w(x) - w(t*) <= w'(x) (x - t*),
-    // at most |w'(x)| (upper - lower). Brent's last point is its estimate, inside the bracket.
+    // Brent's last point is its estimate, inside the bracket.
     if (!(ctx.last_tau >= lower && ctx.last_tau <= upper)) return false;
-    const double excess = std::abs(ctx.last_d) * (upper - lower);
-    early = value_tol < 0.0 ? ctx.last_f < 0.0 || ctx.last_f - excess > 0.0 : excess <= value_tol;
+    early = settled(ctx.last_f, ctx.last_d, lower, upper);
     return early;
   });
   if (early) return {ctx.last_tau, ctx.last_f};
@@ -296,7 +327,7 @@ EventLocator::Interval EventLocator::interval(const Witness& w, const Sample& a,
   const KernelValues& kb = kernel_values(w, b);
   const double s = w.sigma;
   Interval v{b.tau - a.tau, s * ka.f + w.kappa + w.kappa1 * a.tau, s * kb.f + w.kappa + w.kappa1 * b.tau,
-             s * ka.d + w.kappa1, s * kb.d + w.kappa1, 0.0, 0.0, s * ka.c + s * kb.c};
+             s * ka.d + w.kappa1, s * kb.d + w.kappa1, 0.0, 0.0, s * ka.c + s * kb.c, s * ka.c, s * kb.c};
   if (ma.bounds_h == v.h) {
     v.M2 = ma.M2;
     v.M3 = ma.M3;
@@ -316,7 +347,7 @@ EventLocator::Interval EventLocator::interval(const Witness& w, const Sample& a,
 }
 
 std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, const Sample& b, int depth) {
-  const auto [h, wa, wb, da, db, M2, M3, c2] = interval(w, a, b);
+  const auto [h, wa, wb, da, db, M2, M3, c2, ca, cb] = interval(w, a, b);
   if (wb > 0.0 && taylor_lower_bound(wa, da, wb, db, M2, h) > 0.0) {
     excluded_at_once_ = depth == 0;
     return std::nullopt;
@@ -338,7 +369,7 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
     if (db <= 0.0) return wb <= 0.0 ? std::optional<double>(brent(w, A, B, da, db)) : std::nullopt;
     // w's minimum; settled as soon as w is negative there (the root is then the one before it) or the
     // minimum is certified positive.
-    const Minimum mn = convex_minimum(w, {a.tau, da}, {b.tau, db}, -1.0);
+    const Minimum mn = convex_minimum(w, {a.tau, da}, {b.tau, db}, ca, cb, -1.0);
     if (mn.value > 0.0) return std::nullopt;
     return brent(w, A, {mn.tau, mn.value}, da, 0.0);
   }
@@ -367,7 +398,7 @@ void EventLocator::lower_minimum(const Witness& w, const Sample& a, const Sample
 
 void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double eps,
                                    Extremum& best) {
-  const auto [h, wa, wb, da, db, M2, M3, c2] = interval(w, a, b);
+  const auto [h, wa, wb, da, db, M2, M3, c2, ca, cb] = interval(w, a, b);
   if (taylor_lower_bound(wa, da, wb, db, M2, h) >= best.value - eps) {
     excluded_at_once_ = depth == 0;
     return;
@@ -378,7 +409,7 @@ void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Samp
   if (0.5 * (c2 - M3 * h) >= 0.0) {        // convex: an interior minimum only where w' turns from - to +
     if (da >= 0.0 || db <= 0.0) return;
     // Located to within a thousandth of eps of the minimum's value.
-    const Minimum mn = convex_minimum(w, {a.tau, da}, {b.tau, db}, 1e-3 * eps);
+    const Minimum mn = convex_minimum(w, {a.tau, da}, {b.tau, db}, ca, cb, 1e-3 * eps);
     if (mn.value < best.value) best = {mn.tau, mn.value};
     return;
   }

@@ -167,6 +167,7 @@ class EventLocator {
   /// Values, slopes and derivative bounds of w on [a, b], checked finite and charged to the interval budget.
   struct Interval {
     double h, wa, wb, da, db, M2, M3, c2;  ///< c2: w''(a) + w''(b)
+    double ca, cb;                         ///< w''(a), w''(b)
   };
   Interval interval(const Witness& w, const Sample& a, const Sample& b);
   /// An end of a bracket: its time and the kernel's w there (w' for a derivative search).
@@ -184,7 +185,8 @@ class EventLocator {
   struct Minimum {
     double tau, value;
   };
-  Minimum convex_minimum(const Witness& w, const End& lo, const End& hi, double value_tol);
+  /// clo, chi: w'' at the ends (for the cuts before Brent, as in brent()).
+  Minimum convex_minimum(const Witness& w, const End& lo, const End& hi, double clo, double chi, double value_tol);
 
   const SpectralPropagator* prop_ = nullptr;
   const ModalCoeffs* coeffs_ = nullptr;
