@@ -47,12 +47,33 @@ const ModalPoint& EventLocator::factors(double h) {
   const Eigen::VectorXcd& lambda = prop_->eigenvalues();
   for (const Factors& e : factors_)
     if (e.h == h && e.lambda.size() == lambda.size() && e.lambda == lambda) return e.f;
-  constexpr std::size_t kCached = 16;  // once full, round robin
+  constexpr std::size_t kCached = 32;  // once full, round robin
   Factors& e = factors_.size() < kCached ? factors_.emplace_back() : factors_[factors_next_++ % kCached];
   e.h = h;
   e.lambda = lambda;
   prop_->step_factors(h, e.f);
   return e.f;
+}
+
+void EventLocator::split(const Sample& a, const Sample& b, Sample& m) {
+  // An interval the scan stepped (b = fl(a + H) for a cached step H) is halved at fl(a + H/2), stepped
+  // from a with the factors of H/2 (cached once for the configuration: the scan's step lengths are H0 2^k,
+  // so their halves recur); so are the halves of those halves, whose b is fl(a + H/2) again. Any other
+  // interval (clipped at a segment's end) has its midpoint computed.
+  if (a.pt.steps < kMaxSteps && a.pt.tau == a.tau) {
+    const Eigen::VectorXcd& lambda = prop_->eigenvalues();
+    for (const Factors& e : factors_) {
+      if (a.tau + e.h != b.tau || e.lambda.size() != lambda.size() || e.lambda != lambda) continue;
+      const double hm = 0.5 * e.h;
+      const ModalPoint& f = factors(hm);  // may reallocate factors_: e is not used after this
+      ++evaluations_;
+      m.tau = a.tau + hm;
+      m.memo_size = 0;
+      prop_->step(*coeffs_, a.pt, f, m.tau, m.pt);
+      return;
+    }
+  }
+  point(a.tau + 0.5 * (b.tau - a.tau), m);
 }
 
 void EventLocator::step(const Sample& a, double h, double tb, Sample& b) {
@@ -380,7 +401,7 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
     return std::nullopt;
   }
   Sample& m = midpoint(depth);
-  point(a.tau + 0.5 * h, m);
+  split(a, b, m);
   if (auto r = recurse(w, a, m, depth + 1)) return r;
   return recurse(w, m, b, depth + 1);
 }
@@ -418,7 +439,7 @@ void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Samp
     return;
   }
   Sample& m = midpoint(depth);
-  point(a.tau + 0.5 * h, m);
+  split(a, b, m);
   const double vm = value_at(w, m);
   if (vm < best.value) best = {m.tau, vm};
   minimum_recurse(w, a, m, depth + 1, eps, best);

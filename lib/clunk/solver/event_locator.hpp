@@ -219,6 +219,8 @@ class EventLocator {
   std::vector<Factors> factors_;
   std::size_t factors_next_ = 0;
   const ModalPoint& factors(double h);
+  /// The midpoint m of [a.tau, b.tau]: stepped from a when b was a step from a, else computed.
+  void split(const Sample& a, const Sample& b, Sample& m);
   static constexpr int kMaxDepth = 60;
 };
 
