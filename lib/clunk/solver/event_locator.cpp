@@ -45,35 +45,43 @@ void EventLocator::bind(const SpectralPropagator* prop, const ModalCoeffs* coeff
 
 const ModalPoint& EventLocator::factors(double h) {
   const Eigen::VectorXcd& lambda = prop_->eigenvalues();
-  for (const Factors& e : factors_)
-    if (e.h == h && e.lambda.size() == lambda.size() && e.lambda == lambda) return e.f;
+  const auto match = [&](const Factors& e) { return e.h == h && e.lambda.size() == lambda.size() && e.lambda == lambda; };
+  // The last one found first: a scan steps by one length many times over.
+  if (factors_last_ < factors_.size() && match(factors_[factors_last_])) return factors_[factors_last_].f;
+  for (std::size_t i = 0; i < factors_.size(); ++i)
+    if (match(factors_[i])) {
+      factors_last_ = i;
+      return factors_[i].f;
+    }
   constexpr std::size_t kCached = 32;  // once full, round robin
-  Factors& e = factors_.size() < kCached ? factors_.emplace_back() : factors_[factors_next_++ % kCached];
+  factors_last_ = factors_.size() < kCached ? factors_.size() : factors_next_++ % kCached;
+  Factors& e = factors_last_ == factors_.size() ? factors_.emplace_back() : factors_[factors_last_];
   e.h = h;
   e.lambda = lambda;
   prop_->step_factors(h, e.f);
   return e.f;
 }
 
-void EventLocator::split(const Sample& a, const Sample& b, Sample& m) {
-  // An interval the scan stepped (b = fl(a + H) for a cached step H) is halved at fl(a + H/2), stepped
-  // from a with the factors of H/2 (cached once for the configuration: the scan's step lengths are H0 2^k,
-  // so their halves recur); so are the halves of those halves, whose b is fl(a + H/2) again. Any other
-  // interval (clipped at a segment's end) has its midpoint computed.
-  if (a.pt.steps < kMaxSteps && a.pt.tau == a.tau) {
-    const Eigen::VectorXcd& lambda = prop_->eigenvalues();
-    for (const Factors& e : factors_) {
-      if (a.tau + e.h != b.tau || e.lambda.size() != lambda.size() || e.lambda != lambda) continue;
-      const double hm = 0.5 * e.h;
-      const ModalPoint& f = factors(hm);  // may reallocate factors_: e is not used after this
-      ++evaluations_;
-      m.tau = a.tau + hm;
-      m.memo_size = 0;
-      prop_->step(*coeffs_, a.pt, f, m.tau, m.pt);
-      return;
-    }
+double EventLocator::split(const Sample& a, const Sample& b, double h_nominal, Sample& m) {
+  // An interval of nominal length H (a scan step, b = fl(a + H), or a half of one) is halved at
+  // fl(a + H/2), stepped from a with the factors of H/2: cached once for the configuration, as the scan's
+  // step lengths are H0 2^k and their halves recur. Any other interval (clipped at a segment's end) has
+  // its midpoint computed. Returns the nominal length of the halves (NaN: none).
+  const double hm = 0.5 * h_nominal, tm = a.tau + hm;
+  if (a.pt.steps < kMaxSteps && a.pt.tau == a.tau && tm > a.tau && tm < b.tau) {
+    const ModalPoint& f = factors(hm);
+    ++evaluations_;
+    m.tau = tm;
+    m.memo_size = 0;
+    prop_->step(*coeffs_, a.pt, f, tm, m.pt);
+    return hm;
   }
   point(a.tau + 0.5 * (b.tau - a.tau), m);
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+double EventLocator::nominal(const Sample& a, const Sample& b) {
+  return b.step_h > 0.0 && a.tau + b.step_h == b.tau ? b.step_h : std::numeric_limits<double>::quiet_NaN();
 }
 
 void EventLocator::step(const Sample& a, double h, double tb, Sample& b) {
@@ -84,6 +92,7 @@ void EventLocator::step(const Sample& a, double h, double tb, Sample& b) {
   ++evaluations_;
   b.tau = tb;
   b.memo_size = 0;
+  b.step_h = h;
   prop_->step(*coeffs_, a.pt, factors(h), tb, b.pt);
 }
 
@@ -138,6 +147,7 @@ void EventLocator::sample(double tau, Sample& s) const {
   ++evaluations_;
   s.tau = tau;
   s.memo_size = 0;
+  s.step_h = 0.0;
   prop_->exponentials(*coeffs_, tau, s.pt);
   prop_->evaluate(*coeffs_, s.pt, s.c, s.cdot);
   prop_->second_derivative(*coeffs_, s.cdot, s.cddot);
@@ -147,6 +157,7 @@ void EventLocator::point(double tau, Sample& s) const {
   ++evaluations_;
   s.tau = tau;
   s.memo_size = 0;
+  s.step_h = 0.0;
   prop_->exponentials(*coeffs_, tau, s.pt);
 }
 
@@ -339,7 +350,7 @@ std::optional<double> EventLocator::find_first(const Witness& w, const Sample& a
   check_prepared(w);
   excluded_at_once_ = false;
   subdivisions_left_ = max_subdivisions;
-  return recurse(w, a, b, 0);
+  return recurse(w, a, b, 0, nominal(a, b));
 }
 
 EventLocator::Interval EventLocator::interval(const Witness& w, const Sample& a, const Sample& b) {
@@ -367,7 +378,7 @@ EventLocator::Interval EventLocator::interval(const Witness& w, const Sample& a,
   return v;
 }
 
-std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, const Sample& b, int depth) {
+std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double h_nominal) {
   const auto [h, wa, wb, da, db, M2, M3, c2, ca, cb] = interval(w, a, b);
   if (wb > 0.0 && taylor_lower_bound(wa, da, wb, db, M2, h) > 0.0) {
     excluded_at_once_ = depth == 0;
@@ -401,9 +412,9 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
     return std::nullopt;
   }
   Sample& m = midpoint(depth);
-  split(a, b, m);
-  if (auto r = recurse(w, a, m, depth + 1)) return r;
-  return recurse(w, m, b, depth + 1);
+  const double half = split(a, b, h_nominal, m);
+  if (auto r = recurse(w, a, m, depth + 1, half)) return r;
+  return recurse(w, m, b, depth + 1, half);
 }
 
 void EventLocator::lower_minimum(const Witness& w, const Sample& a, const Sample& b, double eps, Extremum& best) {
@@ -414,10 +425,10 @@ void EventLocator::lower_minimum(const Witness& w, const Sample& a, const Sample
     const double v = value_at(w, *s);
     if (v < best.value) best = {s->tau, v};
   }
-  minimum_recurse(w, a, b, 0, eps, best);
+  minimum_recurse(w, a, b, 0, nominal(a, b), eps, best);
 }
 
-void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double eps,
+void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double h_nominal, double eps,
                                    Extremum& best) {
   const auto [h, wa, wb, da, db, M2, M3, c2, ca, cb] = interval(w, a, b);
   if (taylor_lower_bound(wa, da, wb, db, M2, h) >= best.value - eps) {
@@ -439,11 +450,11 @@ void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Samp
     return;
   }
   Sample& m = midpoint(depth);
-  split(a, b, m);
+  const double half = split(a, b, h_nominal, m);
   const double vm = value_at(w, m);
   if (vm < best.value) best = {m.tau, vm};
-  minimum_recurse(w, a, m, depth + 1, eps, best);
-  minimum_recurse(w, m, b, depth + 1, eps, best);
+  minimum_recurse(w, a, m, depth + 1, half, eps, best);
+  minimum_recurse(w, m, b, depth + 1, half, eps, best);
 }
 
 }  // namespace clunk

@@ -85,6 +85,8 @@ struct Sample {
   };
   mutable std::array<Memo, 4> memo{};
   mutable int memo_size = 0;
+  /// The step h that gave this point (EventLocator::step), 0 if it was computed afresh.
+  double step_h = 0.0;
 };
 
 /// A value of a witness and the local time where it is taken.
@@ -162,8 +164,10 @@ class EventLocator {
   bool last_excluded_at_once() const { return excluded_at_once_; }
 
  private:
-  std::optional<double> recurse(const Witness& w, const Sample& a, const Sample& b, int depth);
-  void minimum_recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double eps, Extremum& best);
+  /// h_nominal: the interval's nominal length (a scan step or a half of one), NaN if it has none (split).
+  std::optional<double> recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double h_nominal);
+  void minimum_recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double h_nominal, double eps,
+                       Extremum& best);
   /// Values, slopes and derivative bounds of w on [a, b], checked finite and charged to the interval budget.
   struct Interval {
     double h, wa, wb, da, db, M2, M3, c2;  ///< c2: w''(a) + w''(b)
@@ -219,8 +223,12 @@ class EventLocator {
   std::vector<Factors> factors_;
   std::size_t factors_next_ = 0;
   const ModalPoint& factors(double h);
-  /// The midpoint m of [a.tau, b.tau]: stepped from a when b was a step from a, else computed.
-  void split(const Sample& a, const Sample& b, Sample& m);
+  /// A point m inside (a.tau, b.tau) to halve the interval at: stepped from a by half the interval's nominal
+  /// length h_nominal where it has one, else its midpoint computed. Returns the halves' nominal length.
+  double split(const Sample& a, const Sample& b, double h_nominal, Sample& m);
+  /// The nominal length of [a, b]: the step that gave b, if b = fl(a + it); else NaN.
+  static double nominal(const Sample& a, const Sample& b);
+  std::size_t factors_last_ = 0;  ///< the factors found last
   static constexpr int kMaxDepth = 60;
 };
 

@@ -517,6 +517,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
         visit_end.tau = tau_end;
         visit_end.pt = end_pt;
         visit_end.memo_size = 0;
+        visit_end.step_h = 0.0;
         measure_visit(b, visit_end);
       }
       p.evaluate(seg.coeffs, end_pt, end_c, end_cd);
