@@ -41,25 +41,32 @@ void EventLocator::bind(const SpectralPropagator* prop, const ModalCoeffs* coeff
   tol_ = tol;
   root_floor_s_ = kRootRel * std::abs(t_origin_s) + std::numeric_limits<double>::min();
   bound_at_ = ++counter_;
+  bound_factors_size_ = 0;
 }
 
 const ModalPoint& EventLocator::factors(double h) {
+  for (std::size_t k = 0; k < bound_factors_size_; ++k) {
+    const BoundFactors& b = bound_factors_[k];
+    if (b.h == h && factors_[b.index].generation == b.generation) return factors_[b.index].f;
+  }
   const Eigen::VectorXcd& lambda = prop_->eigenvalues();
-  const auto match = [&](const Factors& e) { return e.h == h && e.lambda.size() == lambda.size() && e.lambda == lambda; };
-  // The last one found first: a scan steps by one length many times over.
-  if (factors_last_ < factors_.size() && match(factors_[factors_last_])) return factors_[factors_last_].f;
-  for (std::size_t i = 0; i < factors_.size(); ++i)
-    if (match(factors_[i])) {
-      factors_last_ = i;
-      return factors_[i].f;
-    }
-  constexpr std::size_t kCached = 32;  // once full, round robin
-  factors_last_ = factors_.size() < kCached ? factors_.size() : factors_next_++ % kCached;
-  Factors& e = factors_last_ == factors_.size() ? factors_.emplace_back() : factors_[factors_last_];
-  e.h = h;
-  e.lambda = lambda;
-  prop_->step_factors(h, e.f);
-  return e.f;
+  std::size_t i = 0;
+  while (i < factors_.size() && !(factors_[i].h == h && factors_[i].lambda.size() == lambda.size() && factors_[i].lambda == lambda))
+    ++i;
+  if (i == factors_.size()) {
+    constexpr std::size_t kCached = 32;  // once full, round robin
+    if (factors_.size() < kCached) factors_.emplace_back();
+    else i = factors_next_++ % kCached;
+    Factors& e = factors_[i];
+    e.h = h;
+    e.lambda = lambda;
+    e.generation = ++counter_;
+    prop_->step_factors(h, e.f);
+  }
+  // Remembered for this binding (the scan and its bisections ask for two or three lengths a segment).
+  const std::size_t k = bound_factors_size_ < bound_factors_.size() ? bound_factors_size_++ : bound_factors_next_++ % bound_factors_.size();
+  bound_factors_[k] = {h, i, factors_[i].generation};
+  return factors_[i].f;
 }
 
 double EventLocator::split(const Sample& a, const Sample& b, double h_nominal, Sample& m) {

@@ -219,16 +219,25 @@ class EventLocator {
     double h;
     Eigen::VectorXcd lambda;
     ModalPoint f;
+    std::uint64_t generation = 0;  ///< from counter_, new each time the entry is (re)filled
   };
   std::vector<Factors> factors_;
   std::size_t factors_next_ = 0;
+  /// The entries found since the last bind, by h: found again without comparing eigenvalues (valid while
+  /// the entry's generation is the one recorded).
+  struct BoundFactors {
+    double h;
+    std::size_t index;
+    std::uint64_t generation;
+  };
+  std::array<BoundFactors, 4> bound_factors_{};
+  std::size_t bound_factors_size_ = 0, bound_factors_next_ = 0;
   const ModalPoint& factors(double h);
   /// A point m inside (a.tau, b.tau) to halve the interval at: stepped from a by half the interval's nominal
   /// length h_nominal where it has one, else its midpoint computed. Returns the halves' nominal length.
   double split(const Sample& a, const Sample& b, double h_nominal, Sample& m);
   /// The nominal length of [a, b]: the step that gave b, if b = fl(a + it); else NaN.
   static double nominal(const Sample& a, const Sample& b);
-  std::size_t factors_last_ = 0;  ///< the factors found last
   static constexpr int kMaxDepth = 60;
 };
 
