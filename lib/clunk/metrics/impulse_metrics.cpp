@@ -57,13 +57,18 @@ void psi012(cd z, cd ez, cd psi[3]) {
       for (std::size_t i = 1; i < v.size(); ++i) v[i] = 1.0 / static_cast<double>(i);
       return v;
     }();
-    psi[0] = psi[1] = psi[2] = 0.0;
+    // psi_2 alone by the series, then psi_1 and psi_0 by the downward recurrence psi_m = (e^z - z psi_{m+1})
+    // / (m + 1) (integration by parts), which divides psi_2's error by at least 2 / |z| > 2 at each step.
+    cd p2 = 0.0;
     cd term = 1.0;
     for (std::size_t k = 0; k <= 25; ++k) {
-      for (std::size_t m = 0; m < 3; ++m) psi[m] += term * inv[k + m + 1];
+      p2 += term * inv[k + 3];
       term *= z * inv[k + 1];
       if (std::norm(term) < 1e-40) break;
     }
+    psi[2] = p2;
+    psi[1] = 0.5 * (ez - z * p2);
+    psi[0] = ez - z * psi[1];
     return;
   }
   const cd iz = std::conj(z) / std::norm(z);
