@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "clunk/errors.hpp"
+#include "clunk/metrics/signals.hpp"
 #include "clunk/solver/event_locator.hpp"
 #include "clunk/util/workers.hpp"
 
@@ -86,10 +87,11 @@ MapCase run_case(const Scene& scene, const MapGrid& grid, std::size_t index, con
 CaseAnalysis analyse_case(const Solution& sol, const ImpactOptions& impacts, const MetricOptions& metrics) {
   CaseAnalysis a;
   EventLocator loc;  // one for every search of the case: its step factors serve them all
+  StateRowCache rows;  // and the rows of the peaks' derivatives, per configuration
   a.impacts = analyse_impacts(sol, impacts, loc);
   for (const Impact& im : a.impacts.impacts)
     if (!im.label.empty())
-      a.metrics[im.label] = impact_metrics(sol, im, contact_end(sol, im, impacts.element), metrics, loc);
+      a.metrics[im.label] = impact_metrics(sol, im, contact_end(sol, im, impacts.element), metrics, loc, rows);
   return a;
 }
 

@@ -188,8 +188,8 @@ double contact_end(const Solution& sol, const Impact& im, int element) {
 namespace {
 // First peak after tp in sense s of quantity q (its rate turns from s to -s) before t_end; else t_end.
 double first_peak(const Solution& sol, const Quantity& q, double tp, double t_end, int s, bool& interrupted,
-                  EventLocator& loc) {
-  auto r = first_extremum(sol, q, tp, t_end, s, nullptr, loc);
+                  EventLocator& loc, StateRowCache& rows) {
+  auto r = first_extremum(sol, q, tp, t_end, s, nullptr, loc, rows);
   interrupted = !r;
   return r ? *r : t_end;
 }
@@ -202,6 +202,12 @@ ImpactMetrics impact_metrics(const Solution& sol, const Impact& im, double t_con
 
 ImpactMetrics impact_metrics(const Solution& sol, const Impact& im, double t_contact_end, const MetricOptions& opt,
                              EventLocator& loc) {
+  StateRowCache rows;
+  return impact_metrics(sol, im, t_contact_end, opt, loc, rows);
+}
+
+ImpactMetrics impact_metrics(const Solution& sol, const Impact& im, double t_contact_end, const MetricOptions& opt,
+                             EventLocator& loc, StateRowCache& rows) {
   const Model& m = sol.model();
   const Element& el = m.element(opt.element);
   const double tp = im.t_s;
@@ -218,19 +224,19 @@ ImpactMetrics impact_metrics(const Solution& sol, const Impact& im, double t_con
   const int s = im.side;
   const int sense = opt.body == el.a ? -s : s;
   const Quantity omega{Quantity::Kind::omega, opt.body};
-  r.t_peak_Q4_s = first_peak(sol, omega, tp, t_contact_end, sense, r.interrupted_Q4, loc);
+  r.t_peak_Q4_s = first_peak(sol, omega, tp, t_contact_end, sense, r.interrupted_Q4, loc, rows);
   r.Q4 = sol.state(r.t_peak_Q4_s).omega_rad_s(opt.body) - sol.state(tp).omega_rad_s(opt.body);
 
   const Quantity torque{Quantity::Kind::element_torque, opt.element};
-  r.t_peak_Q5_s = first_peak(sol, torque, tp, t_contact_end, s, r.interrupted_Q5, loc);
+  r.t_peak_Q5_s = first_peak(sol, torque, tp, t_contact_end, s, r.interrupted_Q5, loc, rows);
   r.Q5 = sol.element_torque(opt.element, r.t_peak_Q5_s) - sol.element_torque(opt.element, tp);
 
   const Quantity alpha{Quantity::Kind::alpha, opt.body};
   const double t_win = tp + opt.window.tw1_s + opt.window.tw2_s;
   // Q6: the first peak of theta_ddot_i in the sense of the impact, then the first opposite peak after it.
-  auto e1 = first_extremum(sol, alpha, tp, t_win, sense, nullptr, loc);
+  auto e1 = first_extremum(sol, alpha, tp, t_win, sense, nullptr, loc, rows);
   std::optional<double> e2;
-  if (e1) e2 = first_extremum(sol, alpha, *e1 + 1e-12, t_win, -sense, nullptr, loc);
+  if (e1) e2 = first_extremum(sol, alpha, *e1 + 1e-12, t_win, -sense, nullptr, loc, rows);
   if (e1 && e2) {
     const double a1 = sol.state(*e1).alpha_rad_s2(opt.body), a2 = sol.state(*e2).alpha_rad_s2(opt.body);
     r.Q6 = std::abs(a1 - a2);

@@ -28,6 +28,7 @@
 
 namespace clunk {
 class EventLocator;
+class StateRowCache;
 }
 
 namespace clunk {
@@ -58,6 +59,9 @@ ImpactMetrics impact_metrics(const Solution& sol, const Impact& im, double t_con
 /// The same with the caller's locator (see first_extremum).
 ImpactMetrics impact_metrics(const Solution& sol, const Impact& im, double t_contact_end_s, const MetricOptions& opt,
                              EventLocator& loc);
+/// The same with the caller's cache of state rows too (the impacts of one solution share it).
+ImpactMetrics impact_metrics(const Solution& sol, const Impact& im, double t_contact_end_s, const MetricOptions& opt,
+                             EventLocator& loc, StateRowCache& rows);
 
 /// The time of the gap entry that ends the contact begun at impact `im` (or the end of the solution).
 double contact_end(const Solution& sol, const Impact& im, int element);

@@ -98,6 +98,53 @@ void SegmentScalar::state_row(const Solution& sol, const Quantity& q, std::size_
   SegmentScalar(sol, q, seg, derivative).state_row(p, k0, k1);
 }
 
+void StateRowCache::state_row(const Solution& sol, const Quantity& q, std::size_t seg, bool derivative,
+                              Eigen::RowVectorXcd& p, double& k0, double& k1) {
+  const Segment& sg = sol.segments()[seg];
+  const SpectralPropagator& prop = *sg.propagator;
+  Entry* e = nullptr;
+  for (Entry& x : entries_)
+    if (x.prop == sg.propagator && x.q.kind == q.kind && x.q.index == q.index && x.derivative == derivative) e = &x;
+  if (!e) {
+    Entry& n = entries_.emplace_back();
+    n.prop = sg.propagator;
+    n.q = q;
+    n.derivative = derivative;
+    n.kept = SegmentScalar::is_kept_twist(sol.model(), q, derivative);
+    if (n.kept) {
+      prop.twist_functional(sol.model(), q.index, n.p);
+    } else {
+      // SegmentScalar::state_row's rows; its constants are formed per segment below, by the same sums.
+      const SegmentScalar s(sol, q, seg, derivative);
+      double unused0 = 0.0, unused1 = 0.0;
+      n.r1 = s.r1_;
+      n.r2 = s.r2_;
+      n.constant = s.constant_;
+      n.need1 = s.need1_;
+      n.need2 = s.need2_;
+      n.p = n.need1 ? (s.r0_ + prop.derivative_row(s.r1_, sg.coeffs, unused0, unused1)).eval() : s.r0_;
+      if (n.need2) {
+        n.d2 = prop.derivative_row(s.r2_, sg.coeffs, unused0, unused1);
+        n.p += prop.derivative_row(n.d2, sg.coeffs, unused0, unused1);
+      }
+    }
+    e = &n;
+  }
+  p = e->p;
+  if (e->kept) {
+    k0 = k1 = 0.0;
+    return;
+  }
+  double a0 = 0.0, a1 = 0.0, b0 = 0.0, b1 = 0.0, c0 = 0.0, c1 = 0.0;
+  if (e->need1) prop.input_terms(e->r1, sg.coeffs, a0, a1);
+  if (e->need2) {
+    prop.input_terms(e->r2, sg.coeffs, b0, b1);
+    prop.input_terms(e->d2, sg.coeffs, c0, c1);
+  }
+  k0 = e->constant + a0 + c0 + b1;
+  k1 = a1 + c1;
+}
+
 namespace {
 int sgn(double v) { return v > 0.0 ? 1 : v < 0.0 ? -1 : 0; }
 }  // namespace
@@ -110,6 +157,12 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
 
 std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0, double t1, int from_sign,
                                      int* found_sign, EventLocator& loc) {
+  StateRowCache rows;
+  return first_extremum(sol, q, t0, t1, from_sign, found_sign, loc, rows);
+}
+
+std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0, double t1, int from_sign,
+                                     int* found_sign, EventLocator& loc, StateRowCache& rows) {
   t1 = std::min(t1, sol.t_end());
   if (!(t1 > t0)) return std::nullopt;
   constexpr double kTol = 1e-13;  // s: the event search's tolerance, and the step off a root
@@ -126,7 +179,7 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
     // The derivative on this segment, W(tau) = Re(r c) + k0 + k1 tau; the witness is cur W (positive
     // until W changes sign from cur).
     // W = +1 times the derivative; the witness of a search is cur W (its kernel is the same).
-    SegmentScalar::state_row(sol, q, seg, true, plus.p, plus.kappa, plus.kappa1);
+    rows.state_row(sol, q, seg, true, plus.p, plus.kappa, plus.kappa1);
     loc.bind(&p, &sg.coeffs, kTol, sg.t_begin_s);
     loc.prepare(plus);
     const auto W = [&](const Sample& s) { return loc.value_at(plus, s); };

@@ -38,6 +38,7 @@ class SegmentScalar {
                         double& k0, double& k1);
 
  private:
+  friend class StateRowCache;
   /// Whether q's row is a clearance's twist, which the decomposition keeps (SpectralPropagator::twist_functional).
   static bool is_kept_twist(const Model& m, const Quantity& q, bool derivative) {
     return q.kind == Quantity::Kind::twist && !derivative && m.element(q.index).has_clearance();
@@ -47,6 +48,28 @@ class SegmentScalar {
   double constant_ = 0.0;
   bool need1_ = false, need2_ = false;  ///< the rows on c', c'' are not zero
   mutable Eigen::VectorXcd c_, cd_, cdd_;
+};
+
+/// SegmentScalar::state_row with its configuration's part kept: p, and the rows whose products with the
+/// segment's input give k0 and k1, formed once per decomposition, quantity and order (the segments after
+/// the impacts of one run share a few configurations). The same bits as state_row. It holds the
+/// decompositions it has seen (so that none is freed, and its address reused, while it is cached).
+class StateRowCache {
+ public:
+  void state_row(const Solution& sol, const Quantity& q, std::size_t seg, bool derivative, Eigen::RowVectorXcd& p,
+                 double& k0, double& k1);
+
+ private:
+  struct Entry {
+    std::shared_ptr<const SpectralPropagator> prop;
+    Quantity q;
+    bool derivative = false;
+    bool kept = false;  ///< a clearance's twist: the decomposition's row, no constants
+    Eigen::RowVectorXcd p, r1, r2, d2;  ///< d2: derivative_row(r2)'s row
+    double constant = 0.0;
+    bool need1 = false, need2 = false;
+  };
+  std::vector<Entry> entries_;
 };
 
 /// First t in (t0, t1] where the derivative of q changes sign from `from_sign` to -from_sign (+1: a
@@ -61,6 +84,9 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
 /// every search of a solution (the scan steps its points by products, EventLocator::step).
 std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0_s, double t1_s, int from_sign,
                                      int* found_sign, EventLocator& loc);
+/// The same with the caller's cache of state rows too (the searches of one solution's metrics share it).
+std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0_s, double t1_s, int from_sign,
+                                     int* found_sign, EventLocator& loc, StateRowCache& rows);
 
 /// The smallest value of sign * q over [t0, t1] (any quantity: each segment's is a witness by
 /// SegmentScalar::state_row), certified within eps (q's unit) by the event search's own exclusion (EventLocator::lower_minimum): each

@@ -827,20 +827,24 @@ Eigen::RowVectorXcd SpectralPropagator::derivative_row(const Eigen::RowVectorXcd
   // The transpose of derivative(): column k of A_bar collects what coordinate k feeds.
   const int m = mr_ + ms_;
   Eigen::RowVectorXcd P = Eigen::RowVectorXcd::Zero(n_);
-  cd s0 = 0.0, s1 = 0.0;
-  for (int j = 0; j < ne_; ++j) {  // frozen coordinates have c' = 0: no input term
-    s0 += r(j) * k.b0(j);
-    s1 += r(j) * k.b1(j);
-  }
+  input_terms(r, k, k0, k1);
   for (int q = 0; q < ne_ - m; ++q) P(m + q) = r(m + q) * lambda_(q);
   for (int i = 0; i < mr_; ++i) {
     for (int j = 0; j < ms_; ++j) P(mr_ + j) += r(i) * N_(i, j);
     for (int q = 0; q < ne_ - m; ++q)
       if (coupled_(q)) P(m + q) += r(i) * K_(i, q);
   }
+  return P;
+}
+
+void SpectralPropagator::input_terms(const Eigen::RowVectorXcd& r, const ModalCoeffs& k, double& k0, double& k1) const {
+  cd s0 = 0.0, s1 = 0.0;
+  for (int j = 0; j < ne_; ++j) {  // frozen coordinates have c' = 0: no input term
+    s0 += r(j) * k.b0(j);
+    s1 += r(j) * k.b1(j);
+  }
   k0 = s0.real();
   k1 = s1.real();
-  return P;
 }
 
 void SpectralPropagator::derivative_bounds(const Eigen::RowVectorXcd& p, const ModalCoeffs& k,

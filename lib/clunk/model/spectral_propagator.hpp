@@ -216,6 +216,8 @@ class SpectralPropagator {
   /// coefficients k, since c' = A_bar c + b0 + tau b1 coordinate by coordinate (modal: lambda c; free: the
   /// input only; rigid: the input, N c_free and K c_modal; frozen: 0). Returns P; k0, k1 in r's unit.
   Eigen::RowVectorXcd derivative_row(const Eigen::RowVectorXcd& r, const ModalCoeffs& k, double& k0, double& k1) const;
+  /// derivative_row's k0 and k1 alone (P depends on the configuration only, k0 and k1 on the segment).
+  void input_terms(const Eigen::RowVectorXcd& r, const ModalCoeffs& k, double& k0, double& k1) const;
 
   /// Rigorous bounds M2 >= |d^2/dtau^2 Re(p c)| and M3 >= |d^3/dtau^3 Re(p c)| on [tau0, tau0 + h], given
   /// c'' at tau0, from the whole state. The event search now uses the kernel's bounds (below); this one is
