@@ -291,16 +291,25 @@ double EventLocator::brent(const Witness& w, const End& lo, const End& hi, doubl
       }
       return r;
     };
-    const KernelValues k1 = cut(x1);
-    const double step = -k1.f / k1.d;
-    if (k1.f != 0.0 && std::isfinite(step)) {
-      const double bend = -0.5 * k1.c * step * step / k1.d;  // the Newton step's own error, to second order
-      const double xn = x1 + step + bend;
+    // From the last point x (values k), up to three rounds: the far side of the estimate first; if the
+    // root lies beyond it, the next round starts there (its step is then tiny), else the near side closes.
+    double x = x1;
+    KernelValues k = cut(x1);
+    for (int round = 0; round < 3; ++round) {
+      const double step = -k.f / k.d;
+      if (k.f == 0.0 || !std::isfinite(step)) break;
+      const double bend = -0.5 * k.c * step * step / k.d;  // the Newton step's own error, to second order
+      const double xn = x + step + bend;
       const double margin = 1e-4 * std::abs(bend) + 0.25 * (kRootRel * std::abs(xn) + root_floor_s_);
       const double far = xn + std::copysign(margin, step), near = xn - std::copysign(margin, step);
-      // The far side first: if the root lies beyond it, the near side would narrow nothing.
-      if (far > ctx.lo && far < ctx.hi && (cut(far).f > 0.0) != (k1.f > 0.0) && near > ctx.lo && near < ctx.hi)
-        cut(near);
+      if (!(far > ctx.lo && far < ctx.hi)) break;
+      const KernelValues kf = cut(far);
+      if ((kf.f > 0.0) != (k.f > 0.0)) {
+        if (near > ctx.lo && near < ctx.hi) cut(near);
+        break;
+      }
+      x = far;
+      k = kf;
     }
     if (gsl_root_test_interval(ctx.lo, ctx.hi, root_floor_s_, kRootRel) == GSL_SUCCESS) return ctx.hi;
   }
