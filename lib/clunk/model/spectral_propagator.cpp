@@ -481,7 +481,10 @@ Eigen::VectorXcd SpectralPropagator::project_state(const Eigen::VectorXd& x) con
   // the residual is taken on the real part alone, which keeps c's pairs exactly conjugate.
   Eigen::VectorXcd c = Eigen::VectorXcd::Zero(x.size());
   add_complex_times_real(Tinv_, 0, x, 1.0, c);
-  add_complex_times_real(Tinv_, 0, x - reconstruct(c), 1.0, c);
+  Eigen::VectorXd residual;  // x - Re(T c): one vector, formed in place
+  reconstruct(c, residual);
+  residual = x - residual;
+  add_complex_times_real(Tinv_, 0, residual, 1.0, c);
   // Stuck: the rates of the stuck twists are zero by the constraint (at the stick event they are zero to
   // the event tolerance; the mass-weighted projection removes what is left, conserving momentum).
   if (nf_ > 0) c.tail(nf_ / 2).setZero();
@@ -815,15 +818,20 @@ double SpectralPropagator::oscillatory_rate(int n) const {
 }
 
 Eigen::VectorXd SpectralPropagator::reconstruct(const Eigen::VectorXcd& c) const {
+  Eigen::VectorXd x;
+  reconstruct(c, x);
+  return x;
+}
+
+void SpectralPropagator::reconstruct(const Eigen::VectorXcd& c, Eigen::VectorXd& x) const {
   // Re(T c) term by term: two products per entry, where the complex product would form the imaginary part
   // too and drop it.
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(T_.rows());
+  x.setZero(T_.rows());
   for (Eigen::Index j = 0; j < T_.cols(); ++j) {
     const double cr = c(j).real(), ci = c(j).imag();
     const cd* col = T_.col(j).data();
     for (Eigen::Index i = 0; i < T_.rows(); ++i) x(i) += col[i].real() * cr - col[i].imag() * ci;
   }
-  return x;
 }
 
 Eigen::RowVectorXcd SpectralPropagator::functional(const Eigen::RowVectorXd& g) const { return g.cast<cd>() * T_; }

@@ -205,6 +205,8 @@ class SpectralPropagator {
   double oscillatory_rate(int n) const;
   /// x~ = Re(T c).
   Eigen::VectorXd reconstruct(const Eigen::VectorXcd& c) const;
+  /// The same into x (no allocation once x has the state's size).
+  void reconstruct(const Eigen::VectorXcd& c, Eigen::VectorXd& x) const;
   /// The row p with g . x~ = Re(p c) for a real functional g on the balanced state.
   Eigen::RowVectorXcd functional(const Eigen::RowVectorXd& g) const;
   /// functional() of nonlinear element e's twist (rad) of `model` (the one decomposed): computed with the

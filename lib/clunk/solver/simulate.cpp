@@ -241,12 +241,6 @@ StartClass classify_start(Witness& w, const Sample& s, const SpectralPropagator&
   return StartClass::clamped;
 }
 
-Eigen::VectorXd to_scaled(const Eigen::VectorXd& x, double w0) {
-  Eigen::VectorXd s = x;
-  const Eigen::Index n = x.size() / 2;
-  s.tail(n) /= w0;
-  return s;
-}
 
 }  // namespace
 
@@ -379,6 +373,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   Sample s0, b;  // samples of the segment start and of the scan (reused across segments)
   ModalPoint end_pt;  // the state at each segment's end (storage reused)
   Eigen::VectorXcd end_c, end_cd;
+  Eigen::VectorXd scaled, accel;  // the balanced state and the input per inertia at a segment start (reused)
   while (true) {
     // The excitation piece of this segment is the one after the last breakpoint at or before t (t lands on
     // breakpoints exactly, so this comparison is exact).
@@ -392,14 +387,21 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       summary.max_condition = std::max(summary.max_condition, p.condition());
       seg.t_begin_s = t;
       excitation.affine_on_piece(piece_start, t, seg.u0_N_m, seg.u1_N_m_s);
-      seg.coeffs.c0 = p.project_state(to_scaled(x, w0));
+      scaled = x;
+      scaled.tail(n) /= w0;
+      seg.coeffs.c0 = p.project_state(scaled);
       if (p.n_frozen() > 0)  // stuck: the stuck twists' spring torques are part of the constant input
-        seg.coeffs.b0 = p.project_accel(Jinv.cwiseProduct(seg.u0_N_m + p.offsets() + p.frozen_torque(seg.coeffs.c0)));
+        accel = Jinv.cwiseProduct(seg.u0_N_m + p.offsets() + p.frozen_torque(seg.coeffs.c0));
       else
-        seg.coeffs.b0 = p.project_accel(Jinv.cwiseProduct(seg.u0_N_m + p.offsets()));
+        accel = Jinv.cwiseProduct(seg.u0_N_m + p.offsets());
+      seg.coeffs.b0 = p.project_accel(accel);
       // A constant torque (the common case): its slope projects to zero exactly, without the product.
-      if (seg.u1_N_m_s.isZero(0.0)) seg.coeffs.b1.setZero(p.n_state());
-      else seg.coeffs.b1 = p.project_accel(Jinv.cwiseProduct(seg.u1_N_m_s));
+      if (seg.u1_N_m_s.isZero(0.0)) {
+        seg.coeffs.b1.setZero(p.n_state());
+      } else {
+        accel = Jinv.cwiseProduct(seg.u1_N_m_s);
+        seg.coeffs.b1 = p.project_accel(accel);
+      }
       if (!seg.coeffs.c0.allFinite() || !seg.coeffs.b0.allFinite() || !seg.coeffs.b1.allFinite())
         throw NumericalError("non-finite state or input at t = " + number_text(t));
       wits = witnesses_for(model, p, seg.u0_N_m, seg.u1_N_m_s, wit_pool);
@@ -521,7 +523,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
         measure_visit(b, visit_end);
       }
       p.evaluate(seg.coeffs, end_pt, end_c, end_cd);
-      x = p.reconstruct(end_c);
+      p.reconstruct(end_c, x);
       x.tail(n) *= w0;
       if (!x.allFinite()) throw NumericalError("non-finite state at t = " + number_text(seg.t_end_s));
       if (!(x.head(n).cwiseAbs().maxCoeff() <= max_angle))
