@@ -33,9 +33,16 @@ grep -q '"tip-in"' "$tmp/out" && { echo "FAIL zc-json: tip-in not asked for"; fa
 # the linear reference of the scene's own case: its first crossing is the clearance scene's gap entry c
 # (doc/paper.md: c at 0.074979426352348 s, d at 0.078901423875394 s)
 check zc-reference 0 "" -- "$clunk" study zero-crossing --reference
-grep -q "^  0.074979426352348" "$tmp/out" || { echo "FAIL zc-reference: first crossing"; cat "$tmp/out"; fail=1; }
-grep -q "first gap entry c at 0.074979426352348" "$tmp/out" || { echo "FAIL zc-reference: c"; fail=1; }
-grep -q "first primary impact d at 0.078901423875394" "$tmp/out" || { echo "FAIL zc-reference: d"; fail=1; }
+# each within 1e-13 s, issue 12's bound on how far a change of the root refinement may move an event
+near() {  # near NAME PATTERN VALUE: the number after PATTERN (a line's start if empty) in $tmp/out is VALUE +- 1e-13
+  awk -v pat="$2" -v want="$3" 'BEGIN { ok = 0 } {
+      i = pat == "" ? 1 : index($0, pat); if (pat == "" && $0 !~ /^  [0-9]/) next; if (i == 0) next
+      split(substr($0, i + length(pat)), f, " "); d = f[1] - want; if (d < 1e-13 && d > -1e-13) ok = 1 }
+    END { exit !ok }' "$tmp/out" || { echo "FAIL $1"; cat "$tmp/out"; fail=1; }
+}
+near zc-reference-first-crossing "" 0.074979426352348
+near zc-reference-c "first gap entry c at " 0.074979426352348
+near zc-reference-d "first primary impact d at " 0.078901423875394
 check zc-reference-json 0 "" -- "$clunk" study zero-crossing --reference --json
 grep -q '"phase_deg"' "$tmp/out" || { echo "FAIL zc-reference-json"; fail=1; }
 check zc-reference-tm 2 "--tm: --reference: does not apply" -- "$clunk" study zero-crossing --reference --tm 50

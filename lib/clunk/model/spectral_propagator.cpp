@@ -556,6 +556,36 @@ void SpectralPropagator::step_factors(double h, ModalPoint& f) const {
   }
 }
 
+bool SpectralPropagator::short_step_factors(double h, ModalPoint& f) const {
+  const double r = max_rate_ * std::abs(h);
+  if (!(r <= 1e-2)) return false;
+  // e^z - 1 = z (1 + z/2 (1 + z/3 (...))) to z^top / top!: the first term left out, |z|^(top+1) / (top+1)!,
+  // is below 2e-18 of e^z - 1 ~ z (r <= 1e-3: top = 5, 1.4e-18; r <= 1e-2: top = 8, 2.8e-22).
+  const int top = r <= 1e-3 ? 5 : 8;
+  const int nm = ne_ - mr_ - ms_;
+  f.tau = h;
+  f.steps = 0;
+  f.modes.resize(static_cast<std::size_t>(n_evaluated_));
+  ModalPoint::Mode* out = f.modes.data();
+  for (int q = 0; q < nm; ++q) {
+    if (pair_[static_cast<std::size_t>(q)] == 2) continue;
+    ModalPoint::Mode& md = *out++;
+    const cd z = lambda_(q) * h;
+    const double x = z.real();
+    cd s = 1.0;
+    double sx = 1.0;
+    for (int i = top; i >= 2; --i) {
+      s = 1.0 + z * (s * kInv[static_cast<std::size_t>(i)]);
+      sx = 1.0 + x * (sx * kInv[static_cast<std::size_t>(i)]);
+    }
+    md.em1 = z * s;
+    md.ez = 1.0 + md.em1;
+    md.ex = 1.0 + x * sx;
+    md.p2 = md.p3 = 0.0;
+  }
+  return true;
+}
+
 void SpectralPropagator::step(const ModalCoeffs& k, const ModalPoint& from, const ModalPoint& f, double tau,
                               ModalPoint& to) const {
   const int m = mr_ + ms_, nm = ne_ - m;

@@ -179,6 +179,10 @@ class SpectralPropagator {
   /// The factors that step a point by h: e^{lambda h}, e^{lambda h} - 1 and e^{Re lambda h} of each
   /// evaluated mode (in a ModalPoint at tau = h, without phi2, phi3).
   void step_factors(double h_s, ModalPoint& f) const;
+  /// The same for a short step, |lambda h| <= 1e-2 for every mode (max_rate() |h|), by the exponential's
+  /// series (no transcendentals; the first term left out below 2e-18 of e^{lambda h} - 1); false, f
+  /// untouched, for a longer one.
+  bool short_step_factors(double h_s, ModalPoint& f) const;
   /// The exponentials at `from.tau` + h (f = step_factors(h)), labelled tau (the caller's fl(from.tau + h)):
   /// e^{z+zh} = e^z e^{zh} and e^{z+zh} - 1 = (e^z - 1) e^{zh} + (e^{zh} - 1), products instead of
   /// transcendentals, each adding a rounding or two to the point's. phi2 and phi3 are formed at tau as in

@@ -274,11 +274,20 @@ double EventLocator::brent(const Witness& w, const End& lo, const End& hi, doubl
                                                              : std::numeric_limits<double>::quiet_NaN();
   const double x1 = lo.tau + t1 * h;
   if (std::isfinite(t1) && x1 > ctx.lo && x1 < ctx.hi) {
-    // w, w', w'' at x: the bracket's end on its side (f > 0: the lower).
+    // w, w', w'' at x: the bracket's end on its side (f > 0: the lower). After the first cut each point is
+    // close to the last one: its exponentials are the last point's times those of the short step between
+    // them, by the exponential's series (no transcendentals), a rounding or two more per point.
+    bool have_last = false;
     const auto cut = [&](double x) {
       ++evaluations_;
       ++root_iterations_;
-      prop_->exponentials(*coeffs_, x, scratch_);
+      if (have_last && scratch_.steps < kMaxSteps && prop_->short_step_factors(x - scratch_.tau, short_factors_)) {
+        prop_->step(*coeffs_, scratch_, short_factors_, x, scratch_next_);
+        std::swap(scratch_, scratch_next_);
+      } else {
+        prop_->exponentials(*coeffs_, x, scratch_);
+      }
+      have_last = true;
       const KernelValues v = SpectralPropagator::kernel_values(w.kernel, scratch_);
       const KernelValues r{w.sigma * v.f + w.kappa + w.kappa1 * x, w.sigma * v.d + w.kappa1, w.sigma * v.c};
       if (!std::isfinite(r.f)) throw NumericalError("event search: the witness is not finite inside its bracket (overflow)");

@@ -213,6 +213,7 @@ class EventLocator {
   /// s's memo entry of w's kernel, its values computed if it had none.
   Sample::Memo& memo(const Witness& w, const Sample& s) const;
   ModalPoint scratch_;  ///< Brent's evaluations, in place
+  ModalPoint scratch_next_, short_factors_;  ///< the root cuts' short steps (brent())
   /// Step factors by step length and eigenvalues (they depend on nothing else, so a configuration's serve all
   /// its segments: a scan's interval takes a few values, from the same quarter period on).
   struct Factors {
