@@ -103,6 +103,11 @@ class ObjectText {
     open(key);
     f(buf_);
   }
+  /// Empty again, its storage kept (one object serves the impacts of a case in turn).
+  void clear() {
+    buf_.clear();
+    members_.clear();
+  }
   /// The object's text, `level` levels deep.
   void write(std::string& out, int level) {
     if (!members_.empty()) members_.back().end = buf_.size();
@@ -156,11 +161,12 @@ void append_case_text(std::string& out, const MapCase& c, int level) {
     }
     text += '[';
     bool first = true;
+    ObjectText io;
     for (const Impact& im : c.impacts.impacts) {
       text += first ? "\n" : ",\n";
       first = false;
       text.append(static_cast<std::size_t>(2 * (at + 1)), ' ');
-      ObjectText io;
+      io.clear();
       io.number("t_s", im.t_s);
       io.number("t_entry_s", im.t_entry_s);
       io.scalar("side", im.side);

@@ -168,8 +168,9 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
   constexpr double kTol = 1e-13;  // s: the event search's tolerance, and the step off a root
   int prev = 0;  // sign of the derivative at the end of the previous piece (0 = none yet)
   const auto matches = [&](int a, int b) { return a != 0 && b == -a && (from_sign == 0 || a == from_sign); };
-  Sample A, B;
-  Witness plus, w;  // storage reused from segment to segment
+  // The locator's storage, reused from segment to segment and from search to search.
+  Sample &A = loc.scratch_sample(0), &B = loc.scratch_sample(1);
+  Witness &plus = loc.scratch_witness(0), &w = loc.scratch_witness(1);
   for (std::size_t seg = sol.segment_index(t0); seg < sol.segments().size(); ++seg) {
     const Segment& sg = sol.segments()[seg];
     const double a = std::max(t0, sg.t_begin_s), b = std::min(t1, sg.t_end_s);
@@ -180,6 +181,7 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
     // until W changes sign from cur).
     // W = +1 times the derivative; the witness of a search is cur W (its kernel is the same).
     rows.state_row(sol, q, seg, true, plus.p, plus.kappa, plus.kappa1);
+    plus.sigma = 1.0;  // the locator's witness may come from another search
     loc.bind(&p, &sg.coeffs, kTol, sg.t_begin_s);
     loc.prepare(plus);
     const auto W = [&](const Sample& s) { return loc.value_at(plus, s); };
@@ -242,8 +244,8 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
                          EventLocator& loc) {
   t1 = std::min(t1, sol.t_end());
   Extremum best;
-  Sample lo, hi;
-  Witness w;  // storage reused from segment to segment
+  Sample &lo = loc.scratch_sample(0), &hi = loc.scratch_sample(1);  // the locator's storage, reused
+  Witness& w = loc.scratch_witness(0);
   for (std::size_t seg = sol.segment_index(t0); seg < sol.segments().size(); ++seg) {
     const Segment& sg = sol.segments()[seg];
     const double a = std::max(t0, sg.t_begin_s), b = std::min(t1, sg.t_end_s);

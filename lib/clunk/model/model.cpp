@@ -269,13 +269,19 @@ bool Model::damper_active(int e, std::int8_t s) const {
 }
 
 std::vector<BoundaryWitness> Model::witnesses(int e, std::int8_t s) const {
+  BoundaryWitness w[2];
+  const int n = witnesses(e, s, w);
+  return std::vector<BoundaryWitness>(w, w + n);
+}
+
+int Model::witnesses(int e, std::int8_t s, BoundaryWitness (&out)[2]) const {
   const std::vector<double>& b = breakpoints(e);
   const int p = s + zero_[static_cast<std::size_t>(e)];
-  std::vector<BoundaryWitness> out;
-  if (b.empty()) return out;
-  if (p < static_cast<int>(b.size())) out.push_back({-1.0, b[static_cast<std::size_t>(p)], static_cast<std::int8_t>(s + 1), p});
-  if (p > 0) out.push_back({1.0, -b[static_cast<std::size_t>(p - 1)], static_cast<std::int8_t>(s - 1), p - 1});
-  return out;
+  int n = 0;
+  if (b.empty()) return n;
+  if (p < static_cast<int>(b.size())) out[n++] = {-1.0, b[static_cast<std::size_t>(p)], static_cast<std::int8_t>(s + 1), p};
+  if (p > 0) out[n++] = {1.0, -b[static_cast<std::size_t>(p - 1)], static_cast<std::int8_t>(s - 1), p - 1};
+  return n;
 }
 
 namespace {

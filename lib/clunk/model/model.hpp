@@ -199,6 +199,8 @@ class Model {
   const Piece& piece(int e, std::int8_t s) const;
   /// The witnesses of element e in state s (one or two; none for a linear element).
   std::vector<BoundaryWitness> witnesses(int e, std::int8_t s) const;
+  /// The same into out (at most two: the piece's upper and lower breakpoints); returns how many.
+  int witnesses(int e, std::int8_t s, BoundaryWitness (&out)[2]) const;
   /// Spring torque of element e in state s at twist psi.
   double spring_torque(int e, std::int8_t s, double psi_rad) const;
   /// Damper torque of element e in state s at twist rate psi_dot.

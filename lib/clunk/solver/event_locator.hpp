@@ -153,6 +153,11 @@ class EventLocator {
   /// the result is within eps of the true minimum. Throws NumericalError as find_first does.
   void lower_minimum(const Witness& w, const Sample& a, const Sample& b, double eps, Extremum& best);
 
+  /// Storage for a caller's witnesses and samples from search to search (the metrics' searches, one at a
+  /// time: no allocation once sized). i < 2.
+  Witness& scratch_witness(int i) { return scratch_witnesses_[static_cast<std::size_t>(i)]; }
+  Sample& scratch_sample(int i) { return scratch_samples_[static_cast<std::size_t>(i)]; }
+
   /// Interval budget of one find_first: a tangency costs about 2 x 60 intervals, a certified interval 1.
   static constexpr int max_subdivisions = 20000;
 
@@ -213,6 +218,8 @@ class EventLocator {
   /// s's memo entry of w's kernel, its values computed if it had none.
   Sample::Memo& memo(const Witness& w, const Sample& s) const;
   ModalPoint scratch_;  ///< Brent's evaluations, in place
+  std::array<Witness, 2> scratch_witnesses_;
+  std::array<Sample, 2> scratch_samples_;
   ModalPoint scratch_next_, short_factors_;  ///< the root cuts' short steps (brent())
   /// Step factors by step length and eigenvalues (they depend on nothing else, so a configuration's serve all
   /// its segments: a scan's interval takes a few values, from the same quarter period on).

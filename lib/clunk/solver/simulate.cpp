@@ -127,7 +127,9 @@ std::span<Witness> witnesses_for(const Model& model, const SpectralPropagator& p
   const int n = model.n_inertias();
   for (int e : model.nonlinear_elements()) {
     const std::size_t first = count;
-    for (const BoundaryWitness& bw : model.witnesses(e, prop.config().state[static_cast<std::size_t>(e)])) {
+    BoundaryWitness bws[2];
+    const int nb = model.witnesses(e, prop.config().state[static_cast<std::size_t>(e)], bws);
+    for (const BoundaryWitness& bw : std::span<const BoundaryWitness>(bws, static_cast<std::size_t>(nb))) {
       Witness& w = add(e, bw.sigma, bw.kappa_rad, 0.0, bw.to, bw.boundary, WitnessKind::piece);
       if (count - 1 == first) prop.twist_functional(model, e, w.p);
       else w.p = out[first].p;
