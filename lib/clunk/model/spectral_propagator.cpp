@@ -542,7 +542,8 @@ void SpectralPropagator::exponentials(const ModalCoeffs& k, double tau, ModalPoi
   }
 }
 
-void SpectralPropagator::step_factors(double h, ModalPoint& f) const {
+template <class ModeFactors>
+void SpectralPropagator::fill_factors(double h, ModalPoint& f, const ModeFactors& mode) const {
   const int nm = ne_ - mr_ - ms_;
   f.tau = h;
   f.steps = 0;
@@ -551,9 +552,13 @@ void SpectralPropagator::step_factors(double h, ModalPoint& f) const {
   for (int q = 0; q < nm; ++q) {
     if (pair_[static_cast<std::size_t>(q)] == 2) continue;
     ModalPoint::Mode& md = *out++;
-    md.ex = exp_expm1_abs(lambda_(q) * h, md.ez, md.em1);
+    mode(lambda_(q) * h, md);
     md.p2 = md.p3 = 0.0;
   }
+}
+
+void SpectralPropagator::step_factors(double h, ModalPoint& f) const {
+  fill_factors(h, f, [](cd z, ModalPoint::Mode& md) { md.ex = exp_expm1_abs(z, md.ez, md.em1); });
 }
 
 bool SpectralPropagator::short_step_factors(double h, ModalPoint& f) const {
@@ -562,15 +567,7 @@ bool SpectralPropagator::short_step_factors(double h, ModalPoint& f) const {
   // e^z - 1 = z (1 + z/2 (1 + z/3 (...))) to z^top / top!: the first term left out, |z|^(top+1) / (top+1)!,
   // is below 2e-18 of e^z - 1 ~ z (r <= 1e-3: top = 5, 1.4e-18; r <= 1e-2: top = 8, 2.8e-22).
   const int top = r <= 1e-3 ? 5 : 8;
-  const int nm = ne_ - mr_ - ms_;
-  f.tau = h;
-  f.steps = 0;
-  f.modes.resize(static_cast<std::size_t>(n_evaluated_));
-  ModalPoint::Mode* out = f.modes.data();
-  for (int q = 0; q < nm; ++q) {
-    if (pair_[static_cast<std::size_t>(q)] == 2) continue;
-    ModalPoint::Mode& md = *out++;
-    const cd z = lambda_(q) * h;
+  fill_factors(h, f, [top](cd z, ModalPoint::Mode& md) {
     const double x = z.real();
     cd s = 1.0;
     double sx = 1.0;
@@ -581,8 +578,7 @@ bool SpectralPropagator::short_step_factors(double h, ModalPoint& f) const {
     md.em1 = z * s;
     md.ez = 1.0 + md.em1;
     md.ex = 1.0 + x * sx;
-    md.p2 = md.p3 = 0.0;
-  }
+  });
   return true;
 }
 

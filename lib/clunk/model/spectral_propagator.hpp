@@ -232,6 +232,9 @@ class SpectralPropagator {
                          double h_s, double& M2, double& M3) const;
 
  private:
+  /// Fills f with each evaluated mode's factors of a step h, mode(lambda h, its Mode) giving ez, em1 and ex.
+  template <class ModeFactors>
+  void fill_factors(double h_s, ModalPoint& f, const ModeFactors& mode) const;
   void decompose(const Eigen::VectorXd& J, const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, const Eigen::MatrixXd& R,
                  const Eigen::MatrixXd& S, const std::string& where);
   void reduce_and_decompose(const Model& model, const Configuration& config);
