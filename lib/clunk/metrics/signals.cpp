@@ -104,7 +104,10 @@ void StateRowCache::state_row(const Solution& sol, const Quantity& q, std::size_
   const SpectralPropagator& prop = *sg.propagator;
   Entry* e = nullptr;
   for (Entry& x : entries_)
-    if (x.prop == sg.propagator && x.q.kind == q.kind && x.q.index == q.index && x.derivative == derivative) e = &x;
+    if (x.prop == sg.propagator && x.q.kind == q.kind && x.q.index == q.index && x.derivative == derivative) {
+      e = &x;
+      break;
+    }
   if (!e) {
     Entry& n = entries_.emplace_back();
     n.prop = sg.propagator;

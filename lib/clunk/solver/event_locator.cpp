@@ -80,6 +80,7 @@ double EventLocator::split(const Sample& a, const Sample& b, double h_nominal, S
     ++evaluations_;
     m.tau = tm;
     m.memo_size = 0;
+    m.step_h = hm;
     prop_->step(*coeffs_, a.pt, f, tm, m.pt);
     return hm;
   }
@@ -261,10 +262,11 @@ double hermite_root(double f0, double f1, double d0, double d1) {
 
 double EventLocator::brent(const Witness& w, const End& lo, const End& hi, double dlo, double dhi) {
   BrentContext ctx{&w, prop_, coeffs_, false, &scratch_, lo.tau, hi.tau, lo.f, hi.f};
-  // Before Brent, the bracket is cut close around the root (doc/design.md, "Root cuts"): at the root of the
-  // ends' cubic Hermite interpolant (x1), then on both sides of the estimate xn = x1 + step + bend, where
-  // step = -w/w' is the Newton step from x1 and bend = -w'' step^2 / (2 w') its error to second order (w, w',
-  // w'' from the one kernel evaluation at x1), at a quarter of the root tolerance plus 1e-4 |bend| from it.
+  // Before Brent, the bracket is cut close around the root (doc/design.md, "Session 13: root cuts"): at the
+  // root of the ends' cubic Hermite interpolant (x1), then on both sides of the estimate xn = x1 + step +
+  // bend, where step = -w/w' is the Newton step from x1 and bend = -w'' step^2 / (2 w') its error to second
+  // order (w, w', w'' from the one kernel evaluation at x1), at a quarter of the root tolerance plus 1e-4
+  // |bend| from it.
   // Each point only narrows the bracket (its sign decides the side), so the certificate is the one Brent
   // gives: a sign change across a bracket of kRootRel |t|. When the cut bracket already passes that test,
   // nothing is left for Brent to do; when a cut misses (the root beyond a side), Brent starts from what the
