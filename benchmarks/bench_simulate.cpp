@@ -73,8 +73,11 @@ void BM_Map_ExactBare(benchmark::State& state) {
   opt.t_end_s = 0.5;
   for (auto _ : state) {
     clunk::Workspace ws(*cases.front().model);
-    for (const clunk::Scene& sc : cases)
-      benchmark::DoNotOptimize(clunk::simulate(sc.model, sc.excitation, sc.initial_state(), opt, &ws).events().size());
+    for (const clunk::Scene& sc : cases) {
+      clunk::Solution sol = clunk::simulate(sc.model, sc.excitation, sc.initial_state(), opt, &ws);
+      benchmark::DoNotOptimize(sol.events().size());
+      ws.recycle(std::move(sol));  // as run_map does
+    }
   }
 }
 BENCHMARK(BM_Map_ExactBare)->Unit(benchmark::kMillisecond);

@@ -182,6 +182,10 @@ TEST_CASE("results do not depend on the decomposition cache's bound, and its cou
     for (std::size_t i = 0; i < segments; ++i) {
       CHECK(s.segments()[i].t_end_s == ref.segments()[i].t_end_s);
       CHECK(s.segments()[i].coeffs.c0 == ref.segments()[i].coeffs.c0);
+      CHECK(s.segments()[i].coeffs.b0 == ref.segments()[i].coeffs.b0);
+      CHECK(s.segments()[i].coeffs.b1 == ref.segments()[i].coeffs.b1);
+      CHECK(s.segments()[i].u0_N_m == ref.segments()[i].u0_N_m);
+      CHECK(s.segments()[i].u1_N_m_s == ref.segments()[i].u1_N_m_s);
     }
     const State a = s.state(s.t_end()), b = ref.state(ref.t_end());
     CHECK(a.theta_rad == b.theta_rad);
@@ -211,10 +215,22 @@ TEST_CASE("results do not depend on the decomposition cache's bound, and its cou
   for (const Event& e : ev) last.state[static_cast<std::size_t>(e.element)] = e.to;
   REQUIRE(m.key(last) != m.key(sc.initial_state().config.value()));
   {
-    const Solution s = simulate(sc, one, &ws);
+    Solution s = simulate(sc, one, &ws);
     same(s);
     // The initial lookup evicts the last configuration, and no Solution holds it: it is decomposed again.
     CHECK(s.summary().configurations == distinct.size());
+    CHECK(s.summary().cache_evictions == ev.size() + 1);
+    // Its segments' storage goes back to the workspace, which lets their decompositions go at once.
+    ws.recycle(std::move(s));
+    CHECK(s.segments().empty());
+  }
+  // Once more, filling the recycled segments: bit for bit the same, and the counters are those of the run
+  // before (no recycled segment kept a decomposition alive).
+  {
+    const Solution s = simulate(sc, one, &ws);
+    same(s);
+    CHECK(s.summary().configurations == distinct.size());
+    CHECK(s.summary().cache_hits == segments - distinct.size());
     CHECK(s.summary().cache_evictions == ev.size() + 1);
   }
   // A bound of three: fewer evictions than with one, the same results.

@@ -73,12 +73,13 @@ MapCase run_case(const Scene& scene, const MapGrid& grid, std::size_t index, con
   if (opt.impacts.element >= 0 && opt.impacts.element < sc.model->n_elements() &&
       sc.model->element(opt.impacts.element).has_clearance())
     so.visit_depth_element = opt.impacts.element;
-  const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), so, &ws);
+  Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), so, &ws);
   c.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   c.events = sol.events().size();
   CaseAnalysis a = analyse_case(sol, opt.impacts, opt.metrics);
   c.impacts = std::move(a.impacts);
   c.metrics = std::move(a.metrics);
+  ws.recycle(std::move(sol));  // the next case fills this one's segments
   return c;
 }
 

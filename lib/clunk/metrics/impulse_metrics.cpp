@@ -77,24 +77,52 @@ void psi012(cd z, cd ez, cd psi[3]) {
   psi[2] = (ez - 2.0 * psi[1]) * iz;
 }
 
+// psi_0 alone: psi012's psi[0], bit for bit, without psi_1 and psi_2 where the closed form does not need them.
+cd psi0(cd z, cd ez) {
+  if (std::norm(z) < 1.0) {
+    cd psi[3];
+    psi012(z, ez, psi);
+    return psi[0];
+  }
+  return (ez - 1.0) * (std::conj(z) / std::norm(z));
+}
+
+// The per-window storage of piece_integral: the velocity row of the body per decomposition (the pieces of
+// a window share a few configurations), and the piece's vectors (no allocation once sized).
+struct PieceScratch {
+  std::vector<std::pair<const SpectralPropagator*, Eigen::RowVectorXcd>> rows;
+  Eigen::RowVectorXd g;
+  Eigen::VectorXcd c, cdot;
+  std::vector<cd> E, ez;
+  const Eigen::RowVectorXcd& row(const SpectralPropagator& p, int n, int body) {
+    for (const auto& [q, r] : rows)
+      if (q == &p) return r;
+    g.setZero(2 * n);
+    g(n + body) = p.w0();
+    rows.emplace_back(&p, p.functional(g));
+    return rows.back().second;
+  }
+};
+
 // Closed form of the integral of (theta_ddot_i W0 e^{xi (t - a)})^2 over the piece [a, b] of segment seg, or
 // nullopt if it cannot be formed (non-finite); adds its rounding estimate to `rounding`.
 std::optional<double> piece_integral(const Solution& sol, std::size_t seg, int body, double a, double b, double W0,
-                                     double xi, double& rounding) {
+                                     double xi, double& rounding, PieceScratch& w) {
   const Segment& sg = sol.segments()[seg];
   const SpectralPropagator& p = *sg.propagator;
   const int n = sol.model().n_inertias();
   const int mr = p.n_rigid(), ms = p.n_free(), m = mr + ms, nq = p.n_modal();
-  Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(2 * n);
-  g(n + body) = p.w0();
-  const Eigen::RowVectorXcd r = p.functional(g);
+  const Eigen::RowVectorXcd& r = w.row(p, n, body);
   for (int i = 0; i < mr; ++i)
     if (r(i) != 0.0) return std::nullopt;  // rigid displacements carry no velocity by construction
   const double tau = a - sg.t_begin_s, h = b - a;
-  Eigen::VectorXcd c, cdot;
-  p.evaluate(sg.coeffs, tau, c, cdot);
+  Eigen::VectorXcd& cdot = w.cdot;
+  p.evaluate(sg.coeffs, tau, w.c, cdot);
   const Eigen::VectorXcd& lam = p.eigenvalues();
-  std::vector<cd> E(static_cast<std::size_t>(nq)), ez(static_cast<std::size_t>(nq));
+  std::vector<cd>& E = w.E;
+  std::vector<cd>& ez = w.ez;
+  E.resize(static_cast<std::size_t>(nq));
+  ez.resize(static_cast<std::size_t>(nq));
   cd F = 0.0, G = 0.0;
   double S = 0.0;
   for (int q = 0; q < nq; ++q) {
@@ -126,8 +154,7 @@ std::optional<double> piece_integral(const Solution& sol, std::size_t seg, int b
       const int lo = std::min(jc, kc), hi = std::max(jc, kc);
       if (lo < j || (lo == j && hi < k)) continue;  // the conjugate pair (lo, hi) comes first and stands for it
       const double orbit = lo == j && hi == k ? 1.0 : 2.0;
-      psi012((lam(j) + lam(k) + 2.0 * xi) * h, ez[uj] * ez[uk] * e2x, psi);
-      sum += orbit * (k == j ? 1.0 : 2.0) * E[uj] * E[uk] * h * psi[0];
+      sum += orbit * (k == j ? 1.0 : 2.0) * E[uj] * E[uk] * h * psi0((lam(j) + lam(k) + 2.0 * xi) * h, ez[uj] * ez[uk] * e2x);
     }
     if (jc < j) continue;  // counted with its conjugate
     psi012((lam(j) + 2.0 * xi) * h, ez[uj] * e2x, psi);
@@ -150,6 +177,7 @@ double windowed_mean_square_acceleration(const Solution& sol, int body, double t
   // 1e-11 of its value, the window is integrated by adaptive quadrature instead.
   double total = 0.0, rounding = 0.0;
   bool closed = true;
+  PieceScratch scratch;
   for (std::size_t seg = sol.segment_index(tp); seg < sol.segments().size() && closed; ++seg) {
     const Segment& sg = sol.segments()[seg];
     const double a = std::max(tp, sg.t_begin_s), b = std::min(t1, sg.t_end_s);
@@ -159,7 +187,7 @@ double windowed_mean_square_acceleration(const Solution& sol, int body, double t
     for (const auto& [lo, hi] : {std::pair{a, std::min(b, tk)}, std::pair{std::max(a, tk), b}}) {
       if (!(hi > lo)) continue;
       const bool flat = hi <= tk;
-      const auto v = piece_integral(sol, seg, body, lo, hi, flat ? 1.0 : w.weight(lo - tp), flat ? 0.0 : w.xi_per_s(), rounding);
+      const auto v = piece_integral(sol, seg, body, lo, hi, flat ? 1.0 : w.weight(lo - tp), flat ? 0.0 : w.xi_per_s(), rounding, scratch);
       closed = closed && v.has_value();
       if (v) total += *v;
     }

@@ -475,28 +475,38 @@ void add_complex_times_real(const Eigen::MatrixXcd& M, Eigen::Index first, const
 }  // namespace
 
 Eigen::VectorXcd SpectralPropagator::project_state(const Eigen::VectorXd& x) const {
+  Eigen::VectorXcd c;
+  Eigen::VectorXd residual;
+  project_state(x, c, residual);
+  return c;
+}
+
+void SpectralPropagator::project_state(const Eigen::VectorXd& x, Eigen::VectorXcd& c, Eigen::VectorXd& residual) const {
   // One step of iterative refinement: the plain product's error is ~cond(T) eps, and it would be paid at
   // every contact switch (an energy drift growing with the number of events); refined, it is ~eps.
   // x is real, and so is T c but for rounding (T's columns and c's coordinates come in conjugate pairs):
   // the residual is taken on the real part alone, which keeps c's pairs exactly conjugate.
-  Eigen::VectorXcd c = Eigen::VectorXcd::Zero(x.size());
+  c.setZero(x.size());
   add_complex_times_real(Tinv_, 0, x, 1.0, c);
-  Eigen::VectorXd residual;  // x - Re(T c): one vector, formed in place
-  reconstruct(c, residual);
+  reconstruct(c, residual);  // then x - Re(T c), in place
   residual = x - residual;
   add_complex_times_real(Tinv_, 0, residual, 1.0, c);
   // Stuck: the rates of the stuck twists are zero by the constraint (at the stick event they are zero to
   // the event tolerance; the mass-weighted projection removes what is left, conserving momentum).
   if (nf_ > 0) c.tail(nf_ / 2).setZero();
-  return c;
 }
 
 Eigen::VectorXcd SpectralPropagator::project_accel(const Eigen::VectorXd& accel) const {
+  Eigen::VectorXcd c;
+  project_accel(accel, c);
+  return c;
+}
+
+void SpectralPropagator::project_accel(const Eigen::VectorXd& accel, Eigen::VectorXcd& c) const {
   const int n = n_ / 2;
-  Eigen::VectorXcd c = Eigen::VectorXcd::Zero(n_);
+  c.setZero(n_);
   add_complex_times_real(Tinv_, n, accel, w0_, c);
   if (nf_ > 0) c.tail(nf_).setZero();  // the stuck twists do not move: their input is taken by the constraint
-  return c;
 }
 
 Eigen::VectorXd SpectralPropagator::frozen_torque(const Eigen::VectorXcd& c) const {

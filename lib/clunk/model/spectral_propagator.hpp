@@ -167,6 +167,10 @@ class SpectralPropagator {
   Eigen::VectorXcd project_state(const Eigen::VectorXd& x_scaled) const;
   /// Coordinates of the input [0; accel/w0], accel = J^-1 (torque) in rad/s^2.
   Eigen::VectorXcd project_accel(const Eigen::VectorXd& accel_rad_s2) const;
+  /// The same into c, bit for bit (no allocation once c, and project_state's scratch vector `residual`,
+  /// have the state's size).
+  void project_state(const Eigen::VectorXd& x_scaled, Eigen::VectorXcd& c, Eigen::VectorXd& residual) const;
+  void project_accel(const Eigen::VectorXd& accel_rad_s2, Eigen::VectorXcd& c) const;
 
   /// c(tau) and c'(tau).
   void evaluate(const ModalCoeffs& k, double tau_s, Eigen::VectorXcd& c, Eigen::VectorXcd& cdot) const;

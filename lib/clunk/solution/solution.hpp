@@ -95,6 +95,8 @@ class Trajectory {
   Trajectory& operator=(Trajectory&&) = default;
 };
 
+class Workspace;
+
 /// The exact solver's result.
 class Solution final : public Trajectory {
  public:
@@ -129,6 +131,7 @@ class Solution final : public Trajectory {
   double friction_torque(int element, double t_s) const;
 
  private:
+  friend class Workspace;  // Workspace::recycle takes the segments' storage back
   std::shared_ptr<const Model> model_;
   std::vector<Segment> segments_;
   std::vector<Event> events_;

@@ -97,6 +97,30 @@ void Workspace::insert(std::uint64_t key, std::shared_ptr<const SpectralPropagat
   peak_bytes_ = std::max(peak_bytes_, bytes_);
 }
 
+void Workspace::recycle(Solution&& solution) {
+  std::vector<Segment>& segs = solution.segments_;
+  if (segs.empty()) return;
+  const Segment& s = segs.front();
+  const std::size_t each = sizeof(Segment) +
+                           static_cast<std::size_t>(s.coeffs.c0.size() + s.coeffs.b0.size() + s.coeffs.b1.size()) *
+                               sizeof(std::complex<double>) +
+                           static_cast<std::size_t>(s.u0_N_m.size() + s.u1_N_m_s.size()) * sizeof(double);
+  const std::size_t keep = (std::size_t{16} << 20) / each;
+  for (Segment& sg : segs) {
+    if (spare_.size() >= keep) break;
+    sg.propagator.reset();
+    spare_.push_back(std::move(sg));
+  }
+  segs.clear();
+}
+
+Segment Workspace::spare_segment() {
+  if (spare_.empty()) return Segment{};
+  Segment s = std::move(spare_.back());
+  spare_.pop_back();
+  return s;
+}
+
 namespace {
 
 // Boundary ids of the friction witnesses, for the "crossed at this instant" bookkeeping.
@@ -376,13 +400,14 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   ModalPoint end_pt;  // the state at each segment's end (storage reused)
   Eigen::VectorXcd end_c, end_cd;
   Eigen::VectorXd scaled, accel;  // the balanced state and the input per inertia at a segment start (reused)
+  Eigen::VectorXd residual;       // project_state's scratch
   while (true) {
     // The excitation piece of this segment is the one after the last breakpoint at or before t (t lands on
     // breakpoints exactly, so this comparison is exact).
     while (next_bp < bps.size() && bps[next_bp] <= t) ++next_bp;
     const double piece_start = next_bp > 0 ? bps[next_bp - 1] : opt.t_begin_s;
     // Start a segment at t, firing every witness that leaves its state at this very instant.
-    Segment seg;
+    Segment seg = workspace->spare_segment();
     for (int k = 0;; ++k) {
       seg.propagator = workspace->propagator(config, opt.max_decomposition_bytes);
       const SpectralPropagator& p = *seg.propagator;
@@ -391,18 +416,18 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       excitation.affine_on_piece(piece_start, t, seg.u0_N_m, seg.u1_N_m_s);
       scaled = x;
       scaled.tail(n) /= w0;
-      seg.coeffs.c0 = p.project_state(scaled);
+      p.project_state(scaled, seg.coeffs.c0, residual);
       if (p.n_frozen() > 0)  // stuck: the stuck twists' spring torques are part of the constant input
         accel = Jinv.cwiseProduct(seg.u0_N_m + p.offsets() + p.frozen_torque(seg.coeffs.c0));
       else
         accel = Jinv.cwiseProduct(seg.u0_N_m + p.offsets());
-      seg.coeffs.b0 = p.project_accel(accel);
+      p.project_accel(accel, seg.coeffs.b0);
       // A constant torque (the common case): its slope projects to zero exactly, without the product.
       if (seg.u1_N_m_s.isZero(0.0)) {
         seg.coeffs.b1.setZero(p.n_state());
       } else {
         accel = Jinv.cwiseProduct(seg.u1_N_m_s);
-        seg.coeffs.b1 = p.project_accel(accel);
+        p.project_accel(accel, seg.coeffs.b1);
       }
       if (!seg.coeffs.c0.allFinite() || !seg.coeffs.b0.allFinite() || !seg.coeffs.b1.allFinite())
         throw NumericalError("non-finite state or input at t = " + number_text(t));

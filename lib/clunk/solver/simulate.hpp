@@ -100,6 +100,14 @@ class Workspace {
   std::size_t peak_decomposition_bytes() const { return peak_bytes_; }
   void reset_peak() { peak_bytes_ = bytes_; }
   const Model& model() const { return *model_; }
+  /// Takes back the storage of a finished Solution's segments (their vectors), which the next runs on this
+  /// workspace fill instead of allocating their own: for a caller that discards each result before the
+  /// next run, as a map does. The segments' decompositions are released at once (the cache's accounting is
+  /// unchanged), and at most about 16 MB of segments are kept. The Solution is left without segments: it
+  /// may only be destroyed or assigned to.
+  void recycle(Solution&& solution);
+  /// A segment for a run to fill: a recycled one (its vectors keep their storage), or a new one.
+  Segment spare_segment();
 
  private:
   struct Entry {
@@ -116,6 +124,7 @@ class Workspace {
   std::unordered_map<std::uint64_t, std::list<Entry>::iterator> index_;
   std::unordered_map<std::uint64_t, std::weak_ptr<const SpectralPropagator>> evicted_;
   std::unique_ptr<EventLocator> locator_;
+  std::vector<Segment> spare_;  ///< recycled segments' storage (recycle)
   std::size_t decompositions_ = 0, hits_ = 0, evictions_ = 0;
   std::size_t bytes_ = 0, peak_bytes_ = 0;
 };
