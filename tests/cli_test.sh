@@ -92,8 +92,13 @@ check set-two 0 "" -- "$clunk" simulate --set element.k23.clearance=0.002 --set 
 
 # --max-scan-intervals: the exact solver's work cap, a strict integer > 0.
 check scan-cap 3 "clunk: numerical error: scan limit: more than 10 scan intervals (max_scan_intervals) before t = " -- "$clunk" simulate --max-scan-intervals 10
-check scan-cap-enough 0 "" -- "$clunk" simulate --max-scan-intervals 607 --json
-grep -q '"scan_intervals": 607' "$tmp/out" || { echo "FAIL scan-cap-enough: expected 607 scan intervals"; fail=1; }
+# A cap of exactly the run's own count of intervals suffices, and one fewer does not.
+check scan-count 0 "" -- "$clunk" simulate --json
+n=$(grep -o '"scan_intervals": [0-9]*' "$tmp/out" | grep -o '[0-9]*$')
+[ "${n:-0}" -gt 100 ] || { echo "FAIL scan-count: no scan interval count in the summary"; fail=1; n=101; }
+check scan-cap-enough 0 "" -- "$clunk" simulate --max-scan-intervals "$n" --json
+grep -q "\"scan_intervals\": $n," "$tmp/out" || { echo "FAIL scan-cap-enough: expected $n scan intervals"; fail=1; }
+check scan-cap-one-less 3 "scan limit: more than $((n - 1)) scan intervals (max_scan_intervals)" -- "$clunk" simulate --max-scan-intervals "$((n - 1))"
 check scan-cap-zero 2 "--max-scan-intervals: '0' must be > 0" -- "$clunk" simulate --max-scan-intervals 0
 check scan-cap-exp 2 "--max-scan-intervals: '1e3' is not a whole decimal number" -- "$clunk" simulate --max-scan-intervals 1e3
 check scan-cap-neg 2 "--max-scan-intervals: '-5' is not a whole decimal number" -- "$clunk" simulate --max-scan-intervals=-5

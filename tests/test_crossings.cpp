@@ -3,9 +3,12 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <numbers>
+#include <random>
 
+#include "clunk/solver/event_locator.hpp"
 #include "clunk/solver/simulate.hpp"
 #include "helpers.hpp"
 
@@ -123,6 +126,76 @@ TEST_CASE("a near touch decided by the minimum's sign: entered by a margin of 1e
         CHECK(sol.events().empty());
       }
     }
+  }
+}
+
+TEST_CASE("the search's bounds from w'' and |w'''| hold for exponential sums, and decide touches the bound on |w''| cannot") {
+  // w(x) = Re sum a_k e^{l_k x} + w0 on [0, h]: w, w', w'' in closed form at the ends, and
+  // |w'''| <= sum |a_k| |l_k|^3 max(1, e^{Re l_k h}). The lower bound of w must lie below w, and w' within
+  // the rate bounds, at every point of a fine grid (to the rounding of the sums).
+  std::mt19937_64 rng(20261222);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int decided_by_cubic = 0, trials_near = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::complex<double> a[3], l[3];
+    for (int k = 0; k < 3; ++k) {
+      a[k] = {u(rng), u(rng)};
+      l[k] = {0.5 * u(rng), 6.0 * u(rng)};
+    }
+    const double h = 0.05 + 0.95 * (1.0 + u(rng));
+    const auto part = [&](double x, int order) {
+      std::complex<double> s = 0.0;
+      for (int k = 0; k < 3; ++k) s += a[k] * std::pow(l[k], order) * std::exp(l[k] * x);
+      return s.real();
+    };
+    double M3 = 0.0, M2 = 0.0, scale = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double grow = std::max(1.0, std::exp(l[k].real() * h));
+      M3 += std::abs(a[k]) * std::pow(std::abs(l[k]), 3) * grow;
+      M2 += std::abs(a[k]) * std::pow(std::abs(l[k]), 2) * grow;
+      scale += std::abs(a[k]) * grow;
+    }
+    // An offset that puts the minimum just above or below zero, or well above it.
+    constexpr int kGrid = 4000;
+    double lowest = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= kGrid; ++i) lowest = std::min(lowest, part(h * i / kGrid, 0));
+    const double w0 = -lowest + (trial % 3 == 0 ? 0.3 : 1e-3) * scale * u(rng);
+    const double tol = 1e-12 * scale * (1.0 + M3);
+    const double lb = cubic_lower_bound(w0 + part(0, 0), part(0, 1), part(0, 2), w0 + part(h, 0), part(h, 1), part(h, 2), M3, h);
+    const auto [rlo, rhi] = rate_bounds(part(0, 1), part(0, 2), part(h, 1), part(h, 2), M3, h);
+    bool below = true, within = true;
+    double wmin = std::numeric_limits<double>::infinity();
+    for (int i = 0; i <= kGrid; ++i) {
+      const double x = h * i / kGrid, wx = w0 + part(x, 0), dx = part(x, 1);
+      wmin = std::min(wmin, wx);
+      below = below && lb <= wx + tol;
+      within = within && rlo <= dx + tol && dx <= rhi + tol;
+    }
+    CAPTURE(trial);
+    CHECK(below);
+    CHECK(within);
+    if (wmin > 0.0 && wmin < 0.05 * scale) {
+      ++trials_near;
+      const double quad = taylor_lower_bound(w0 + part(0, 0), part(0, 1), w0 + part(h, 0), part(h, 1), M2, h);
+      if (lb > 0.0 && !(quad > 0.0)) ++decided_by_cubic;
+    }
+  }
+  // The cubic bound is the sharper one on short intervals: it decides many near touches alone.
+  MESSAGE("near touches: ", trials_near, ", decided by the cubic bound alone: ", decided_by_cubic);
+  REQUIRE(trials_near > 100);
+  CHECK(decided_by_cubic > trials_near / 10);
+
+  // Attained: w = (x - 0.3)^2 + 1e-9 on [0, 1] (w''' = 0) has the lower bound 1e-9 to rounding, where the
+  // bound from |w''| <= 2 alone is negative; with the offset negative the bound is too. w' = 2 (x - 0.3)
+  // spans [-0.6, 1.4] exactly.
+  for (const double off : {1e-9, -1e-9}) {
+    const auto w = [&](double x) { return (x - 0.3) * (x - 0.3) + off; };
+    const double lb = cubic_lower_bound(w(0), -0.6, 2.0, w(1), 1.4, 2.0, 0.0, 1.0);
+    CHECK(std::abs(lb - off) <= 1e-15);
+    CHECK(taylor_lower_bound(w(0), -0.6, w(1), 1.4, 2.0, 1.0) < -0.1);
+    const auto [rlo, rhi] = rate_bounds(-0.6, 2.0, 1.4, 2.0, 0.0, 1.0);
+    CHECK(rlo == doctest::Approx(-0.6).epsilon(1e-15));
+    CHECK(rhi == doctest::Approx(1.4).epsilon(1e-15));
   }
 }
 

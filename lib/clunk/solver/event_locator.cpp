@@ -26,6 +26,41 @@ double taylor_lower_bound(double w0, double d0, double w1, double d1, double M2,
   return std::min(left, right);
 }
 
+namespace {
+// The smallest value on [0, s] of q(x) = w + d x + c x^2/2 - M x^3/6 (M >= 0): at an end, or at the local
+// minimum, the smaller root of q'(x) = d + c x - M x^2/2 (q' is negative outside its roots, positive between).
+double cubic_minimum(double w, double d, double c, double M, double s) {
+  const auto q = [&](double x) { return w + x * (d + x * (0.5 * c - x * (M / 6.0))); };
+  double lo = std::min(w, q(s));
+  double x1 = std::numeric_limits<double>::quiet_NaN();
+  if (M > 0.0) {
+    const double disc = c * c + 2.0 * M * d;
+    if (disc >= 0.0) {
+      const double sq = std::sqrt(disc);
+      x1 = c > 0.0 ? -2.0 * d / (c + sq) : (c - sq) / M;
+    }
+  } else if (c > 0.0) {
+    x1 = -d / c;
+  }
+  if (x1 > 0.0 && x1 < s) lo = std::min(lo, q(x1));
+  return lo;
+}
+}  // namespace
+
+double cubic_lower_bound(double w0, double d0, double c0, double w1, double d1, double c1, double M3, double h) {
+  // Each half from its own end: w(x) >= q0(x) on [0, h/2] and w(h - y) >= q1(y) on [0, h/2].
+  const double s = 0.5 * h;
+  return std::min(cubic_minimum(w0, d0, c0, M3, s), cubic_minimum(w1, -d1, c1, M3, h - s));
+}
+
+std::pair<double, double> rate_bounds(double d0, double c0, double d1, double c1, double M3, double h) {
+  // On [0, h/2], w'(x) lies within d0 + c0 x -+ M3 x^2/2; on [h/2, h], w'(h - y) within d1 - c1 y -+ M3 y^2/2.
+  // The lower polynomials are concave and the upper ones convex, so each is extreme at an end of its half.
+  const double s = 0.5 * h, r = 0.5 * M3 * s * s;
+  const double a = d0 + c0 * s, b = d1 - c1 * s;
+  return {std::min({d0, a - r, d1, b - r}), std::max({d0, a + r, d1, b + r})};
+}
+
 EventLocator::EventLocator() {
   static std::once_flag once;  // GSL's default handler aborts; clunk checks every return code instead.
   std::call_once(once, [] { gsl_set_error_handler_off(); });
@@ -407,19 +442,22 @@ EventLocator::Interval EventLocator::interval(const Witness& w, const Sample& a,
 
 std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double h_nominal) {
   const auto [h, wa, wb, da, db, M2, M3, c2, ca, cb] = interval(w, a, b);
-  if (wb > 0.0 && taylor_lower_bound(wa, da, wb, db, M2, h) > 0.0) {
+  if (wb > 0.0 && (taylor_lower_bound(wa, da, wb, db, M2, h) > 0.0 || cubic_lower_bound(wa, da, ca, wb, db, cb, M3, h) > 0.0)) {
     excluded_at_once_ = depth == 0;
     return std::nullopt;
   }
 
-  // Monotone (w' bounded by (w'(a) + w'(b) -+ M2 h)/2 as w'' is above): increasing from w(a) > 0, no root;
-  // decreasing, a root iff w(b) <= 0, and only one.
+  // Monotone (w' bounded by (w'(a) + w'(b) -+ M2 h)/2 as w'' is above, or on each half by its end's
+  // quadratic Taylor polynomial -+ M3 x^2/2, rate_bounds): increasing from w(a) > 0, no root; decreasing, a
+  // root iff w(b) <= 0, and only one.
   const End A{a.tau, wa}, B{b.tau, wb};
-  if (0.5 * (da + db - M2 * h) > 0.0) {
+  const auto [rate_lo, rate_hi] = rate_bounds(da, ca, db, cb, M3, h);
+  if (0.5 * (da + db - M2 * h) > 0.0 || rate_lo > 0.0) {
     excluded_at_once_ = depth == 0;
     return std::nullopt;
   }
-  if (0.5 * (da + db + M2 * h) < 0.0) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B, da, db));
+  if (0.5 * (da + db + M2 * h) < 0.0 || rate_hi < 0.0)
+    return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B, da, db));
   const bool concave = 0.5 * (c2 + M3 * h) <= 0.0;
   const bool convex = 0.5 * (c2 - M3 * h) >= 0.0;
   if (concave) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B, da, db));
@@ -458,7 +496,8 @@ void EventLocator::lower_minimum(const Witness& w, const Sample& a, const Sample
 void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double h_nominal, double eps,
                                    Extremum& best) {
   const auto [h, wa, wb, da, db, M2, M3, c2, ca, cb] = interval(w, a, b);
-  if (taylor_lower_bound(wa, da, wb, db, M2, h) >= best.value - eps) {
+  if (taylor_lower_bound(wa, da, wb, db, M2, h) >= best.value - eps ||
+      cubic_lower_bound(wa, da, ca, wb, db, cb, M3, h) >= best.value - eps) {
     excluded_at_once_ = depth == 0;
     return;
   }

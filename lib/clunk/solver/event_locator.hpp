@@ -251,5 +251,10 @@ class EventLocator {
 
 /// Lower bound of w on [0, h] from values and slopes at both ends and |w''| <= M2.
 double taylor_lower_bound(double w0, double d0, double w1, double d1, double M2, double h);
+/// The same from values, slopes and second derivatives at both ends and |w'''| <= M3 (each half of [0, h]
+/// bounded from its own end by its quadratic Taylor polynomial less M3 x^3/6).
+double cubic_lower_bound(double w0, double d0, double c0, double w1, double d1, double c1, double M3, double h);
+/// Bounds {lo, hi} of w' on [0, h] from slopes and second derivatives at both ends and |w'''| <= M3.
+std::pair<double, double> rate_bounds(double d0, double c0, double d1, double c1, double M3, double h);
 
 }  // namespace clunk
