@@ -212,6 +212,9 @@ struct BrentContext {
   // A minimum search (EventLocator::convex_minimum): the function is w', and each point reads w as well.
   bool minimum;
   ModalPoint* pt;  // the locator's scratch: evaluated in place, no allocation per iteration
+  // A root search keeps its last point where w <= 0 (EventLocator::root_point); null for a minimum search.
+  ModalPoint* far_pt = nullptr;
+  double* far_tau = nullptr;
   // The bracket's ends and the kernel's values there, known from the search (gsl_root_fsolver_set would
   // compute both again).
   double lo, hi, flo, fhi;
@@ -234,7 +237,12 @@ double kernel_fn(BrentContext& ctx, double tau) {
     ctx.last_d = w.sigma * v.d + w.kappa1;
     return ctx.last_d;
   }
-  return w.sigma * SpectralPropagator::kernel_value(w.kernel, pt) + w.kappa + w.kappa1 * tau;
+  const double f = w.sigma * SpectralPropagator::kernel_value(w.kernel, pt) + w.kappa + w.kappa1 * tau;
+  if (ctx.far_pt && f <= 0.0) {
+    *ctx.far_pt = pt;
+    *ctx.far_tau = tau;
+  }
+  return f;
 }
 
 double brent_fn(double tau, void* params) { return kernel_fn(*static_cast<BrentContext*>(params), tau); }
@@ -243,7 +251,7 @@ double brent_fn(double tau, void* params) { return kernel_fn(*static_cast<BrentC
 double EventLocator::brent_fn_value(const Witness& w, double tau) {
   ++evaluations_;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  BrentContext ctx{&w, prop_, coeffs_, false, &scratch_, nan, nan, nan, nan};
+  BrentContext ctx{&w, prop_, coeffs_, false, &scratch_, nullptr, nullptr, nan, nan, nan, nan};
   return kernel_fn(ctx, tau);
 }
 
@@ -296,7 +304,8 @@ double hermite_root(double f0, double f1, double d0, double d1) {
 }  // namespace
 
 double EventLocator::brent(const Witness& w, const End& lo, const End& hi, double dlo, double dhi) {
-  BrentContext ctx{&w, prop_, coeffs_, false, &scratch_, lo.tau, hi.tau, lo.f, hi.f};
+  BrentContext ctx{&w, prop_, coeffs_, false, &scratch_, &root_pt_, &root_tau_, lo.tau, hi.tau, lo.f, hi.f};
+  root_tau_ = std::numeric_limits<double>::quiet_NaN();
   // Before Brent, the bracket is cut close around the root (doc/design.md, "Session 13: root cuts"): at the
   // root of the ends' cubic Hermite interpolant (x1), then on both sides of the estimate xn = x1 + step +
   // bend, where step = -w/w' is the Newton step from x1 and bend = -w'' step^2 / (2 w') its error to second
@@ -334,6 +343,8 @@ double EventLocator::brent(const Witness& w, const End& lo, const End& hi, doubl
       } else {
         ctx.hi = x;
         ctx.fhi = r.f;
+        root_pt_ = scratch_;
+        root_tau_ = x;
       }
       return r;
     };
@@ -364,7 +375,7 @@ double EventLocator::brent(const Witness& w, const End& lo, const End& hi, doubl
 
 EventLocator::Minimum EventLocator::convex_minimum(const Witness& w, const End& lo, const End& hi, double clo, double chi,
                                                    double value_tol) {
-  BrentContext ctx{&w, prop_, coeffs_, true, &scratch_, lo.tau, hi.tau, lo.f, hi.f};
+  BrentContext ctx{&w, prop_, coeffs_, true, &scratch_, nullptr, nullptr, lo.tau, hi.tau, lo.f, hi.f};
   // w is convex on the bracket, which holds w's minimum t*: at any x in it w(x) - w(t*) <= w'(x) (x - t*),
   // at most |w'(x)| (upper - lower). The search is settled at a point x of the bracket [lower, upper] once
   // that decides what is asked (see convex_minimum in the header).

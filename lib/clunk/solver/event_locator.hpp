@@ -167,6 +167,10 @@ class EventLocator {
   /// Whether the last find_first excluded a root (lower_minimum: a lower value) on the whole interval at
   /// once (no subdivision).
   bool last_excluded_at_once() const { return excluded_at_once_; }
+  /// The exponentials at the root the last root search returned, tau_s, if that search evaluated them there
+  /// (the last point on the root's far side: the root cuts' or Brent's); else null. The solver ends a segment
+  /// on them instead of computing them again.
+  const ModalPoint* root_point(double tau_s) const { return root_tau_ == tau_s ? &root_pt_ : nullptr; }
 
  private:
   /// h_nominal: the interval's nominal length (a scan step or a half of one), NaN if it has none (split).
@@ -221,6 +225,8 @@ class EventLocator {
   std::array<Witness, 2> scratch_witnesses_;
   std::array<Sample, 2> scratch_samples_;
   ModalPoint scratch_next_, short_factors_;  ///< the root cuts' short steps (brent())
+  ModalPoint root_pt_;  ///< the last point of a root search on the far side (w <= 0), at root_tau_
+  double root_tau_ = std::numeric_limits<double>::quiet_NaN();
   /// Step factors by step length and eigenvalues (they depend on nothing else, so a configuration's serve all
   /// its segments: a scan's interval takes a few values, from the same quarter period on).
   struct Factors {

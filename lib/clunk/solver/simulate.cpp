@@ -398,6 +398,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   std::vector<StartClass> start;
   Sample s0, b;  // samples of the segment start and of the scan (reused across segments)
   ModalPoint end_pt;  // the state at each segment's end (storage reused)
+  ModalPoint root_pt;  // the event search's point at the segment's first root, when it has one
   Eigen::VectorXcd end_c, end_cd;
   Eigen::VectorXd scaled, accel;  // the balanced state and the input per inertia at a segment start (reused)
   Eigen::VectorXd residual;       // project_state's scratch
@@ -508,6 +509,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     Sample& a = s0;  // the scan's left end, then each interval's right end in turn (storage reused)
     std::optional<double> first;
     std::size_t first_w = 0;
+    bool have_root_pt = false;
     while (a.tau < tau_stop && !first) {
       const double tb = std::min(a.tau + H, tau_stop);
       if (!(tb > a.tau))
@@ -526,6 +528,10 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
         if (r && (!first || *r < *first)) {
           first = r;
           first_w = i;
+          // The root search's point there, if it evaluated one: the segment's end reads it below.
+          const ModalPoint* rp = loc.root_point(*r);
+          have_root_pt = rp != nullptr;
+          if (rp) root_pt = *rp;
         }
       }
       // The visit's minimum on the interval, unless the segment ends inside it (then below, to its end).
@@ -540,7 +546,8 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     // A segment that reaches its breakpoint ends on it exactly (t + (t_stop - t) may round below it).
     seg.t_end_s = first ? std::min(t + tau_end, t_stop) : t_stop;
     {
-      p.exponentials(seg.coeffs, tau_end, end_pt);
+      if (first && have_root_pt && root_pt.tau == tau_end) std::swap(end_pt, root_pt);
+      else p.exponentials(seg.coeffs, tau_end, end_pt);
       if (measure && first) {
         // The last interval, from its left end (b, after the swap) to the event.
         visit_end.tau = tau_end;
