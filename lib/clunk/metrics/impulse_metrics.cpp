@@ -77,12 +77,21 @@ void psi012(cd z, cd ez, cd psi[3]) {
   psi[2] = (ez - 2.0 * psi[1]) * iz;
 }
 
-// psi_0 alone: psi012's psi[0], bit for bit, without psi_1 and psi_2 where the closed form does not need them.
+// psi_0 alone, (e^z - 1)/z = sum z^k / (k + 1)!: for |z| < 1 by Horner's rule, 1 + z/2 (1 + z/3 (1 + ...
+// z/top)), to a degree set by |z|: the first term left out, |z|^top / (top + 1)!, is at the top of each range
+// 2e-20 (|z| = 1, top = 20), 4e-20 (0.5, 16), 2e-20 (0.1, 11), 2.5e-19 (0.01, 7), against |psi_0| > 0.63 for
+// |z| < 1; psi012's closed form beyond.
 cd psi0(cd z, cd ez) {
-  if (std::norm(z) < 1.0) {
-    cd psi[3];
-    psi012(z, ez, psi);
-    return psi[0];
+  if (const double r2 = std::norm(z); r2 < 1.0) {
+    static constexpr auto inv = [] {
+      std::array<double, 21> v{};
+      for (std::size_t i = 1; i < v.size(); ++i) v[i] = 1.0 / static_cast<double>(i);
+      return v;
+    }();
+    const int top = r2 < 1e-4 ? 7 : r2 < 1e-2 ? 11 : r2 < 0.25 ? 16 : 20;
+    cd s = 1.0;
+    for (int i = top; i >= 2; --i) s = 1.0 + z * (s * inv[static_cast<std::size_t>(i)]);
+    return s;
   }
   return (ez - 1.0) * (std::conj(z) / std::norm(z));
 }
