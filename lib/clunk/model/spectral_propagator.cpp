@@ -575,9 +575,12 @@ bool SpectralPropagator::short_step_factors(double h, ModalPoint& f) const {
   const double r = max_rate_ * std::abs(h);
   if (!(r <= 1e-2)) return false;
   // e^z - 1 = z (1 + z/2 (1 + z/3 (...))) to z^top / top!: the first term left out, |z|^(top+1) / (top+1)!,
-  // is below 2e-18 of e^z - 1 ~ z (r <= 1e-3: top = 5, 1.4e-18; r <= 1e-2: top = 8, 2.8e-22).
-  const int top = r <= 1e-3 ? 5 : 8;
-  fill_factors(h, f, [top](cd z, ModalPoint::Mode& md) {
+  // is below 2e-18 of e^z - 1 ~ z, with top set by each mode's own |z| (the root cuts' later steps are far
+  // shorter than a scan's, and the slow modes' |z| far smaller): |z| <= 3e-9: top = 2 (1.5e-18); 3e-6: 3
+  // (1.1e-18); 1e-4: 4 (8.3e-19); 1e-3: 5 (1.4e-18); 4e-3: 6 (8.1e-19); 1e-2: 8 (2.8e-22).
+  fill_factors(h, f, [](cd z, ModalPoint::Mode& md) {
+    const double r2 = std::norm(z);
+    const int top = r2 <= 9e-18 ? 2 : r2 <= 9e-12 ? 3 : r2 <= 1e-8 ? 4 : r2 <= 1e-6 ? 5 : r2 <= 1.6e-5 ? 6 : 8;
     const double x = z.real();
     cd s = 1.0;
     double sx = 1.0;
