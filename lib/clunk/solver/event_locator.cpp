@@ -219,7 +219,7 @@ struct BrentContext {
   // compute both again).
   double lo, hi, flo, fhi;
   // For a minimum search, the last point's time, w and w' (tau is NaN until a point is evaluated).
-  double last_tau = std::numeric_limits<double>::quiet_NaN(), last_f = 0.0, last_d = 0.0;
+  double last_tau = std::numeric_limits<double>::quiet_NaN(), last_f = 0.0, last_d = 0.0, last_c = 0.0;
 };
 
 // w (or w' for a minimum search) from the prepared witness's kernel: the point's exponentials and one sum over
@@ -235,6 +235,7 @@ double kernel_fn(BrentContext& ctx, double tau) {
     ctx.last_tau = tau;
     ctx.last_f = w.sigma * v.f + w.kappa + w.kappa1 * tau;
     ctx.last_d = w.sigma * v.d + w.kappa1;
+    ctx.last_c = w.sigma * v.c;
     return ctx.last_d;
   }
   const double f = w.sigma * SpectralPropagator::kernel_value(w.kernel, pt) + w.kappa + w.kappa1 * tau;
@@ -374,13 +375,15 @@ double EventLocator::brent(const Witness& w, const End& lo, const End& hi, doubl
 }
 
 EventLocator::Minimum EventLocator::convex_minimum(const Witness& w, const End& lo, const End& hi, double clo, double chi,
-                                                   double value_tol) {
+                                                   double M3, double value_tol) {
   BrentContext ctx{&w, prop_, coeffs_, true, &scratch_, nullptr, nullptr, lo.tau, hi.tau, lo.f, hi.f};
   // w is convex on the bracket, which holds w's minimum t*: at any x in it w(x) - w(t*) <= w'(x) (x - t*),
-  // at most |w'(x)| (upper - lower). The search is settled at a point x of the bracket [lower, upper] once
-  // that decides what is asked (see convex_minimum in the header).
-  const auto settled = [&](double x_f, double x_d, double lower, double upper) {
-    const double excess = std::abs(x_d) * (upper - lower);
+  // at most |w'(x)| (upper - lower); and where w'' >= mu > 0 on the bracket (mu >= w''(x) - M3 (upper -
+  // lower)), w(x) - w(t*) <= w'(x)^2 / (2 mu), far smaller near the minimum. The search is settled at a point
+  // x of the bracket [lower, upper] once that excess decides what is asked (see convex_minimum in the header).
+  const auto settled = [&](double x_f, double x_d, double x_c, double lower, double upper) {
+    double excess = std::abs(x_d) * (upper - lower);
+    if (const double mu = x_c - M3 * (upper - lower); mu > 0.0) excess = std::min(excess, x_d * x_d / (2.0 * mu));
     return value_tol < 0.0 ? x_f < 0.0 || x_f - excess > 0.0 : excess <= value_tol;
   };
   // Cuts before Brent, as for a root (brent()): at the root of the cubic Hermite interpolant of w' from its
@@ -404,7 +407,7 @@ EventLocator::Minimum EventLocator::convex_minimum(const Witness& w, const End& 
       ctx.hi = x;
       ctx.fhi = d;
     }
-    if (settled(f, d, ctx.lo, ctx.hi)) return {x, f};
+    if (settled(f, d, c, ctx.lo, ctx.hi)) return {x, f};
     if (d == 0.0) return {x, f};  // the minimum itself
     x -= d / c;
   }
@@ -412,7 +415,7 @@ EventLocator::Minimum EventLocator::convex_minimum(const Witness& w, const End& 
   const double b = run_brent(solver_, ctx, root_floor_s_, root_iterations_, evaluations_, [&](double lower, double upper) {
     // Brent's last point is its estimate, inside the bracket.
     if (!(ctx.last_tau >= lower && ctx.last_tau <= upper)) return false;
-    early = settled(ctx.last_f, ctx.last_d, lower, upper);
+    early = settled(ctx.last_f, ctx.last_d, ctx.last_c, lower, upper);
     return early;
   });
   if (early) return {ctx.last_tau, ctx.last_f};
@@ -477,7 +480,7 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
     if (db <= 0.0) return wb <= 0.0 ? std::optional<double>(brent(w, A, B, da, db)) : std::nullopt;
     // w's minimum; settled as soon as w is negative there (the root is then the one before it) or the
     // minimum is certified positive.
-    const Minimum mn = convex_minimum(w, {a.tau, da}, {b.tau, db}, ca, cb, -1.0);
+    const Minimum mn = convex_minimum(w, {a.tau, da}, {b.tau, db}, ca, cb, M3, -1.0);
     if (mn.value > 0.0) return std::nullopt;
     return brent(w, A, {mn.tau, mn.value}, da, 0.0);
   }
@@ -518,7 +521,7 @@ void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Samp
   if (0.5 * (c2 - M3 * h) >= 0.0) {        // convex: an interior minimum only where w' turns from - to +
     if (da >= 0.0 || db <= 0.0) return;
     // Located to within a thousandth of eps of the minimum's value.
-    const Minimum mn = convex_minimum(w, {a.tau, da}, {b.tau, db}, ca, cb, 1e-3 * eps);
+    const Minimum mn = convex_minimum(w, {a.tau, da}, {b.tau, db}, ca, cb, M3, 1e-3 * eps);
     if (mn.value < best.value) best = {mn.tau, mn.value};
     return;
   }

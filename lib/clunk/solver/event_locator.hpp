@@ -198,8 +198,9 @@ class EventLocator {
   struct Minimum {
     double tau, value;
   };
-  /// clo, chi: w'' at the ends (for the cuts before Brent, as in brent()).
-  Minimum convex_minimum(const Witness& w, const End& lo, const End& hi, double clo, double chi, double value_tol);
+  /// clo, chi: w'' at the ends (for the cuts before Brent, as in brent()); M3 bounds |w'''| on the bracket.
+  Minimum convex_minimum(const Witness& w, const End& lo, const End& hi, double clo, double chi, double M3,
+                         double value_tol);
 
   const SpectralPropagator* prop_ = nullptr;
   const ModalCoeffs* coeffs_ = nullptr;
