@@ -77,6 +77,7 @@ void EventLocator::bind(const SpectralPropagator* prop, const ModalCoeffs* coeff
   root_floor_s_ = kRootRel * std::abs(t_origin_s) + std::numeric_limits<double>::min();
   bound_at_ = ++counter_;
   bound_factors_size_ = 0;
+  root_tau_ = std::numeric_limits<double>::quiet_NaN();  // a root point belongs to the segment it was found on
 }
 
 const ModalPoint& EventLocator::factors(double h) {
