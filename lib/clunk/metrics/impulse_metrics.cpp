@@ -46,24 +46,26 @@ double windowed_mean_square(const Solution& sol, const std::function<double(std:
 namespace {
 using cd = std::complex<double>;
 
+// 1/i for the series below (a product instead of a division in each step).
+constexpr auto kInv = [] {
+  std::array<double, 29> v{};
+  for (std::size_t i = 1; i < v.size(); ++i) v[i] = 1.0 / static_cast<double>(i);
+  return v;
+}();
+
 // psi_m(z) = integral_0^1 x^m e^{z x} dx, m = 0, 1, 2, given ez = e^z.
 void psi012(cd z, cd ez, cd psi[3]) {
   if (std::norm(z) < 1.0) {
     // sum_k z^k / (k! (k + m + 1)); the terms beyond k = 25 are below 1/26! < 3e-27, and the sum stops
     // once a term is below 1e-20 (for |z| < 1 the integrand of psi_m turns by under 1 rad and is at least
     // e^{-1} in modulus, so |psi_m| > cos(1) e^{-1} / (m + 1) > 0.06).
-    static constexpr auto inv = [] {
-      std::array<double, 29> v{};
-      for (std::size_t i = 1; i < v.size(); ++i) v[i] = 1.0 / static_cast<double>(i);
-      return v;
-    }();
     // psi_2 alone by the series, then psi_1 and psi_0 by the downward recurrence psi_m = (e^z - z psi_{m+1})
     // / (m + 1) (integration by parts), which divides psi_2's error by at least 2 / |z| > 2 at each step.
     cd p2 = 0.0;
     cd term = 1.0;
     for (std::size_t k = 0; k <= 25; ++k) {
-      p2 += term * inv[k + 3];
-      term *= z * inv[k + 1];
+      p2 += term * kInv[k + 3];
+      term *= z * kInv[k + 1];
       if (std::norm(term) < 1e-40) break;
     }
     psi[2] = p2;
@@ -83,14 +85,9 @@ void psi012(cd z, cd ez, cd psi[3]) {
 // |z| < 1; psi012's closed form beyond.
 cd psi0(cd z, cd ez) {
   if (const double r2 = std::norm(z); r2 < 1.0) {
-    static constexpr auto inv = [] {
-      std::array<double, 21> v{};
-      for (std::size_t i = 1; i < v.size(); ++i) v[i] = 1.0 / static_cast<double>(i);
-      return v;
-    }();
     const int top = r2 < 1e-4 ? 7 : r2 < 1e-2 ? 11 : r2 < 0.25 ? 16 : 20;
     cd s = 1.0;
-    for (int i = top; i >= 2; --i) s = 1.0 + z * (s * inv[static_cast<std::size_t>(i)]);
+    for (int i = top; i >= 2; --i) s = 1.0 + z * (s * kInv[static_cast<std::size_t>(i)]);
     return s;
   }
   return (ez - 1.0) * (std::conj(z) / std::norm(z));
