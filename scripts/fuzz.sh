@@ -19,7 +19,8 @@ for target in ${CLUNK_FUZZ_TARGETS:-scene signal simulate}; do
     *) seeds=(fuzz/corpus/scene doc/scenes) dict=(-dict=fuzz/scene.dict) ;;
   esac
   # The first directory collects the inputs the run finds interesting; the seeds are only read.
-  # -seed=1: the same mutation sequence on every machine, so a CI finding replays locally.
+  # -seed=1: the same mutations from the same corpus; the path still differs between machines (coverage
+  # depends on addresses and so on ASLR), so a finding's input is printed below.
   if build-asan/fuzz/fuzz_$target -seed=1 -max_total_time="$seconds" -timeout=5 -rss_limit_mb=2048 -print_final_stats=1 \
        -artifact_prefix="$run/" "${dict[@]}" "$run/corpus" "${seeds[@]}" >"$run/log" 2>&1; then
     passed=$((passed + 1))
@@ -28,7 +29,12 @@ for target in ${CLUNK_FUZZ_TARGETS:-scene signal simulate}; do
     failed=$((failed + 1))
     tail -n 40 "$run/log"
     for finding in "$run"/crash-* "$run"/timeout-* "$run"/oom-* "$run"/leak-*; do
-      if [ -e "$finding" ]; then echo "replay: build-asan/fuzz/fuzz_$target $finding"; fi
+      if [ -e "$finding" ]; then
+        echo "replay: build-asan/fuzz/fuzz_$target $finding"
+        # The input itself, so that a finding on a CI machine (whose files are gone) can be replayed:
+        # the coverage, and so the mutation path, is not the same on every machine (addresses differ).
+        echo "input (base64; decode with base64 -d > finding): $(head -c 65536 "$finding" | base64 -w0)"
+      fi
     done
     echo "FAIL fuzz_$target: finding in $run/ (log: $run/log)"
   fi

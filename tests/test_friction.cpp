@@ -67,6 +67,20 @@ TEST_CASE("Coulomb oscillator: half-cycles of pi/omega, amplitude down 2 T_f/k e
   CHECK(std::abs(b.potential_begin_J - 0.5 * k * A * A) < 1e-15);
 }
 
+TEST_CASE("max_events counts contact changes, with the reversals a friction element makes at one instant") {
+  // The Coulomb oscillator above: a breakaway at t = 0, four reversals slip -> stick -> other slip (each one
+  // event of two changes, merged at its instant) and the final stick: 6 events, 10 changes. The cap bounds
+  // the changes, so that changes merged or undone at their instant cannot run a simulation on without end.
+  const double J = 0.01, k = 1000.0, Tf = 1.0, A = 0.0105;
+  const auto model = std::make_shared<const Model>(std::vector<Inertia>{{"J1", J}},
+                                                   std::vector<Element>{test::friction_element("k1", 0, kGround, k, 0.0, Tf)});
+  SimulationOptions opt = test::span(0.2);
+  opt.max_events = 10;
+  CHECK(simulate(model, Excitation::constant(0, 1, 0.0), test::given({A}, {0.0}), opt).events().size() == 6);
+  opt.max_events = 9;
+  CHECK_THROWS_AS((void)simulate(model, Excitation::constant(0, 1, 0.0), test::given({A}, {0.0}), opt), NumericalError);
+}
+
 TEST_CASE("a slow ramp breaks a stuck clutch away when the torque it holds reaches T_f (by hand)") {
   // J1 (driven, u = r t) joined to J2 only by a friction clutch; J2 on a spring k2 to ground. Stuck, both
   // turn as one: (J1 + J2) th'' + k2 th = r t, th = (r/k2)(t - sin(W t)/W), W^2 = k2/(J1 + J2), and the

@@ -157,6 +157,68 @@ TEST_CASE("step-over BDF chatters on the Coulomb oscillator once the exact solve
   CHECK(c.missing >= 1);
 }
 
+TEST_CASE("a friction element that breaks away from rest goes on slipping, as the located BDF finds") {
+  // A fuzz finding. J1 -clutch (T_f 3 N m, k 300)- J2 -lash (2 mrad)- J3, and a washer (T_f 0.5 N m, k 400)
+  // from J2 to ground; at rest; on J1 a ramp from 0 to -10 N m over 10..30 ms (-500 N m/s). Stuck and at
+  // rest, the washer holds the whole torque and breaks away when it reaches 0.5 N m: at 10 ms + 0.5/500 s
+  // = 11 ms. Its slip starts from rest: the slip's witness sees no modal coordinate that is not zero, so
+  // its value has no rounding scale to be shifted by, and its rate was -5e-15 rad/s^2 of rounding. That
+  // ended the slip at the same instant, the breakaway fired again, the round trip merged away, and the run
+  // repeated it until its scan cap (2e7 segments, 10 GB).
+  const Scene sc = parse_scene(R"(
+[[inertia]]
+name = "J1"
+J = 0.02
+[[inertia]]
+name = "J2"
+J = 0.05
+[[inertia]]
+name = "J3"
+J = 0.01
+[[element]]
+name = "clutch"
+from = "J1"
+to = "J2"
+k = 300.0
+c = 0.1
+friction = 3.0
+[[element]]
+name = "lash"
+from = "J2"
+to = "J3"
+k = 50000.0
+clearance = 0.002
+[[element]]
+name = "washer"
+from = "J2"
+to = "ground"
+k = 400.0
+friction = 0.5
+[[excitation]]
+type = "ramp"
+inertia = "J1"
+Tm = 0.0
+dTm = -10.0
+ta = 0.010
+tb = 0.03
+[time]
+t_end = 0.05
+)",
+                               "washer.toml");
+  const Solution ex = simulate(sc.model, sc.excitation, sc.initial_state(), test::span(0.05));
+  REQUIRE(ex.events().size() >= 2);
+  CHECK(ex.events()[0].element == 2);
+  CHECK(ex.events()[0].from == kStick);
+  CHECK(ex.events()[0].to == kSlipNegative);
+  CHECK(std::abs(ex.events()[0].t_s - 0.011) < 1e-15);
+  CHECK(ex.events()[1].t_s > 0.0115);  // it slips on: nothing happens at the breakaway's instant
+  for (const Segment& seg : ex.segments()) CHECK(seg.t_end_s > seg.t_begin_s);
+  const BdfSolution bd = bdf(sc.model, sc.excitation, sc.initial_state(), 0.05, BdfEvents::located, 1e-10);
+  const EventComparison c = compare_events(ex.events(), bd.events());
+  CHECK(c.same_sequence());
+  CHECK(c.max_time_error_s < 1e-8);
+}
+
 TEST_CASE("located BDF with two elements stuck at once (a brake and a geared clutch) matches the exact solver") {
   // J1 braked to ground (T_f 0.8 N m) and joined to J2 by a clutch with ratio 2 (psi = th1 - 2 th2,
   // T_f 1.5 N m); J2-J3-ground springs. A tip-in to 4 N m on J1 and a tip-out to -3 N m: both stuck at

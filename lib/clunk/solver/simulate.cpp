@@ -402,14 +402,36 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   Eigen::VectorXcd end_c, end_cd;
   Eigen::VectorXd scaled, accel;  // the balanced state and the input per inertia at a segment start (reused)
   Eigen::VectorXd residual;       // project_state's scratch
+  // Every run ends: contact changes are counted, with those a friction element undoes at the instant it
+  // made them (fire merges them away, so they are not events), against max_events; and the passes at one
+  // instant, with the segments that end where they began, against max_events_per_instant. Each such pass
+  // would otherwise repeat the same state and cost only a scan interval (a cap of 2e7, and as many stored
+  // segments, about 10 GB).
+  std::size_t changes = 0;
+  int instant_passes = 0;
+  double instant_t = std::numeric_limits<double>::quiet_NaN();
+  const auto count_change = [&] {
+    if (++changes > opt.max_events)
+      throw NumericalError("event storm: more than " + std::to_string(opt.max_events) +
+                           " contact changes (events, and those undone at their instant) before t = " + number_text(t) + " s");
+  };
+  const auto count_pass = [&] {
+    if (++instant_passes >= opt.max_events_per_instant)
+      throw NumericalError("event storm: more than " + std::to_string(opt.max_events_per_instant) +
+                           " contact changes at t = " + number_text(t) + " s");
+  };
   while (true) {
+    if (!(t == instant_t)) {
+      instant_t = t;
+      instant_passes = 0;
+    }
     // The excitation piece of this segment is the one after the last breakpoint at or before t (t lands on
     // breakpoints exactly, so this comparison is exact).
     while (next_bp < bps.size() && bps[next_bp] <= t) ++next_bp;
     const double piece_start = next_bp > 0 ? bps[next_bp - 1] : opt.t_begin_s;
     // Start a segment at t, firing every witness that leaves its state at this very instant.
     Segment seg = workspace->spare_segment();
-    for (int k = 0;; ++k) {
+    while (true) {
       seg.propagator = workspace->propagator(config, opt.max_decomposition_bytes);
       const SpectralPropagator& p = *seg.propagator;
       summary.max_condition = std::max(summary.max_condition, p.condition());
@@ -451,7 +473,15 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
           // the torque over T_f, zero at the breakaway and growing in the slip's direction (the breakaway
           // witness's derivative decided it). Its sign here is rounding of that cancellation, not a reason to
           // stick again. The witness is shifted by its rounding scale, as any witness held on its boundary.
-          wits[i].kappa += 64.0 * std::numeric_limits<double>::epsilon() * std::abs(wits[i].kappa) + rounding_scale(wits[i].p, s0.c) +
+          // Its rate, psi_ddot, is >= 0 by the same argument, so a negative one is rounding too: with the
+          // curvature d2 > 0 (the torque's slope) it dips to -d0^2/(2 d2) at tau = -d0/d2, and the shift is
+          // at least twice that. A slip that starts from rest has no rounding scale (every modal coordinate
+          // its witness sees is zero), and a rate of -4e-14 rad/s^2 ended it at this very instant, again
+          // after each breakaway (a fuzz input that ran until the scan cap). Elsewhere the dip is far below
+          // the rounding scale (1e-19 against 1e-13 on the driveline), which covers it.
+          const double d0 = EventLocator::rate(wits[i], s0), d2 = EventLocator::curvature(wits[i], s0);
+          const double dip = d0 < 0.0 && d2 > 0.0 ? d0 * d0 / d2 : 0.0;
+          wits[i].kappa += std::max(64.0 * std::numeric_limits<double>::epsilon() * std::abs(wits[i].kappa) + rounding_scale(wits[i].p, s0.c), dip) +
                            std::max(0.0, -EventLocator::value(wits[i], s0));
           start[i] = StartClass::clamped;
           continue;
@@ -463,16 +493,13 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
         if (wits[i].kind == WitnessKind::piece ? next.state[e] != config.state[e] : next.friction[e] != config.friction[e])
           continue;
         fire(wits[i], t, config, next, events, crossed);
+        count_change();
         any = true;
       }
       if (depth_e >= 0) follow_visits();
       if (!any) break;
       config = next;
-      if (k + 1 >= opt.max_events_per_instant)
-        throw NumericalError("event storm: more than " + std::to_string(opt.max_events_per_instant) +
-                             " contact changes at t = " + number_text(t) + " s");
-      if (events.size() > opt.max_events)
-        throw NumericalError("event storm: more than " + std::to_string(opt.max_events) + " events before t = " + number_text(t));
+      count_pass();
     }
 
     crossed.clear();
@@ -572,8 +599,8 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       fire(wits[first_w], t, config, next, events, crossed);
       if (depth_e >= 0) follow_visits();
       config = std::move(next);
-      if (events.size() > opt.max_events)
-        throw NumericalError("event storm: more than " + std::to_string(opt.max_events) + " events before t = " + number_text(t));
+      count_change();
+      if (segments.back().t_begin_s == t) count_pass();  // a segment that ended where it began: one more pass at t
     }
     if (t >= opt.t_end_s) break;
   }

@@ -42,6 +42,9 @@ struct SimulationOptions {
   /// Scan interval; 0 = a quarter period of the fastest mode of each configuration. Only speed depends
   /// on it: the scan is certified for any interval.
   double scan_step_s = 0.0;
+  /// Event-storm caps (NumericalError): contact changes in the run, counting those a friction element
+  /// merges or undoes at the instant it made them (slip+ -> stick -> slip- is one event of two changes);
+  /// and changes at one instant, counting the segments that end where they began.
   std::size_t max_events = 1000000;
   int max_events_per_instant = 16;
   /// Work cap: scan intervals in the whole run. A run that needs more stops with a NumericalError when
