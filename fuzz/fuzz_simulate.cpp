@@ -1,7 +1,7 @@
 // libFuzzer target: bytes -> parse_scene -> a short exact simulation (the first clearance's gap depths
 // measured by its scan, SimulationOptions::visit_depth_element). The run is capped so that every input
 // takes well under a second under the sanitizers: models of at most 16 inertias, at most 0.05 s and about 30
-// periods of the fastest linearised mode of simulated time, at most 200 contact events (fewer above 6
+// periods of the fastest linearised mode of simulated time, at most 200 contact changes (fewer above 6
 // inertias, see below) and 1e5 scan intervals. InputError and NumericalError (event storm, ill-conditioning,
 // a non-finite state) are expected outcomes; anything else is a finding.
 #include <algorithm>

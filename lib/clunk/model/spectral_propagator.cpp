@@ -539,6 +539,23 @@ void SpectralPropagator::exponentials(const ModalCoeffs& k, double tau, ModalPoi
   pt.steps = 0;
   pt.modes.resize(static_cast<std::size_t>(n_evaluated_));
   ModalPoint::Mode* out = pt.modes.data();
+  if (tau == 0.0) {
+    // A segment's start (each segment's first sample, a state at an event): the values the general path
+    // gives at z = 0, bit for bit (e^0 = 1, e^0 - 1 = z's real part, a zero of lambda's sign; phi2 = 1/2
+    // and phi3 = 1/6 from their series' first terms), without the transcendentals.
+    for (int q = 0; q < nm; ++q) {
+      if (pair_[static_cast<std::size_t>(q)] == 2) continue;
+      const int j = m + q;
+      ModalPoint::Mode& md = *out++;
+      md.ex = 1.0;
+      md.ez = cd(1.0, 0.0);
+      md.em1 = cd(lambda_(q).real() * tau, 0.0);
+      const bool need2 = k.b1(j) != 0.0 || coupled_(q);
+      md.p2 = need2 ? cd(0.5) : cd(0.0);
+      md.p3 = coupled_(q) && k.b1(j) != 0.0 ? cd(1.0 / 6.0) : cd(0.0);
+    }
+    return;
+  }
   for (int q = 0; q < nm; ++q) {
     if (pair_[static_cast<std::size_t>(q)] == 2) continue;  // the conjugate of the previous coordinate
     const int j = m + q;
