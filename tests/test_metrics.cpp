@@ -225,6 +225,95 @@ TEST_CASE("first extrema of a speed, an acceleration and a twist against a dampe
   CHECK(-certified_minimum(sol, alpha, -1.0, 0.0, T, 1e-12) == doctest::Approx(accel(t_a)).epsilon(1e-12));
 }
 
+TEST_CASE("a quantity by its row (StateRowCache::value) is the whole state's, on the paper scene and the driveline") {
+  // Two ways to the same number: Re(p c(tau)) + k0 + k1 tau with the rows the peak searches use, and the
+  // state reconstructed in physical coordinates (Solution::state, Model::element_torque). Every segment's
+  // start (the right limit, as Solution::state), middle and end, every inertia's speed and acceleration,
+  // every element's twist and torque (the driveline: gear ratios, a rigid mode, friction, whose stuck
+  // torque the row leaves out). Within 1e-12 of the largest of the quantity and the terms either path
+  // sums (after a few radians of rotation a stiff element's twist is a difference of large angles, each
+  // a sum of modes of which the rigid one grows with the angle; its torque multiplies that by the slope).
+  std::vector<Scene> scenes;
+  scenes.push_back(paper_scene());
+  scenes.push_back(load_scene(std::string(CLUNK_SOURCE_DIR) + "/doc/scenes/driveline.toml"));
+  for (const Scene& sc : scenes) {
+    const Solution sol = test::run_scene(sc);
+    const Model& m = sol.model();
+    StateRowCache rows;
+    std::vector<Quantity> qs;
+    for (int i = 0; i < m.n_inertias(); ++i) {
+      qs.push_back({Quantity::Kind::omega, i});
+      qs.push_back({Quantity::Kind::alpha, i});
+    }
+    for (int e = 0; e < m.n_elements(); ++e) {
+      qs.push_back({Quantity::Kind::twist, e});
+      qs.push_back({Quantity::Kind::element_torque, e});
+    }
+    std::vector<double> times;
+    for (const Segment& sg : sol.segments()) {
+      times.push_back(sg.t_begin_s);
+      times.push_back(0.5 * (sg.t_begin_s + sg.t_end_s));
+    }
+    times.push_back(sol.segments().back().t_end_s);
+    // The quantity from the whole state, and the rounding of each path at t.
+    const auto compare = [&](const Quantity& q, double t, double& rounding) {
+      const State st = sol.state(t);
+      const std::size_t k = sol.segment_index(t);
+      const Segment& sg = sol.segments()[k];
+      const SpectralPropagator& prop = *sg.propagator;
+      Eigen::VectorXcd c, cd;
+      prop.evaluate(sg.coeffs, t - sg.t_begin_s, c, cd);
+      // The reconstruction's terms: each coordinate x_i = Re sum_j V_ij c_j sums |V_ij c_j|, mode by mode.
+      const int n = m.n_inertias();
+      Eigen::VectorXd bound = Eigen::VectorXd::Zero(2 * n);
+      for (Eigen::Index j = 0; j < c.size(); ++j) {
+        Eigen::VectorXcd one = Eigen::VectorXcd::Zero(c.size());
+        one(j) = c(j);
+        bound += prop.reconstruct(one).cwiseAbs();
+      }
+      // The row's: sum |p_j c_j| and its constants.
+      Eigen::RowVectorXcd p;
+      double k0 = 0.0, k1 = 0.0;
+      rows.state_row(sol, q, k, false, p, k0, k1);
+      double modal = std::abs(k0) + std::abs(k1 * (t - sg.t_begin_s));
+      for (Eigen::Index j = 0; j < p.size(); ++j) modal += std::abs(p(j)) * std::abs(c(j));
+      double a = 0.0, phys = 0.0;
+      if (q.kind == Quantity::Kind::omega || q.kind == Quantity::Kind::alpha) {
+        a = q.kind == Quantity::Kind::omega ? st.omega_rad_s(q.index) : st.alpha_rad_s2(q.index);
+        phys = std::abs(a);
+      } else {
+        double angles = 0.0, speeds = 0.0;
+        for (const TwistTerm& g : m.terms(q.index)) {
+          angles += std::abs(g.gain) * bound(g.inertia);
+          speeds += std::abs(g.gain) * prop.w0() * bound(n + g.inertia);
+        }
+        if (q.kind == Quantity::Kind::twist) {
+          a = m.twist(q.index, st.theta_rad);
+          phys = angles;
+        } else {
+          const Piece& pc = m.piece(q.index, prop.config().state[static_cast<std::size_t>(q.index)]);
+          a = sol.element_torque(q.index, t) - sol.friction_torque(q.index, t);
+          phys = std::abs(pc.slope_N_m_per_rad) * (angles + std::abs(pc.anchor_rad)) + std::abs(pc.torque_N_m) +
+                 std::abs(pc.damping_N_m_s_per_rad) * speeds;
+        }
+      }
+      rounding = phys + modal;
+      return std::abs(a - rows.value(sol, q, t));
+    };
+    for (const Quantity& q : qs) {
+      double scale = 0.0, rounding = 0.0, worst = 0.0;
+      for (double t : times) {
+        double r = 0.0;
+        worst = std::max(worst, compare(q, t, r));
+        rounding = std::max(rounding, r);
+        scale = std::max(scale, std::abs(rows.value(sol, q, t)));
+      }
+      INFO("kind " << static_cast<int>(q.kind) << " index " << q.index << " scale " << scale << " rounding " << rounding);
+      CHECK(worst <= 1e-12 * std::max(scale, rounding));
+    }
+  }
+}
+
 TEST_CASE("metrics at a one-DOF impact: Q2, Q4, Q5 and Q7 in closed form") {
   // Body J on a contact spring to ground (element from J to ground, so J is the element's 'a' side);
   // free flight at v into the +delta/2 boundary: in contact theta - delta/2 = (v/w) sin(w s).

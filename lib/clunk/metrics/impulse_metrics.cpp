@@ -259,11 +259,16 @@ ImpactMetrics impact_metrics(const Solution& sol, const Impact& im, double t_con
   const int sense = opt.body == el.a ? -s : s;
   const Quantity omega{Quantity::Kind::omega, opt.body};
   r.t_peak_Q4_s = first_peak(sol, omega, tp, t_contact_end, sense, r.interrupted_Q4, loc, rows);
-  r.Q4 = sol.state(r.t_peak_Q4_s).omega_rad_s(opt.body) - sol.state(tp).omega_rad_s(opt.body);
+  // The values at the peaks by their rows (StateRowCache::value), not by whole states.
+  r.Q4 = rows.value(sol, omega, r.t_peak_Q4_s) - rows.value(sol, omega, tp);
 
   const Quantity torque{Quantity::Kind::element_torque, opt.element};
   r.t_peak_Q5_s = first_peak(sol, torque, tp, t_contact_end, s, r.interrupted_Q5, loc, rows);
-  r.Q5 = sol.element_torque(opt.element, r.t_peak_Q5_s) - sol.element_torque(opt.element, tp);
+  const auto element_torque = [&](double t) {
+    const double T = rows.value(sol, torque, t);
+    return el.has_friction() ? T + sol.friction_torque(opt.element, t) : T;
+  };
+  r.Q5 = element_torque(r.t_peak_Q5_s) - element_torque(tp);
 
   const Quantity alpha{Quantity::Kind::alpha, opt.body};
   const double t_win = tp + opt.window.tw1_s + opt.window.tw2_s;
@@ -272,7 +277,7 @@ ImpactMetrics impact_metrics(const Solution& sol, const Impact& im, double t_con
   std::optional<double> e2;
   if (e1) e2 = first_extremum(sol, alpha, *e1 + 1e-12, t_win, -sense, nullptr, loc, rows);
   if (e1 && e2) {
-    const double a1 = sol.state(*e1).alpha_rad_s2(opt.body), a2 = sol.state(*e2).alpha_rad_s2(opt.body);
+    const double a1 = rows.value(sol, alpha, *e1), a2 = rows.value(sol, alpha, *e2);
     r.Q6 = std::abs(a1 - a2);
     r.t_max_Q6_s = a1 >= a2 ? *e1 : *e2;
     r.t_min_Q6_s = a1 >= a2 ? *e2 : *e1;

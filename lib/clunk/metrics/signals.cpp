@@ -148,6 +148,18 @@ void StateRowCache::state_row(const Solution& sol, const Quantity& q, std::size_
   k1 = a1 + c1;
 }
 
+double StateRowCache::value(const Solution& sol, const Quantity& q, double t_s) {
+  const std::size_t seg = sol.segment_index(t_s);
+  double k0 = 0.0, k1 = 0.0;
+  state_row(sol, q, seg, false, p_, k0, k1);
+  const Segment& sg = sol.segments()[seg];
+  const double tau = t_s - sg.t_begin_s;
+  sg.propagator->evaluate(sg.coeffs, tau, c_, cd_);
+  const double v = real_dot(p_, c_) + k0 + k1 * tau;
+  if (!std::isfinite(v)) throw NumericalError("non-finite state at t = " + std::to_string(t_s));
+  return v;
+}
+
 namespace {
 int sgn(double v) { return v > 0.0 ? 1 : v < 0.0 ? -1 : 0; }
 }  // namespace

@@ -58,6 +58,9 @@ class StateRowCache {
  public:
   void state_row(const Solution& sol, const Quantity& q, std::size_t seg, bool derivative, Eigen::RowVectorXcd& p,
                  double& k0, double& k1);
+  /// q at t_s (the right limit at a segment boundary, as Solution::state): Re(p c(tau)) + k0 + k1 tau by
+  /// its row, without the whole state. The element torque is that of q's piece, without friction.
+  double value(const Solution& sol, const Quantity& q, double t_s);
 
  private:
   struct Entry {
@@ -70,6 +73,8 @@ class StateRowCache {
     bool need1 = false, need2 = false;
   };
   std::vector<Entry> entries_;
+  Eigen::RowVectorXcd p_;        ///< value's scratch
+  Eigen::VectorXcd c_, cd_;
 };
 
 /// First t in (t0, t1] where the derivative of q changes sign from `from_sign` to -from_sign (+1: a
