@@ -2,6 +2,7 @@
 // step-over BDF's chatter at stick.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "clunk/clunk.hpp"
@@ -217,6 +218,141 @@ t_end = 0.05
   const EventComparison c = compare_events(ex.events(), bd.events());
   CHECK(c.same_sequence());
   CHECK(c.max_time_error_s < 1e-8);
+}
+
+TEST_CASE("a slip that the other changes of its instant decelerate ends at once, as the located BDF finds") {
+  // A random friction scene (a differential test against the BDF): J1..J5 in a chain of three friction
+  // elements and a lash, a washer from J4 to ground; a ramp on J3 from rest. At t = 70.27 ms the washer
+  // sticks and e1 and e2 break away at one instant; with the others' changes e1's slip decelerates at once
+  // (psi_ddot = -92 rad/s^2, not rounding), so it sticks again at once and breaks away 1 ms later.
+  // Lifting that rate as if it were the rounding of a breakaway's zero excess gave another run.
+  const Scene sc = parse_scene(R"(
+[[inertia]]
+name = "J1"
+J = 0.01
+[[inertia]]
+name = "J2"
+J = 0.02
+[[inertia]]
+name = "J3"
+J = 0.02
+[[inertia]]
+name = "J4"
+J = 0.02
+[[inertia]]
+name = "J5"
+J = 0.01
+[[element]]
+name = "e1"
+from = "J1"
+to = "J2"
+k = 1000.0
+c = 0.5
+friction = 0.5
+[[element]]
+name = "e2"
+from = "J2"
+to = "J3"
+k = 50000.0
+c = 0.1
+friction = 0.5
+[[element]]
+name = "e3"
+from = "J3"
+to = "J4"
+k = 300.0
+c = 0.05
+friction = 3.0
+[[element]]
+name = "e4"
+from = "J4"
+to = "J5"
+k = 300.0
+clearance = 0.002
+[[element]]
+name = "g"
+from = "J4"
+to = "ground"
+k = 1000.0
+friction = 5.5
+[[excitation]]
+type = "ramp"
+inertia = "J3"
+Tm = 0.0
+dTm = -10.0
+ta = 0.01
+tb = 0.03
+)",
+                               "chain.toml");
+  const Solution ex = simulate(sc.model, sc.excitation, sc.initial_state(), test::span(0.1));
+  const std::vector<Event>& ev = ex.events();
+  // e1 (element 0) breaks away at the instant the washer (element 4) sticks, and sticks again within
+  // 1e-12 s (its slip speed returns to zero after a dip of 2e-14 s at -92 rad/s^2).
+  const auto at = std::find_if(ev.begin(), ev.end(), [](const Event& e) { return e.element == 4 && e.to == kStick && e.t_s > 0.07; });
+  REQUIRE(at != ev.end());
+  std::vector<std::int8_t> e1_to;
+  for (const Event& e : ev)
+    if (e.element == 0 && e.t_s >= at->t_s && e.t_s < at->t_s + 1e-12) e1_to.push_back(e.to);
+  CHECK(e1_to == std::vector<std::int8_t>{kSlipPositive, kStick});
+  const BdfSolution bd = bdf(sc.model, sc.excitation, sc.initial_state(), 0.1, BdfEvents::located, 1e-10);
+  const EventComparison c = compare_events(ev, bd.events());
+  CHECK(c.same_sequence());
+  CHECK(c.max_time_error_s < 1e-6);  // the other run parted from this one by milliseconds
+}
+
+TEST_CASE("a clearance resting in contact without load stays decided when a friction element breaks away at its threshold") {
+  // J1 on a spring-and-friction washer to ground (k 100, T_f 5.5 N m), J2 against J1 through a lash, in
+  // contact and at rest with no load (the static state). The torque on J1 falls from 1 N m at 1000 N m/s from
+  // t = 10 ms; stuck, the washer holds its change, and breaks away when that reaches 5.5 N m: t = 15.5 ms.
+  // There J1's acceleration is the cancellation of the load and T_f, zero to rounding, and the lash's
+  // rounding read as motion into and out of contact in turn until the event-storm cap. J1 leaves J2 (the
+  // torque's slope decides at the third derivative): the lash opens at the breakaway. The located BDF
+  // agrees from there on (it leaves contact at 3.9 ms already, by its own drift from the boundary).
+  const Scene sc = parse_scene(R"(
+[[inertia]]
+name = "J1"
+J = 0.01
+[[inertia]]
+name = "J2"
+J = 0.02
+[[element]]
+name = "e1"
+from = "J1"
+to = "J2"
+k = 50000.0
+clearance = 0.005
+[[element]]
+name = "g"
+from = "J1"
+to = "ground"
+k = 100.0
+friction = 5.5
+[[excitation]]
+type = "ramp"
+inertia = "J1"
+Tm = 1.0
+dTm = -10.0
+ta = 0.01
+tb = 0.02
+)",
+                               "rest.toml");
+  const Solution ex = simulate(sc.model, sc.excitation, sc.initial_state(), test::span(0.1));
+  const std::vector<Event>& ev = ex.events();
+  REQUIRE(ev.size() > 2);
+  CHECK(ev[0].element == 1);
+  CHECK(ev[0].to == kSlipNegative);
+  CHECK(std::abs(ev[0].t_s - 0.0155) < 1e-15);
+  CHECK(ev[1].element == 0);
+  CHECK(ev[1].from == 1);
+  CHECK(ev[1].to == 0);
+  CHECK(ev[1].t_s == ev[0].t_s);
+  const BdfSolution bd = bdf(sc.model, sc.excitation, sc.initial_state(), 0.1, BdfEvents::located, 1e-12);
+  REQUIRE(bd.events().size() > 2);
+  CHECK(bd.events()[0].element == 0);  // its early opening
+  const std::vector<Event> ex_after(ev.begin() + 2, ev.end()), bd_after(bd.events().begin() + 2, bd.events().end());
+  const EventComparison c = compare_events(ex_after, bd_after);
+  CHECK(c.same_sequence());
+  CHECK(c.max_time_error_s < 1e-6);
 }
 
 TEST_CASE("located BDF with two elements stuck at once (a brake and a geared clutch) matches the exact solver") {

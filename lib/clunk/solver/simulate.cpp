@@ -231,9 +231,14 @@ double rounding_scale(const Eigen::RowVectorXcd& p, const Eigen::VectorXcd& v) {
 // Derivatives beyond the second come from SpectralPropagator::next_derivative, up to `max_order`, so that a
 // witness at rest on its boundary whose motion starts at a higher order (an unloaded branch set moving by a
 // ramp through springs and dampers: w ~ tau^3, tau^5, ...) is decided at once, not when it has drifted past
-// its rounding scale.
+// its rounding scale. `input_rounding` is that of the witness's acceleration term from the input: the
+// accelerations J^-1 (u + offsets + stuck torques) are sums whose terms cancel where a load balances a
+// friction torque, and the modal rounding scales, formed from the cancelled result, do not see it (a
+// clearance at rest in contact without load while a friction element breaks away at its threshold read
+// its rounding as motion, both ways in turn, until the event-storm cap). It adds to the second
+// derivative's scale of a twist witness, to the first's of a slip's.
 StartClass classify_start(Witness& w, const Sample& s, const SpectralPropagator& prop, double tol, bool on_boundary,
-                          int max_order) {
+                          int max_order, double input_rounding) {
   const double rate = prop.max_rate();
   const double w0 = EventLocator::value(w, s);
   const double d0 = EventLocator::rate(w, s);
@@ -245,8 +250,9 @@ StartClass classify_start(Witness& w, const Sample& s, const SpectralPropagator&
     if (w0 < -zero) return StartClass::immediate;
   }
   // On its boundary: the derivatives' rounding scales decide which one is not noise.
-  const double r1 = rounding_scale(w.p, s.cdot) + rate * r0;
-  double rk = rounding_scale(w.p, s.cddot) + rate * r1;
+  const bool reads_speed = w.kind == WitnessKind::slip_end;
+  const double r1 = rounding_scale(w.p, s.cdot) + rate * r0 + (reads_speed ? input_rounding : 0.0);
+  double rk = rounding_scale(w.p, s.cddot) + rate * r1 + (w.kind == WitnessKind::piece ? input_rounding : 0.0);
   double dir = 0.0;
   if (std::abs(d0) > r1 && std::abs(d0) > tol * std::abs(d2)) {
     dir = d0;
@@ -402,6 +408,13 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   Eigen::VectorXcd end_c, end_cd;
   Eigen::VectorXd scaled, accel;  // the balanced state and the input per inertia at a segment start (reused)
   Eigen::VectorXd residual;       // project_state's scratch
+  Eigen::VectorXd accel_scale;    // |J^-1| (|u| + |offsets| + |stuck torques|) at a segment start (rad/s^2)
+  // 64 eps times the terms of element e's twist acceleration: the rounding of its input part.
+  const auto input_rounding = [&](int e) {
+    double sum = 0.0;
+    for (const TwistTerm& g : model.terms(e)) sum += std::abs(g.gain) * accel_scale(g.inertia);
+    return 64.0 * std::numeric_limits<double>::epsilon() * sum;
+  };
   // Every run ends: contact changes are counted, with those a friction element undoes at the instant it
   // made them (fire merges them away, so they are not events), against max_events; and the passes at one
   // instant, with the segments that end where they began, against max_events_per_instant. Each such pass
@@ -445,6 +458,10 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       else
         accel = Jinv.cwiseProduct(seg.u0_N_m + p.offsets());
       p.project_accel(accel, seg.coeffs.b0);
+      // The accelerations' rounding scale per inertia (classify_start's input_rounding).
+      accel_scale = seg.u0_N_m.cwiseAbs() + p.offsets().cwiseAbs();
+      if (p.n_frozen() > 0) accel_scale += p.frozen_torque(seg.coeffs.c0).cwiseAbs();
+      accel_scale = accel_scale.cwiseProduct(Jinv);
       // A constant torque (the common case): its slope projects to zero exactly, without the product.
       if (seg.u1_N_m_s.isZero(0.0)) {
         seg.coeffs.b1.setZero(p.n_state());
@@ -473,20 +490,28 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
           // the torque over T_f, zero at the breakaway and growing in the slip's direction (the breakaway
           // witness's derivative decided it). Its sign here is rounding of that cancellation, not a reason to
           // stick again. The witness is shifted by its rounding scale, as any witness held on its boundary.
-          // Its rate, psi_ddot, is >= 0 by the same argument, so a negative one is rounding too: with the
-          // curvature d2 > 0 (the torque's slope) it dips to -d0^2/(2 d2) at tau = -d0/d2, and the shift is
-          // at least twice that. A slip that starts from rest has no rounding scale (every modal coordinate
-          // its witness sees is zero), and a rate of -4e-14 rad/s^2 ended it at this very instant, again
-          // after each breakaway (a fuzz input that ran until the scan cap). Elsewhere the dip is far below
-          // the rounding scale (1e-19 against 1e-13 on the driveline), which covers it.
+          // Its rate psi_ddot is zero at a breakaway found by the scan, so a negative rate within its rounding
+          // is noise too: with the curvature d2 > 0 (the torque's slope) it dips to -d0^2/(2 d2) at
+          // tau = -d0/d2, and the shift is at least twice that. A slip that starts from rest has no rounding
+          // scale for its value (every modal coordinate its witness sees is zero), and a rate of -4e-14
+          // rad/s^2 ended it at this very instant, again after each breakaway (a fuzz input that ran until
+          // the scan cap). The rate's rounding: of the modal sum (as classify_start), and of the accelerations
+          // J^-1 (u + offsets + stuck torques), whose terms cancel at the breakaway (-4e-14 against 6e-12).
+          // A rate beyond that is real: other elements changed at the same instant, and the slip ends at once
+          // (a random friction scene, checked against the located BDF).
           const double d0 = EventLocator::rate(wits[i], s0), d2 = EventLocator::curvature(wits[i], s0);
-          const double dip = d0 < 0.0 && d2 > 0.0 ? d0 * d0 / d2 : 0.0;
+          double dip = 0.0;
+          if (d0 < 0.0 && d2 > 0.0) {
+            const double r0 = 64.0 * std::numeric_limits<double>::epsilon() * std::abs(wits[i].kappa) + rounding_scale(wits[i].p, s0.c);
+            const double r1 = rounding_scale(wits[i].p, s0.cdot) + p.max_rate() * r0 + input_rounding(wits[i].element);
+            if (-d0 <= r1) dip = d0 * d0 / d2;
+          }
           wits[i].kappa += std::max(64.0 * std::numeric_limits<double>::epsilon() * std::abs(wits[i].kappa) + rounding_scale(wits[i].p, s0.c), dip) +
                            std::max(0.0, -EventLocator::value(wits[i], s0));
           start[i] = StartClass::clamped;
           continue;
         }
-        start[i] = classify_start(wits[i], s0, p, tol, on_boundary(wits[i]), 2 * n + 2);
+        start[i] = classify_start(wits[i], s0, p, tol, on_boundary(wits[i]), 2 * n + 2, input_rounding(wits[i].element));
         if (start[i] != StartClass::immediate) continue;
         const auto e = static_cast<std::size_t>(wits[i].element);
         // One change per element per pass: its other witness is of the state it leaves.
