@@ -500,14 +500,13 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
           // A rate beyond that is real: other elements changed at the same instant, and the slip ends at once
           // (a random friction scene, checked against the located BDF).
           const double d0 = EventLocator::rate(wits[i], s0), d2 = EventLocator::curvature(wits[i], s0);
+          const double r0 = 64.0 * std::numeric_limits<double>::epsilon() * std::abs(wits[i].kappa) + rounding_scale(wits[i].p, s0.c);
           double dip = 0.0;
           if (d0 < 0.0 && d2 > 0.0) {
-            const double r0 = 64.0 * std::numeric_limits<double>::epsilon() * std::abs(wits[i].kappa) + rounding_scale(wits[i].p, s0.c);
             const double r1 = rounding_scale(wits[i].p, s0.cdot) + p.max_rate() * r0 + input_rounding(wits[i].element);
             if (-d0 <= r1) dip = d0 * d0 / d2;
           }
-          wits[i].kappa += std::max(64.0 * std::numeric_limits<double>::epsilon() * std::abs(wits[i].kappa) + rounding_scale(wits[i].p, s0.c), dip) +
-                           std::max(0.0, -EventLocator::value(wits[i], s0));
+          wits[i].kappa += std::max(r0, dip) + std::max(0.0, -EventLocator::value(wits[i], s0));
           start[i] = StartClass::clamped;
           continue;
         }
