@@ -13,12 +13,102 @@ using clunk::test::van_loan;
 
 namespace {
 
+// The fast split of a kernel (SpectralPropagator::fast_split, fast_lower_bound) against the whole state on
+// 401 points of [tau0, tau0 + h]: the fast part is sum over the fast modes' coordinates j (pairs taken
+// apart) of Re(r_j c_j'' / lambda_j^2), since c_j'' = G e^{lambda tau} for a mode that drives no rigid
+// coordinate; its values and slopes at the ends are the split's, its modulus stays below the amplitude, and
+// the rest g = f - fast has |g''| <= M2 and |g'''| <= M3. fast_lower_bound lies below sigma f (for sigma =
+// +-1) everywhere. Returns how many of these intervals, with an offset that puts fast_lower_bound just above
+// zero, the Taylor bounds alone (taylor_lower_bound, cubic_lower_bound) leave undecided.
+int check_fast_split(const SpectralPropagator& p, const ModalCoeffs& k, const Eigen::RowVectorXcd& r, const RowKernel& f,
+                     double tau0, double h, double min_rate_h) {
+  ModalPoint pa, pb;
+  p.exponentials(k, tau0, pa);
+  p.exponentials(k, tau0 + h, pb);
+  SpectralPropagator::FastSplit fs;
+  if (!SpectralPropagator::fast_split(f, pa, pb, h, min_rate_h, fs)) return 0;
+  // The fast modes' coordinates, from the kernel's terms (one per evaluated mode, in modal order).
+  const int m0 = p.n_rigid() + p.n_free();
+  std::vector<int> fast;
+  for (int q = 0, e = 0; q < p.n_modal(); ++q) {
+    if (p.conjugate_of(q) < q) continue;  // the second of a pair: with its first
+    if (f.terms[static_cast<std::size_t>(e)].abs_lambda * h > min_rate_h) {
+      fast.push_back(m0 + q);
+      if (p.conjugate_of(q) != q) fast.push_back(m0 + q + 1);
+    }
+    ++e;
+  }
+  REQUIRE(!fast.empty());
+  struct Point {
+    double f, d, c, fast[3], g2, g3, scale, s2, s3;  // s2, s3: the moduli of the terms g2, g3 sum
+  };
+  const auto at = [&](double tau) {
+    Eigen::VectorXcd c, cd, cdd, c3;
+    p.evaluate(k, tau, c, cd);
+    p.second_derivative(k, cd, cdd);
+    p.next_derivative(cdd, c3);
+    Point v{real_dot(r, c), real_dot(r, cd), real_dot(r, cdd), {0.0, 0.0, 0.0}, real_dot(r, cdd), real_dot(r, c3), 0.0,
+            r.cwiseAbs().dot(cdd.cwiseAbs()), r.cwiseAbs().dot(c3.cwiseAbs())};
+    for (int j : fast) {
+      const std::complex<double> l = p.eigenvalues()(j - m0), y = r(j) * cdd(j);
+      v.fast[0] += (y / (l * l)).real();
+      v.fast[1] += (y / l).real();
+      v.fast[2] += y.real();
+      v.g2 -= y.real();
+      v.g3 -= (r(j) * c3(j)).real();
+      v.scale += std::abs(y) / std::norm(l) * (1.0 + std::abs(l) * h) * (1.0 + std::abs(l) * h);
+    }
+    return v;
+  };
+  const Point A = at(tau0), B = at(tau0 + h);
+  CHECK(std::abs(fs.fast[0] - A.fast[0]) <= 1e-12 * A.scale);
+  CHECK(std::abs(fs.fast[1] - A.fast[1]) <= 1e-12 * A.scale / h);
+  CHECK(std::abs(fs.fast[2] - A.fast[2]) <= 1e-12 * A.scale / (h * h));
+  CHECK(std::abs(fs.fast[3] - B.fast[0]) <= 1e-12 * B.scale);
+  CHECK(std::abs(fs.fast[4] - B.fast[1]) <= 1e-12 * B.scale / h);
+  CHECK(std::abs(fs.fast[5] - B.fast[2]) <= 1e-12 * B.scale / (h * h));
+  double lowest[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  // Each check to the rounding of the whole-state sums it reads (1e-12 of their terms' moduli).
+  double scale = 0.0;
+  bool fast_within = true, g2_within = true, g3_within = true;
+  for (int i = 0; i <= 400; ++i) {
+    const Point v = at(tau0 + h * i / 400.0);
+    lowest[0] = std::min(lowest[0], v.f);
+    lowest[1] = std::min(lowest[1], -v.f);
+    fast_within = fast_within && std::abs(v.fast[0]) <= fs.amplitude + 1e-12 * v.scale;
+    g2_within = g2_within && std::abs(v.g2) <= fs.M2 + 1e-12 * v.s2;
+    g3_within = g3_within && std::abs(v.g3) <= fs.M3 + 1e-12 * v.s3;
+    scale = std::max(scale, v.scale + std::abs(v.f));
+  }
+  CHECK(fast_within);
+  CHECK(g2_within);
+  CHECK(g3_within);
+  int undecided = 0;
+  for (int side = 0; side < 2; ++side) {
+    const double sigma = side == 0 ? 1.0 : -1.0;
+    const EndValues ea{sigma * A.f, sigma * A.d, sigma * A.c}, eb{sigma * B.f, sigma * B.d, sigma * B.c};
+    const double lb = fast_lower_bound(f, sigma, pa, pb, h, min_rate_h, ea, eb);
+    CHECK(lb <= lowest[side] + 1e-12 * scale);
+    // An offset (the witness's kappa) that lifts the bound to 1e-9 of its scale above zero.
+    const double kappa = -lb + 1e-9 * scale;
+    double M2 = 0.0, M3 = 0.0;
+    SpectralPropagator::derivative_bounds(f, pa, h, M2, M3);
+    const bool decided_plain = taylor_lower_bound(ea.w + kappa, ea.d, eb.w + kappa, eb.d, M2, h) > 0.0 ||
+                               cubic_lower_bound(ea.w + kappa, ea.d, ea.c, eb.w + kappa, eb.d, eb.c, M3, h) > 0.0;
+    CHECK(lowest[side] + kappa > 0.0);
+    if (!decided_plain) ++undecided;
+  }
+  return undecided;
+}
+
 // The witness kernel (issue 12) against the whole closed form it folds: for functionals of every kind
 // (a twist, a speed, a mix of all coordinates) its f, f' and f'' agree with Re(r c), Re(r c'), Re(r c'') of
 // evaluate() and second_derivative(); and its bounds M2, M3 on [tau, tau + h] are never below the second
 // and third derivatives (the third from next_derivative) at 201 points of the interval, nor above the
-// bounds formed from the whole state there.
-void check_kernel(const Model& m, const SpectralPropagator& p, const ModalCoeffs& k) {
+// bounds formed from the whole state there. The fast split checked on intervals short and long (returns how
+// many of them it alone decides, check_fast_split).
+int check_kernel(const Model& m, const SpectralPropagator& p, const ModalCoeffs& k) {
+  int decided_by_split = 0;
   const int n = m.n_inertias();
   std::vector<Eigen::RowVectorXd> gs;
   Eigen::RowVectorXd g = Eigen::RowVectorXd::Zero(2 * n);
@@ -113,7 +203,17 @@ void check_kernel(const Model& m, const SpectralPropagator& p, const ModalCoeffs
       CHECK(M2 <= M2s * (1.0 + 1e-9));
       CHECK(M3 <= M3s * (1.0 + 1e-9));
     }
+    for (const std::pair<double, double>& span : {std::pair{0.0, 2e-4}, std::pair{1e-3, 1e-3}, std::pair{0.0, 5e-3}, std::pair{0.01, 0.02}})
+      for (const double min_rate_h : {0.0, 3.0}) {
+        const double tau0 = span.first, h = span.second;
+        CAPTURE(tau0);
+        CAPTURE(h);
+        CAPTURE(min_rate_h);
+        CAPTURE(m.describe(p.config()));
+        decided_by_split += check_fast_split(p, k, r, f, tau0, h, min_rate_h);
+      }
   }
+  return decided_by_split;
 }
 
 // A segment's coefficients from a physical state (rad, rad/s), a torque (N m) and its slope (N m/s).
@@ -126,8 +226,9 @@ ModalCoeffs coefficients(const Model& m, const SpectralPropagator& p, const Conf
           p.project_accel(Jinv.cwiseProduct(slope))};
 }
 
-void check_configuration(const Model& m, const Configuration& config, const Eigen::VectorXd& torque,
-                         const Eigen::VectorXd& slope, const Eigen::VectorXd& x0_phys) {
+// Returns check_kernel's count.
+int check_configuration(const Model& m, const Configuration& config, const Eigen::VectorXd& torque,
+                        const Eigen::VectorXd& slope, const Eigen::VectorXd& x0_phys) {
   const double w0 = velocity_scale(m);
   const SpectralPropagator p(m, config, w0);
   const int n = m.n_inertias();
@@ -138,7 +239,7 @@ void check_configuration(const Model& m, const Configuration& config, const Eige
   Eigen::VectorXd b0 = Eigen::VectorXd::Zero(2 * n), b1 = Eigen::VectorXd::Zero(2 * n);
   b0.tail(n) = Jinv.cwiseProduct(torque + m.offsets(config)) / w0;
   b1.tail(n) = Jinv.cwiseProduct(slope) / w0;
-  check_kernel(m, p, k);
+  const int decided_by_split = check_kernel(m, p, k);
   const Eigen::MatrixXd A = state_matrix(m, config, w0);
   for (double tau : {0.0, 1e-6, 3e-4, 4e-3, 0.03}) {
     Eigen::VectorXcd c, cd;
@@ -153,6 +254,7 @@ void check_configuration(const Model& m, const Configuration& config, const Eige
     const Eigen::VectorXd rhs = A * ref + b0 + tau * b1;
     CHECK((xdot - rhs).norm() <= 1e-9 * (rhs.norm() + 1.0));
   }
+  return decided_by_split;
 }
 
 }  // namespace
@@ -165,11 +267,15 @@ TEST_CASE("propagator = Van Loan exponential in every contact state of the paper
   Eigen::VectorXd u = Eigen::VectorXd::Zero(5), s = Eigen::VectorXd::Zero(5);
   u(0) = 60.0;
   s(0) = -1600.0;
+  int decided_by_split = 0;
   for (int st : {1, 0, -1}) {
     Configuration c = m.all_contact();
     c.state[1] = static_cast<std::int8_t>(st);
-    check_configuration(m, c, u, s, x0);
+    decided_by_split += check_configuration(m, c, u, s, x0);
   }
+  // Over the longer intervals the fast split decides what the Taylor bounds alone cannot.
+  MESSAGE("intervals the fast split alone decides: ", decided_by_split);
+  CHECK(decided_by_split > 0);
 }
 
 TEST_CASE("propagator handles the defective free-free case (no damper across the open gap)") {

@@ -106,17 +106,27 @@ TEST_CASE("every run ends: the scan is capped, and a quiet span costs a handful 
   const State end = quiet.state(0.5);
   const double energy = 0.5 * 1e-18 * end.omega_rad_s(0) * end.omega_rad_s(0) + 0.5 * 100.0 * end.theta_rad(0) * end.theta_rad(0);
   CHECK(std::abs(energy / (0.5 * 100.0 * A * A) - 1.0) < 1e-5);
-  // With a clearance it oscillates on the contact side, 1 mrad from its boundary, under a torque that
-  // holds it there: the witness is real, each interval is certified only near the quarter period, and
-  // the run stops at the cap (here 1e5 intervals) instead of spending ~1e10.
+  // With a clearance it oscillates on the contact side, about a point 2 mrad inside its boundary with an
+  // amplitude of 1 mrad, under a torque that holds it there: the witness is real. Each interval is certified by the mode's
+  // amplitude (fast_lower_bound) up to the length where the rounding charged to the rest of the witness,
+  // 128 eps A (omega h)^2 (the Taylor polynomial of a remainder whose curvature is the difference of two
+  // of size A omega^2), reaches the 1 mrad of margin: omega h = (128 eps)^-1/2 = 5.93e6, h = 5.93e-4 s. The
+  // scan's intervals are H0 2^k (H0 = pi / (2 omega) = 1.57e-10 s): 2^21 H0 = 3.29e-4 s is certified and
+  // 2^22 H0 is not, so the scan alternates between the two (the longer one halved), 9.88e-4 s per two
+  // intervals: 0.5 s costs 1012 intervals and the ~22 of the doubling from H0, against ~5e9 quarter periods.
   const double delta = 0.01;
   const auto lash = oscillator(1e-18, 100.0, 0.0, delta);
+  const Solution held = simulate(lash, Excitation::constant(0, 1, 100.0 * 0.002), given({0.5 * delta + 0.003}, {0.0}), span(0.5));
+  CHECK(held.events().empty());
+  CHECK(held.summary().scan_intervals >= 1012);
+  CHECK(held.summary().scan_intervals <= 1012 + 40);
+  // Under a cap of 100 intervals the run stops at the cap.
   SimulationOptions capped = span(0.5);
-  capped.max_scan_intervals = 100000;
+  capped.max_scan_intervals = 100;
   const std::string msg = numerical_message([&] {
     simulate(lash, Excitation::constant(0, 1, 100.0 * 0.002), given({0.5 * delta + 0.003}, {0.0}), capped);
   });
-  CHECK(msg.find("scan limit: more than 100000 scan intervals") != std::string::npos);
+  CHECK(msg.find("scan limit: more than 100 scan intervals") != std::string::npos);
   CHECK(msg.find("max_scan_intervals") != std::string::npos);
   // The cap is configurable: a smaller one refuses the paper scene's 0.5 s, a larger one runs it.
   const Scene sc = paper_scene();

@@ -116,6 +116,15 @@ SpectralPropagator::SpectralPropagator(const Model& model, const Configuration& 
   } else {
     reduce_and_decompose(model, config);
   }
+  // Whether the conjugate pairs of T's columns are exact (decompose() makes them so; the stuck reduction's
+  // products keep them but for a rounding that is checked here, not assumed): then reconstruct() forms a
+  // real state's term of each pair once.
+  pairs_exact_ = true;
+  for (int q = 0; q < ne_ - mr_ - ms_ && pairs_exact_; ++q) {
+    if (pair_[static_cast<std::size_t>(q)] != 2) continue;
+    const int j = mr_ + ms_ + q;
+    pairs_exact_ = T_.col(j) == T_.col(j - 1).conjugate();
+  }
   // The rows of the nonlinear elements' twists, which every segment of this configuration watches: kept
   // for a small model (where forming them would be a tenth of a segment's work), formed on demand for a
   // large one (where they would add a tenth to the memory of the cached decompositions).
@@ -750,6 +759,10 @@ void SpectralPropagator::row_kernel(const Eigen::RowVectorXcd& r, const ModalCoe
     t->gB = std::sqrt(std::norm(D * G));
     t->g3 = std::sqrt(std::norm((rt * l + D) * G));
     t->re_lambda = l.real();
+    const bool uncoupled = D == 0.0;
+    t->ul = uncoupled ? t->k0 * il : cd(0.0);
+    t->u = t->ul * il;
+    t->abs_lambda = uncoupled ? abs_lambda_(q) : 0.0;
     ++t;
   }
 }
@@ -827,6 +840,55 @@ void SpectralPropagator::derivative_bounds(const RowKernel& f, const ModalPoint&
   M3 *= 1.0 + 1e-12;
 }
 
+bool SpectralPropagator::fast_split(const RowKernel& f, const ModalPoint& a, const ModalPoint& b, double h,
+                                    double min_rate_h, FastSplit& out) {
+  // As derivative_bounds, with the fast modes' terms left out of M2 and M3 and bounded instead by their
+  // amplitude: |Re(u e^z)| <= |u| e^{Re z(a)} e^{max(0, Re lambda) h} on the interval.
+  const std::size_t n = f.terms.size();
+  const RowKernel::Term* t = f.terms.data();
+  const ModalPoint::Mode* ma = a.modes.data();
+  const ModalPoint::Mode* mb = b.modes.data();
+  double own = 0.0, grow = 0.0, s3 = 0.0, R = 0.0, amp = 0.0;
+  double fa = 0.0, da = 0.0, ca = 0.0, fb = 0.0, db = 0.0, cb = 0.0, rnd = 0.0;
+  bool any = false;
+  for (std::size_t e = 0; e < n; ++e) {
+    const double g = (t[e].re_lambda > 0.0 ? std::exp(t[e].re_lambda * h) : 1.0) * ma[e].ex;
+    if (t[e].abs_lambda * h > min_rate_h) {
+      any = true;
+      fa += re_mul(t[e].u, ma[e].ez);
+      da += re_mul(t[e].ul, ma[e].ez);
+      ca += re_mul(t[e].k0, ma[e].ez);
+      fb += re_mul(t[e].u, mb[e].ez);
+      db += re_mul(t[e].ul, mb[e].ez);
+      cb += re_mul(t[e].k0, mb[e].ez);
+      const double size = std::sqrt(std::norm(t[e].u)), lh = t[e].abs_lambda * h, ends = ma[e].ex + mb[e].ex;
+      amp += size * g;
+      rnd += size * (1.0 + lh * (1.0 + lh)) * ends;
+      continue;
+    }
+    own += t[e].gA * g;
+    grow += t[e].gB * g;
+    s3 += t[e].g3 * g;
+    R += re_mul(t[e].r0, ma[e].ez) + re_mul(t[e].r1, ma[e].em1);
+  }
+  if (!any) return false;
+  const double u1 = 6.0 * f.a3;
+  R += 2.0 * f.a2 + u1 * a.tau;
+  out.M2 = (own + std::abs(R) + h * (grow + std::abs(u1))) * (1.0 + 1e-12);
+  out.M3 = (s3 + std::abs(u1)) * (1.0 + 1e-12);
+  out.amplitude = amp * (1.0 + 1e-12);
+  out.fast[0] = fa;
+  out.fast[1] = da;
+  out.fast[2] = ca;
+  out.fast[3] = fb;
+  out.fast[4] = db;
+  out.fast[5] = cb;
+  // The fast part's values are subtracted from f's, which hold them: their rounding (|u|, |u lambda| and
+  // |u lambda^2| at each end), as it enters the bounds (times 1, h and h^2).
+  out.rounding = 64.0 * std::numeric_limits<double>::epsilon() * rnd;
+  return true;
+}
+
 void SpectralPropagator::second_derivative(const ModalCoeffs& k, const Eigen::VectorXcd& cdot,
                                            Eigen::VectorXcd& cddot) const {
   const int m = mr_ + ms_;
@@ -882,11 +944,25 @@ Eigen::VectorXd SpectralPropagator::reconstruct(const Eigen::VectorXcd& c) const
 void SpectralPropagator::reconstruct(const Eigen::VectorXcd& c, Eigen::VectorXd& x) const {
   // Re(T c) term by term: two products per entry, where the complex product would form the imaginary part
   // too and drop it.
+  // The second of an exact conjugate pair of columns, on the conjugate of the first's coordinate (a real
+  // state's), adds the same term as the first: it is formed once and added twice, bit for bit.
   x.setZero(T_.rows());
+  const Eigen::Index rows = T_.rows();
+  const int m = mr_ + ms_;
+  double* xv = x.data();
   for (Eigen::Index j = 0; j < T_.cols(); ++j) {
     const double cr = c(j).real(), ci = c(j).imag();
     const cd* col = T_.col(j).data();
-    for (Eigen::Index i = 0; i < T_.rows(); ++i) x(i) += col[i].real() * cr - col[i].imag() * ci;
+    if (pairs_exact_ && j >= m && j + 1 < ne_ && pair_[static_cast<std::size_t>(j - m)] == 1 && c(j + 1) == std::conj(c(j))) {
+      for (Eigen::Index i = 0; i < rows; ++i) {
+        const double t = col[i].real() * cr - col[i].imag() * ci;
+        xv[i] += t;
+        xv[i] += t;
+      }
+      ++j;
+      continue;
+    }
+    for (Eigen::Index i = 0; i < rows; ++i) xv[i] += col[i].real() * cr - col[i].imag() * ci;
   }
 }
 

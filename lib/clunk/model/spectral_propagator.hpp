@@ -84,6 +84,11 @@ struct RowKernel {
     double gB;  ///< |D G|: R' of the rigid coordinates it drives
     double g3;  ///< |(r lambda + D) G|: its part of the third derivative
     double re_lambda;
+    /// A mode that drives no rigid coordinate (D = 0): f'' = Re(k0 e^z) exactly, so its part of f is
+    /// Re(u e^z) plus an affine function of tau, u = k0 / lambda^2, and of f' Re(ul e^z), ul = k0 / lambda.
+    /// abs_lambda = |lambda| (0 for a coupled mode, which is never bounded by its amplitude).
+    std::complex<double> u, ul;
+    double abs_lambda;
   };
   std::vector<Term> terms;  ///< one per evaluated mode, in ModalPoint's order
   double a0 = 0.0, a1 = 0.0, a2 = 0.0, a3 = 0.0;
@@ -200,6 +205,17 @@ class SpectralPropagator {
   static KernelValues kernel_values(const RowKernel& f, const ModalPoint& pt);
   /// Rigorous bounds M2 and M3 on the second and third derivatives of f on [pt.tau, pt.tau + h].
   static void derivative_bounds(const RowKernel& f, const ModalPoint& pt, double h_s, double& M2, double& M3);
+  /// f split on [a.tau, a.tau + h] (b at its end) into its fast modes F, those with |lambda| h > min_rate_h
+  /// that drive no rigid coordinate, and the rest g = f - sum_F Re(u e^z): g's values f - fast at a and b
+  /// (fast[0..2] at a, fast[3..5] at b: the fast part's f, f', f''), bounds M2, M3 on g'' and g''', and
+  /// amplitude >= |sum_F Re(u e^z)| on the interval, and the rounding of g's values as it enters the
+  /// bounds. False (nothing written) if F is empty.
+  struct FastSplit {
+    double fast[6];
+    double M2, M3, amplitude, rounding;
+  };
+  static bool fast_split(const RowKernel& f, const ModalPoint& a, const ModalPoint& b, double h_s, double min_rate_h,
+                         FastSplit& out);
   /// c'(tau) from c(tau) (cheap: no exponentials).
   void derivative(const ModalCoeffs& k, double tau_s, const Eigen::VectorXcd& c, Eigen::VectorXcd& cdot) const;
   /// c''(tau) from c'(tau).
@@ -245,6 +261,7 @@ class SpectralPropagator {
 
   bool structured_ = false;  ///< Method::structured in effect
   bool lapack_ = false;      ///< dgeev in effect
+  bool pairs_exact_ = false;  ///< T's conjugate pairs of columns exact (the constructor checks)
   int n_ = 0, mr_ = 0, ms_ = 0;
   int ne_ = 0;  ///< end of the modal coordinates; [ne_, n_) are the frozen ones (stuck twists, then rates)
   int nf_ = 0;

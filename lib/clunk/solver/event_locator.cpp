@@ -61,6 +61,16 @@ std::pair<double, double> rate_bounds(double d0, double c0, double d1, double c1
   return {std::min({d0, a - r, d1, b - r}), std::max({d0, a + r, d1, b + r})};
 }
 
+double fast_lower_bound(const RowKernel& f, double sigma, const ModalPoint& a, const ModalPoint& b, double h,
+                        double min_rate_h, EndValues at_a, EndValues at_b) {
+  SpectralPropagator::FastSplit fs;
+  if (!SpectralPropagator::fast_split(f, a, b, h, min_rate_h, fs)) return -std::numeric_limits<double>::infinity();
+  const double qa = at_a.w - sigma * fs.fast[0], qda = at_a.d - sigma * fs.fast[1], qca = at_a.c - sigma * fs.fast[2];
+  const double qb = at_b.w - sigma * fs.fast[3], qdb = at_b.d - sigma * fs.fast[4], qcb = at_b.c - sigma * fs.fast[5];
+  const double slow = std::max(taylor_lower_bound(qa, qda, qb, qdb, fs.M2, h), cubic_lower_bound(qa, qda, qca, qb, qdb, qcb, fs.M3, h));
+  return slow - fs.amplitude - fs.rounding;
+}
+
 EventLocator::EventLocator() {
   static std::once_flag once;  // GSL's default handler aborts; clunk checks every return code instead.
   std::call_once(once, [] { gsl_set_error_handler_off(); });
@@ -305,7 +315,7 @@ double hermite_root(double f0, double f1, double d0, double d1) {
 }
 }  // namespace
 
-double EventLocator::brent(const Witness& w, const End& lo, const End& hi, double dlo, double dhi) {
+double EventLocator::brent(const Witness& w, const End& lo, const End& hi, double dlo, double dhi, double M3) {
   BrentContext ctx{&w, prop_, coeffs_, false, &scratch_, &root_pt_, &root_tau_, lo.tau, hi.tau, lo.f, hi.f};
   root_tau_ = std::numeric_limits<double>::quiet_NaN();
   // Before Brent, the bracket is cut close around the root (doc/design.md, "Session 13: root cuts"): at the
@@ -364,7 +374,18 @@ double EventLocator::brent(const Witness& w, const End& lo, const End& hi, doubl
       if (!(far > ctx.lo && far < ctx.hi)) break;
       const KernelValues kf = cut(far);
       if ((kf.f > 0.0) != (k.f > 0.0)) {
-        if (near > ctx.lo && near < ctx.hi) cut(near);
+        if (near > ctx.lo && near < ctx.hi) {
+          // The near side from x's Taylor polynomial: w(near) >= T(s) - M3 |s|^3 / 6 with s = near - x. Where
+          // that is positive, near is on x's (positive) side without an evaluation; else it is evaluated.
+          const double s = near - x;
+          const double lower = k.f + s * (k.d + 0.5 * s * k.c) - M3 * std::abs(s * s * s) / 6.0;
+          if (k.f > 0.0 && lower > 0.0) {
+            ctx.lo = near;
+            ctx.flo = lower;
+          } else {
+            cut(near);
+          }
+        }
         break;
       }
       x = far;
@@ -455,9 +476,20 @@ EventLocator::Interval EventLocator::interval(const Witness& w, const Sample& a,
   return v;
 }
 
+double EventLocator::fast_lower_bound(const Witness& w, const Sample& a, const Sample& b, const Interval& v) const {
+  return clunk::fast_lower_bound(w.kernel, w.sigma, a.pt, b.pt, v.h, kFastRateH, {v.wa, v.da, v.ca}, {v.wb, v.db, v.cb});
+}
+
 std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double h_nominal) {
-  const auto [h, wa, wb, da, db, M2, M3, c2, ca, cb] = interval(w, a, b);
+  const Interval v = interval(w, a, b);
+  const auto [h, wa, wb, da, db, M2, M3, c2, ca, cb] = v;
   if (wb > 0.0 && (taylor_lower_bound(wa, da, wb, db, M2, h) > 0.0 || cubic_lower_bound(wa, da, ca, wb, db, cb, M3, h) > 0.0)) {
+    excluded_at_once_ = depth == 0;
+    return std::nullopt;
+  }
+  // The same with the fast modes taken by their amplitude (fast_lower_bound), formed only where the plain
+  // bounds have not decided.
+  if (wb > 0.0 && fast_lower_bound(w, a, b, v) > 0.0) {
     excluded_at_once_ = depth == 0;
     return std::nullopt;
   }
@@ -472,18 +504,18 @@ std::optional<double> EventLocator::recurse(const Witness& w, const Sample& a, c
     return std::nullopt;
   }
   if (0.5 * (da + db + M2 * h) < 0.0 || rate_hi < 0.0)
-    return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B, da, db));
+    return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B, da, db, M3));
   const bool concave = 0.5 * (c2 + M3 * h) <= 0.0;
   const bool convex = 0.5 * (c2 - M3 * h) >= 0.0;
-  if (concave) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B, da, db));
+  if (concave) return wb > 0.0 ? std::nullopt : std::optional<double>(brent(w, A, B, da, db, M3));
   if (convex) {
     if (da >= 0.0) return std::nullopt;
-    if (db <= 0.0) return wb <= 0.0 ? std::optional<double>(brent(w, A, B, da, db)) : std::nullopt;
+    if (db <= 0.0) return wb <= 0.0 ? std::optional<double>(brent(w, A, B, da, db, M3)) : std::nullopt;
     // w's minimum; settled as soon as w is negative there (the root is then the one before it) or the
     // minimum is certified positive.
     const Minimum mn = convex_minimum(w, {a.tau, da}, {b.tau, db}, ca, cb, M3, -1.0);
     if (mn.value > 0.0) return std::nullopt;
-    return brent(w, A, {mn.tau, mn.value}, da, 0.0);
+    return brent(w, A, {mn.tau, mn.value}, da, 0.0, M3);
   }
 
   if (depth >= kMaxDepth || h <= 1e-3 * tol_) {
@@ -510,7 +542,8 @@ void EventLocator::lower_minimum(const Witness& w, const Sample& a, const Sample
 
 void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Sample& b, int depth, double h_nominal, double eps,
                                    Extremum& best) {
-  const auto [h, wa, wb, da, db, M2, M3, c2, ca, cb] = interval(w, a, b);
+  const Interval v = interval(w, a, b);
+  const auto [h, wa, wb, da, db, M2, M3, c2, ca, cb] = v;
   if (taylor_lower_bound(wa, da, wb, db, M2, h) >= best.value - eps ||
       cubic_lower_bound(wa, da, ca, wb, db, cb, M3, h) >= best.value - eps) {
     excluded_at_once_ = depth == 0;
@@ -526,6 +559,8 @@ void EventLocator::minimum_recurse(const Witness& w, const Sample& a, const Samp
     if (mn.value < best.value) best = {mn.tau, mn.value};
     return;
   }
+  // Before the interval is halved: the bound with the fast modes taken by their amplitude.
+  if (fast_lower_bound(w, a, b, v) >= best.value - eps) return;
   if (depth >= kMaxDepth || h <= 1e-3 * tol_) {
     ++unresolved_;
     return;

@@ -95,6 +95,11 @@ struct Extremum {
   double value = std::numeric_limits<double>::infinity();
 };
 
+/// A witness's w, w' and w'' at an end of an interval.
+struct EndValues {
+  double w, d, c;
+};
+
 class EventLocator {
  public:
   EventLocator();
@@ -183,12 +188,20 @@ class EventLocator {
     double ca, cb;                         ///< w''(a), w''(b)
   };
   Interval interval(const Witness& w, const Sample& a, const Sample& b);
+  /// fast_lower_bound (below) of w on the interval v = [a, b], with the modes of |lambda| h > kFastRateH as
+  /// its fast ones.
+  double fast_lower_bound(const Witness& w, const Sample& a, const Sample& b, const Interval& v) const;
+  /// A mode's amplitude bound |u| e^{Re z} is below its share of the Taylor bounds' remainder (|u| |lambda|^2
+  /// h^2/8, |u| |lambda|^3 h^3/48 on a half) from about |lambda| h = 3 on; the map's instructions are
+  /// fewest there (2, 2.5, 3, 3.5, 6: 144.1, 144.0, 143.4, 143.7, 145.7 M).
+  static constexpr double kFastRateH = 3.0;
   /// An end of a bracket: its time and the kernel's w there (w' for a derivative search).
   struct End {
     double tau, f;
   };
-  /// The root of w between the ends, by Brent on the kernel; dlo, dhi: w' at the ends (NaN: unknown).
-  double brent(const Witness& w, const End& lo, const End& hi, double dlo, double dhi);
+  /// The root of w between the ends, by Brent on the kernel; dlo, dhi: w' at the ends (NaN: unknown); M3
+  /// bounds |w'''| on the bracket.
+  double brent(const Witness& w, const End& lo, const End& hi, double dlo, double dhi, double M3);
   /// w at tau from its kernel (into the scratch point).
   double brent_fn_value(const Witness& w, double tau);
   /// The minimum of a convex w between ends where w' < 0 (lo) and w' > 0 (hi), by Brent on w', each point
@@ -263,5 +276,13 @@ double taylor_lower_bound(double w0, double d0, double w1, double d1, double M2,
 double cubic_lower_bound(double w0, double d0, double c0, double w1, double d1, double c1, double M3, double h);
 /// Bounds {lo, hi} of w' on [0, h] from slopes and second derivatives at both ends and |w'''| <= M3.
 std::pair<double, double> rate_bounds(double d0, double c0, double d1, double c1, double M3, double h);
+/// A lower bound of w = sigma f + (an affine function of tau) on [a.tau, a.tau + h] (b at its end, w's values
+/// at the ends given): f's fast modes (SpectralPropagator::fast_split: |lambda| h > min_rate_h, driving no
+/// rigid coordinate) bounded by their amplitude, the rest g = w - sigma (their part) by the larger of
+/// taylor_lower_bound and cubic_lower_bound with g's own derivative bounds, less the rounding of g's values.
+/// Over an interval of several periods of a mode whose curvature is large and amplitude small, the Taylor
+/// bounds pay its |w''| h^2/8, this its amplitude. -inf if f has no such mode.
+double fast_lower_bound(const RowKernel& f, double sigma, const ModalPoint& a, const ModalPoint& b, double h_s,
+                        double min_rate_h, EndValues at_a, EndValues at_b);
 
 }  // namespace clunk
