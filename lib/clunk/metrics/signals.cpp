@@ -154,7 +154,9 @@ double StateRowCache::value(const Solution& sol, const Quantity& q, double t_s) 
   state_row(sol, q, seg, false, p_, k0, k1);
   const Segment& sg = sol.segments()[seg];
   const double tau = t_s - sg.t_begin_s;
-  sg.propagator->evaluate(sg.coeffs, tau, c_, cd_);
+  // The coordinates alone (evaluate's c bit for bit, without the rates), into reused storage.
+  sg.propagator->exponentials(sg.coeffs, tau, pt_);
+  sg.propagator->evaluate(sg.coeffs, pt_, c_, cd_, false);
   const double v = real_dot(p_, c_) + k0 + k1 * tau;
   if (!std::isfinite(v)) throw NumericalError("non-finite state at t = " + std::to_string(t_s));
   return v;

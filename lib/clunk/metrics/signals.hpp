@@ -75,6 +75,7 @@ class StateRowCache {
   std::vector<Entry> entries_;
   Eigen::RowVectorXcd p_;        ///< value's scratch
   Eigen::VectorXcd c_, cd_;
+  ModalPoint pt_;  ///< value's exponentials
 };
 
 /// First t in (t0, t1] where the derivative of q changes sign from `from_sign` to -from_sign (+1: a

@@ -409,6 +409,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   Eigen::VectorXd scaled, accel;  // the balanced state and the input per inertia at a segment start (reused)
   Eigen::VectorXd residual;       // project_state's scratch
   Eigen::VectorXd accel_scale;    // |J^-1| (|u| + |offsets| + |stuck torques|) at a segment start (rad/s^2)
+  Configuration next_config;      // the configuration a change leads to (storage reused)
   // 64 eps times the terms of element e's twist acceleration: the rounding of its input part.
   const auto input_rounding = [&](int e) {
     double sum = 0.0;
@@ -483,7 +484,8 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       loc.sample(0.0, s0);
       start.assign(wits.size(), StartClass::safe);
       bool any = false;
-      Configuration next = config;
+      Configuration& next = next_config;
+      next = config;  // copied into storage reused from segment to segment
       for (std::size_t i = 0; i < wits.size(); ++i) {
         if (wits[i].kind == WitnessKind::slip_end && broke_away(wits[i].element)) {
           // A slip that starts at this instant by a breakaway holds: psi_dot = 0 and psi_ddot is the excess of
@@ -619,10 +621,10 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     segments.push_back(std::move(seg));
     t = segments.back().t_end_s;
     if (first) {
-      Configuration next = config;
-      fire(wits[first_w], t, config, next, events, crossed);
+      next_config = config;
+      fire(wits[first_w], t, config, next_config, events, crossed);
       if (depth_e >= 0) follow_visits();
-      config = std::move(next);
+      std::swap(config, next_config);
       count_change();
       if (segments.back().t_begin_s == t) count_pass();  // a segment that ended where it began: one more pass at t
     }
