@@ -55,10 +55,12 @@ constexpr auto kInv = [] {
 
 // psi_m(z) = integral_0^1 x^m e^{z x} dx, m = 0, 1, 2, given ez = e^z.
 void psi012(cd z, cd ez, cd psi[3]) {
-  if (std::norm(z) < 1.0) {
+  if (std::norm(z) < 0.25) {
     // sum_k z^k / (k! (k + m + 1)); the terms beyond k = 25 are below 1/26! < 3e-27, and the sum stops
     // once a term is below 1e-20 (for |z| < 1 the integrand of psi_m turns by under 1 rad and is at least
-    // e^{-1} in modulus, so |psi_m| > cos(1) e^{-1} / (m + 1) > 0.06).
+    // e^{-1} in modulus, so |psi_m| > cos(1) e^{-1} / (m + 1) > 0.06). For 1/2 <= |z| < 1 the closed forms
+    // below are within 3, 13 and 80 eps (psi_0, psi_1, psi_2; the worst of 20000 points against 40-digit
+    // quadrature), and the series' chain of up to 25 dependent products cost more than that is worth.
     // psi_2 alone by the series, then psi_1 and psi_0 by the downward recurrence psi_m = (e^z - z psi_{m+1})
     // / (m + 1) (integration by parts), which divides psi_2's error by at least 2 / |z| > 2 at each step.
     cd p2 = 0.0;
@@ -79,13 +81,15 @@ void psi012(cd z, cd ez, cd psi[3]) {
   psi[2] = (ez - 2.0 * psi[1]) * iz;
 }
 
-// psi_0 alone, (e^z - 1)/z = sum z^k / (k + 1)!: for |z| < 1 by Horner's rule, 1 + z/2 (1 + z/3 (1 + ...
+// psi_0 alone, (e^z - 1)/z = sum z^k / (k + 1)!: for |z| < 0.1 by Horner's rule, 1 + z/2 (1 + z/3 (1 + ...
 // z/top)), to a degree set by |z|: the first term left out, |z|^top / (top + 1)!, is at the top of each range
-// 2e-20 (|z| = 1, top = 20), 4e-20 (0.5, 16), 2e-20 (0.1, 11), 2.5e-19 (0.01, 7), against |psi_0| > 0.63 for
-// |z| < 1; psi012's closed form beyond.
+// 2.5e-19 (|z| = 0.01, top = 7), 2e-20 (0.1, 11), against |psi_0| > 0.95 for |z| < 0.1. Beyond, the closed
+// form from the given e^z (a product of the modes' exponentials, a few roundings of it): its relative error,
+// a few eps |e^z| / |e^z - 1|, is below 40 eps from |z| = 0.1 on, and the series' chain of dependent
+// products (up to 20 of them for |z| < 1) was most of Q7's time.
 cd psi0(cd z, cd ez) {
-  if (const double r2 = std::norm(z); r2 < 1.0) {
-    const int top = r2 < 1e-4 ? 7 : r2 < 1e-2 ? 11 : r2 < 0.25 ? 16 : 20;
+  if (const double r2 = std::norm(z); r2 < 1e-2) {
+    const int top = r2 < 1e-4 ? 7 : 11;
     cd s = 1.0;
     for (int i = top; i >= 2; --i) s = 1.0 + z * (s * kInv[static_cast<std::size_t>(i)]);
     return s;
@@ -99,6 +103,7 @@ struct PieceScratch {
   std::vector<std::pair<const SpectralPropagator*, Eigen::RowVectorXcd>> rows;
   Eigen::RowVectorXd g;
   Eigen::VectorXcd c, cdot;
+  ModalPoint pt;
   std::vector<cd> E, ez;
   const Eigen::RowVectorXcd& row(const SpectralPropagator& p, int n, int body) {
     for (const auto& [q, r] : rows)
@@ -123,7 +128,8 @@ std::optional<double> piece_integral(const Solution& sol, std::size_t seg, int b
     if (r(i) != 0.0) return std::nullopt;  // rigid displacements carry no velocity by construction
   const double tau = a - sg.t_begin_s, h = b - a;
   Eigen::VectorXcd& cdot = w.cdot;
-  p.evaluate(sg.coeffs, tau, w.c, cdot);
+  p.exponentials(sg.coeffs, tau, w.pt);  // evaluate(coeffs, tau, ...) bit for bit, in reused storage
+  p.evaluate(sg.coeffs, w.pt, w.c, cdot);
   const Eigen::VectorXcd& lam = p.eigenvalues();
   std::vector<cd>& E = w.E;
   std::vector<cd>& ez = w.ez;
