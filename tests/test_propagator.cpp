@@ -333,7 +333,7 @@ TEST_CASE("propagator: two floating groups, one damped to ground and one not") {
 }
 
 TEST_CASE("e^z - 1 and phi2 are accurate near 0 and through the series/closed-form switch") {
-  for (double r : {1e-12, 1e-6, 0.3, 0.499999, 0.500001, 4.0, 30.0}) {
+  for (double r : {1e-12, 1e-6, 0.199999, 0.200001, 0.3, 0.499999, 0.500001, 4.0, 30.0}) {
     for (std::complex<double> dir : {std::complex<double>(1, 0), std::complex<double>(-0.6, 0.8), std::complex<double>(0, -1),
                                      std::complex<double>(-1, 0)}) {
       const std::complex<double> z = r * dir;

@@ -53,17 +53,19 @@ inline double exp_expm1_abs(cd z, cd& ez, cd& em1) {
 
 void exp_expm1(cd z, cd& ez, cd& em1) { exp_expm1_abs(z, ez, em1); }
 
-// The first divisor of phi2's Horner series, 1/2 (1 + z/3 (1 + z/4 (... (1 + z/top)))), for |z|^2 < r2 < 0.25:
+// The first divisor of phi2's Horner series, 1/2 (1 + z/3 (1 + z/4 (... (1 + z/top)))), for |z|^2 < r2 < 0.04:
 // the first term left out, |z|^(top-1) / (top+1)!, is below 4e-19 of phi2 ~ 1/2 at the top of each range
-// (|z| = 0.5: top = 17, as before, 5e-21; 0.1: 12, 3e-21; 0.01: 8, 6e-20; 0.001: 6, 4e-19). Fewer terms for
-// the small arguments of short steps: the chain of products of the series is most of phi2's time.
-inline int phi2_top(double r2) { return r2 < 1e-6 ? 6 : r2 < 1e-4 ? 8 : r2 < 1e-2 ? 12 : 17; }
+// (|z| = 0.2: top = 13, 5e-20; 0.1: 12, 3e-21; 0.01: 8, 6e-20; 0.001: 6, 4e-19). Fewer terms for the small
+// arguments of short steps: the chain of products of the series is most of phi2's time. From |z| = 0.2 on
+// the closed form (e^z - 1 - z)/z^2, whose cancellation costs 2 eps / |z| <= 10 eps (moving the switch there
+// from |z| = 0.5 changed no event time of the map or of the example scenes).
+inline int phi2_top(double r2) { return r2 < 1e-6 ? 6 : r2 < 1e-4 ? 8 : r2 < 1e-2 ? 12 : 13; }
 
 cd phi2(cd z, cd em1) {
   if (z.imag() == 0.0 && em1.imag() == 0.0) {
     // A real mode in real arithmetic: the same operations on zero imaginary parts, bit for bit.
     const double x = z.real();
-    if (x * x < 0.25) {
+    if (x * x < 0.04) {
       double s2 = 1.0;
       for (int i = phi2_top(x * x); i >= 3; --i) s2 = 1.0 + x * (s2 * kInv[static_cast<std::size_t>(i)]);
       return 0.5 * s2;
@@ -71,7 +73,7 @@ cd phi2(cd z, cd em1) {
     const double inv = x / (x * x);
     return (em1.real() - x) * inv * inv;
   }
-  if (const double r2 = std::norm(z); r2 < 0.25) {
+  if (const double r2 = std::norm(z); r2 < 0.04) {
     cd s2 = 1.0;  // phi2 = (1/2)(1 + z/3 (1 + z/4 (...))); truncation as phi2_top says
     for (int i = phi2_top(r2); i >= 3; --i) s2 = 1.0 + z * (s2 * kInv[static_cast<std::size_t>(i)]);
     return 0.5 * s2;

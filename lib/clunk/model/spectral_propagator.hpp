@@ -293,7 +293,7 @@ inline double real_dot(const Eigen::RowVectorXcd& p, const Eigen::VectorXcd& c) 
 
 /// e^z and e^z - 1, both to full relative accuracy for every z (no cancellation near 0).
 void exp_expm1(std::complex<double> z, std::complex<double>& ez, std::complex<double>& em1);
-/// phi2(z) = (e^z - 1 - z)/z^2 given em1 = e^z - 1: series for |z| < 1/2, closed form beyond.
+/// phi2(z) = (e^z - 1 - z)/z^2 given em1 = e^z - 1: series for |z| < 1/5, closed form beyond.
 std::complex<double> phi2(std::complex<double> z, std::complex<double> em1);
 /// phi3(z) = (e^z - 1 - z - z^2/2)/z^3 given phi2(z): series for |z| < 1/2, (phi2 - 1/2)/z beyond.
 std::complex<double> phi3(std::complex<double> z, std::complex<double> p2);
