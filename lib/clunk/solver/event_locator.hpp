@@ -193,7 +193,7 @@ class EventLocator {
   double fast_lower_bound(const Witness& w, const Sample& a, const Sample& b, const Interval& v) const;
   /// A mode's amplitude bound |u| e^{Re z} is below its share of the Taylor bounds' remainder (|u| |lambda|^2
   /// h^2/8, |u| |lambda|^3 h^3/48 on a half) from about |lambda| h = 3 on; the map's instructions are
-  /// fewest there (2, 2.5, 3, 3.5, 6: 144.1, 144.0, 143.4, 143.7, 145.7 M).
+  /// fewest there (2, 2.5, 3, 3.5, 6: 139.0, 138.8, 138.3, 138.5, 140.5 M).
   static constexpr double kFastRateH = 3.0;
   /// An end of a bracket: its time and the kernel's w there (w' for a derivative search).
   struct End {
