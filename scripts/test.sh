@@ -2,8 +2,18 @@
 # Every test, as CI runs it: the Release build and suite (g++), the ASan/UBSan build and suite (clang++-14;
 # the same build holds the fuzzers), then each fuzzer for a short budget (scripts/fuzz.sh, default 60 s each,
 # CLUNK_FUZZ_SECONDS to change). Stops at the first failure; prints the time of each stage. doc/testing.md.
+# scripts/test.sh --fast: the edit-test loop only (a Release build without benchmarks or Python in
+# build-fast/, the doctest suite and the CLI smoke test: ctest label "fast"). CI runs the whole suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+if [ "${1:-}" = "--fast" ]; then
+  cmake -S . -B build-fast -DCMAKE_BUILD_TYPE=Release -DCLUNK_WERROR=ON -DBUILD_BENCHMARKS=OFF -DBUILD_PYTHON=OFF
+  cmake --build build-fast -j2 --target clunk_cli clunk_tests
+  exec ctest --test-dir build-fast -L fast -j2 --output-on-failure
+elif [ $# -gt 0 ]; then
+  echo "usage: scripts/test.sh [--fast]" >&2
+  exit 2
+fi
 . scripts/asan-build.sh
 timed() {  # timed LABEL command...
   local start=$SECONDS

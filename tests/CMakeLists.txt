@@ -29,9 +29,10 @@ add_executable(clunk_tests
 target_link_libraries(clunk_tests PRIVATE clunk::clunk clunk_cli_core clunk_gsl doctest::doctest nlohmann_json::nlohmann_json)  # GSL (clunk_gsl: lib/CMakeLists.txt): the tests of the private event locator; clunk_cli_core: the command line's writers (test_output)
 clunk_warnings(clunk_tests)
 target_compile_definitions(clunk_tests PRIVATE CLUNK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-doctest_discover_tests(clunk_tests)
+doctest_discover_tests(clunk_tests PROPERTIES LABELS "fast;unit")
 
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli PROPERTIES LABELS "fast;cli")  # the CLI smoke test of scripts/test.sh --fast
 add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_outputs_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 add_test(NAME report_render COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_render_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_test.sh $<TARGET_FILE:clunk_cli>)
