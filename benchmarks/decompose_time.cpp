@@ -2,7 +2,7 @@
 // the initial one and, alternately, the same with its first closed clearance opened (so both a fully
 // engaged and a floating case are timed). Best and mean over the repetitions, process CPU time.
 //   ./build/benchmarks/clunk_decompose_time SCENE.toml [REPETITIONS [automatic|dense|structured [automatic|eigen|lapack]]]
-// (SpectralPropagator::Method; dense is the method of small models and of every model before issue 12).
+// (SpectralPropagator::Method; dense is the method of small models and of every model before dgeev).
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>

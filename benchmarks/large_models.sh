@@ -7,7 +7,7 @@
 # summary's), CPU s of the clunk process (user + system: on a shared machine wall time grows with load), ms per
 # event (the whole run's time over the events), ms per decomposition (measured alone by
 # clunk_decompose_time: best of 6, CPU time, with the CLI's malloc settings given as glibc tunables), the
-# same by the dense method with glibc's default malloc settings (what every model paid before issue 12),
+# same by the dense method with glibc's default malloc settings (what every model paid before the decomposition cache),
 # the share of the run spent decomposing (configurations x ms per decomposition / wall), the cache's peak MiB, the MiB of decompositions the Solution holds (its
 # distinct configurations), and the run's peak resident MiB (getrusage of the clunk process).
 set -euo pipefail

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The speed table of README.md, measured in one run (issue 12):
+# The speed table of README.md, measured in one run:
 #   benchmarks/speed.sh [BUILD_DIR]        (default ./build; Release)
 # 1. clunk_bench, 3 repetitions, medians: the paper scene (us per event), the 45-case map bare and with
 #    every metric (1 and 2 threads), the map by the BDF at the paper's setting (all in-process, CPU time);
@@ -30,7 +30,7 @@ for _ in range(5):
 print(statistics.median(cpu))
 PY
 # SUNDIALS CVODE with rootfinding on the same map (benchmarks/cvode_map.cpp, built when libsundials-dev is
-# installed by hand; scripts/install-deps.sh leaves it out): rtol 1e-9, the setting issue 12 measured, and 1e-8, the cheapest that reproduces every case's
+# installed by hand; scripts/install-deps.sh leaves it out): rtol 1e-9, the setting of the speed goal, and 1e-8, the cheapest that reproduces every case's
 # exact event sequence. CPU time of the integrations only, best of 3.
 : >"$results/cvode_map.csv"
 if [ -x "$build/benchmarks/clunk_cvode_map" ]; then

@@ -73,7 +73,7 @@ find_package(Threads REQUIRED)
 # and the TOML-level parser are internal and not installed).
 target_link_libraries(clunk PUBLIC Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
 # toml++ header-only: its parser is compiled into scene.cpp, the one file that includes it, so no process
-# loads libtomlplusplus.so at start-up (issue 12).
+# loads libtomlplusplus.so at start-up.
 get_target_property(_toml_include tomlplusplus::tomlplusplus INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(clunk SYSTEM PRIVATE ${_toml_include})
 set_target_properties(clunk PROPERTIES EXPORT_NAME clunk)
@@ -96,7 +96,7 @@ clunk_warnings(clunk)
 # Complex products and quotients by Fortran rules (GCC): no rescue of a NaN + i NaN result after each one
 # (C99 Annex G's recovery of infinities), quotients still range-reduced. Finite values give the same
 # results (the map and the example scenes bit for bit); the solver refuses non-finite values anyway.
-# 4.7 % of the map's instructions (issue 12). Clang 14 has no such option and keeps the default.
+# 4.7 % of the map's instructions. Clang 14 has no such option and keeps the default.
 target_compile_options(clunk PRIVATE $<$<CXX_COMPILER_ID:GNU>:-fcx-fortran-rules>)
 # Executables link a dependency's static archives where Debian ships them, shared objects (the Python
 # module) its shared libraries. Every process pays for each shared library it loads (the loader's symbol

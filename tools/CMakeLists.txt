@@ -9,7 +9,7 @@ add_executable(clunk_cli clunk.cpp)
 set_target_properties(clunk_cli PROPERTIES OUTPUT_NAME clunk)
 target_link_libraries(clunk_cli PRIVATE clunk_cli_core)
 clunk_warnings(clunk_cli)
-# The CLI's start-up (issue 12): libstdc++ and libgcc linked in (each shared library costs the loader
+# The CLI's start-up (a short command's cost is mostly loading): libstdc++ and libgcc linked in (each shared library costs the loader
 # symbol lookups and page faults), and relative relocations packed (DT_RELR: fewer pages written at load).
 # Not under the sanitizers, whose runtimes interpose the C++ allocation functions.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT CLUNK_SANITIZE)

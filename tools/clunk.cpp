@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "clunk " + std::string(clunk::version()) + " (git " + std::string(clunk::git_commit()) + ")");
   // Only the subcommand named first on the command line is registered when there is one: registering
-  // every option of every subcommand was 2.2 M instructions of each run's start-up (issue 12). With no
+  // every option of every subcommand was 2.2 M instructions of each run's start-up. With no
   // name first (--help, --version, a typo) all are, for the whole help and CLI11's own messages.
   // tests/cli_test.sh checks each name against the subcommand its function registers.
   using Register = clunk::cli::Command (*)(CLI::App&);

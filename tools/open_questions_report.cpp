@@ -1,4 +1,4 @@
-// The `clunk paper` report's section on the paper's open questions (issue 14): kept apart from
+// The `clunk paper` report's section on the paper's open questions: kept apart from
 // paper_command.cpp so that the report's structure and this section change independently.
 #include <sstream>
 

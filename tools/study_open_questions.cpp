@@ -1,5 +1,5 @@
-// clunk study zero-crossing | clearance-location: the paper's open questions (issue 14); clunk study friction:
-// the first impact against a friction element's T_f (issue 11). The studies are in lib/clunk/studies
+// clunk study zero-crossing | clearance-location: the paper's open questions; clunk study friction:
+// the first impact against a friction element's T_f. The studies are in lib/clunk/studies
 // (zero_crossing.hpp, clearance_location.hpp, friction.hpp); this file is their command line.
 
 #include <chrono>

@@ -64,7 +64,7 @@ struct ModalPoint {
 };
 
 /// A real functional f(tau) = Re(r c(tau)) of the state on one segment, folded to one coefficient per
-/// exponential (issue 12, the witness kernel): with z = lambda tau for each evaluated mode,
+/// exponential (the witness kernel): with z = lambda tau for each evaluated mode,
 ///   f   = Re sum [v0 e^z + v1 (e^z - 1) + v2 tau^2 phi2(z) + v3 tau^3 phi3(z)] + a0 + a1 tau + a2 tau^2 + a3 tau^3
 ///   f'  = Re sum [d0 e^z + d1 (e^z - 1) + d2 tau^2 phi2(z)]                  + a1 + 2 a2 tau + 3 a3 tau^2
 ///   f'' = Re sum [k0 e^z + k1 (e^z - 1)]                                      + 2 a2 + 6 a3 tau

@@ -141,7 +141,7 @@ int inertia_index(const Reader& r, const std::vector<Inertia>& in, const std::st
 // 5. parse_value() looks past a space after a 10-character value shaped like a date (YYYY-MM-DD, its '_'
 //    left out) when a digit follows, and scans on after that one digit without checking for the end of the
 //    value: "J = 9207-05-J= 1,": TOML_ASSERT_ASSUME(!is_value_terminator(*cp)) fails on the ','.
-// 3 to 5 were found by fuzz/ once toml++ was compiled into scene.cpp with its assertions live (session 12).
+// 3 to 5 were found by fuzz/ once toml++ was compiled into scene.cpp with its assertions live.
 //
 // So before toml++ sees the text: it must be valid UTF-8; non-ASCII is allowed only inside strings and
 // comments (TOML 1.0 allows it nowhere else), and not as the first character after a backslash (and

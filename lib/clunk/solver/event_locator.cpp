@@ -318,7 +318,7 @@ double hermite_root(double f0, double f1, double d0, double d1) {
 double EventLocator::brent(const Witness& w, const End& lo, const End& hi, double dlo, double dhi, double M3) {
   BrentContext ctx{&w, prop_, coeffs_, false, &scratch_, &root_pt_, &root_tau_, lo.tau, hi.tau, lo.f, hi.f};
   root_tau_ = std::numeric_limits<double>::quiet_NaN();
-  // Before Brent, the bracket is cut close around the root (doc/design.md, "Session 13: root cuts"): at the
+  // Before Brent, the bracket is cut close around the root (doc/design.md, "Root cuts"): at the
   // root of the ends' cubic Hermite interpolant (x1), then on both sides of the estimate xn = x1 + step +
   // bend, where step = -w/w' is the Newton step from x1 and bend = -w'' step^2 / (2 w') its error to second
   // order (w, w', w'' from the one kernel evaluation at x1), at a quarter of the root tolerance plus 1e-4

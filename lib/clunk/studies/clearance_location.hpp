@@ -1,4 +1,4 @@
-// Where the clearance sits (issue 14; the paper's Section 7: "a better understanding of the significance of
+// Where the clearance sits (the paper's Section 7: "a better understanding of the significance of
 // the location of clearances and the effect of multiple clearances").
 //
 // A placement is a set of one or two elements that get a clearance; every other clearance of the scene is

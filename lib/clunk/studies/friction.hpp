@@ -1,4 +1,4 @@
-// How friction in one element changes the first impact (issue 11): the clutch damper's hysteresis against
+// How friction in one element changes the first impact: the clutch damper's hysteresis against
 // the severity of the lash closing on a tip-out.
 //
 // The scene runs once per friction torque T_f of `friction_N_m` on the element `element` (its other

@@ -1,4 +1,4 @@
-// Impact severity against the phase of the lowest mode at the linear system's zero crossing (issue 14; the
+// Impact severity against the phase of the lowest mode at the linear system's zero crossing (the
 // paper's Section 5.4 question: "impact response magnitudes versus the phase at zero crossings for both
 // ramp-down and ramp-up transients").
 //

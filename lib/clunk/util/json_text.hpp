@@ -1,6 +1,6 @@
 // JSON text of an nlohmann::json value, faster than its dump() and with clunk's number format: the layout
 // is dump(indent)'s, byte for byte (keys in its order, the same indentation and separators, "null" for a
-// non-finite real), and every real is written from std::to_chars's shortest round-trip digits (issue 12)
+// non-finite real), and every real is written from std::to_chars's shortest round-trip digits
 // in nlohmann's number style (0.025, 80.0, 1e-13, 1.5e-07). dump() writes Grisu2's digits, which for about
 // one real in 1100 (88 of 100,000 random doubles) have one digit more than the shortest. Strings that need
 // no escaping are copied as they are; any other goes through nlohmann's own escaping (and its refusal of
