@@ -11,8 +11,10 @@
 #include "clunk/metrics/impacts.hpp"
 #include "clunk/metrics/impulse_metrics.hpp"
 #include "clunk/scene/parameters.hpp"
+#include "clunk/scene/scene_writer.hpp"
 #include "clunk/sweeps/hdf5_table.hpp"
 #include "clunk/sweeps/sweep.hpp"
+#include "clunk/util/sha256.hpp"
 #include "helpers.hpp"
 
 using namespace clunk;
@@ -168,7 +170,7 @@ TEST_CASE("sweep: an interrupted sweep resumed from its journal equals one run")
   first.threads = 2;
   first.on_row = [&](std::size_t i, const Row& r) {
     if (computed == 2) throw std::runtime_error("interrupted");  // the process dies here
-    journal += journal_line(i, r);
+    journal += journal_line(fp, i, r);
     ++computed;
   };
   CHECK_THROWS_AS(run_sweep(sc, d, first), std::runtime_error);
@@ -261,7 +263,8 @@ TEST_CASE("sweep: the provenance is written ahead of the rows, read back, and ch
   Design d = clearance_design();
   d.cases.resize(2);
   SweepTable t = run_sweep(sc, d, {});
-  const std::string rows_only = format_table(t, "csv");
+  const std::string no_provenance = format_table(t, "csv");
+  const std::string rows_only = no_provenance.substr(no_provenance.find("case,"));
   t.provenance = R"({"clunk_version":"0.1.0","command_line":["clunk","sweep","--threads","2"],"git_commit":"abc",)"
                  R"("scene_sha256":"00ff","scene_source":"a \"quoted\" name.toml","scene_toml":"name = \"x\"\n[time]\nt_end = 0.2\n",)"
                  R"("solver":{"solver":"exact","t_end_s":0.2}})";
@@ -269,7 +272,7 @@ TEST_CASE("sweep: the provenance is written ahead of the rows, read back, and ch
   CHECK(csv.starts_with("# clunk_version: 0.1.0\n# git_commit: abc\n# command_line: [\"clunk\",\"sweep\",\"--threads\",\"2\"]\n"
                         "# scene_source: \"a \\\"quoted\\\" name.toml\"\n# scene_sha256: 00ff\n"
                         "# solver: {\"solver\":\"exact\",\"t_end_s\":0.2}\n# scene_toml| name = \"x\"\n# scene_toml| [time]\n"
-                        "# scene_toml| t_end = 0.2\ncase,"));
+                        "# scene_toml| t_end = 0.2\n# sweep: {\"design_sha256\":\""));
   CHECK(csv.substr(csv.find("case,")) == rows_only);  // the rows do not change
   for (const char* f : {"csv", "jsonl", "hdf5"}) {
     if (std::string(f) == "hdf5" && !have_hdf5()) continue;
@@ -297,4 +300,178 @@ TEST_CASE("sweep: the provenance is written ahead of the rows, read back, and ch
   pb["scene_sha256"] = "11ee";  // another scene
   b.provenance = pb.dump();
   CHECK_THROWS_WITH_AS(merge_tables({a, b}, {"a", "b"}), doctest::Contains("b: provenance: differs from that of a"), InputError);
+}
+
+namespace {
+
+// The short scene's text with `from` replaced by `to` (once), parsed again.
+Scene edited_scene(const std::string& from, const std::string& to) {
+  std::string text = scene_to_toml(short_scene());
+  const auto at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  text.replace(at, from.size(), to);
+  return parse_scene(text, "edited.toml");
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  return text.replace(at, from.size(), to);
+}
+
+}  // namespace
+
+TEST_CASE("sha256: fed a piece at a time it is the hash of the whole") {
+  std::string text;
+  for (int i = 0; i < 300; ++i) text += static_cast<char>('a' + i % 26);
+  for (std::size_t cut : {0, 1, 55, 63, 64, 65, 128, 299, 300}) {
+    Sha256 h;
+    h.update(std::string_view(text).substr(0, cut));
+    h.update(std::string_view(text).substr(cut));
+    CHECK(h.hex() == sha256_hex(text));
+  }
+}
+
+TEST_CASE("sweep: the journal's fingerprint covers the whole scene, not only its numbers") {
+  const Scene sc = short_scene();
+  const Design d = clearance_design();
+  const std::string fp = sweep_fingerprint(sc, d, {});
+  // Each edit changes no parameter value, only a name, a switch or a connection: rows computed on the
+  // edited scene are another study, so its journal must not be resumed with the original's.
+  const std::vector<Scene> edited{edited_scene("[metrics]\n", "[metrics]\nbody = \"J2\"\n"),
+                                  edited_scene("damper_in_gap = true", "damper_in_gap = false"),
+                                  edited_scene("inertia = \"J1\"", "inertia = \"J2\"")};
+  std::set<std::string> seen{fp};
+  for (const Scene& e : edited) {
+    for (const std::string& p : parameter_paths(sc)) CHECK(get_parameter(e, p) == get_parameter(sc, p));
+    CHECK(seen.insert(sweep_fingerprint(e, d, {})).second);
+  }
+  CHECK(seen.insert(sweep_fingerprint(sc, d, {0, 2})).second);  // another shard
+  Design other = d;
+  other.cases[4][0] = 0.0011;  // another design
+  CHECK(seen.insert(sweep_fingerprint(sc, other, {})).second);
+  CHECK(sweep_fingerprint(short_scene(), clearance_design(), {}) == fp);  // the same sweep: the same fingerprint
+}
+
+TEST_CASE("sweep: a journal of another sweep, an edited line, a foreign line or a case twice is refused") {
+  const Scene sc = short_scene();
+  Design d = clearance_design();
+  d.cases.resize(3);
+  const std::string fp = sweep_fingerprint(sc, d, {});
+  std::string journal = journal_header(fp);
+  SweepOptions o;
+  o.max_new_cases = 2;
+  o.on_row = [&](std::size_t i, const Row& r) { journal += journal_line(fp, i, r); };
+  const SweepTable part = run_sweep(sc, d, o);
+  const auto cols = sweep_columns(d);
+  REQUIRE(parse_journal(journal, cols, fp, "j").size() == 2);
+  const std::string other_fp = sweep_fingerprint(edited_scene("[metrics]\n", "[metrics]\nbody = \"J2\"\n"), d, {});
+  CHECK_THROWS_WITH_AS(parse_journal(journal, cols, other_fp, "j"), doctest::Contains("j: fingerprint: the journal belongs to another sweep"),
+                       InputError);
+  // a value edited (still a valid row of valid JSON)
+  CHECK_THROWS_WITH_AS(parse_journal(replaced(journal, "[0,0.0004,", "[0,0.0005,"), cols, fp, "j"),
+                       doctest::Contains("j: line 2: its checksum does not match"), InputError);
+  // a line of another sweep's journal (the same columns, the case this one lacks)
+  Row r2 = run_sweep_case(sc, d, 2);
+  CHECK_THROWS_WITH_AS(parse_journal(journal + journal_line(other_fp, 2, r2), cols, fp, "j"),
+                       doctest::Contains("j: line 4: its checksum does not match"), InputError);
+  CHECK(parse_journal(journal + journal_line(fp, 2, r2), cols, fp, "j").size() == 3);
+  // a case twice, and a line whose case is not its row's
+  const std::string first_row = journal.substr(journal.find('\n') + 1, journal.find('\n', journal.find('\n') + 1) - journal.find('\n'));
+  CHECK_THROWS_WITH_AS(parse_journal(journal + first_row, cols, fp, "j"), doctest::Contains("j: line 4: case 0 is in the journal twice"),
+                       InputError);
+  CHECK_THROWS_WITH_AS(parse_journal(journal + journal_line(fp, 2, part.rows[0]), cols, fp, "j"),
+                       doctest::Contains("j: line 4: its case differs from its row's"), InputError);
+  // rows of cases outside the shard are refused by the sweep
+  SweepOptions bad;
+  bad.shard = {1, 2};
+  bad.done = {{0, part.rows[0]}};
+  CHECK_THROWS_AS(run_sweep(sc, d, bad), InputError);
+}
+
+TEST_CASE("sweep merge: every table carries its design's identity; a foreign, missing or edited shard is refused") {
+  const Scene sc = short_scene();
+  const Design d = clearance_design();  // 5 cases
+  const std::string one = format_table(run_sweep(sc, d, {}), "csv");
+  std::vector<SweepTable> shards;
+  for (std::size_t s = 0; s < 3; ++s) {
+    SweepOptions o;
+    o.shard = {s, 3};
+    shards.push_back(run_sweep(sc, d, o));
+  }
+  // written and read back, each in another format: the identity comes back, the merge is the one run's
+  std::vector<std::string> formats{"csv", "jsonl", have_hdf5() ? "hdf5" : "csv"};
+  std::vector<SweepTable> read;
+  for (std::size_t s = 0; s < 3; ++s) read.push_back(parse_table(format_table(shards[s], formats[s]), formats[s], "s" + std::to_string(s)));
+  for (std::size_t s = 0; s < 3; ++s) {
+    CHECK(read[s].identity.design_sha256 == design_fingerprint(sc, d));
+    CHECK(read[s].identity.shard.index == s);
+    CHECK(read[s].identity.shard.count == 3);
+    CHECK(read[s].identity.design_cases == 5);
+  }
+  const std::vector<std::string> names{"s0", "s1", "s2"};
+  CHECK(format_table(merge_tables(read, names), "csv") == one);
+  // CRLF line ends and a byte order mark: the same table
+  std::string crlf = "\xEF\xBB\xBF";
+  for (const char c : format_table(shards[0], "csv")) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  CHECK(format_table(merge_tables({parse_table(crlf, "csv", "s0"), read[1], read[2]}, names), "csv") == one);
+  // a missing last shard (cases 2 and its like are no gap between others)
+  CHECK_THROWS_WITH_AS(merge_tables({read[0], read[1]}, {"s0", "s1"}), doctest::Contains("merge: shard 2/3: is missing"), InputError);
+  // a shard of another design with the same columns
+  Design other = d;
+  other.cases[1][0] = 0.0005;
+  SweepOptions o1;
+  o1.shard = {1, 3};
+  CHECK_THROWS_WITH_AS(merge_tables({read[0], run_sweep(sc, other, o1), read[2]}, {"s0", "x1", "s2"}),
+                       doctest::Contains("x1: design_sha256: is a shard of another sweep than s0"), InputError);
+  // an edited row, in every text format
+  for (const char* f : {"csv", "jsonl"}) {
+    CAPTURE(f);
+    const std::string text = format_table(shards[1], f);
+    const std::string edited = replaced(text, std::string(f) == "csv" ? "\n1,6e-04," : "{\"case\":1,\"element.k23.clearance\":0.0006,",
+                                        std::string(f) == "csv" ? "\n1,6.1e-04," : "{\"case\":1,\"element.k23.clearance\":0.00061,");
+    CHECK_THROWS_WITH_AS(parse_table(edited, f, "s1"), doctest::Contains("s1: rows_sha256: the rows differ"), InputError);
+  }
+  // a row dropped (its shard's case range incomplete), a table without identity
+  SweepTable short_shard = shards[0];
+  short_shard.rows.pop_back();
+  CHECK_THROWS_WITH_AS(merge_tables({short_shard, shards[1], shards[2]}, names), doctest::Contains("s0: cases: 1 rows for the 2 cases"),
+                       InputError);
+  SweepTable anonymous = shards[2];
+  anonymous.identity = {};
+  CHECK_THROWS_WITH_AS(merge_tables({shards[0], shards[1], anonymous}, names), doctest::Contains("s2: sweep: the table records no sweep identity"),
+                       InputError);
+}
+
+TEST_CASE("sweep: a CSV of cases may have a byte order mark, CRLF and '#' lines; other invisible bytes are named") {
+  const Design d = parse_design_csv("\xEF\xBB\xBF# clearance study\r\nelement.k23.clearance\r\n# a note\r\n1e-3\r\n\r\n2e-3\r\n", "c.csv");
+  CHECK(d.paths == std::vector<std::string>{"element.k23.clearance"});
+  CHECK(d.cases == std::vector<std::vector<double>>{{1e-3}, {2e-3}});
+  CHECK_THROWS_WITH_AS(parse_design_csv("time.t_end,\xEF\xBB\xBFmetrics.tw1\n1,0\n", "c.csv"),
+                       doctest::Contains("c.csv: line 1: a header name holds a UTF-8 byte order mark"), InputError);
+  CHECK_THROWS_WITH_AS(parse_design_csv("time.t_end\x01\n1\n", "c.csv"), doctest::Contains("the control character 0x01"), InputError);
+}
+
+TEST_CASE("sweep: a design larger than kMaxDesignCases is refused before it is built") {
+  CHECK_THROWS_WITH_AS(grid_design({parse_grid_axis("time.t_end=1:2:1000", "--grid"), parse_grid_axis("metrics.tw1=0:1:1000", "--grid"),
+                                    parse_grid_axis("metrics.tw2=0:1:1000", "--grid")}),
+                       doctest::Contains("more than the 1000000 cases"), InputError);
+  CHECK_THROWS_WITH_AS(lhs_design({{"metrics.tw1", 0.0, 1.0}}, 1000000000, 1), doctest::Contains("--samples: 1000000000: more than"), InputError);
+  CHECK_THROWS_AS(random_design({{"metrics.tw1", 0.0, 1.0}}, kMaxDesignCases + 1, 1), InputError);
+  std::string csv = "metrics.tw1\n";
+  for (std::size_t i = 0; i <= kMaxDesignCases; ++i) csv += "0\n";
+  CHECK_THROWS_WITH_AS(parse_design_csv(csv, "c.csv"), doctest::Contains("c.csv: line 1000002: more than the 1000000 cases"), InputError);
+  csv.resize(csv.size() - 2);  // exactly kMaxDesignCases cases
+  CHECK(parse_design_csv(csv, "c.csv").size() == kMaxDesignCases);
+}
+
+TEST_CASE("sweep: a path with many distinct values is validated at its ends") {
+  const Scene sc = short_scene();
+  Design d;
+  d.paths = {"element.k23.clearance"};
+  for (std::size_t i = 0; i < 3 * kValidatedValues; ++i) d.cases.push_back({1e-3 + 1e-7 * static_cast<double>(i)});
+  CHECK_NOTHROW(validate_design(sc, d, "c.csv"));
+  d.cases[1234][0] = -1e-9;  // the smallest value, refused alone
+  CHECK_THROWS_WITH_AS(validate_design(sc, d, "c.csv"), doctest::Contains("c.csv: element.k23.clearance: -1e-09: must be finite and >= 0"),
+                       InputError);
 }

@@ -19,6 +19,7 @@
 #include "clunk/util/read_file.hpp"
 #include "cli_checks.hpp"
 #include "commands.hpp"
+#include "common_options.hpp"
 #include "provenance.hpp"
 #include "safe_file.hpp"
 
@@ -26,7 +27,8 @@ namespace clunk::cli {
 namespace {
 
 struct SweepArgs {
-  std::string scene, out, format, cases, shard;
+  SceneArgs scene;  // --scene, --set: the scene before the design
+  std::string out, format, cases, shard;
   std::vector<std::string> grid, lhs, random;
   std::size_t samples = 0, limit = 0;
   std::uint64_t seed = 1;
@@ -98,7 +100,7 @@ int run_sweep_command(const SweepArgs& a) {
   if (a.out.empty()) throw InputError("--out", "out", "is required (the table to write: .csv, .jsonl or .h5)");
   const std::string format = output_format(a.format, a.out);
   check_format(format);
-  const Scene sc = load_scene_or_default(a.scene);
+  const Scene sc = open_scene(a.scene);
   std::string source;
   const Design design = design_of(a, &source);
   const Shard shard = a.shard.empty() ? Shard{} : parse_shard(a.shard, "--shard");
@@ -136,7 +138,7 @@ int run_sweep_command(const SweepArgs& a) {
     int fd;
     ~Closer() { ::close(fd); }
   } closer{fd};
-  o.on_row = [&](std::size_t i, const Row& r) { write_all(fd, journal_line(i, r), journal); };
+  o.on_row = [&](std::size_t i, const Row& r) { write_all(fd, journal_line(fingerprint, i, r), journal); };
   ProgressBar progress(!a.quiet && progress_on_terminal(), "cases");
   o.progress = [&](std::size_t done, std::size_t total) { progress(done, total); };
 
@@ -160,7 +162,7 @@ int run_sweep_command(const SweepArgs& a) {
 }
 
 int run_merge_command(const SweepArgs& a) {
-  for (const char* f : {"--grid", "--lhs", "--random", "--cases", "--samples", "--seed", "--shard", "--scene", "--threads", "--limit"})
+  for (const char* f : {"--grid", "--lhs", "--random", "--cases", "--samples", "--seed", "--shard", "--scene", "--set", "--threads", "--limit"})
     if (a.app->count(f)) throw InputError(f, "merge", "does not apply to clunk sweep merge");
   if (a.out.empty()) throw InputError("--out", "out", "is required (the merged table)");
   if (a.inputs.empty()) throw InputError("merge", "shards", "give the shard tables to merge");
@@ -190,7 +192,7 @@ Command register_sweep(CLI::App& app) {
   auto a = std::make_shared<SweepArgs>();
   CLI::App* sub = app.add_subcommand("sweep", "Sweep scene parameters: one row of outputs per case (CSV, JSON lines, HDF5)");
   a->app = sub;
-  sub->add_option("--scene", a->scene, "Scene file (TOML); default: the embedded paper scene")->check(CLI::ExistingFile);
+  add_scene_options(*sub, a->scene);  // --set is applied to the scene before any case's parameters
   sub->add_option("--grid", a->grid, "Grid axis PATH=a:b:n or PATH=v1,v2,... (repeatable; the first varies slowest)");
   sub->add_option("--lhs", a->lhs, "Latin hypercube range PATH=a:b (repeatable; with --samples, --seed)");
   sub->add_option("--random", a->random, "Uniform random range PATH=a:b (repeatable; with --samples, --seed)");

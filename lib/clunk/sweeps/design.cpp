@@ -58,6 +58,9 @@ std::uint64_t uniform_below(std::mt19937_64& g, std::uint64_t m) {
 Design sampled_design(const std::vector<SampleRange>& ranges, std::size_t samples) {
   if (ranges.empty()) throw InputError("design", "ranges", "needs at least one PATH=a:b");
   if (samples == 0) throw InputError("--samples", "0", "must be at least 1");
+  if (samples > kMaxDesignCases)
+    throw InputError("--samples", std::to_string(samples), "more than the " + std::to_string(kMaxDesignCases) +
+                                                               " cases a design may hold");
   std::set<std::string> seen;
   for (const SampleRange& r : ranges)
     if (!seen.insert(r.path).second) throw InputError("design", r.path, "is given twice");
@@ -65,6 +68,19 @@ Design sampled_design(const std::vector<SampleRange>& ranges, std::size_t sample
   for (const SampleRange& r : ranges) d.paths.push_back(r.path);
   d.cases.assign(samples, std::vector<double>(ranges.size()));
   return d;
+}
+
+// A header name holds no byte order mark and no control character (they would be invisible in messages).
+void check_header_name(std::string_view name, const std::string& source, const std::string& where) {
+  if (name.find("\xEF\xBB\xBF") != std::string_view::npos)
+    throw InputError(source, where, "a header name holds a UTF-8 byte order mark (U+FEFF)");
+  for (const char ch : name) {
+    const auto u = static_cast<unsigned char>(ch);
+    if (u >= 0x20 && u != 0x7F) continue;
+    char code[8];
+    std::snprintf(code, sizeof code, "0x%02X", u);
+    throw InputError(source, where, std::string("a header name holds the control character ") + code);
+  }
 }
 
 }  // namespace
@@ -78,7 +94,9 @@ GridAxis parse_grid_axis(std::string_view spec, const std::string& flag) {
     const double a = number_or_throw(parts[0], flag, path + " (a)");
     const double b = number_or_throw(parts[1], flag, path + " (b)");
     const double n = number_or_throw(parts[2], flag, path + " (n)");
-    if (!(n >= 1.0 && n == std::floor(n) && n <= 1e9)) throw InputError(flag, path + " (n)", "must be a whole number >= 1");
+    if (!(n >= 1.0 && n == std::floor(n))) throw InputError(flag, path + " (n)", "must be a whole number >= 1");
+    if (n > static_cast<double>(kMaxDesignCases))  // before the values are made
+      throw InputError(flag, path + " (n)", "more than the " + std::to_string(kMaxDesignCases) + " cases a design may hold");
     const auto count = static_cast<std::size_t>(n);
     if (count == 1 && a != b) throw InputError(flag, path + " (n)", "one value needs a == b");
     // Interior points rounded to 15 significant digits, so that 0.0004:0.0012:3 gives 0.0008 as typed.
@@ -117,8 +135,8 @@ Design grid_design(const std::vector<GridAxis>& axes) {
       throw InputError("design", a.path, "is given twice");
     if (a.values.empty()) throw InputError("design", a.path, "has no values");
     d.paths.push_back(a.path);
-    if (n > (std::size_t{1} << 40) / a.values.size())  // the design is held in memory
-      throw InputError("design", "grid", "too many cases (more than 2^40)");
+    if (n > kMaxDesignCases / a.values.size())  // the design is held in memory
+      throw InputError("design", "grid", "more than the " + std::to_string(kMaxDesignCases) + " cases a design may hold");
     n *= a.values.size();
   }
   d.cases.resize(n, std::vector<double>(axes.size()));
@@ -157,6 +175,7 @@ Design lhs_design(const std::vector<SampleRange>& ranges, std::size_t samples, s
 
 Design parse_design_csv(std::string_view text, const std::string& source) {
   Design d;
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // a UTF-8 byte order mark
   std::size_t line_no = 0, at = 0;
   while (at < text.size()) {
     auto end = text.find('\n', at);
@@ -165,18 +184,21 @@ Design parse_design_csv(std::string_view text, const std::string& source) {
     at = end + 1;
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (line.empty()) continue;
+    if (line.empty() || line.front() == '#') continue;  // blank and comment lines
     const auto cells = split(line, ',');
     const std::string where = "line " + std::to_string(line_no);
     if (d.paths.empty()) {
       for (std::string_view c : cells) {
         if (c.empty()) throw InputError(source, where, "empty column name in the header");
+        check_header_name(c, source, where);
         if (std::find(d.paths.begin(), d.paths.end(), c) != d.paths.end())
           throw InputError(source, std::string(c), "is given twice in the header");
         d.paths.emplace_back(c);
       }
       continue;
     }
+    if (d.cases.size() == kMaxDesignCases)
+      throw InputError(source, where, "more than the " + std::to_string(kMaxDesignCases) + " cases a design may hold");
     if (cells.size() != d.paths.size())
       throw InputError(source, where, std::to_string(cells.size()) + " values for " + std::to_string(d.paths.size()) + " columns");
     std::vector<double> row;
@@ -201,8 +223,16 @@ void validate_design(const Scene& scene, const Design& design, const std::string
     const std::string& path = design.paths[p];
     if (std::find(valid.begin(), valid.end(), path) == valid.end())
       throw InputError(source, path, "is not a parameter path of the scene (valid: " + compact_paths(valid) + ")");
-    std::set<double> values;
-    for (const auto& c : design.cases) values.insert(c[p]);
+    std::vector<double> values;
+    values.reserve(design.size());
+    for (const auto& c : design.cases) values.push_back(c[p]);
+    std::sort(values.begin(), values.end());
+    values.erase(std::unique(values.begin(), values.end()), values.end());
+    if (values.size() > kValidatedValues) {  // the ends and an even spread between them
+      std::vector<double> some;
+      for (std::size_t k = 0; k < kValidatedValues; ++k) some.push_back(values[k * (values.size() - 1) / (kValidatedValues - 1)]);
+      values = std::move(some);
+    }
     for (double v : values) {
       try {
         (void)with_parameters(scene, {{path, v}});

@@ -238,6 +238,18 @@ void add_table(Hdf5Out& out, const std::string& group, const SweepTable& t) {
   for (const Row& r : t.rows) out.add_row(r);
 }
 
+// A scalar string attribute of the root, "" if there is none.
+std::string read_string_attribute(hid_t file, hid_t str, const char* name) {
+  if (H5Aexists(file, name) <= 0) return {};
+  H attr(H5Aopen(file, name, H5P_DEFAULT), H5Aclose);
+  char* text = nullptr;
+  if (attr < 0 || H5Aread(attr, str, &text) < 0) return {};
+  std::string v = text ? text : "";
+  H scalar(H5Screate(H5S_SCALAR), H5Sclose);
+  H5Dvlen_reclaim(str, scalar, H5P_DEFAULT, &text);
+  return v;
+}
+
 // The provenance attributes of provenance_attribute_pairs read back as the JSON text (empty if none).
 std::string read_provenance(hid_t file, hid_t str) {
   nlohmann::ordered_json p = nlohmann::ordered_json::object();
@@ -262,7 +274,9 @@ std::string read_provenance(hid_t file, hid_t str) {
 std::string hdf5_table_image(const SweepTable& t) {
   return file_image([&](Hdf5Out& out) {
     add_table(out, "", t);
-    out.add_attributes(provenance_attribute_pairs(t.provenance));
+    auto attributes = provenance_attribute_pairs(t.provenance);
+    if (!t.identity.design_sha256.empty()) attributes.emplace_back("sweep", identity_json(t));
+    out.add_attributes(attributes);
   });
 }
 
@@ -346,6 +360,11 @@ SweepTable hdf5_table_read(std::string_view bytes, const std::string& source) {
       H5Dvlen_reclaim(str, space, H5P_DEFAULT, v.data());
     }
   }
+  if (t.columns.empty() || t.columns[0].name != "case") throw fail("case", "the first column must be 'case': not a clunk sweep table");
+  for (const Row& r : t.rows)
+    if (!std::holds_alternative<std::int64_t>(r[0])) throw fail("case", "every row needs a case index >= 0");
+  const std::string identity = read_string_attribute(file, str, "sweep");
+  if (!identity.empty()) check_identity_json(identity, &t, source);
   return t;
 }
 

@@ -160,8 +160,12 @@ SweepTable run_sweep(const Scene& scene, const Design& design, const SweepOption
   (void)metrics_element(scene);
   if (opt.threads < 1) throw InputError("options", "threads", "must be >= 1");
   if (opt.shard.count == 0 || opt.shard.index >= opt.shard.count) throw InputError("options", "shard", "needs 0 <= i < N");
+  for (const auto& [i, r] : opt.done)
+    if (i >= design.size() || !opt.shard.contains(i))
+      throw InputError("options", "done", "case " + std::to_string(i) + " is not a case of the shard");
   SweepTable out;
   out.columns = sweep_columns(design);
+  out.identity = {design_fingerprint(scene, design), opt.shard, design.size()};
   std::vector<std::size_t> todo;  // the shard's cases not done yet, ascending
   std::size_t total = 0;
   for (std::size_t i = opt.shard.index; i < design.size(); i += opt.shard.count) {
@@ -171,9 +175,7 @@ SweepTable run_sweep(const Scene& scene, const Design& design, const SweepOption
   if (opt.max_new_cases > 0 && todo.size() > opt.max_new_cases) todo.resize(opt.max_new_cases);
   std::vector<Row> computed(todo.size());
   std::vector<char> have(todo.size(), 0);
-  std::size_t done_count = 0;
-  for (const auto& [i, r] : opt.done)
-    if (opt.shard.contains(i) && i < design.size()) ++done_count;
+  std::size_t done_count = opt.done.size();
   std::atomic<std::size_t> next{0};
   std::mutex lock;
   std::exception_ptr failure;

@@ -22,6 +22,10 @@
 
 namespace clunk {
 
+/// The most cases a design may hold (it is held in memory, as are the table's rows): a larger grid, sample
+/// count or CSV of cases is refused (InputError) before it is built. A larger study is several designs.
+constexpr std::size_t kMaxDesignCases = 1'000'000;
+
 struct Design {
   std::vector<std::string> paths;          ///< parameter columns, in order
   std::vector<std::vector<double>> cases;  ///< cases[i][p]: value of paths[p] in case i
@@ -49,12 +53,18 @@ Design grid_design(const std::vector<GridAxis>& axes);
 Design random_design(const std::vector<SampleRange>& ranges, std::size_t samples, std::uint64_t seed);
 /// A Latin hypercube of `samples` cases in the ranges, from std::mt19937_64(seed) (doc/sweeps.md).
 Design lhs_design(const std::vector<SampleRange>& ranges, std::size_t samples, std::uint64_t seed);
-/// A CSV of cases: a header of parameter paths, then one line of numbers per case.
+/// A CSV of cases: a header of parameter paths, then one line of numbers per case. Lines starting with '#'
+/// and blank lines are skipped; a UTF-8 byte order mark at the start and CRLF line ends are accepted.
 Design parse_design_csv(std::string_view text, const std::string& source);
 Design load_design_csv(const std::string& path);
 
 /// Checks a design against a scene: every path exists and every value, assigned alone, is one the scene
 /// accepts (a negative clearance is refused here, before anything runs). InputError naming `source`.
+/// A path's values are checked all when it has at most kValidatedValues distinct ones; above that its
+/// smallest, its largest and kValidatedValues - 2 evenly spread between them (the scene's checks of one
+/// value are bounds, so the smallest and largest decide them). A value refused that is missed fails only
+/// its own case (its error column), as values refused together do.
+constexpr std::size_t kValidatedValues = 2000;
 void validate_design(const Scene& scene, const Design& design, const std::string& source);
 
 /// Shard `index` of `count` (0 <= index < count) takes cases index, index + count, index + 2 count, ...
@@ -76,6 +86,16 @@ struct Column {
 using Cell = std::variant<std::monostate, std::int64_t, double, std::string>;  ///< monostate: missing
 using Row = std::vector<Cell>;
 
+/// Which sweep a table is of (doc/sweeps.md, "Identity"): the design's fingerprint (design_fingerprint),
+/// the shard and the design's size, so that the table's cases are shard.index, + shard.count, ... below
+/// design_cases. Written with every table (CSV `# sweep:` line, in the JSON-lines provenance line, HDF5
+/// root attribute `sweep`) with the SHA-256 of the rows, and checked by parse_table and merge_tables.
+struct SweepIdentity {
+  std::string design_sha256;  ///< empty: none recorded
+  Shard shard;
+  std::size_t design_cases = 0;
+};
+
 struct SweepTable {
   std::vector<Column> columns;
   std::vector<Row> rows;  ///< ascending by the `case` column (column 0)
@@ -83,6 +103,7 @@ struct SweepTable {
   /// doc/outputs.md (clunk_version, git_commit, command_line, scene_source, scene_sha256, solver,
   /// scene_toml), or empty. Written ahead of the rows and read back by parse_table; no row depends on it.
   std::string provenance;
+  SweepIdentity identity;  ///< set by run_sweep, parse_table and merge_tables
 };
 
 /// The type of a column from its name (parameter paths and metric columns are real).
@@ -141,23 +162,41 @@ std::string format_from_extension(const std::string& path);
 /// Whether this build writes HDF5.
 bool have_hdf5();
 
+/// The SHA-256 of the table's rows: of its CSV header and rows (table_csv_header, table_csv_row), whatever
+/// the format it is stored in.
+std::string rows_sha256(const SweepTable& table);
+/// The identity as written: {"design_sha256", "design_cases", "shard": "i/N", "rows_sha256"} (compact JSON).
+std::string identity_json(const SweepTable& table);
+/// Reads that JSON back into table->identity, checking rows_sha256 against the table's rows: InputError
+/// naming `source` for a malformed identity or rows that differ from those written (an edited table).
+void check_identity_json(std::string_view json, SweepTable* table, const std::string& source);
+
 /// Reads a table written by format_table (csv or jsonl; hdf5 where built). InputError naming `source`.
+/// A UTF-8 byte order mark at the start and CRLF line ends are accepted.
 SweepTable parse_table(std::string_view bytes, const std::string& format, const std::string& source);
-/// Joins shard tables: same columns, the same provenance but for command_line (one scene, solver and
-/// build), no case twice, and together cases 0 .. n-1 with none missing. The result's provenance is the
-/// shards' without command_line (the caller records its own).
+/// Joins shard tables: each with its identity, all of one design (the same design_sha256, shard count and
+/// design size), every shard i/N once, each holding exactly its cases; the same columns, the same
+/// provenance but for command_line (one scene, solver and build). The result's provenance is the shards'
+/// without command_line (the caller records its own), its identity shard 0/1.
 SweepTable merge_tables(const std::vector<SweepTable>& shards, const std::vector<std::string>& sources);
 
 // ---- resume journal ----
 
-/// A fingerprint of (scene values, design, shard) that a journal must match to be resumed.
+/// The SHA-256 of everything a row of the design depends on: the clunk build (version, git commit), the
+/// whole effective scene as canonical TOML (scene_to_toml: every value, name and switch, hence the solver
+/// settings derived from it), the design's paths and every case's values (doc/sweeps.md, "Identity").
+std::string design_fingerprint(const Scene& scene, const Design& design);
+/// The fingerprint a journal must match to be resumed: design_fingerprint and the shard.
 std::string sweep_fingerprint(const Scene& scene, const Design& design, const Shard& shard);
 /// First line of a journal.
 std::string journal_header(const std::string& fingerprint);
-/// One journal line: {"case": i, "row": [...]} and '\n'.
-std::string journal_line(std::size_t index, const Row& row);
+/// One journal line: {"case":i,"row":[...],"sha256":"..."} and '\n', the checksum of the text before it
+/// and of the journal's fingerprint (a line of another journal does not check).
+std::string journal_line(const std::string& fingerprint, std::size_t index, const Row& row);
 /// Reads a journal: the rows of complete lines (a torn last line is ignored; *valid_bytes is the length
-/// of the complete part). InputError naming `source` if the header's fingerprint differs or a line is bad.
+/// of the complete part). InputError naming `source` if the header's fingerprint differs ("the journal
+/// belongs to another sweep"), a line's checksum fails, its case differs from its row's, or a case is
+/// there twice.
 std::map<std::size_t, Row> parse_journal(std::string_view text, const std::vector<Column>& columns,
                                          const std::string& fingerprint, const std::string& source,
                                          std::size_t* valid_bytes = nullptr);

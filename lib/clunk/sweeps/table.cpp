@@ -6,10 +6,13 @@
 
 #include "clunk/errors.hpp"
 #include "clunk/scene/parameters.hpp"
+#include "clunk/scene/scene_writer.hpp"
 #include "clunk/sweeps/hdf5_table.hpp"
 #include "clunk/sweeps/sweep.hpp"
 #include "clunk/util/number_text.hpp"
 #include "clunk/util/json_text.hpp"
+#include "clunk/util/sha256.hpp"
+#include "clunk/version.hpp"
 
 namespace clunk {
 namespace {
@@ -97,12 +100,6 @@ std::vector<std::vector<std::string>> csv_records(std::string_view t, const std:
   return out;
 }
 
-std::uint64_t fnv1a(std::string_view s) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
-  return h;
-}
-
 // The keys of the provenance's comment lines and HDF5 attributes, in order; `json`: written as JSON text.
 struct ProvenanceKey {
   const char* name;
@@ -116,6 +113,31 @@ ojson provenance_object(const std::string& text) {
   ojson p = ojson::parse(text, nullptr, false);
   if (p.is_discarded() || !p.is_object()) throw InputError("provenance", "text", "is not a JSON object");
   return p;
+}
+
+constexpr std::string_view kBom = "\xEF\xBB\xBF";  // a UTF-8 byte order mark
+constexpr std::string_view kIdentityLine = "# sweep: ";
+
+std::string shard_text(const Shard& s) { return std::to_string(s.index) + "/" + std::to_string(s.count); }
+
+bool has_identity(const SweepTable& t) { return !t.identity.design_sha256.empty(); }
+
+// The leading '#' lines of a CSV table split into the provenance lines and the identity's JSON (each line
+// with its '\n' and without a '\r' before it).
+struct CommentHead {
+  std::string provenance_lines, identity;
+};
+CommentHead split_comment_head(std::string_view head) {
+  CommentHead h;
+  for (std::size_t at = 0; at < head.size();) {
+    const std::size_t end = std::min(head.find('\n', at), head.size());
+    std::string_view l = head.substr(at, end - at);
+    at = end + 1;
+    if (l.ends_with('\r')) l.remove_suffix(1);
+    if (l.starts_with(kIdentityLine)) h.identity = std::string(l.substr(kIdentityLine.size()));
+    else h.provenance_lines.append(l).append("\n");
+  }
+  return h;
 }
 
 // The leading '#' lines of a text table (each with its '\n') and the count of them.
@@ -232,10 +254,13 @@ bool have_hdf5() { return hdf5_available(); }
 void stream_table(const SweepTable& t, const std::string& format, const std::function<void(std::string_view)>& sink) {
   if (format == "csv") {
     sink(provenance_comment_text(t.provenance));
+    if (has_identity(t)) sink(std::string(kIdentityLine) + identity_json(t) + "\n");
     sink(table_csv_header(t.columns));
     for (const Row& r : t.rows) sink(table_csv_row(t.columns, r));
   } else if (format == "jsonl") {
-    if (!t.provenance.empty()) sink(json_text(ojson{{"provenance", provenance_object(t.provenance)}}) + "\n");
+    ojson p = provenance_object(t.provenance);
+    if (has_identity(t)) p["sweep"] = ojson::parse(identity_json(t));
+    if (!p.empty()) sink(json_text(ojson{{"provenance", p}}) + "\n");
     for (const Row& r : t.rows) sink(table_jsonl_row(t.columns, r));
   } else if (format == "hdf5") {
     sink(hdf5_table_image(t));
@@ -253,10 +278,14 @@ std::string format_table(const SweepTable& t, const std::string& format) {
 SweepTable parse_table(std::string_view bytes, const std::string& format, const std::string& source) {
   SweepTable t;
   if (format == "hdf5") return hdf5_table_read(bytes, source);
+  if (bytes.starts_with(kBom)) bytes.remove_prefix(kBom.size());
+  std::string identity;
   if (format == "csv") {
     std::size_t skipped = 0;
     const std::string_view head = comment_head(bytes, &skipped);
-    t.provenance = provenance_from_comment_text(head, source);
+    CommentHead h = split_comment_head(head);
+    t.provenance = provenance_from_comment_text(h.provenance_lines, source);
+    identity = std::move(h.identity);
     std::vector<std::size_t> lines;
     auto recs = csv_records(bytes.substr(head.size()), source, &lines);
     for (std::size_t& l : lines) l += skipped;
@@ -283,8 +312,10 @@ SweepTable parse_table(std::string_view bytes, const std::string& format, const 
       const auto j = nlohmann::ordered_json::parse(text, nullptr, false);
       if (j.is_discarded() || !j.is_object()) throw InputError(source, where, "is not a JSON object");
       if (line == 1 && j.size() == 1 && j.contains("provenance")) {
-        if (!j["provenance"].is_object()) throw InputError(source, where, "provenance is not an object");
-        t.provenance = j["provenance"].dump();
+        ojson p = j["provenance"];
+        if (!p.is_object()) throw InputError(source, where, "provenance is not an object");
+        if (p.contains("sweep")) identity = p["sweep"].dump(), p.erase("sweep");
+        if (!p.empty()) t.provenance = p.dump();
         continue;
       }
       if (t.columns.empty())
@@ -308,19 +339,98 @@ SweepTable parse_table(std::string_view bytes, const std::string& format, const 
   for (const Row& r : t.rows)
     if (!std::holds_alternative<std::int64_t>(r[0]) || std::get<std::int64_t>(r[0]) < 0)
       throw InputError(source, "case", "every row needs a case index >= 0");
+  if (!identity.empty()) check_identity_json(identity, &t, source);
   return t;
 }
 
+std::string rows_sha256(const SweepTable& t) {
+  Sha256 h;
+  h.update(table_csv_header(t.columns));
+  for (const Row& r : t.rows) h.update(table_csv_row(t.columns, r));
+  return h.hex();
+}
+
+std::string identity_json(const SweepTable& t) {
+  const SweepIdentity& id = t.identity;
+  return ojson{{"design_sha256", id.design_sha256}, {"design_cases", id.design_cases}, {"shard", shard_text(id.shard)},
+               {"rows_sha256", rows_sha256(t)}}
+      .dump();
+}
+
+void check_identity_json(std::string_view json, SweepTable* t, const std::string& source) {
+  const auto j = nlohmann::json::parse(json, nullptr, false);
+  const auto hex64 = [&](const char* key) {
+    const auto it = j.find(key);
+    if (it == j.end() || !it->is_string() || it->get<std::string>().size() != 64 ||
+        it->get<std::string>().find_first_not_of("0123456789abcdef") != std::string::npos)
+      throw InputError(source, std::string("sweep: ") + key, "is not a SHA-256 (64 lowercase hexadecimal digits)");
+    return it->get<std::string>();
+  };
+  if (j.is_discarded() || !j.is_object()) throw InputError(source, "sweep", "the table's identity is not a JSON object");
+  SweepIdentity id;
+  id.design_sha256 = hex64("design_sha256");
+  const std::string rows = hex64("rows_sha256");
+  if (!j.contains("design_cases") || !j["design_cases"].is_number_unsigned())
+    throw InputError(source, "sweep: design_cases", "is not a whole number");
+  id.design_cases = j["design_cases"].get<std::size_t>();
+  if (!j.contains("shard") || !j["shard"].is_string()) throw InputError(source, "sweep: shard", "is not a text i/N");
+  id.shard = parse_shard(j["shard"].get<std::string>(), source + ": sweep: shard");
+  t->identity = id;
+  if (rows_sha256(*t) != rows)
+    throw InputError(source, "rows_sha256", "the rows differ from those written (the table was edited or damaged)");
+}
+
+namespace {
+
+// Every table has its identity, all of one design cut into the same shards, each shard once and holding
+// exactly its cases (i, i + N, ... below the design's size), and no shard missing.
+void check_shard_identities(const std::vector<SweepTable>& shards, const std::vector<std::string>& sources) {
+  const SweepIdentity& first = shards[0].identity;
+  std::map<std::size_t, std::size_t> by_index;  // shard index -> table
+  for (std::size_t s = 0; s < shards.size(); ++s) {
+    const SweepIdentity& id = shards[s].identity;
+    if (!has_identity(shards[s]))
+      throw InputError(sources[s], "sweep", "the table records no sweep identity (design fingerprint, shard, case range): "
+                                            "it cannot be checked (run its shard again with this clunk)");
+    if (id.design_sha256 != first.design_sha256)
+      throw InputError(sources[s], "design_sha256", "is a shard of another sweep than " + sources[0] +
+                                                        " (another scene, design or clunk build)");
+    if (id.shard.count != first.shard.count || id.design_cases != first.design_cases)
+      throw InputError(sources[s], "shard", shard_text(id.shard) + " of " + std::to_string(id.design_cases) + " cases, but " +
+                                                sources[0] + " is " + shard_text(first.shard) + " of " +
+                                                std::to_string(first.design_cases));
+    const auto [at, fresh] = by_index.emplace(id.shard.index, s);
+    if (!fresh) throw InputError(sources[s], "shard " + shard_text(id.shard), "is also in " + sources[at->second]);
+    const std::size_t want = shard_size(id.design_cases, id.shard);
+    if (shards[s].rows.size() != want)
+      throw InputError(sources[s], "cases", std::to_string(shards[s].rows.size()) + " rows for the " + std::to_string(want) +
+                                                " cases of shard " + shard_text(id.shard) + ": a case range is missing");
+    for (std::size_t r = 0; r < want; ++r) {
+      const auto c = static_cast<std::size_t>(std::get<std::int64_t>(shards[s].rows[r][0]));
+      if (c != id.shard.index + r * id.shard.count)
+        throw InputError(sources[s], "case " + std::to_string(c), "is not case " + std::to_string(r) + " of shard " +
+                                                                     shard_text(id.shard) + " (an edited or foreign row)");
+    }
+  }
+  for (std::size_t i = 0; i < first.shard.count && i <= shards.size(); ++i)
+    if (!by_index.count(i))
+      throw InputError("merge", "shard " + shard_text({i, first.shard.count}), "is missing (every shard of the design is needed)");
+}
+
+}  // namespace
+
 SweepTable merge_tables(const std::vector<SweepTable>& shards, const std::vector<std::string>& sources) {
   if (shards.empty()) throw InputError("merge", "shards", "needs at least one table");
+  check_shard_identities(shards, sources);
   SweepTable out;
   out.columns = shards[0].columns;
+  // Compared as unordered objects: each format reads its keys back in its own order.
   const auto without_command_line = [](const std::string& text) {
-    ojson p = provenance_object(text);
+    nlohmann::json p = nlohmann::json::parse(provenance_object(text).dump());
     p.erase("command_line");
     return p;
   };
-  const ojson prov = without_command_line(shards[0].provenance);
+  const nlohmann::json prov = without_command_line(shards[0].provenance);
   for (std::size_t s = 1; s < shards.size(); ++s)
     if (without_command_line(shards[s].provenance) != prov)
       throw InputError(sources[s], "provenance", "differs from that of " + sources[0] +
@@ -344,33 +454,57 @@ SweepTable merge_tables(const std::vector<SweepTable>& shards, const std::vector
       throw InputError("merge", "case " + std::to_string(k), "is in no shard (a shard is missing or incomplete)");
     out.rows.push_back(shards[at.first].rows[at.second]);
   }
+  out.identity = {shards[0].identity.design_sha256, Shard{}, shards[0].identity.design_cases};
   return out;
 }
 
-std::string sweep_fingerprint(const Scene& scene, const Design& design, const Shard& shard) {
-  std::string s = "clunk sweep 1\n";
-  for (const std::string& p : parameter_paths(scene)) s += p + "=" + number_text(get_parameter(scene, p)) + "\n";
-  s += "design";
-  for (const std::string& p : design.paths) s += " " + p;
-  s += "\n";
+std::string design_fingerprint(const Scene& scene, const Design& design) {
+  Sha256 h;
+  h.update("clunk sweep design 2\nbuild ");
+  h.update(version());
+  h.update(" ");
+  h.update(git_commit());
+  h.update("\nscene\n");
+  h.update(scene_to_toml(scene));
+  h.update("design " + nlohmann::json(design.paths).dump() + " " + std::to_string(design.size()) + "\n");
+  std::string line;
   for (const auto& c : design.cases) {
-    for (double v : c) s += number_text(v) + ",";
-    s += "\n";
+    line.clear();
+    for (double v : c) line.append(shortest_number_text(v)).append(",");
+    h.update(line.append("\n"));
   }
-  s += "shard " + std::to_string(shard.index) + "/" + std::to_string(shard.count) + "\n";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a(s)));
-  return std::string(buf) + "-" + std::to_string(design.size());
+  return h.hex();
+}
+
+std::string sweep_fingerprint(const Scene& scene, const Design& design, const Shard& shard) {
+  return sha256_hex("clunk sweep journal 2\n" + design_fingerprint(scene, design) + "\nshard " + shard_text(shard) + "\n");
 }
 
 std::string journal_header(const std::string& fingerprint) {
-  return nlohmann::json{{"clunk_sweep_journal", 1}, {"fingerprint", fingerprint}}.dump() + "\n";
+  return nlohmann::json{{"clunk_sweep_journal", 2}, {"fingerprint", fingerprint}}.dump() + "\n";
 }
 
-std::string journal_line(std::size_t index, const Row& row) {
+namespace {
+
+constexpr std::string_view kLineCheck = ",\"sha256\":\"";
+
+std::string line_checksum(const std::string& fingerprint, std::string_view body) {
+  Sha256 h;
+  h.update(fingerprint);
+  h.update("\n");
+  h.update(body);
+  return h.hex();
+}
+
+}  // namespace
+
+std::string journal_line(const std::string& fingerprint, std::size_t index, const Row& row) {
   ojson cells = ojson::array();
   for (const Cell& c : row) cells.push_back(json_cell(c));
-  return json_text(ojson{{"case", index}, {"row", cells}}) + "\n";
+  std::string body = json_text(ojson{{"case", index}, {"row", cells}});
+  body.pop_back();  // the closing '}': the checksum is the last member
+  const std::string check = line_checksum(fingerprint, body);
+  return body.append(kLineCheck).append(check).append("\"}\n");
 }
 
 std::map<std::size_t, Row> parse_journal(std::string_view text, const std::vector<Column>& columns,
@@ -389,15 +523,26 @@ std::map<std::size_t, Row> parse_journal(std::string_view text, const std::vecto
         throw InputError(source, where, "is not a clunk sweep journal");
       if (j["fingerprint"] != fingerprint)
         throw InputError(source, "fingerprint",
-                         "the journal belongs to a different sweep (scene, design or shard changed); remove it or use --force");
+                         "the journal belongs to another sweep (the scene, a setting, the design, the shard or the clunk "
+                         "build changed); remove it or use --force");
     } else {
+      const std::string_view text_line = text.substr(at, end - at);
+      const std::size_t check_at = text_line.rfind(kLineCheck);
+      if (check_at == std::string_view::npos || text_line.size() != check_at + kLineCheck.size() + 64 + 2 ||
+          !text_line.ends_with("\"}") ||
+          line_checksum(fingerprint, text_line.substr(0, check_at)) != text_line.substr(check_at + kLineCheck.size(), 64))
+        throw InputError(source, where, "its checksum does not match (the journal was edited or damaged); remove it or use --force");
       if (j.is_discarded() || !j.is_object() || !j.contains("case") || !j["case"].is_number_unsigned() ||
           !j.contains("row") || !j["row"].is_array() || j["row"].size() != columns.size())
         throw InputError(source, where, "is not a journal row of this sweep");
       Row r;
       for (std::size_t c = 0; c < columns.size(); ++c)
         r.push_back(cell_from_json(j["row"][c], columns[c].type, source, where + ", " + columns[c].name));
-      rows[j["case"].get<std::size_t>()] = std::move(r);
+      const auto index = j["case"].get<std::size_t>();
+      if (!std::holds_alternative<std::int64_t>(r[0]) || static_cast<std::size_t>(std::get<std::int64_t>(r[0])) != index)
+        throw InputError(source, where, "its case differs from its row's");
+      if (!rows.emplace(index, std::move(r)).second)
+        throw InputError(source, where, "case " + std::to_string(index) + " is in the journal twice (two runs wrote to it?); remove it or use --force");
     }
     at = end + 1;
   }

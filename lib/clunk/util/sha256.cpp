@@ -1,5 +1,6 @@
 #include "clunk/util/sha256.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 
@@ -38,19 +39,33 @@ void compress(std::array<std::uint32_t, 8>& h, const unsigned char* block) {
 
 }  // namespace
 
-std::string sha256_hex(std::string_view bytes) {
-  std::array<std::uint32_t, 8> h = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a, 0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
+Sha256::Sha256() : h_{0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a, 0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19} {}
+
+void Sha256::update(std::string_view bytes) {
   const auto* p = reinterpret_cast<const unsigned char*>(bytes.data());
-  const std::size_t n = bytes.size();
-  std::size_t i = 0;
-  for (; i + 64 <= n; i += 64) compress(h, p + i);
+  std::size_t n = bytes.size();
+  length_ += n;
+  while (n > 0) {
+    if (held_ == 0 && n >= 64) {  // whole blocks straight from the input
+      compress(h_, p);
+      p += 64, n -= 64;
+      continue;
+    }
+    const std::size_t take = std::min<std::size_t>(64 - held_, n);
+    for (std::size_t k = 0; k < take; ++k) block_[held_ + k] = p[k];
+    held_ += take, p += take, n -= take;
+    if (held_ == 64) compress(h_, block_.data()), held_ = 0;
+  }
+}
+
+std::string Sha256::hex() const {
   // The tail, a 1 bit, zeros and the length in bits (big-endian) fill one or two last blocks.
+  std::array<std::uint32_t, 8> h = h_;
   unsigned char last[128] = {};
-  const std::size_t rest = n - i;
-  for (std::size_t k = 0; k < rest; ++k) last[k] = p[i + k];
-  last[rest] = 0x80;
-  const std::size_t blocks = rest + 9 <= 64 ? 1 : 2;
-  const std::uint64_t bits = static_cast<std::uint64_t>(n) * 8u;
+  for (std::size_t k = 0; k < held_; ++k) last[k] = block_[k];
+  last[held_] = 0x80;
+  const std::size_t blocks = held_ + 9 <= 64 ? 1 : 2;
+  const std::uint64_t bits = static_cast<std::uint64_t>(length_) * 8u;
   for (int k = 0; k < 8; ++k) last[blocks * 64 - 1 - k] = static_cast<unsigned char>(bits >> (8 * k));
   for (std::size_t b = 0; b < blocks; ++b) compress(h, last + 64 * b);
   static const char* const hex = "0123456789abcdef";
@@ -58,6 +73,12 @@ std::string sha256_hex(std::string_view bytes) {
   for (const std::uint32_t v : h)
     for (int s = 28; s >= 0; s -= 4) out += hex[(v >> s) & 0xF];
   return out;
+}
+
+std::string sha256_hex(std::string_view bytes) {
+  Sha256 s;
+  s.update(bytes);
+  return s.hex();
 }
 
 }  // namespace clunk
