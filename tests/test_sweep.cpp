@@ -475,3 +475,18 @@ TEST_CASE("sweep: a path with many distinct values is validated at its ends") {
   CHECK_THROWS_WITH_AS(validate_design(sc, d, "c.csv"), doctest::Contains("c.csv: element.k23.clearance: -1e-09: must be finite and >= 0"),
                        InputError);
 }
+
+TEST_CASE("sweep: a table that is not UTF-8 is refused naming its line (not an exception of the JSON writer)") {
+  Design d = clearance_design();
+  d.cases.resize(1);
+  SweepTable t = run_sweep(short_scene(), d, {});
+  t.provenance = R"({"clunk_version":"0.1.0","git_commit":"abc"})";
+  const std::string csv = format_table(t, "csv");
+  CHECK_THROWS_WITH_AS(parse_table(replaced(csv, "abc", "a\xFE" "c"), "csv", "t.csv"), doctest::Contains("t.csv: line 2: is not valid UTF-8"),
+                       InputError);
+  CHECK_THROWS_WITH_AS(parse_table(replaced(csv, "\n0,", "\n0,\xC0\xAF"), "csv", "t.csv"), doctest::Contains("is not valid UTF-8"), InputError);
+  CHECK(invalid_utf8_at("a\xD0\x9B\xE2\x82\xAC\xF0\x9F\x98\x80") == std::string_view::npos);  // 1 to 4 bytes
+  CHECK(invalid_utf8_at("ab\xED\xA0\x80") == 2);                                              // a surrogate
+  CHECK(invalid_utf8_at("abc\xF4\x90\x80\x80") == 3);                                         // above U+10FFFF
+  CHECK(invalid_utf8_at("\xE2\x82") == 0);                                                    // cut short
+}

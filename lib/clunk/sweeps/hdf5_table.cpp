@@ -247,11 +247,11 @@ std::string read_string_attribute(hid_t file, hid_t str, const char* name) {
   std::string v = text ? text : "";
   H scalar(H5Screate(H5S_SCALAR), H5Sclose);
   H5Dvlen_reclaim(str, scalar, H5P_DEFAULT, &text);
-  return v;
+  return invalid_utf8_at(v) == std::string_view::npos ? v : std::string();
 }
 
 // The provenance attributes of provenance_attribute_pairs read back as the JSON text (empty if none).
-std::string read_provenance(hid_t file, hid_t str) {
+std::string read_provenance(hid_t file, hid_t str, const std::string& source) {
   nlohmann::ordered_json p = nlohmann::ordered_json::object();
   for (const char* k : {"clunk_version", "git_commit", "command_line", "scene_source", "scene_sha256", "solver", "scene_toml"}) {
     if (H5Aexists(file, k) <= 0) continue;
@@ -261,6 +261,7 @@ std::string read_provenance(hid_t file, hid_t str) {
     const std::string v = text ? text : "";
     H scalar(H5Screate(H5S_SCALAR), H5Sclose);
     H5Dvlen_reclaim(str, scalar, H5P_DEFAULT, &text);
+    if (invalid_utf8_at(v) != std::string_view::npos) throw InputError(source, k, "is not valid UTF-8");
     const bool json = std::string_view(k) == "command_line" || std::string_view(k) == "solver";
     const auto parsed = json ? nlohmann::ordered_json::parse(v, nullptr, false) : nlohmann::ordered_json(v);
     p[k] = parsed.is_discarded() ? nlohmann::ordered_json(v) : parsed;
@@ -330,9 +331,11 @@ SweepTable hdf5_table_read(std::string_view bytes, const std::string& source) {
   std::vector<char*> names(nc, nullptr);
   if (H5Aread(attr, str, names.data()) < 0) throw fail("columns", "cannot be read");
   SweepTable t;
-  t.provenance = read_provenance(file, str);
+  t.provenance = read_provenance(file, str, source);
   for (char* s : names) t.columns.push_back({s ? s : "", column_type(s ? s : "")});
   H5Dvlen_reclaim(str, aspace, H5P_DEFAULT, names.data());
+  for (const Column& col : t.columns)
+    if (invalid_utf8_at(col.name) != std::string_view::npos) throw fail("columns", "a column name is not valid UTF-8");
   hsize_t n = 0;
   bool first = true;
   for (std::size_t c = 0; c < t.columns.size(); ++c) {
@@ -358,6 +361,9 @@ SweepTable hdf5_table_read(std::string_view bytes, const std::string& source) {
       if (H5Dread(ds, str, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) throw fail(col.name, "cannot be read as text");
       for (std::size_t r = 0; r < n; ++r) t.rows[r][c] = v[r] && *v[r] ? Cell{std::string(v[r])} : Cell{};
       H5Dvlen_reclaim(str, space, H5P_DEFAULT, v.data());
+      for (std::size_t r = 0; r < n; ++r)
+        if (const auto* text = std::get_if<std::string>(&t.rows[r][c]); text && invalid_utf8_at(*text) != std::string_view::npos)
+          throw fail(col.name, "row " + std::to_string(r) + " is not valid UTF-8");
     }
   }
   if (t.columns.empty() || t.columns[0].name != "case") throw fail("case", "the first column must be 'case': not a clunk sweep table");

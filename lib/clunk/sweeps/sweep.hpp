@@ -171,8 +171,12 @@ std::string identity_json(const SweepTable& table);
 /// naming `source` for a malformed identity or rows that differ from those written (an edited table).
 void check_identity_json(std::string_view json, SweepTable* table, const std::string& source);
 
+/// The offset of the first byte of `text` that is not part of valid UTF-8 (no overlong form, no surrogate,
+/// nothing above U+10FFFF), or std::string_view::npos if it is all valid.
+std::size_t invalid_utf8_at(std::string_view text);
+
 /// Reads a table written by format_table (csv or jsonl; hdf5 where built). InputError naming `source`.
-/// A UTF-8 byte order mark at the start and CRLF line ends are accepted.
+/// A UTF-8 byte order mark at the start and CRLF line ends are accepted; text that is not UTF-8 is refused.
 SweepTable parse_table(std::string_view bytes, const std::string& format, const std::string& source);
 /// Joins shard tables: each with its identity, all of one design (the same design_sha256, shard count and
 /// design size), every shard i/N once, each holding exactly its cases; the same columns, the same

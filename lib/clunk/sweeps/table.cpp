@@ -275,10 +275,37 @@ std::string format_table(const SweepTable& t, const std::string& format) {
   return s;
 }
 
+std::size_t invalid_utf8_at(std::string_view s) {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    std::size_t n = 0;  // continuation bytes
+    unsigned lo = 0x80, hi = 0xBF;  // the range of the first continuation byte
+    if (c >= 0xC2 && c <= 0xDF) n = 1;
+    else if (c >= 0xE0 && c <= 0xEF) n = 2, lo = c == 0xE0 ? 0xA0 : 0x80, hi = c == 0xED ? 0x9F : 0xBF;
+    else if (c >= 0xF0 && c <= 0xF4) n = 3, lo = c == 0xF0 ? 0x90 : 0x80, hi = c == 0xF4 ? 0x8F : 0xBF;
+    else return i;
+    for (std::size_t k = 1; k <= n; ++k) {
+      if (i + k >= s.size()) return i;
+      const auto b = static_cast<unsigned char>(s[i + k]);
+      if (b < (k == 1 ? lo : 0x80) || b > (k == 1 ? hi : 0xBF)) return i;
+    }
+    i += n + 1;
+  }
+  return std::string_view::npos;
+}
+
 SweepTable parse_table(std::string_view bytes, const std::string& format, const std::string& source) {
   SweepTable t;
   if (format == "hdf5") return hdf5_table_read(bytes, source);
   if (bytes.starts_with(kBom)) bytes.remove_prefix(kBom.size());
+  if (const std::size_t bad = invalid_utf8_at(bytes); bad != std::string_view::npos)
+    throw InputError(source, "line " + std::to_string(1 + std::count(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(bad), '\n')),
+                     "is not valid UTF-8");
   std::string identity;
   if (format == "csv") {
     std::size_t skipped = 0;
