@@ -9,13 +9,14 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 . scripts/asan-build.sh
 asan_configure
-cmake --build build-asan -j2 --target fuzz_scene fuzz_signal fuzz_simulate
+cmake --build build-asan -j2 --target fuzz_scene fuzz_signal fuzz_simulate fuzz_design fuzz_sweep_table
 passed=0 failed=0
-for target in ${CLUNK_FUZZ_TARGETS:-scene signal simulate}; do
+for target in ${CLUNK_FUZZ_TARGETS:-scene signal simulate design sweep_table}; do
   run=build-asan/fuzz-runs/$target
   mkdir -p "$run/corpus"
   case $target in
     signal) seeds=(fuzz/corpus/signal) dict=() ;;
+    design | sweep_table) seeds=(fuzz/corpus/$target) dict=() ;;
     *) seeds=(fuzz/corpus/scene doc/scenes) dict=(-dict=fuzz/scene.dict) ;;
   esac
   # The first directory collects the inputs the run finds interesting; the seeds are only read.
