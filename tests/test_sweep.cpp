@@ -389,7 +389,7 @@ TEST_CASE("sweep: a journal of another sweep, an edited line, a foreign line or 
   CHECK_THROWS_AS(run_sweep(sc, d, bad), InputError);
 }
 
-TEST_CASE("sweep merge: every table carries its design's identity; a foreign, missing or edited shard is refused") {
+TEST_CASE("sweep merge: every table carries its design's identity, and a foreign, missing or edited shard is refused") {
   const Scene sc = short_scene();
   const Design d = clearance_design();  // 5 cases
   const std::string one = format_table(run_sweep(sc, d, {}), "csv");
@@ -443,7 +443,7 @@ TEST_CASE("sweep merge: every table carries its design's identity; a foreign, mi
                        InputError);
 }
 
-TEST_CASE("sweep: a CSV of cases may have a byte order mark, CRLF and '#' lines; other invisible bytes are named") {
+TEST_CASE("sweep: a CSV of cases may have a byte order mark, CRLF and '#' lines, and other invisible bytes are named") {
   const Design d = parse_design_csv("\xEF\xBB\xBF# clearance study\r\nelement.k23.clearance\r\n# a note\r\n1e-3\r\n\r\n2e-3\r\n", "c.csv");
   CHECK(d.paths == std::vector<std::string>{"element.k23.clearance"});
   CHECK(d.cases == std::vector<std::vector<double>>{{1e-3}, {2e-3}});
