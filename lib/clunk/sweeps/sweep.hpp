@@ -165,7 +165,7 @@ bool have_hdf5();
 /// The SHA-256 of the table's rows: of its CSV header and rows (table_csv_header, table_csv_row), whatever
 /// the format it is stored in.
 std::string rows_sha256(const SweepTable& table);
-/// The identity as written: {"design_sha256", "design_cases", "shard": "i/N", "rows_sha256"} (compact JSON).
+/// The identity as written: {"design_sha256", "cases" (the design's size), "shard": "i/N", "rows_sha256"} (compact JSON).
 std::string identity_json(const SweepTable& table);
 /// Reads that JSON back into table->identity, checking rows_sha256 against the table's rows: InputError
 /// naming `source` for a malformed identity or rows that differ from those written (an edited table).

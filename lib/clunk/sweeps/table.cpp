@@ -379,7 +379,7 @@ std::string rows_sha256(const SweepTable& t) {
 
 std::string identity_json(const SweepTable& t) {
   const SweepIdentity& id = t.identity;
-  return ojson{{"design_sha256", id.design_sha256}, {"design_cases", id.design_cases}, {"shard", shard_text(id.shard)},
+  return ojson{{"design_sha256", id.design_sha256}, {"cases", id.design_cases}, {"shard", shard_text(id.shard)},
                {"rows_sha256", rows_sha256(t)}}
       .dump();
 }
@@ -397,9 +397,9 @@ void check_identity_json(std::string_view json, SweepTable* t, const std::string
   SweepIdentity id;
   id.design_sha256 = hex64("design_sha256");
   const std::string rows = hex64("rows_sha256");
-  if (!j.contains("design_cases") || !j["design_cases"].is_number_unsigned())
-    throw InputError(source, "sweep: design_cases", "is not a whole number");
-  id.design_cases = j["design_cases"].get<std::size_t>();
+  if (!j.contains("cases") || !j["cases"].is_number_unsigned())
+    throw InputError(source, "sweep: cases", "is not a whole number");
+  id.design_cases = j["cases"].get<std::size_t>();
   if (!j.contains("shard") || !j["shard"].is_string()) throw InputError(source, "sweep: shard", "is not a text i/N");
   id.shard = parse_shard(j["shard"].get<std::string>(), source + ": sweep: shard");
   t->identity = id;
