@@ -24,6 +24,7 @@ add_executable(clunk_tests
   test_friction_bdf.cpp
   test_provenance.cpp
   test_output.cpp
+  test_figure_check.cpp
   test_large_models.cpp
 )
 target_link_libraries(clunk_tests PRIVATE clunk::clunk clunk_cli_core clunk_gsl doctest::doctest nlohmann_json::nlohmann_json)  # GSL (clunk_gsl: lib/CMakeLists.txt): the tests of the private event locator; clunk_cli_core: the command line's writers (test_output)
@@ -37,6 +38,7 @@ add_test(NAME report_render COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_render_te
 add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_test.sh $<TARGET_FILE:clunk_cli>)
 add_test(NAME cli_study COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_study_test.sh $<TARGET_FILE:clunk_cli>)
 add_test(NAME cli_driveline COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_driveline_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
+add_test(NAME cli_io COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_io_test.sh $<TARGET_FILE:clunk_cli>)
 
 # The installed package and an outside consumer (examples/) built against it. Release builds only: a
 # sanitizer-instrumented static library links only into a consumer built with the same sanitizer flags,

@@ -1,6 +1,6 @@
 # The command line's code as a library (all but main), so that the tests can call its writers directly
 # (tests/test_output.cpp); the clunk executable is main on top of it.
-add_library(clunk_cli_core STATIC cli_checks.cpp common_options.cpp commands.cpp map_command.cpp map_output.cpp paper_command.cpp study_commands.cpp signal_command.cpp studies_output.cpp output.cpp output_dir.cpp progress.cpp provenance.cpp report.cpp report_command.cpp safe_file.cpp svg_plot.cpp sweep_command.cpp open_questions_output.cpp open_questions_report.cpp study_open_questions.cpp friction_output.cpp)
+add_library(clunk_cli_core STATIC cli_checks.cpp common_options.cpp commands.cpp map_command.cpp map_output.cpp paper_command.cpp study_commands.cpp signal_command.cpp studies_output.cpp output.cpp output_dir.cpp figure_check.cpp progress.cpp provenance.cpp report.cpp report_command.cpp safe_file.cpp svg_plot.cpp sweep_command.cpp open_questions_output.cpp open_questions_report.cpp study_open_questions.cpp friction_output.cpp)
 target_include_directories(clunk_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(clunk_cli_core PUBLIC clunk::clunk CLI11::CLI11 nlohmann_json::nlohmann_json)
 clunk_warnings(clunk_cli_core)

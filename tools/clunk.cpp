@@ -5,6 +5,9 @@
 #include <stdlib.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <string>
 #include <string_view>
@@ -18,7 +21,65 @@
 #include "provenance.hpp"
 #include "safe_file.hpp"
 
+namespace {
+
+// A message for the terminal: a control character (ESC, BEL, NUL, ...) that came from a scene or a path is
+// shown as \xNN, never sent raw.
+std::string printable(std::string_view text) {
+  std::string s;
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u != 0x7f) {
+      s += c;
+      continue;
+    }
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "\\x%02x", u);
+    s += hex;
+  }
+  return s;
+}
+
+int report(const std::exception& e, int code) {
+  std::cerr << "clunk: " << printable(e.what()) << '\n';
+  return code;
+}
+
+// Standard output flushed and checked: a write that failed (a full disk, /dev/full, a file-size limit)
+// turns success into exit code 3 with one line, so that a cut output never ends with 0.
+int checked_stdout(int code) {
+  std::cout.flush();
+  errno = 0;
+  const bool flushed = std::fflush(stdout) == 0;
+  const int why = errno;
+  if (flushed && !std::ferror(stdout) && std::cout.good()) return code;
+  if (code != 0 && code != 4) return code;  // an error is reported already
+  const std::string reason = !flushed && why ? std::string("write failed: ") + std::strerror(why) : std::string("write failed");
+  return report(clunk::cli::OutputError("standard output", reason), 3);
+}
+
+int run(std::vector<clunk::cli::Command>& commands) {
+  try {
+    for (auto& c : commands)
+      if (c.app->parsed()) return c.run();
+  } catch (const clunk::InputError& e) {
+    return report(e, 2);
+  } catch (const clunk::NumericalError& e) {
+    return report(e, 3);
+  } catch (const clunk::cli::FigureError& e) {  // the data were written, some figures were not
+    return report(e, 4);
+  } catch (const clunk::cli::OutputError& e) {  // writing a result failed
+    return report(e, 3);
+  } catch (const std::exception& e) {
+    return report(e, 1);
+  }
+  return 1;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  clunk::cli::ignore_file_size_signal();  // a file-size limit: a failed write (exit 3), not a kill
   // A large model's decompositions allocate and free matrices of 0.1 to 1 MB each (40 (2n)^2 bytes for n
   // inertias). glibc's defaults give each its own mmap, or trim the heap's top after each decomposition,
   // and the pages are faulted in again every time: on this project's virtual machine a third of a
@@ -54,28 +115,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-    std::cerr << "clunk: command line: " << e.what() << " (see --help)\n";
+    if (e.get_exit_code() == 0) return checked_stdout(app.exit(e));  // --help, --version
+    std::cerr << "clunk: command line: " << printable(e.what()) << " (see --help)\n";
     return 2;
   }
-  try {
-    for (auto& c : commands)
-      if (c.app->parsed()) return c.run();
-  } catch (const clunk::InputError& e) {
-    std::cerr << "clunk: " << e.what() << '\n';
-    return 2;
-  } catch (const clunk::NumericalError& e) {
-    std::cerr << "clunk: " << e.what() << '\n';
-    return 3;
-  } catch (const clunk::cli::FigureError& e) {  // the data were written, some figures were not
-    std::cerr << "clunk: " << e.what() << '\n';
-    return 4;
-  } catch (const clunk::cli::OutputError& e) {  // writing a result failed
-    std::cerr << "clunk: " << e.what() << '\n';
-    return 3;
-  } catch (const std::exception& e) {
-    std::cerr << "clunk: " << e.what() << '\n';
-    return 1;
-  }
-  return 1;
+  return checked_stdout(run(commands));
 }

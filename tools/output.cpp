@@ -203,25 +203,34 @@ void write_states_hdf5(const std::string& path, bool force, const Model& m, doub
                        const std::function<Configuration(double, const State&)>& config,
                        const std::function<Eigen::VectorXd(double)>& torque, const std::vector<Event>& events,
                        const nlohmann::json& provenance) {
-  SampleTimes times(t0, t1, rate);
-  std::optional<Hdf5Writer> h5;  // before the file: on an error the temporary is removed, then HDF5 closes it
-  AtomicFile file(path, force, [&](const std::string& tmp) { h5.emplace(tmp, path); });
-  std::vector<Column> columns;
-  for (const std::string& n : sample_columns(m)) columns.push_back({n, ColumnType::real});
-  h5->begin_table("samples", columns, times.size());
-  Row row;
-  for (double t; times.next(&t);) {
-    const State s = state(t);
-    const std::vector<double> v = sample_values(m, t, s, config(t, s), torque(t));
-    row.assign(v.begin(), v.end());
-    h5->add_row(row);
+  try {
+    SampleTimes times(t0, t1, rate);
+    std::optional<Hdf5Writer> h5;  // before the file: on an error the temporary is removed, then HDF5 closes it
+    AtomicFile file(path, force, [&](const std::string& tmp) { h5.emplace(tmp, path); });
+    std::vector<Column> columns;
+    for (const std::string& n : sample_columns(m)) columns.push_back({n, ColumnType::real});
+    h5->begin_table("samples", columns, times.size());
+    Row row;
+    for (double t; times.next(&t);) {
+      const State s = state(t);
+      const std::vector<double> v = sample_values(m, t, s, config(t, s), torque(t));
+      row.assign(v.begin(), v.end());
+      h5->add_row(row);
+    }
+    h5->begin_table("events", {{"t_s", ColumnType::real}, {"element", ColumnType::text}, {"from", ColumnType::integer}, {"to", ColumnType::integer}},
+                    events.size());
+    for (const Event& e : events) h5->add_row({e.t_s, m.element(e.element).name, std::int64_t{e.from}, std::int64_t{e.to}});
+    h5->add_attributes(provenance_attributes(provenance));
+    h5->close();
+    file.commit();
+  } catch (const NumericalError& e) {
+    // libhdf5 reports a failed write (a full disk, a file-size limit) as a failed call: an output error of
+    // this file, raised once the temporary is removed and every HDF5 id is closed.
+    const std::string why = e.what();
+    const std::size_t at = why.find("HDF5: ");
+    if (at == std::string::npos) throw;  // the solver's, not the file's
+    throw OutputError(path, why.substr(at));
   }
-  h5->begin_table("events", {{"t_s", ColumnType::real}, {"element", ColumnType::text}, {"from", ColumnType::integer}, {"to", ColumnType::integer}},
-                  events.size());
-  for (const Event& e : events) h5->add_row({e.t_s, m.element(e.element).name, std::int64_t{e.from}, std::int64_t{e.to}});
-  h5->add_attributes(provenance_attributes(provenance));
-  h5->close();
-  file.commit();
 }
 
 void write_solution_csv(const std::string& path, bool force, const Solution& sol, double rate, const std::string& comment_lines,

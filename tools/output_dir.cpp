@@ -6,11 +6,13 @@
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include "clunk/errors.hpp"
+#include "figure_check.hpp"
 
 namespace clunk::cli {
 namespace fs = std::filesystem;
@@ -45,6 +47,7 @@ int run_in(const std::string& dir, const std::string& program, const std::vector
     fork_errno = errno;
     if (pid == 0) {  // the child: async-signal-safe calls only
       forget_signal_cleanup();
+      restore_file_size_signal_in_child();
       block.restore_in_child();
       if (::chdir(dir.c_str()) != 0 || ::dup2(in, 0) < 0 || ::dup2(out, 1) < 0 || ::dup2(out, 2) < 0) ::_exit(126);
       ::execv(argv[0], argv.data());
@@ -58,6 +61,12 @@ int run_in(const std::string& dir, const std::string& program, const std::vector
   while (::waitpid(pid, &status, 0) < 0)
     if (errno != EINTR) throw OutputError(program, std::string("cannot be waited for: ") + std::strerror(errno));
   return status;
+}
+
+bool read_whole(const std::string& path, std::string* bytes) {
+  std::ifstream in(path, std::ios::binary);
+  bytes->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return !in.bad();
 }
 
 std::string last_line(const std::string& path) {
@@ -103,11 +112,13 @@ std::string gnuplot_string(std::string_view text) {
 
 OutputDir::OutputDir(std::string path, bool force) : path_(std::move(path)), force_(force) {
   std::error_code ec;
+  if (path_.empty()) throw InputError("--out", "\"\"", "is empty: name the output directory");
   fs::create_directories(path_, ec);
-  if (ec || !fs::is_directory(path_)) throw InputError(path_, "--out", "cannot create the directory");
+  if (ec) throw InputError(path_, "--out", "cannot create the directory: " + ec.message());
+  if (!fs::is_directory(path_)) throw InputError(path_, "--out", "is not a directory");
   std::string pattern = path_ + "/.clunk-staging-" + std::to_string(::getpid()) + "-XXXXXX";
   SignalBlock block;  // the staging directory exists only while registered for cleanup
-  if (!::mkdtemp(pattern.data())) throw InputError(path_, "--out", "cannot write into the directory");
+  if (!::mkdtemp(pattern.data())) throw InputError(path_, "--out", std::string("cannot write into the directory: ") + std::strerror(errno));
   staging_ = pattern;
   staging_cleanup_ = SignalCleanup(staging_, true);
 }
@@ -147,8 +158,14 @@ std::string OutputDir::render(const Figure& f) {
     const std::string why = last_line(staging_ + "/" + log);
     return "rendering " + f.script + " failed: " + (why.empty() ? "no message" : why);
   }
-  for (const std::string& o : f.outputs)
+  for (const std::string& o : f.outputs) {
     if (!is_regular(staging_ + "/" + o)) return "rendering " + f.script + " did not write the file";
+    // gnuplot exits 0 after a failed write (a full disk, a file-size limit): the file is read back whole.
+    std::string bytes;
+    if (!read_whole(staging_ + "/" + o, &bytes)) return "rendering " + f.script + " wrote a file that cannot be read back";
+    const std::string bad = figure_problem(o, bytes);
+    if (!bad.empty()) return "rendering " + f.script + " wrote a bad file (" + bad + ")";
+  }
   return "";
 }
 

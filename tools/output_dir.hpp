@@ -1,12 +1,14 @@
 // An output directory written all at once: files are staged in a private temporary directory (and
 // rendered there by gnuplot, run without a shell), then moved into place. A failure before commit() leaves
-// nothing behind, and so does SIGINT or SIGTERM; every target is checked before any is replaced, existing
-// regular files are only replaced with `force`, and links and special files never (see safe_file.hpp).
+// nothing behind, and so does a signal that ends the process (safe_file.hpp); every target is checked
+// before any is replaced, existing regular files are only replaced with `force`, and links and special
+// files never (see safe_file.hpp).
 //
 // Data first, figures after: gnuplot() only queues a figure; commit() renders the queue once every data
-// file is staged. A figure that fails does not cost the data: the data, the scripts and every figure that
-// rendered are moved in, and then FigureError lists each failed figure with gnuplot's reason (exit code 4,
-// doc/outputs.md). A failed figure's target is left absent (an older file there is removed when `force`
+// file is staged. Each figure is read back once rendered (figure_check.hpp: gnuplot exits 0 after a failed
+// write, leaving a cut file), and one that is not whole has failed. A figure that fails does not cost the
+// data: the data, the scripts and every figure that rendered are moved in, and then FigureError lists each
+// failed figure with gnuplot's reason (exit code 4, doc/outputs.md). A failed figure's target is left absent (an older file there is removed when `force`
 // allows replacing it), so no figure from an earlier run sits beside new data.
 #pragma once
 

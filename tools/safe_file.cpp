@@ -17,6 +17,12 @@ namespace {
 
 constexpr int kCreateFlags = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
 
+// Every signal whose default action ends the process and that the environment sends (a terminal closed, a
+// pipe's reader gone, a CPU limit, kill): each removes what is half written, then acts as it would have.
+// SIGXFSZ is not among them: it is ignored (ignore_file_size_signal), so a file-size limit is a failed
+// write (EFBIG), reported like a full disk.
+constexpr int kCleanupSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE, SIGXCPU, SIGALRM, SIGUSR1, SIGUSR2};
+
 std::string errno_text() { return std::strerror(errno); }
 
 // The signal-cleanup registry. This is the one justified exception to the project's rule of no global
@@ -46,9 +52,10 @@ extern "C" void clean_up_and_reraise(int sig) {
 void install_handlers() {
   static std::once_flag once;
   std::call_once(once, [] {
-    for (const int sig : {SIGINT, SIGTERM}) {
+    for (const int sig : kCleanupSignals) {
       struct sigaction old {};
-      if (::sigaction(sig, nullptr, &old) != 0 || old.sa_handler == SIG_IGN) continue;  // ignored (nohup): keep
+      // Ignored (nohup) or handled by someone else: keep it.
+      if (::sigaction(sig, nullptr, &old) != 0 || (old.sa_flags & SA_SIGINFO) || old.sa_handler != SIG_DFL) continue;
       struct sigaction sa {};
       sa.sa_handler = clean_up_and_reraise;
       sigemptyset(&sa.sa_mask);
@@ -138,11 +145,24 @@ void forget_signal_cleanup() noexcept {
   for (Slot& s : g_slots) s.state.store(kFree, std::memory_order_relaxed);
 }
 
+void ignore_file_size_signal() {
+  struct sigaction sa {};
+  sa.sa_handler = SIG_IGN;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGXFSZ, &sa, nullptr);
+}
+
+void restore_file_size_signal_in_child() noexcept {
+  struct sigaction sa {};
+  sa.sa_handler = SIG_DFL;
+  sigemptyset(&sa.sa_mask);
+  ::sigaction(SIGXFSZ, &sa, nullptr);
+}
+
 SignalBlock::SignalBlock() {
   sigset_t block;
   sigemptyset(&block);
-  sigaddset(&block, SIGINT);
-  sigaddset(&block, SIGTERM);
+  for (const int sig : kCleanupSignals) sigaddset(&block, sig);
   ::pthread_sigmask(SIG_BLOCK, &block, &old_);
 }
 

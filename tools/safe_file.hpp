@@ -1,6 +1,8 @@
 // Output files written safely: every target is checked before anything is replaced, temporaries are
 // created exclusively (never through a planted link), every write and close is checked, and whatever is
-// half written is removed on an error and on SIGINT or SIGTERM.
+// half written is removed on an error and on every signal that ends the process (SIGINT, SIGTERM, SIGHUP,
+// SIGPIPE, ...). A file-size limit (ulimit -f) is a failed write: SIGXFSZ is ignored, the write fails with
+// EFBIG and is reported as any other (exit code 3).
 #pragma once
 
 #include <signal.h>
@@ -27,8 +29,15 @@ void check_output_target(const std::string& path, bool force);
 /// close. Throws OutputError naming `shown` (and removes the file) on failure.
 void write_new_file(const std::string& path, std::string_view content, const std::string& shown);
 
-/// Registers a path that is removed (unlink, or rmdir for a directory) if SIGINT or SIGTERM ends the
-/// process while the registration lives. Register only paths this process created.
+/// Ignores SIGXFSZ, so that writing beyond the file-size limit fails (EFBIG) instead of ending the process
+/// with what it had written left behind. Called first thing in main().
+void ignore_file_size_signal();
+/// In a forked child before exec: SIGXFSZ's default action again (async-signal-safe).
+void restore_file_size_signal_in_child() noexcept;
+
+/// Registers a path that is removed (unlink, or rmdir for a directory) if a signal ends the process
+/// (SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE, SIGXCPU, SIGALRM, SIGUSR1, SIGUSR2) while
+/// the registration lives. Register only paths this process created.
 class SignalCleanup {
  public:
   SignalCleanup() = default;
@@ -46,7 +55,7 @@ class SignalCleanup {
 /// Drops every registration without removing anything: for a forked child before exec (async-signal-safe).
 void forget_signal_cleanup() noexcept;
 
-/// Blocks SIGINT and SIGTERM in this thread while it lives, so that creating a file and registering it
+/// Blocks those signals in this thread while it lives, so that creating a file and registering it
 /// for cleanup happen together.
 class SignalBlock {
  public:

@@ -60,6 +60,16 @@ struct H {
   operator hid_t() const { return id; }
 };
 
+// Before any other call into libhdf5: no exit handler, and no error stack printed (each call is checked).
+// A file whose close failed (its flush met a full disk or a file-size limit) keeps its id, which nothing can
+// close; libhdf5 1.10's exit handler closes it again and dereferences the half-closed file (SIGSEGV). So
+// every id that can be closed is closed where it goes out of scope (H), and such a file's memory goes with
+// the process. H5dont_atexit only sets a flag read when the library starts; later calls change nothing.
+void start_library() {
+  H5dont_atexit();
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
+
 void check(bool ok, const char* what) {
   if (!ok) throw NumericalError(std::string("HDF5: ") + what + " failed");
 }
@@ -224,7 +234,7 @@ using detail::Hdf5Out;
 // An in-memory file (core driver, no timestamps): `fill` writes into it; returns its bytes.
 template <class Fill>
 std::string file_image(Fill fill) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  start_library();
   H fapl = property_list(H5P_FILE_ACCESS, "file access properties");
   check(H5Pset_fapl_core(fapl, 1 << 16, 0) >= 0, "core driver");
   Hdf5Out out("clunk-sweep.h5", H5F_ACC_TRUNC, std::move(fapl));
@@ -275,7 +285,7 @@ std::string hdf5_groups_image(const std::vector<std::pair<std::string, SweepTabl
 }
 
 Hdf5Writer::Hdf5Writer(const std::string& path, const std::string& shown) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  start_library();
   H fapl = property_list(H5P_FILE_ACCESS, "file access properties");
   errno = 0;
   out_ = std::make_unique<Hdf5Out>(path, H5F_ACC_EXCL, std::move(fapl));
@@ -299,7 +309,7 @@ void Hdf5Writer::add_attributes(const std::vector<std::pair<std::string, std::st
 void Hdf5Writer::close() { out_->close(); }
 
 SweepTable hdf5_table_read(std::string_view bytes, const std::string& source) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  start_library();
   const auto fail = [&](const std::string& field, const std::string& why) { return InputError(source, field, why); };
   std::string copy(bytes);  // the core driver may write to its image
   H fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
