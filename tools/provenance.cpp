@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "clunk/scene/scene_writer.hpp"
+#include "markdown_text.hpp"
 #include "clunk/sweeps/sweep.hpp"
 #include "clunk/util/sha256.hpp"
 #include "clunk/version.hpp"
@@ -75,10 +76,8 @@ std::string provenance_markdown(const nlohmann::json& p) {
     if (!cmd.empty()) cmd += ' ';
     cmd += a.get<std::string>();
   }
-  std::string escaped;
-  for (const char c : cmd) escaped += c == '|' ? std::string("\\|") : c == '`' ? std::string("'") : c == '\n' ? std::string(" ") : std::string(1, c);
-  o << "| command line | `" << escaped << "` |\n";
-  if (p.contains("scene_source")) o << "| scene source | `" << p.at("scene_source").get<std::string>() << "` |\n";
+  o << "| command line | `" << md_code(cmd) << "` |\n";
+  if (p.contains("scene_source")) o << "| scene source | `" << md_code(p.at("scene_source").get<std::string>()) << "` |\n";
   if (p.contains("scene_sha256")) o << "| scene SHA-256 | `" << p.at("scene_sha256").get<std::string>() << "` |\n";
   o << "| solver | `" << p.at("solver").dump() << "` |\n\n";
   if (p.contains("scene_toml"))

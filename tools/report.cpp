@@ -12,6 +12,7 @@
 #include "clunk/simulation.hpp"
 #include "column_names.hpp"
 #include "map_output.hpp"
+#include "markdown_text.hpp"
 #include "output.hpp"
 #include "provenance.hpp"
 #include "svg_plot.hpp"
@@ -35,7 +36,7 @@ std::string md_table(const Table& t) {
   s += "\n";
   for (const auto& r : t.rows) {
     s += "|";
-    for (const std::string& c : r) s += " " + c + " |";
+    for (std::size_t c = 0; c < r.size(); ++c) s += " " + (c < t.names.size() && t.names[c] ? md_escape(r[c]) : r[c]) + " |";
     s += "\n";
   }
   return s;
@@ -82,8 +83,8 @@ std::string inline_html(const std::string& t) {
       out += "<span class=\"figref\">[" + xml_escape(t.substr(i + 2, mid - i - 2)) + ": " + xml_escape(t.substr(mid + 2, end - mid - 2)) +
              ", beside this report]</span>";
       i = end + 1;
-    } else if (t[i] == '\\' && i + 1 < t.size() && t[i + 1] == '|') {
-      out += '|';
+    } else if (t[i] == '\\' && i + 1 < t.size() && std::ispunct(static_cast<unsigned char>(t[i + 1]))) {  // a backslash escape
+      out += xml_escape(std::string(1, t[i + 1]));
       i += 2;
     } else {
       out += xml_escape(std::string(1, t[i]));
@@ -187,6 +188,7 @@ const char* const kStyle =
 
 void Section::heading(const std::string& h) { md += "## " + h + "\n\n", html += "<h2>" + xml_escape(h) + "</h2>\n"; }
 void Section::text(const std::string& t) { md += t + "\n\n", html += "<p>" + xml_escape(t) + "</p>\n"; }
+void Section::text(const std::string& md_text, const std::string& plain) { md += md_text + "\n\n", html += "<p>" + xml_escape(plain) + "</p>\n"; }
 void Section::table(const Table& t) { md += md_table(t) + "\n", html += html_table(t); }
 void Section::figure(OutputDir& out, const std::string& file, const std::string& svg) {
   out.add(file, svg);
@@ -222,9 +224,10 @@ Section simulation_section(OutputDir& out, const Scene& sc, const Solution& sol,
   Section s;
   const Model& m = *sc.model;
   s.heading("Simulation of the scene's excitation");
+  // No wall time: the same scene gives the same report, byte for byte.
   s.text(std::to_string(sol.events().size()) + " contact events over " + fmt("%g", sc.t_begin_s) + " <= t <= " + fmt("%g", sc.t_end_s) +
-         " s (exact solver, " + fmt("%.3f", 1e3 * sol.summary().wall_time_s) + " ms).");
-  Table ev{{"t (s)", "element", "from", "to"}, {}};
+         " s (exact solver).");
+  Table ev{{"t (s)", "element", "from", "to"}, {}, {false, true, false, false}};
   const std::size_t shown = std::min<std::size_t>(sol.events().size(), 30);
   for (std::size_t i = 0; i < shown; ++i) {
     const Event& e = sol.events()[i];
@@ -278,8 +281,9 @@ Section phase_section(OutputDir& out, const Scene& sc, const Solution& sol, std:
     const std::string when = span ? ", " + fmt("%g", t0) + " < t < " + fmt("%g", t1) + " s" : "";
     s.figure(out, "report_phase_" + el.name + ".svg",
              svg_line_plot("phase plane of " + el.name + when + ", scene " + label(sc), column::psi(el.name), column::psi_dot(el.name), {ph}));
-    s.text(el.name + ": " + std::to_string(a.primaries) + " primary, " + std::to_string(a.secondaries) + " secondary and " +
-           std::to_string(a.single_sided) + " single-sided impacts over the whole run; Q1 = " + a.Q1 + ".");
+    const std::string counts = ": " + std::to_string(a.primaries) + " primary, " + std::to_string(a.secondaries) + " secondary and " +
+                               std::to_string(a.single_sided) + " single-sided impacts over the whole run; Q1 = " + a.Q1 + ".";
+    s.text(md_escape(el.name) + counts, el.name + counts);
   }
   return s;
 }
@@ -307,12 +311,13 @@ Section map_section(const Scene& sc, const MapResult* r, const std::map<std::str
     return s;
   }
   if (paper_table4) {
-    s.markdown(std::to_string(r->cases.size()) + " cases (Tm x dTm = -ratio Tm) of scene " + label(sc) +
+    s.markdown(std::to_string(r->cases.size()) + " cases (Tm x dTm = -ratio Tm) of scene " + md_escape(label(sc)) +
                ": Q1 over the grid and Table 4 at each point, the paper's values beside clunk's.\n\n" + map_markdown(*r, paper_table4) + "\n");
     return s;
   }
   const MapTables t = map_tables(*r);
-  s.text(std::to_string(r->cases.size()) + " cases (Tm x dTm = -ratio Tm) of scene " + label(sc) + "; Q1 per case:");
+  const std::string cases = std::to_string(r->cases.size()) + " cases (Tm x dTm = -ratio Tm) of scene ";
+  s.text(cases + md_escape(label(sc)) + "; Q1 per case:", cases + label(sc) + "; Q1 per case:");
   s.table(table_of(t.q1));
   s.text("Table 4, mean deviations of the normalised metrics at d, e, g, h:");
   s.table(table_of(t.deviations));
@@ -334,7 +339,7 @@ Section provenance_section(const nlohmann::json& p) {
 }
 
 void add_report(OutputDir& out, const std::string& title, const std::string& intro, const std::vector<Section>& sections) {
-  std::string md = "# " + title + "\n\n" + intro + "\n\n";
+  std::string md = "# " + md_escape(title) + "\n\n" + intro + "\n\n";
   std::string html = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + xml_escape(title) + "</title><style>" +
                      kStyle + "</style></head>\n<body>\n<h1>" + xml_escape(title) + "</h1>\n" + markdown_html(intro);
   for (const Section& s : sections) md += s.md, html += s.html;

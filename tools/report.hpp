@@ -17,17 +17,22 @@
 
 namespace clunk::cli {
 
-/// A table rendered both ways.
+/// A table rendered both ways. The cells are plain text; the columns flagged in `names` hold names from the
+/// scene, which report.md escapes (markdown_text.hpp).
 struct Table {
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
+  std::vector<bool> names = {};
 };
 
 /// One section of a report: the same content as Markdown and as HTML.
 struct Section {
   std::string md, html;
   void heading(const std::string& h);
+  /// A paragraph of clunk's own text (no name from the scene in it).
   void text(const std::string& t);
+  /// A paragraph naming something of the scene: `md` with the names escaped (md_escape), `plain` without.
+  void text(const std::string& md, const std::string& plain);
   void table(const Table& t);
   /// An SVG figure: inline in the HTML, the file `file` beside report.md.
   void figure(OutputDir& out, const std::string& file, const std::string& svg);
@@ -60,7 +65,8 @@ Section map_section(const Scene& sc, const MapResult* r, const std::map<std::str
 /// The provenance: a table and the effective scene text (the text its scene_sha256 is of).
 Section provenance_section(const nlohmann::json& provenance);
 
-/// report.md and report.html of `sections` under the title, with a line naming the scene.
+/// report.md and report.html of `sections` under the title (plain text), with the intro (Markdown, its
+/// names escaped) naming the scene.
 void add_report(OutputDir& out, const std::string& title, const std::string& intro, const std::vector<Section>& sections);
 
 }  // namespace clunk::cli

@@ -7,6 +7,7 @@
 #include "clunk/simulation.hpp"
 #include "commands.hpp"
 #include "common_options.hpp"
+#include "markdown_text.hpp"
 #include "output_dir.hpp"
 #include "provenance.hpp"
 #include "report.hpp"
@@ -33,7 +34,7 @@ int run_report(const ReportArgs& a) {
   const std::vector<Section> sections{modes_section(sc), simulation_section(out, sc, sol), phase_section(out, sc, sol),
                                       map_section(sc, map ? &*map : nullptr), provenance_section(prov)};
   add_report(out, "clunk report: scene " + (sc.name.empty() ? sc.source : sc.name),
-             "Scene `" + sc.source + "`" + (sc.reference.empty() ? "" : " (" + sc.reference + ")") + ".", sections);
+             "Scene `" + md_code(sc.source) + "`" + (sc.reference.empty() ? "" : " (" + md_escape(sc.reference) + ")") + ".", sections);
   out.commit();
   std::printf("wrote %s/report.html and %s/report.md\n", a.out.c_str(), a.out.c_str());
   return 0;

@@ -36,7 +36,8 @@ std::string xml_escape(const std::string& text) {
       case '>': s += "&gt;"; break;
       case '"': s += "&quot;"; break;
       case '\'': s += "&#39;"; break;
-      default: s += c;
+      default:  // a control character other than tab and line breaks is not an XML character at all
+        s += static_cast<unsigned char>(c) < 0x20 && c != '\t' && c != '\n' && c != '\r' ? '?' : c;
     }
   }
   return s;

@@ -19,7 +19,8 @@ std::string svg_line_plot(const std::string& title, const std::string& xlabel, c
                           const std::vector<SvgSeries>& series, std::optional<std::pair<double, double>> band = std::nullopt,
                           int width = 900, int height = 320);
 
-/// `text` with &, <, >, " and ' escaped for XML and HTML.
+/// `text` with &, <, >, " and ' escaped for XML and HTML, and a control character XML forbids (all below
+/// U+0020 but tab and line breaks) shown as '?'.
 std::string xml_escape(const std::string& text);
 
 }  // namespace clunk::cli
