@@ -52,9 +52,15 @@ CLI::Validator positive_integer() {
       "INTEGER > 0");
 }
 
+CLI::Validator output_path() {
+  return CLI::Validator([](std::string& text) { return text.empty() ? std::string("is empty: name the file or directory to write") : std::string(); },
+                        "PATH");
+}
+
 void needs_flag(const CLI::App& app, const std::string& flag, bool applies, const std::string& other,
                 const std::string& reason) {
-  if (app.count(flag) > 0 && !applies) throw InputError(flag, other, reason);
+  if (app.count(flag) > 0 && !applies)
+    throw InputError("command line", flag, reason.find(other) == std::string::npos ? reason + " (" + other + ")" : reason);
 }
 
 void check_output_size(const std::string& flag, double rows, double columns, double max_bytes) {

@@ -26,7 +26,11 @@ CLI::Validator finite_number();
 /// A CLI11 check: a whole decimal number > 0 (digits only, at most 18 of them).
 CLI::Validator positive_integer();
 
-/// Throws InputError naming `flag` and `other` when `flag` was given on `app` but `applies` is false.
+/// A CLI11 check for an output path: not empty (an empty path would silently write nothing).
+CLI::Validator output_path();
+
+/// Throws InputError ("command line: FLAG: REASON") when `flag` was given on `app` but `applies` is false;
+/// `other`, the option it depends on, is appended in parentheses unless `reason` names it.
 void needs_flag(const CLI::App& app, const std::string& flag, bool applies, const std::string& other,
                 const std::string& reason);
 

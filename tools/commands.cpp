@@ -467,7 +467,7 @@ Command register_simulate(CLI::App& app) {
   sub->add_option("--dtm", args->dTm, "Ramp magnitude dTm (N m)")->check(finite_number());
   sub->add_option("--t-end", args->t_end, "End time (s)")->check(finite_number());
   add_json_flag(*sub, args->json, "Print the events and solver summary as JSON");
-  sub->add_option("--csv", args->csv, "Write sampled time histories to this CSV file");
+  sub->add_option("--csv", args->csv, "Write sampled time histories to this CSV file")->check(output_path());
   sub->add_option("--format", args->format, "Format of the --csv file: csv (default) or hdf5 (groups samples and events)")
       ->check(CLI::IsMember({"csv", "hdf5"}));
   sub->add_option("--rate", args->rate, "CSV (or --compare grid) sample rate (Hz), default 10000")->check(positive_number());

@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "clunk/scene/parameters.hpp"
+#include "cli_checks.hpp"
 #include "commands.hpp"
 
 namespace clunk::cli {
@@ -26,7 +27,7 @@ Scene open_scene(const SceneArgs& a) {
 void add_json_flag(CLI::App& sub, bool& json, const std::string& help) { sub.add_flag("--json", json, help); }
 
 CLI::Option* add_out_option(CLI::App& sub, std::string& out, const std::string& help) {
-  return sub.add_option("--out", out, help);
+  return sub.add_option("--out", out, help)->check(output_path());
 }
 
 void add_force_flag(CLI::App& sub, bool& force, const std::string& help) { sub.add_flag("--force", force, help); }
