@@ -140,8 +140,8 @@ $py "$(dirname "$0")/check_hdf5.py" simulate "$tmp/b.h5" "$tmp/b.csv" "$tmp/b.js
 check hdf5-map 0 "" -- "$clunk" map --tm 60,80 --ratios 1,1.2 --out "$tmp/mh" --format hdf5
 [ -e "$tmp/mh/q1.csv" ] && { echo "FAIL hdf5-map: CSV tables written beside map.h5"; fail=1; }
 $py "$(dirname "$0")/check_hdf5.py" map "$tmp/mh/map.h5" "$tmp/map2" || fail=1
-check hdf5-needs-csv 2 "--format: --csv: applies only with --csv" -- "$clunk" simulate --format hdf5
-check hdf5-needs-out 2 "--format: --out: applies only with --out" -- "$clunk" map --format hdf5
+check hdf5-needs-csv 2 "command line: --format: applies only with --csv" -- "$clunk" simulate --format hdf5
+check hdf5-needs-out 2 "command line: --format: applies only with --out" -- "$clunk" map --format hdf5
 echo "ok   hdf5 read back"
 
 # --version names the build's commit, as the provenance does.

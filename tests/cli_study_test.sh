@@ -45,7 +45,7 @@ near zc-reference-c "first gap entry c at " 0.074979426352348
 near zc-reference-d "first primary impact d at " 0.078901423875394
 check zc-reference-json 0 "" -- "$clunk" study zero-crossing --reference --json
 grep -q '"phase_deg"' "$tmp/out" || { echo "FAIL zc-reference-json"; fail=1; }
-check zc-reference-tm 2 "--tm: --reference: does not apply" -- "$clunk" study zero-crossing --reference --tm 50
+check zc-reference-tm 2 "command line: --tm: does not apply" -- "$clunk" study zero-crossing --reference --tm 50
 check zc-reference-mode 2 "mode: mode 6 requested" -- "$clunk" study zero-crossing --reference --mode 6
 check zc-bad-tm 2 "--tm: '-5': every value must be > 0" -- "$clunk" study zero-crossing --tm -5 --out "$tmp/zcbad"
 [ -e "$tmp/zcbad" ] && { echo "FAIL zc-bad-tm: output left behind"; fail=1; }
@@ -56,7 +56,7 @@ check zc-ramp-too-long 2 "--ramp-times: '0.5': the ramp would end at or after th
 check zc-bad-element 2 "--element: k12: has no clearance" -- "$clunk" study zero-crossing --element k12
 check zc-bad-mode 2 "mode: mode 9 requested" -- "$clunk" study zero-crossing --mode 9 --tm 60 --ratios 1 --ramp-times 0.05
 check zc-bad-direction 2 "--direction" -- "$clunk" study zero-crossing --direction sideways
-check zc-force-no-out 2 "--force: --out: applies only with --out" -- "$clunk" study zero-crossing --force
+check zc-force-no-out 2 "command line: --force: applies only with --out" -- "$clunk" study zero-crossing --force
 check zc-no-sub 2 "" -- "$clunk" study
 sed 's/^type = "ramp".*/type = "table"\nt = [0.025, 0.075]\ntorque = [80.0, 0.0]/; /^Tm = /d; /^dTm = /d; /^ta = /d; /^tb = /d' \
   "$(dirname "$0")/../doc/scenes/paper.toml" >"$tmp/table.toml"
@@ -78,7 +78,7 @@ grep -q '"placement": "k23"' "$tmp/out" || { echo "FAIL cl-singles: no k23"; fai
 grep -q '+' "$tmp/out" && grep -q '"placement": "k[0-9]*+' "$tmp/out" && { echo "FAIL cl-singles: a pair"; fail=1; }
 check cl-bad-delta 2 "--delta" -- "$clunk" study clearance-location --delta -0.001
 check cl-bad-body 2 "--body: J9: names no inertia" -- "$clunk" study clearance-location --body J9
-check cl-second-singles 2 "--second-delta: --singles: applies only to pairs" -- "$clunk" study clearance-location --singles --second-delta 0.005
+check cl-second-singles 2 "command line: --second-delta: applies only to pairs" -- "$clunk" study clearance-location --singles --second-delta 0.005
 check cl-bad-tm 2 "--tm/--ratios: map.Tm[1]: must be finite and non-zero" -- "$clunk" study clearance-location --tm 0 --out "$tmp/clbad"
 [ -e "$tmp/clbad" ] && { echo "FAIL cl-bad-tm: output left behind"; fail=1; }
 # the progress bar appears on a terminal only (a pseudo-terminal from script(1), where installed)

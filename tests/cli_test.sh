@@ -102,7 +102,7 @@ check scan-cap-one-less 3 "scan limit: more than $((n - 1)) scan intervals (max_
 check scan-cap-zero 2 "--max-scan-intervals: '0' must be > 0" -- "$clunk" simulate --max-scan-intervals 0
 check scan-cap-exp 2 "--max-scan-intervals: '1e3' is not a whole decimal number" -- "$clunk" simulate --max-scan-intervals 1e3
 check scan-cap-neg 2 "--max-scan-intervals: '-5' is not a whole decimal number" -- "$clunk" simulate --max-scan-intervals=-5
-check scan-cap-bdf 2 "clunk: --max-scan-intervals: --solver: applies only to the exact solver" -- "$clunk" simulate --solver bdf --max-scan-intervals 10
+check scan-cap-bdf 2 "clunk: command line: --max-scan-intervals: applies only to the exact solver" -- "$clunk" simulate --solver bdf --max-scan-intervals 10
 
 check bdf-bad-rtol 2 "--rtol: '-1' must be > 0" -- "$clunk" simulate --solver bdf --rtol -1
 check bdf-big-rtol 2 "rtol = 2. Violated constraint: 0 < rtol < 1" -- "$clunk" simulate --solver bdf --rtol 2
@@ -157,19 +157,19 @@ grep -qi "nan\|inf" "$tmp/out" && { echo "FAIL signal-huge: non-finite value pri
 # Item 10: strict lists, conflicting and inapplicable flags, messages naming what the user wrote.
 check impacts-junk 2 "--impacts: '0.08xyz': is not a number" -- "$clunk" signal "$tmp/sig.csv" --column alpha_J3_rad_s2 --impacts 0.08xyz
 check impacts-empty 2 "--impacts: '': is not a number" -- "$clunk" signal "$tmp/sig.csv" --column alpha_J3_rad_s2 --impacts 0.08,
-check threshold-given 2 "--threshold: --impacts: applies only with --impacts auto" -- "$clunk" signal "$tmp/sig.csv" --column alpha_J3_rad_s2 --impacts 0.08 --threshold 0.5
+check threshold-given 2 "command line: --threshold: applies only with --impacts auto" -- "$clunk" signal "$tmp/sig.csv" --column alpha_J3_rad_s2 --impacts 0.08 --threshold 0.5
 check cases-junk 2 "--cases: case 2: '0:-1.4x' is not a pair of finite numbers" -- "$clunk" controlled --cases 3e-4:0,0:-1.4x
 check cases-trailing 2 "--cases: case 2: is empty" -- "$clunk" controlled --cases 3e-4:0,
-check events-exact 2 "--events: --solver: applies only with --solver bdf or --compare" -- "$clunk" simulate --events located
-check events-exact2 2 "--events: --solver: applies only with --solver bdf or --compare" -- "$clunk" simulate --solver exact --events located
-check hmax-exact 2 "--hmax: --solver: applies only with --solver bdf or --compare" -- "$clunk" simulate --hmax 1e-5
-check bdf-compare 2 "--solver: --compare: conflicts: --compare always runs both solvers" -- "$clunk" simulate --solver bdf --compare
-check csv-compare 2 "--csv: --compare: conflicts: --compare writes no CSV" -- "$clunk" simulate --compare --csv "$tmp/c.csv"
-check rate-no-csv 2 "--rate: --csv: applies only with --csv or --compare" -- "$clunk" simulate --rate 1000
-check force-no-csv 2 "--force: --csv: applies only with --csv" -- "$clunk" simulate --force
-check map-force-no-out 2 "--force: --out: applies only with --out" -- "$clunk" map --tm 60 --ratios 1 --force
-check map-noplots-no-out 2 "--no-plots: --out: applies only with --out" -- "$clunk" map --tm 60 --ratios 1 --no-plots
-check controlled-force-no-out 2 "--force: --out: applies only with --out" -- "$clunk" controlled --force
+check events-exact 2 "command line: --events: applies only with --solver bdf or --compare" -- "$clunk" simulate --events located
+check events-exact2 2 "command line: --events: applies only with --solver bdf or --compare" -- "$clunk" simulate --solver exact --events located
+check hmax-exact 2 "command line: --hmax: applies only with --solver bdf or --compare" -- "$clunk" simulate --hmax 1e-5
+check bdf-compare 2 "command line: --solver: conflicts: --compare always runs both solvers" -- "$clunk" simulate --solver bdf --compare
+check csv-compare 2 "command line: --csv: conflicts: --compare writes no CSV" -- "$clunk" simulate --compare --csv "$tmp/c.csv"
+check rate-no-csv 2 "command line: --rate: applies only with --csv or --compare" -- "$clunk" simulate --rate 1000
+check force-no-csv 2 "command line: --force: applies only with --csv" -- "$clunk" simulate --force
+check map-force-no-out 2 "command line: --force: applies only with --out" -- "$clunk" map --tm 60 --ratios 1 --force
+check map-noplots-no-out 2 "command line: --no-plots: applies only with --out" -- "$clunk" map --tm 60 --ratios 1 --no-plots
+check controlled-force-no-out 2 "command line: --force: applies only with --out" -- "$clunk" controlled --force
 long=$(printf 'k%.0s' $(seq 1 64))  # the longest name allowed; the map's lines have no fixed buffer
 sed "s/\"k23\"/\"$long\"/" "$src/doc/scenes/paper.toml" >"$tmp/long.toml"
 check map-long-name 0 "" -- "$clunk" map --scene "$tmp/long.toml" --tm 60 --ratios 1

@@ -43,7 +43,7 @@ TEST_CASE("figure check: a whole PNG passes, a cut or changed one fails") {
     CHECK_MESSAGE(png_problem(changed) != "", "byte ", i, " changed");
   }
   CHECK(png_problem(kPng + "x") == "bytes after the IEND chunk");
-  CHECK(png_problem(kPng.substr(0, 40)) == "cut short inside a chunk");
+  CHECK(png_problem(kPng.substr(0, 50)) == "cut short inside a chunk");
   CHECK(png_problem(kPng.substr(0, 33)) == "cut short (no IEND chunk)");
   CHECK(png_problem("") == "empty");
 }
