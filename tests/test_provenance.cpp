@@ -139,7 +139,7 @@ TEST_CASE("scene_to_toml parses back to the same scene: embedded, doc/scenes, fu
 
 TEST_CASE("scene_to_toml: strings with quotes, backslashes, control and non-ASCII characters; a [map]; given state") {
   const Scene sc = parse_scene(
-      "name = \"a \\\"quoted\\\" \\\\ name\\twith tab\\u0001 and \\u00e9\"\nreference = 'Crowther & Singh'\n"
+      "name = \"a \\\"quoted\\\" \\\\ name and \\u00e9\"\nreference = \"Crowther & Singh\\twith tab\\nand a line \\\\ break\"\n"
       "[[inertia]]\nname = \"A\"\nJ = 1e-3\n[[inertia]]\nname = \"B_2\"\nJ = 1.2345678901234567e19\n"
       "[[element]]\nname = \"k\"\nfrom = \"A\"\nto = \"B_2\"\nk = 1e4\nc = 0.1\nclearance = 0.001\ndamper_in_gap = false\n"
       "[[element]]\nname = \"g\"\nfrom = \"B_2\"\nto = \"ground\"\nk = 3.3\n"

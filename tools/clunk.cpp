@@ -23,18 +23,21 @@
 
 namespace {
 
-// A message for the terminal: a control character (ESC, BEL, NUL, ...) that came from a scene or a path is
-// shown as \xNN, never sent raw.
+// A message for the terminal: a control character (C0, DEL, or C1 in UTF-8: ESC, BEL, NUL, U+009B ...) that
+// came from a scene or a path is shown as \xNN for each of its bytes, never sent raw.
 std::string printable(std::string_view text) {
   std::string s;
-  for (const char c : text) {
-    const auto u = static_cast<unsigned char>(c);
-    if (u >= 0x20 && u != 0x7f) {
-      s += c;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto u = static_cast<unsigned char>(text[i]);
+    const bool c1 = u == 0xC2 && i + 1 < text.size() && static_cast<unsigned char>(text[i + 1]) >= 0x80 &&
+                    static_cast<unsigned char>(text[i + 1]) <= 0x9F;
+    if (u >= 0x20 && u != 0x7f && !c1) {
+      s += text[i];
       continue;
     }
-    char hex[8];
-    std::snprintf(hex, sizeof hex, "\\x%02x", u);
+    char hex[16];
+    if (c1) std::snprintf(hex, sizeof hex, "\\xc2\\x%02x", static_cast<unsigned char>(text[++i]));
+    else std::snprintf(hex, sizeof hex, "\\x%02x", u);
     s += hex;
   }
   return s;

@@ -9,15 +9,16 @@
 namespace clunk::cli {
 
 /// `text` for a Markdown paragraph, heading or table cell: the characters that start markup or HTML
-/// (\ ` * _ [ ] < > | ~, and & before a letter, digit or #) are backslash-escaped, and a control character
-/// is shown as '?'.
+/// (\ ` * _ [ ] < > | ~, and & before a letter, digit or #) are backslash-escaped, a line break or tab is
+/// a space, and any other control character is shown as '?'.
 inline std::string md_escape(std::string_view text) {
   std::string s;
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     const auto u = static_cast<unsigned char>(c);
     const bool entity = c == '&' && i + 1 < text.size() && (std::isalnum(static_cast<unsigned char>(text[i + 1])) || text[i + 1] == '#');
-    if (u < 0x20 || u == 0x7f) s += '?';
+    if (c == '\n' || c == '\r' || c == '\t') s += ' ';
+    else if (u < 0x20 || u == 0x7f) s += '?';
     else if (std::string_view("\\`*_[]<>|~").find(c) != std::string_view::npos || entity) s += '\\', s += c;
     else s += c;
   }

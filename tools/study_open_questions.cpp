@@ -190,7 +190,7 @@ int run_clearance_location_command(const StudyArgs& a) {
   if (!a.Tm.empty()) o.grid.Tm_N_m = values_of("--tm", a.Tm);
   if (!a.ratios.empty()) o.grid.ratios = values_of("--ratios", a.ratios);
   o.grid.validate(a.Tm.empty() && a.ratios.empty() ? sc.source : "--tm/--ratios");
-  if (a.singles && a.second_delta) throw InputError("--second-delta", "--singles", "applies only to pairs (drop --singles)");
+  if (a.singles && a.second_delta) throw InputError("command line", "--second-delta", "applies only to pairs (drop --singles)");
   check_plots(a);
   ProgressBar bar(!a.quiet && progress_on_terminal(), "cases");
   o.progress = [&](std::size_t done, std::size_t total) { bar(done, total); };
@@ -301,7 +301,7 @@ Command register_study(CLI::App& app) {
             const CLI::App* sub = s.zc->parsed() ? s.zc : s.cl->parsed() ? s.cl : s.fr;
             for (const char* f : {"--force", "--no-plots"})
               needs_flag(*sub, f, !s.out.empty(), "--out", "applies only with --out (it concerns the output directory)");
-            if (s.json && s.quiet) throw InputError("--json", "--quiet", "conflict: --quiet prints nothing");
+            if (s.json && s.quiet) throw InputError("command line", "--json", "conflicts: --quiet prints nothing");
             if (s.fr->parsed()) return run_friction_command(s);
             return s.zc->parsed() ? run_zero_crossing_command(s) : run_clearance_location_command(s);
           }};

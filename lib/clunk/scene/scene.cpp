@@ -114,15 +114,17 @@ std::string checked_name(const Reader& r, const std::string& field, std::string 
   return name;
 }
 
-// The scene's free text (name, reference) is shown on terminals and in reports: no control character
-// (C0, DEL or C1: ESC, BEL, NUL, a line break, U+009B...), each of which a terminal acts on or XML forbids.
-std::string checked_text(const Reader& r, const std::string& field, std::string text) {
+// The scene's free text is shown on terminals and in reports: no control character (C0, DEL or C1: ESC,
+// BEL, NUL, U+009B...), each of which a terminal acts on or XML forbids. A multi-line reference may keep
+// its line breaks and tabs (`lines`); a name is one line.
+std::string checked_text(const Reader& r, const std::string& field, std::string text, bool lines) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const auto c = static_cast<unsigned char>(text[i]);
     const bool c1 = c == 0xC2 && i + 1 < text.size() && static_cast<unsigned char>(text[i + 1]) >= 0x80 &&
                     static_cast<unsigned char>(text[i + 1]) <= 0x9F;
-    if (c < 0x20 || c == 0x7F || c1)
-      r.fail(field, "contains a control character (byte " + std::to_string(i + 1) + "); names are plain text");
+    const bool allowed = lines && (c == '\n' || c == '\t' || c == '\r');
+    if ((c < 0x20 && !allowed) || c == 0x7F || c1)
+      r.fail(field, "contains a control character (byte " + std::to_string(i + 1) + ")" + (lines ? "" : " or a line break") + "; names are plain text");
   }
   return text;
 }
@@ -397,8 +399,8 @@ Scene scene_from_toml(const toml::table& root, const std::string& source) {
 
   Scene sc;
   sc.source = source;
-  sc.name = checked_text(r, "name", r.string(root, "", "name").value_or(""));
-  sc.reference = checked_text(r, "reference", r.string(root, "", "reference").value_or(""));
+  sc.name = checked_text(r, "name", r.string(root, "", "name").value_or(""), false);
+  sc.reference = checked_text(r, "reference", r.string(root, "", "reference").value_or(""), true);
 
   std::vector<Inertia> inertias;
   const auto itabs = r.tables(root, "inertia");
