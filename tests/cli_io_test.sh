@@ -140,14 +140,14 @@ fi
 # the signal (128 + 1).
 for sig in HUP TERM; do
   mkdir -p "$tmp/sig$sig"
-  "$clunk" simulate --csv "$tmp/sig$sig/a.csv" --t-end 20 --rate 200000 --max-output-bytes 1e10 >/dev/null 2>&1 &
+  "$clunk" simulate --csv "$tmp/sig$sig/a.csv" --t-end 4 --rate 100000 --max-output-bytes 1e9 >/dev/null 2>&1 &
   pid=$!
   for _ in $(seq 1 500); do
     [ -n "$(ls -A "$tmp/sig$sig")" ] && break
     sleep 0.02
   done
   kill -"$sig" "$pid" 2>/dev/null
-  wait "$pid"
+  { wait "$pid"; } 2>/dev/null  # no job report on stderr
   rc=$?
   want=$((128 + $(kill -l "$sig")))
   if [ "$rc" -ne "$want" ]; then echo "FAIL signal-$sig: exit $rc, expected $want (the run ended before the signal?)"; fail=1
@@ -163,7 +163,7 @@ for _ in $(seq 1 500); do
   sleep 0.02
 done
 kill -HUP "$pid" 2>/dev/null
-wait "$pid"
+{ wait "$pid"; } 2>/dev/null
 rc=$?
 if [ "$rc" -ne 129 ]; then echo "FAIL signal-HUP-staging: exit $rc, expected 129"; fail=1
 else nothing_left signal-HUP-staging "$tmp/sigdir/p" && echo "ok   signal-HUP-staging"; fi
