@@ -1,7 +1,9 @@
 #include "output.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <optional>
 #include <stdexcept>
 
@@ -226,10 +228,12 @@ void write_states_hdf5(const std::string& path, bool force, const Model& m, doub
   } catch (const NumericalError& e) {
     // libhdf5 reports a failed write (a full disk, a file-size limit) as a failed call: an output error of
     // this file, raised once the temporary is removed and every HDF5 id is closed.
+    const int err = errno;  // the failed write's, which libhdf5 does not report
     const std::string why = e.what();
     const std::size_t at = why.find("HDF5: ");
     if (at == std::string::npos) throw;  // the solver's, not the file's
-    throw OutputError(path, why.substr(at));
+    const bool known = err == ENOSPC || err == EFBIG || err == EDQUOT || err == EIO;
+    throw OutputError(path, why.substr(at) + (known ? std::string(" (") + std::strerror(err) + ")" : std::string()));
   }
 }
 
