@@ -30,6 +30,14 @@ InputError.__module__ = NumericalError.__module__ = "clunk"  # clunk.InputError,
 InputError.__doc__ = "Bad input (a scene field, a parameter path or value, an option): 'source: field: reason'."
 NumericalError.__doc__ = "Valid input met numerical trouble (an event storm, a work cap, a non-finite state)."
 
+from . import _clunk
+
+
+def _scene_from_state(text, source, assignments):
+    """The Scene that Scene.__reduce__ describes (a Python function, so that pickle finds it by name)."""
+    return _clunk._scene_from_state(text, source, assignments)
+
+
 from ._sweep import OUTPUT_COLUMNS, MapResult, cases, excitation_map, grid, read_table, sweep
 
 __all__ = [

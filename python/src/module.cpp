@@ -20,6 +20,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <utility>
 #include <variant>
 #include <vector>
@@ -71,15 +72,35 @@ std::string read_file(const std::string& path) {
   return text;
 }
 
+/// One assignment: a str path and a real number (an int, a float, a numpy scalar; not a str). TypeError
+/// naming the path otherwise.
+std::pair<std::string, double> assignment_of(const py::handle& path, const py::handle& value) {
+  if (!py::isinstance<py::str>(path))
+    throw py::type_error("with_parameters: a parameter path is a str, got " + std::string(py::str(py::type::of(path).attr("__name__"))));
+  const std::string p = path.cast<std::string>();
+  const auto refuse = [&] {
+    return py::type_error("with_parameters: the value of '" + p + "' must be a real number, got " +
+                          std::string(py::str(py::type::of(value).attr("__name__"))) + " " + std::string(py::repr(value)));
+  };
+  if (py::isinstance<py::str>(value) || py::isinstance<py::bytes>(value) || !PyNumber_Check(value.ptr())) throw refuse();
+  try {
+    return {p, value.cast<double>()};
+  } catch (const py::cast_error&) {
+    throw refuse();
+  }
+}
+
 Assignments assignments_of(const py::object& values) {
   Assignments out;
   if (py::isinstance<py::dict>(values)) {
-    for (auto item : values.cast<py::dict>()) out.emplace_back(item.first.cast<std::string>(), item.second.cast<double>());
+    for (auto item : values.cast<py::dict>()) out.push_back(assignment_of(item.first, item.second));
   } else {
     for (auto item : values) {
-      auto pair = item.cast<py::tuple>();
+      if (!py::isinstance<py::tuple>(item) && !py::isinstance<py::list>(item))
+        throw py::type_error("with_parameters: an assignment is a (path, value) pair");
+      auto pair = py::reinterpret_borrow<py::sequence>(item);
       if (pair.size() != 2) throw py::value_error("an assignment is a (path, value) pair");
-      out.emplace_back(pair[0].cast<std::string>(), pair[1].cast<double>());
+      out.push_back(assignment_of(py::object(pair[0]), py::object(pair[1])));
     }
   }
   return out;
@@ -283,11 +304,27 @@ py::list run_sweep_block(const PyScene& s, const std::vector<std::string>& paths
   const clunk::Design d = design_of(paths, values);
   clunk::SweepOptions o;
   o.threads = threads;
+  // Between cases, the calling thread (one of the sweep's workers, clunk::run_workers) looks for signals with
+  // the GIL: a Ctrl-C then stops the sweep after the cases in progress and raises KeyboardInterrupt, rather
+  // than when the whole sweep has ended. Python handles signals on its main thread only.
+  struct Interrupted {};
+  const std::thread::id caller = std::this_thread::get_id();
+  bool interrupted = false;
+  o.progress = [&](std::size_t, std::size_t) {
+    if (std::this_thread::get_id() != caller) return;
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) {  // the handler's exception (KeyboardInterrupt) stays set, raised below
+      interrupted = true;
+      throw Interrupted{};
+    }
+  };
   clunk::SweepTable t;
-  {
+  try {
     py::gil_scoped_release release;
     t = clunk::run_sweep(*s.scene, d, o);
+  } catch (const Interrupted&) {
   }
+  if (interrupted) throw py::error_already_set();
   return table_columns(t, first);
 }
 
@@ -433,13 +470,15 @@ rebuilds exactly the same scene.)doc")
 
 All assignments apply at once and the scene is rebuilt through the scene file's own checks, so a value the
 file would refuse (a negative clearance, tb < ta, ...) raises InputError with the same message.)doc")
-      .def(py::pickle([](const PyScene& s) { return py::make_tuple(s.text, s.source, s.steps); },
-                      [](const py::tuple& t) {
-                        if (t.size() != 3) throw std::runtime_error("clunk.Scene: bad pickle state");
-                        return make_scene(t[0].cast<std::string>(), t[1].cast<std::string>(),
-                                          t[2].cast<std::vector<Assignments>>());
-                      }))
+      .def("__reduce__",
+           [](const PyScene& s) {
+             return py::make_tuple(py::module_::import("clunk").attr("_scene_from_state"),
+                                   py::make_tuple(s.text, s.source, s.steps));
+           },
+           "Pickles as (TOML text, source, assignments): rebuilt by parsing the text and applying them again.")
       .def("__repr__", [](const PyScene& s) { return "<clunk.Scene '" + s.scene->name + "' from " + s.scene->source + ">"; });
+  m.def("_scene_from_state", &make_scene, py::arg("text"), py::arg("source"), py::arg("assignments"),
+        "The Scene that Scene.__reduce__ describes: the text parsed as `source`, each step of assignments applied.");
 
   m.def("paper_scene", [] { return make_scene(std::string(clunk::paper_scene_text()), "<paper scene>", {}); },
         "The embedded paper scene (doc/scenes/paper.toml), source '<paper scene>'.");
@@ -548,6 +587,23 @@ where friction is true the friction states -1 (slip-), 0 (stick), +1 (slip+).)do
            py::arg("element") = "", py::arg("body") = "",
            R"doc(Impacts of a clearance element classified (Q1, primary / secondary / single-sided), with Q2-Q7 and
 Q7star at the labelled points d, e, g, h, keys as `clunk map --json` (t_s, Q2_J ... Q7star_rad_s2). element/body default to the scene's [metrics] (as `clunk map`).)doc");
+
+  // pybind11 lets Python allocate an instance without constructing it (Scene.__new__(Scene)), whose methods
+  // would then read uninitialised memory; and object.__reduce__ of its instances aborts. Scenes and solutions
+  // come only from the module's functions: __new__ refuses, and a Solution does not pickle (its Scene does).
+  const auto refuse_new = [](const char* cls, const char* how) {
+    return py::cpp_function([cls, how](const py::args&, const py::kwargs&) -> py::object {
+      throw py::type_error(std::string("clunk.") + cls + " cannot be created directly: " + how);
+    });
+  };
+  m.attr("Scene").attr("__new__") = refuse_new("Scene", "use clunk.paper_scene(), clunk.load_scene() or clunk.parse_scene()");
+  m.attr("Solution").attr("__new__") = refuse_new("Solution", "use clunk.simulate(scene)");
+  const py::object solution_class = m.attr("Solution");
+  solution_class.attr("__reduce__") = py::cpp_function(
+      [](const py::object&) -> py::object {
+        throw py::type_error("a clunk.Solution does not pickle: pickle its Scene and simulate it again");
+      },
+      py::is_method(solution_class));
 
   m.def("simulate", &run_simulate, py::arg("scene"),
         "Exact simulation of a scene over its time span [t_begin, t_end]. Raises InputError / NumericalError.");

@@ -8,15 +8,13 @@
 
 namespace clunk {
 
-/// Runs `worker` on `threads` threads and joins them; with threads <= 1, in the calling thread.
+/// Runs `worker` on `threads` threads, the calling thread one of them, and joins them (on every path). A
+/// caller's callback between cases then also runs on the calling thread (the Python module looks for Ctrl-C
+/// there: Python handles signals on its main thread only).
 inline void run_workers(int threads, const std::function<void()>& worker) {
-  if (threads <= 1) {
-    worker();
-    return;
-  }
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
+  std::vector<std::jthread> pool;  // joined when destroyed, also when the calling thread's worker throws
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
 }
 
 }  // namespace clunk
