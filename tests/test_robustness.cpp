@@ -9,7 +9,11 @@
 #include <string>
 
 #include "clunk/errors.hpp"
+#include "clunk/maps/excitation_map.hpp"
+#include "clunk/metrics/signals.hpp"
 #include "clunk/model/modal.hpp"
+#include "clunk/scene/parameters.hpp"
+#include "clunk/util/number_text.hpp"
 #include "clunk/solution/compare.hpp"
 #include "clunk/solver/bdf.hpp"
 #include "helpers.hpp"
@@ -331,4 +335,68 @@ TEST_CASE("the fuzzer's stalled and chattering scenes: they end, and agree with 
     CHECK(c.same_sequence());
     CHECK(c.max_time_error_s < 1e-6);
   }
+}
+
+TEST_CASE("the analyses of a run scan within what the run left of its work cap, and name the fastest mode") {
+  // The paper scene with J3 = 1e-12 kg m^2: a mode near 1e8 Hz. The solver's doubling interval passes it in a
+  // few thousand intervals; the metrics' quarter-period scans (first_extremum) need about 4e5 per millisecond
+  // of search, so Q4-Q6 at the labelled impacts ran for hours. Now they stop at the cap.
+  const Scene sc = with_parameters(paper_scene(), {{"inertia.J3.J", 1e-12}});
+  SimulationOptions o = span(0.5);
+  o.max_scan_intervals = 20000;
+  o.visit_depth_element = 1;
+  const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), o);
+  CHECK(sol.summary().max_scan_intervals == 20000);
+  CHECK(analysis_scan_budget(sol) == 20000 - sol.summary().scan_intervals);
+  ImpactOptions io;
+  io.element = 1;
+  MetricOptions mo;
+  mo.element = 1;
+  mo.body = 2;
+  const std::string msg = numerical_message([&] { analyse_case(sol, io, mo); });
+  REQUIRE(msg.find("numerical error: scan limit: the analysis of the solution (metrics, studies) needs more than the " +
+                   std::to_string(analysis_scan_budget(sol)) + " scan intervals its run left of max_scan_intervals = 20000") == 0);
+  // The mode it names is the fastest of the segment where the budget ran out, by the damped eigenproblem of
+  // that segment's configuration (eq 3, a separate solver): J3 on its dampers, |lambda| about c / J3.
+  const std::size_t at = msg.find("before t = ") + 11;
+  const double t = std::stod(msg.substr(at));
+  const Segment& seg = sol.segments()[sol.segment_index(t)];
+  const double rate = seg.propagator->max_rate();
+  CHECK(msg.find("the fastest mode of the configuration (|lambda| = " + number_text(rate) + " 1/s, f_n = " +
+                 number_text(rate / (2.0 * std::numbers::pi)) + " Hz) sets its interval") != std::string::npos);
+  const ModalAnalysis modes = analyse_modes(*sc.model, seg.propagator->config());
+  double f_n = 0.0;
+  for (const DampedMode& d : modes.damped) f_n = std::max(f_n, d.f_n_Hz);
+  CHECK(std::abs(rate / (2.0 * std::numbers::pi) / f_n - 1.0) < 1e-6);
+  CHECK(f_n > 5e7);
+  // The same analysis of the paper scene itself passes within the same cap, with the results it has under
+  // the default cap (the budget changes no value), and fails once the run has used the whole cap.
+  const Scene paper = paper_scene();
+  const auto run = [&](std::size_t cap) {
+    SimulationOptions p = span(0.5);
+    p.max_scan_intervals = cap;
+    p.visit_depth_element = 1;
+    return simulate(paper.model, paper.excitation, paper.initial_state(), p);
+  };
+  const Solution free = run(SimulationOptions{}.max_scan_intervals);
+  const CaseAnalysis a = analyse_case(free, io, mo), b = analyse_case(run(20000), io, mo);
+  REQUIRE(a.metrics.size() == b.metrics.size());
+  for (const auto& [label, m] : a.metrics) {
+    CHECK(b.metrics.at(label).Q4 == m.Q4);
+    CHECK(b.metrics.at(label).Q6 == m.Q6);
+    CHECK(b.metrics.at(label).t_peak_Q5_s == m.t_peak_Q5_s);
+  }
+  const Solution exact = run(free.summary().scan_intervals);  // the solver's own intervals, none left over
+  CHECK(exact.events().size() == free.events().size());
+  CHECK(analysis_scan_budget(exact) == 0);
+  CHECK(numerical_message([&] { analyse_case(exact, io, mo); }).find("numerical error: scan limit: the analysis of the solution") == 0);
+}
+
+TEST_CASE("the modal analysis refuses a model above the decomposition cap before the work") {
+  const Scene sc = paper_scene();
+  const std::size_t need = SpectralPropagator::memory_bytes(*sc.model);
+  CHECK(analyse_modes(*sc.model, sc.model->all_contact(), need).undamped.size() == 5);
+  CHECK(numerical_message([&] { analyse_modes(*sc.model, sc.model->all_contact(), need - 1); }) ==
+        "numerical error: decomposition memory cap: the modal analysis of a 5-inertia model needs at least " + std::to_string(need) +
+            " bytes, more than max_decomposition_bytes = " + std::to_string(need - 1));
 }

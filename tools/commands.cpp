@@ -62,6 +62,7 @@ struct ModesArgs {
   std::vector<std::string> open;
   std::vector<std::string> states;
   std::vector<std::string> slipping;
+  std::size_t max_decomposition_bytes = SimulationOptions{}.max_decomposition_bytes;
 };
 
 int run_modes(const ModesArgs& a) {
@@ -99,7 +100,7 @@ int run_modes(const ModesArgs& a) {
     if (!m.element(*e).has_friction()) throw InputError("--slip", name, "has no friction to slip");
     config.friction[static_cast<std::size_t>(*e)] = kSlipPositive;  // the modes do not depend on the direction
   }
-  const ModalAnalysis modes = analyse_modes(m, config);
+  const ModalAnalysis modes = analyse_modes(m, config, a.max_decomposition_bytes);
   if (a.json) {
     nlohmann::json j = modes_json(m, config, modes);
     j["provenance"] = provenance_json(sc, {{"analysis", "modal"}, {"configuration", m.describe(config)}});
@@ -455,6 +456,10 @@ Command register_modes(CLI::App& app) {
   sub->add_option("--slip", args->slipping,
                   "Friction element(s) slipping (default: stuck, each stuck group moving as one body)");
   sub->add_flag("--at-start", args->at_start, "Start from the configuration of the scene's initial state (e.g. the static one)");
+  sub->add_option("--max-decomposition-bytes", args->max_decomposition_bytes,
+                  "Refuse a model whose modal analysis needs more (bytes, integer > 0, default 268435456 = 256 MiB, as the "
+                  "exact solver's decomposition cap; exit 3)")
+      ->check(positive_integer());
   return {sub, [args] { return run_modes(*args); }};
 }
 

@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "clunk/scene/parameters.hpp"
+#include "cli_checks.hpp"
 #include "commands.hpp"
 
 namespace clunk::cli {
@@ -21,6 +22,23 @@ Scene open_scene(const SceneArgs& a) {
   std::vector<std::pair<std::string, double>> assignments;
   for (const std::string& text : a.set) assignments.push_back(parse_assignment(text, "--set"));
   return with_parameters(sc, assignments);
+}
+
+void add_cap_options(CLI::App& sub, CapArgs& a) {
+  sub.add_option("--max-scan-intervals", a.max_scan_intervals,
+                 "Work cap of each exact run: scan intervals (integer > 0, default 20000000); the run's analyses scan within "
+                 "what it leaves (exit 3 when reached)")
+      ->check(positive_integer());
+  sub.add_option("--max-decomposition-bytes", a.max_decomposition_bytes,
+                 "Bound of the exact solver's cache of decompositions, and of one modal analysis (bytes, integer > 0, "
+                 "default 268435456 = 256 MiB; exit 3 if one alone exceeds it)")
+      ->check(positive_integer());
+}
+
+SimulationOptions with_caps(SimulationOptions o, const CapArgs& a) {
+  if (a.max_scan_intervals) o.max_scan_intervals = *a.max_scan_intervals;
+  if (a.max_decomposition_bytes) o.max_decomposition_bytes = *a.max_decomposition_bytes;
+  return o;
 }
 
 void add_json_flag(CLI::App& sub, bool& json, const std::string& help) { sub.add_flag("--json", json, help); }

@@ -3,10 +3,13 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "clunk/scene/scene.hpp"
+#include "clunk/solver/simulate.hpp"
 
 namespace clunk::cli {
 
@@ -23,6 +26,16 @@ void add_scene_options(CLI::App& sub, SceneArgs& args);
 /// (clunk::with_parameters). InputError for a malformed assignment (source --set), an unknown path (the
 /// reason lists the valid paths) or a value the scene file would refuse (clunk exits with 2).
 Scene open_scene(const SceneArgs& args);
+
+/// --max-scan-intervals and --max-decomposition-bytes: the exact solver's work cap and decomposition cap
+/// (SimulationOptions) for every run a command makes; the analyses of each run (metrics, studies) scan within
+/// what it left of the work cap.
+struct CapArgs {
+  std::optional<std::size_t> max_scan_intervals, max_decomposition_bytes;
+};
+void add_cap_options(CLI::App& sub, CapArgs& args);
+/// `o` with the caps that were given.
+SimulationOptions with_caps(SimulationOptions o, const CapArgs& args);
 
 /// --json: print the result as JSON.
 void add_json_flag(CLI::App& sub, bool& json, const std::string& help = "Print JSON");

@@ -29,6 +29,7 @@ struct MapArgs {
   int threads = 1;
   std::string Tm, ratios;  ///< comma-separated lists, parsed strictly
   std::optional<double> tw1, tw2, min_depth;
+  CapArgs caps;
   const CLI::App* app = nullptr;  ///< for which flags were given
 };
 
@@ -61,7 +62,7 @@ int run_map_command(const MapArgs& a) {
   o.impacts.min_depth_fraction = a.min_depth.value_or(sc.metrics.min_depth_fraction);
   if (!(o.impacts.min_depth_fraction >= 0.0 && o.impacts.min_depth_fraction <= 1.0))
     throw InputError("--min-depth", "min_depth", "must be within [0, 1]");
-  o.simulation = simulation_options(sc);
+  o.simulation = with_caps(simulation_options(sc), a.caps);
   o.threads = a.threads;
   ProgressBar bar(progress_on_terminal(), "cases");
   o.progress = [&](std::size_t done, std::size_t total) { bar(done, total); };
@@ -106,6 +107,7 @@ Command register_map(CLI::App& app) {
   sub->add_flag("--no-plots", a->no_plots, "Write data and scripts but do not run gnuplot");
   sub->add_option("--format", a->format, "Tables of --out: csv (q1.csv, metrics.csv, deviations.csv; default) or hdf5 (map.h5)")
       ->check(CLI::IsMember({"csv", "hdf5"}));
+  add_cap_options(*sub, a->caps);
   return {sub, [a] { return run_map_command(*a); }};
 }
 

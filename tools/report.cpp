@@ -194,11 +194,11 @@ void Section::figure(OutputDir& out, const std::string& file, const std::string&
 }
 void Section::markdown(const std::string& md_text) { md += md_text, html += markdown_html(md_text); }
 
-Section modes_section(const Scene& sc, const PaperModes* paper) {
+Section modes_section(const Scene& sc, const PaperModes* paper, std::size_t max_decomposition_bytes) {
   Section s;
   s.heading("Modes (every clearance in contact)");
   try {
-    const ModalAnalysis m = analyse_modes(*sc.model, sc.model->all_contact());
+    const ModalAnalysis m = analyse_modes(*sc.model, sc.model->all_contact(), max_decomposition_bytes);
     Table t{{"mode", "undamped f (Hz)", "damped f_n (Hz)", "damped f_d (Hz)", "zeta (%)"}, {}};
     if (paper) t.header.insert(t.header.begin() + 1, "paper f (Hz)"), t.header.push_back("paper zeta (%)");
     for (std::size_t i = 0; i < m.undamped.size(); ++i) {

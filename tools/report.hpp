@@ -43,7 +43,8 @@ struct PaperModes {
 };
 
 /// Modes of the all-contact configuration; with `paper`, its values beside clunk's.
-Section modes_section(const Scene& sc, const PaperModes* paper = nullptr);
+Section modes_section(const Scene& sc, const PaperModes* paper = nullptr,
+                      std::size_t max_decomposition_bytes = SimulationOptions{}.max_decomposition_bytes);
 /// The simulation of the scene's excitation: its first events, the twist of each clearance with its band and
 /// the accelerations, as SVG figures named `prefix`_psi_ELEMENT.svg and `prefix`_alpha.svg.
 Section simulation_section(OutputDir& out, const Scene& sc, const Solution& sol, const std::string& prefix = "report");

@@ -19,19 +19,29 @@ struct ReportArgs {
   std::string out;
   bool force = false;
   int threads = 2;
+  CapArgs caps;
 };
 
 int run_report(const ReportArgs& a) {
   const Scene sc = open_scene(a.scene);
-  const nlohmann::json prov = provenance_json(sc, solver_settings_json(simulation_options(sc)));
+  const SimulationOptions so = with_caps(simulation_options(sc), a.caps);
+  const nlohmann::json prov = provenance_json(sc, solver_settings_json(so));
   OutputDir out(a.out, a.force);
   out.set_provenance(provenance_comment_lines(prov));
-  const Solution sol = simulate(sc);
+  std::vector<Section> sections{modes_section(sc, nullptr, so.max_decomposition_bytes)};
+  {  // the run's decompositions are released before the map's runs hold theirs
+    const Solution sol = simulate(sc.model, sc.excitation, sc.initial_state(), so);
+    sections.push_back(simulation_section(out, sc, sol));
+    sections.push_back(phase_section(out, sc, sol));
+  }
   std::optional<MapResult> map;
-  if (map_applies(sc))
-    map = run_map(sc, sc.map_Tm_N_m.empty() ? paper_map_grid() : MapGrid{sc.map_Tm_N_m, sc.map_ratios}, report_map_options(sc, a.threads));
-  const std::vector<Section> sections{modes_section(sc), simulation_section(out, sc, sol), phase_section(out, sc, sol),
-                                      map_section(sc, map ? &*map : nullptr), provenance_section(prov)};
+  if (map_applies(sc)) {
+    MapOptions mo = report_map_options(sc, a.threads);
+    mo.simulation = so;
+    map = run_map(sc, sc.map_Tm_N_m.empty() ? paper_map_grid() : MapGrid{sc.map_Tm_N_m, sc.map_ratios}, mo);
+  }
+  sections.push_back(map_section(sc, map ? &*map : nullptr));
+  sections.push_back(provenance_section(prov));
   add_report(out, "clunk report: scene " + (sc.name.empty() ? sc.source : sc.name),
              "Scene `" + sc.source + "`" + (sc.reference.empty() ? "" : " (" + sc.reference + ")") + ".", sections);
   out.commit();
@@ -48,6 +58,7 @@ Command register_report(CLI::App& app) {
   add_out_option(*sub, a->out, "Output directory for report.html, report.md and the SVG figures")->required();
   sub->add_option("--threads", a->threads, "Threads for the map (default 2)")->check(CLI::Range(1, 256));
   add_force_flag(*sub, a->force);
+  add_cap_options(*sub, a->caps);
   return {sub, [a] { return run_report(*a); }};
 }
 

@@ -110,13 +110,20 @@ MapResult run_map(const Scene& scene, const MapGrid& grid, const MapOptions& opt
   std::size_t done = 0;  // under failure_mutex, with the progress callback
   std::exception_ptr failure;
   std::mutex failure_mutex;
+  // The workers' caches share the decomposition cap (each at least one decomposition, which a run needs):
+  // a map holds no more cached decompositions than one run may. Only the time depends on the bound.
+  const int threads = std::min<int>(opt.threads, static_cast<int>(n));
+  MapOptions shared = opt;
+  shared.simulation.max_decomposition_bytes =
+      std::max(opt.simulation.max_decomposition_bytes / static_cast<std::size_t>(threads),
+               std::min(opt.simulation.max_decomposition_bytes, SpectralPropagator::memory_bytes(*scene.model)));
   const auto worker = [&] {
     Workspace ws(*scene.model);
     while (true) {
       const std::size_t i = next.fetch_add(1);
       if (i >= n) return;
       try {
-        out.cases[i] = run_case(scene, grid, i, opt, ws);
+        out.cases[i] = run_case(scene, grid, i, shared, ws);
         if (opt.progress) {
           std::lock_guard<std::mutex> lock(failure_mutex);
           opt.progress(++done, n);
@@ -129,7 +136,7 @@ MapResult run_map(const Scene& scene, const MapGrid& grid, const MapOptions& opt
       }
     }
   };
-  run_workers(std::min<int>(opt.threads, static_cast<int>(n)), worker);
+  run_workers(threads, worker);
   if (failure) std::rethrow_exception(failure);
 
   // Table 4: mean over the cases where the point exists of Q^_r / Q^_q.

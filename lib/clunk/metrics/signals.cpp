@@ -11,6 +11,7 @@
 
 #include "clunk/errors.hpp"
 #include "clunk/solver/event_locator.hpp"
+#include "clunk/util/number_text.hpp"
 
 namespace clunk {
 
@@ -166,6 +167,27 @@ namespace {
 int sgn(double v) { return v > 0.0 ? 1 : v < 0.0 ? -1 : 0; }
 }  // namespace
 
+std::size_t analysis_scan_budget(const Solution& sol) {
+  const SolverSummary& s = sol.summary();
+  return s.max_scan_intervals > s.scan_intervals ? s.max_scan_intervals - s.scan_intervals : 0;
+}
+
+void charge_analysis_scan(EventLocator& loc, const Solution& sol, const SpectralPropagator& p, double t_s) {
+  std::size_t& left = loc.scan_budget(&sol, analysis_scan_budget(sol));
+  if (left > 0) {
+    --left;
+    return;
+  }
+  const SolverSummary& s = sol.summary();
+  const double rate = p.max_rate();
+  throw NumericalError("scan limit: the analysis of the solution (metrics, studies) needs more than the " +
+                       std::to_string(analysis_scan_budget(sol)) + " scan intervals its run left of max_scan_intervals = " +
+                       std::to_string(s.max_scan_intervals) + " (the run took " + std::to_string(s.scan_intervals) +
+                       ") before t = " + number_text(t_s) + " s; the fastest mode of the configuration (|lambda| = " +
+                       number_text(rate) + " 1/s, f_n = " + number_text(rate / (2.0 * std::numbers::pi)) +
+                       " Hz) sets its interval (a quarter period, " + number_text(0.5 * std::numbers::pi / rate) + " s)");
+}
+
 std::optional<double> first_extremum(const Solution& sol, const Quantity& q, double t0, double t1, int from_sign,
                                      int* found_sign) {
   EventLocator loc;
@@ -228,6 +250,7 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
       std::optional<double> root;
       while (!root && ta < tb) {
         const double tn = std::min(ta + H, tb);
+        charge_analysis_scan(loc, sol, p, sg.t_begin_s + ta);
         loc.step(A, H, tn, B);
         root = loc.find_first(w, A, B);
         if (!root) {
@@ -288,6 +311,7 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
     // cost depends on it), and returns to the quarter period when one is not.
     for (double ta = ta0, step = h; ta < te;) {
       const double tb = std::min(ta + step, te);
+      charge_analysis_scan(loc, sol, p, sg.t_begin_s + ta);
       loc.step(lo, step, tb, hi);
       loc.lower_minimum(w, lo, hi, eps, best);
       step = loc.last_excluded_at_once() ? 2.0 * step : h;

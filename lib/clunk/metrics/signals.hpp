@@ -78,6 +78,16 @@ class StateRowCache {
   ModalPoint pt_;  ///< value's exponentials
 };
 
+/// The work cap of the analyses of a solution (the searches below, the impact analysis, the studies' scans):
+/// the scan intervals its run left of its cap, SolverSummary::max_scan_intervals - scan_intervals. A scene
+/// whose fastest mode is far above its other dynamics (a tiny inertia) makes the solver's doubling interval
+/// cheap but an analysis's quarter-period scan long: it stops there instead of running without end.
+std::size_t analysis_scan_budget(const Solution& sol);
+/// One scan interval of an analysis of `sol` on a segment of decomposition `p`, at time t_s: counted against
+/// analysis_scan_budget(sol), shared by every search made with `loc` on `sol` (EventLocator::scan_budget).
+/// NumericalError when none is left, naming the fastest mode and the cap (exit 3 on the command line).
+void charge_analysis_scan(EventLocator& loc, const Solution& sol, const SpectralPropagator& p, double t_s);
+
 /// First t in (t0, t1] where the derivative of q changes sign from `from_sign` to -from_sign (+1: a
 /// maximum, -1: a minimum, 0: either). The derivative is a witness of the event search (SegmentScalar::
 /// state_row) and its sign changes are found by the same certificate (EventLocator::find_first: no sign

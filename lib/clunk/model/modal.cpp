@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "clunk/errors.hpp"
+#include "clunk/model/spectral_propagator.hpp"
 #include "clunk/model/state_space.hpp"
 #include "clunk/util/number_text.hpp"
 
@@ -24,7 +25,11 @@ V normalise_shape(V v) {
 
 }  // namespace
 
-ModalAnalysis analyse_modes(const Model& model, const Configuration& config) {
+ModalAnalysis analyse_modes(const Model& model, const Configuration& config, std::size_t max_bytes) {
+  if (const std::size_t need = SpectralPropagator::memory_bytes(model); need > max_bytes)
+    throw NumericalError("decomposition memory cap: the modal analysis of a " + std::to_string(model.n_inertias()) +
+                         "-inertia model needs at least " + std::to_string(need) + " bytes, more than max_decomposition_bytes = " +
+                         std::to_string(max_bytes));
   ModalAnalysis out;
   const double two_pi = 2.0 * std::numbers::pi;
   // The configuration's own coordinates: the inertia angles, or with stuck friction elements the reduced

@@ -3,6 +3,7 @@
 
 #include <Eigen/Dense>
 #include <complex>
+#include <cstddef>
 #include <vector>
 
 #include "clunk/model/model.hpp"
@@ -31,7 +32,10 @@ struct ModalAnalysis {
 
 /// Undamped and damped modes of the linear system of a configuration. With stuck friction elements, of
 /// the constrained system (each stuck group moves as one body: one mode fewer per stuck element), the
-/// shapes in the inertia angles. Throws NumericalError if an eigensolver fails.
-ModalAnalysis analyse_modes(const Model& model, const Configuration& config);
+/// shapes in the inertia angles. Throws NumericalError if an eigensolver fails, and before any work if the
+/// eigensolvers' memory, at least that of one spectral decomposition of the model (SpectralPropagator::
+/// memory_bytes), exceeds `max_bytes` (the exact solver's decomposition cap, SimulationOptions::
+/// max_decomposition_bytes, default 256 MiB): their time grows as the cube of the model's size.
+ModalAnalysis analyse_modes(const Model& model, const Configuration& config, std::size_t max_bytes = std::size_t{256} << 20);
 
 }  // namespace clunk

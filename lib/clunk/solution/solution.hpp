@@ -67,6 +67,9 @@ struct SolverSummary {
   std::size_t evaluations = 0;      ///< exact state evaluations during event location
   std::size_t root_iterations = 0;  ///< Brent iterations
   std::size_t scan_intervals = 0;
+  /// The run's work cap (SimulationOptions::max_scan_intervals). The analyses of the solution (metrics,
+  /// studies: clunk/metrics/signals.hpp) scan within what the run left of it.
+  std::size_t max_scan_intervals = 20000000;
   /// Tangencies the event search could not certify at its depth guard (a touch within ~1e-16 s of the
   /// boundary; no crossing was taken there). 0 in every run we know of; reported so that it is never silent.
   std::size_t unresolved_tangencies = 0;

@@ -163,6 +163,14 @@ class EventLocator {
   Witness& scratch_witness(int i) { return scratch_witnesses_[static_cast<std::size_t>(i)]; }
   Sample& scratch_sample(int i) { return scratch_samples_[static_cast<std::size_t>(i)]; }
 
+  /// The scan intervals left to the searches made with this locator on one result (the analyses' share of
+  /// its run's work cap: clunk/metrics/signals.hpp, charge_analysis_scan). `owner` names the result; for a
+  /// new one the count starts afresh at `initial`.
+  std::size_t& scan_budget(const void* owner, std::size_t initial) {
+    if (owner != budget_owner_) budget_owner_ = owner, budget_left_ = initial;
+    return budget_left_;
+  }
+
   /// Interval budget of one find_first: a tangency costs about 2 x 60 intervals, a certified interval 1.
   static constexpr int max_subdivisions = 20000;
 
@@ -225,6 +233,8 @@ class EventLocator {
   std::size_t unresolved_ = 0;
   bool excluded_at_once_ = false;
   int subdivisions_left_ = 0;
+  const void* budget_owner_ = nullptr;  ///< scan_budget's result
+  std::size_t budget_left_ = 0;
   /// Midpoint samples of the recursions, one per depth (reused: no allocation in the search).
   std::deque<Sample> pool_;  ///< grown to the deepest recursion seen
   Sample& midpoint(int depth);

@@ -632,6 +632,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
   }
 
   summary.segments = segments.size();
+  summary.max_scan_intervals = opt.max_scan_intervals;
   summary.events = events.size();
   summary.configurations = workspace->decompositions() - decomp0;
   summary.cache_hits = workspace->hits() - hits0;

@@ -8,6 +8,7 @@
 
 #include "clunk/errors.hpp"
 #include "clunk/maps/excitation_map.hpp"
+#include "clunk/metrics/signals.hpp"
 #include "clunk/scene/parameters.hpp"
 #include "clunk/simulation.hpp"
 #include "clunk/util/number_text.hpp"
@@ -43,6 +44,13 @@ FrictionStudy run_friction_study(const Scene& scene, const FrictionStudyOptions&
   {  // the locked reference
     const Scene locked = with_friction(scene, out.element, kLocked_N_m);
     const Solution sol = simulate(locked);
+    // The samples count against the run's work cap as the analyses' scan intervals do (signals.hpp).
+    const double samples = std::floor((sol.t_end() - sol.t_begin()) / kLockSample_s) + 1.0;
+    if (samples > static_cast<double>(analysis_scan_budget(sol)))
+      throw NumericalError("scan limit: the locked element's torque sampled every " + number_text(kLockSample_s) + " s over " +
+                           number_text(sol.t_end() - sol.t_begin()) + " s needs " + number_text(samples) + " samples, more than the " +
+                           std::to_string(analysis_scan_budget(sol)) + " scan intervals the run left of max_scan_intervals = " +
+                           std::to_string(sol.summary().max_scan_intervals));
     for (double t = sol.t_begin();; t += kLockSample_s) {
       const double tt = std::min(t, sol.t_end());
       out.lock_torque_N_m = std::max(out.lock_torque_N_m, std::abs(sol.friction_torque(o.element, tt)));

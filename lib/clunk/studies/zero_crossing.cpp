@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "clunk/errors.hpp"
+#include "clunk/metrics/signals.hpp"
 #include "clunk/model/modal.hpp"
 #include "clunk/scene/parameters.hpp"
 #include "clunk/simulation.hpp"
@@ -132,6 +133,7 @@ std::vector<ZeroCrossing> zero_crossings(const Solution& sol, int element, int m
     Sample a = loc.sample(tau);
     double psi = real_dot(w.p, a.c);
     while (psi == 0.0 && tau < tau_end) {  // exactly on zero: step past it
+      charge_analysis_scan(loc, sol, P, seg.t_begin_s + tau);
       tau = std::min(tau_end, tau + kResume_s);
       a = loc.sample(tau);
       psi = real_dot(w.p, a.c);
@@ -139,6 +141,7 @@ std::vector<ZeroCrossing> zero_crossings(const Solution& sol, int element, int m
     w.sigma = psi > 0.0 ? 1.0 : -1.0;
     while (tau < tau_end && psi != 0.0) {
       const double b_tau = std::min(tau_end, tau + h);
+      charge_analysis_scan(loc, sol, P, seg.t_begin_s + tau);
       const Sample b = loc.sample(b_tau);
       const std::optional<double> root = loc.find_first(w, a, b);
       if (root) {
