@@ -22,6 +22,7 @@ add_executable(clunk_tests
   test_drivelines.cpp
   test_friction.cpp
   test_friction_bdf.cpp
+  test_event_rules.cpp
   test_provenance.cpp
   test_output.cpp
   test_large_models.cpp

@@ -220,12 +220,13 @@ t_end = 0.05
   CHECK(c.max_time_error_s < 1e-8);
 }
 
-TEST_CASE("a slip that the other changes of its instant decelerate ends at once, as the located BDF finds") {
+TEST_CASE("friction elements that change at one instant are resolved together: no slip that ends at once") {
   // A random friction scene (a differential test against the BDF): J1..J5 in a chain of three friction
   // elements and a lash, a washer from J4 to ground; a ramp on J3 from rest. At t = 70.27 ms the washer
-  // sticks and e1 and e2 break away at one instant; with the others' changes e1's slip decelerates at once
-  // (psi_ddot = -92 rad/s^2, not rounding), so it sticks again at once and breaks away 1 ms later.
-  // Lifting that rate as if it were the rounding of a breakaway's zero excess gave another run.
+  // sticks and e2 breaks away; taken one at a time, e1 broke away too, and with the others' changes its slip
+  // decelerated at once (psi_ddot = -92 rad/s^2, not rounding), so it stuck again 2e-14 s later. Resolved
+  // together, e1 holds at that instant and breaks away 1 ms later. Lifting that rate as if it were the
+  // rounding of a breakaway's zero excess gave another run.
   const Scene sc = parse_scene(R"(
 [[inertia]]
 name = "J1"
@@ -286,16 +287,31 @@ tb = 0.03
                                "chain.toml");
   const Solution ex = simulate(sc.model, sc.excitation, sc.initial_state(), test::span(0.1));
   const std::vector<Event>& ev = ex.events();
-  // e1 (element 0) breaks away at the instant the washer (element 4) sticks, and sticks again within
-  // 1e-12 s (its slip speed returns to zero after a dip of 2e-14 s at -92 rad/s^2).
+  // e1 (element 0) does not change at the instant the washer (element 4) sticks; it breaks away about 1 ms
+  // later.
   const auto at = std::find_if(ev.begin(), ev.end(), [](const Event& e) { return e.element == 4 && e.to == kStick && e.t_s > 0.07; });
   REQUIRE(at != ev.end());
   std::vector<std::int8_t> e1_to;
   for (const Event& e : ev)
     if (e.element == 0 && e.t_s >= at->t_s && e.t_s < at->t_s + 1e-12) e1_to.push_back(e.to);
-  CHECK(e1_to == std::vector<std::int8_t>{kSlipPositive, kStick});
+  CHECK(e1_to.empty());
+  const auto next_e1 = std::find_if(at, ev.end(), [](const Event& e) { return e.element == 0; });
+  REQUIRE(next_e1 != ev.end());
+  CHECK(next_e1->to == kSlipPositive);
+  CHECK(next_e1->t_s - at->t_s > 5e-4);
+  // The located BDF resolves an instant one change at a time: it records e1's breakaway and its undoing
+  // within 1e-12 s. Without that pair its events are the exact solver's.
   const BdfSolution bd = bdf(sc.model, sc.excitation, sc.initial_state(), 0.1, BdfEvents::located, 1e-10);
-  const EventComparison c = compare_events(ev, bd.events());
+  std::vector<Event> reference;
+  for (const Event& e : bd.events()) {
+    const auto undone = std::find_if(reference.rbegin(), reference.rend(), [&](const Event& r) {
+      return r.friction && e.friction && r.element == e.element && e.t_s - r.t_s < 1e-12 && r.from == e.to && r.to == e.from;
+    });
+    if (undone != reference.rend()) reference.erase(std::next(undone).base());
+    else reference.push_back(e);
+  }
+  CHECK(reference.size() + 2 == bd.events().size());
+  const EventComparison c = compare_events(ev, reference);
   CHECK(c.same_sequence());
   CHECK(c.max_time_error_s < 1e-6);  // the other run parted from this one by milliseconds
 }

@@ -208,6 +208,30 @@ void fire(const Witness& w, double t, const Configuration& before, Configuration
 
 enum class StartClass { safe, clamped, immediate };
 
+// The shift of a witness that holds on its boundary: its rounding scale (and its value if that is below zero),
+// so that w(0) > 0 for the event search. Where every term of the witness is zero (a body at rest on a curve
+// point at psi = 0, a stuck torque exactly at T_f, nothing moving them: kappa and every modal coordinate
+// it sees are 0) that scale is 0 and w stays exactly 0, which the search reads as a crossing at the end of
+// its first interval; the smallest normal double is the shift there. Elsewhere the shift is as it is.
+double hold_shift(double shift, double w0) {
+  if (w0 + shift > 0.0) return shift;
+  return shift + std::max(std::numeric_limits<double>::min(), 4.0 * std::numeric_limits<double>::epsilon() * std::abs(w0));
+}
+
+// Enumerated up to this many friction elements at zero rate at one instant (3^5 = 243 candidates); beyond, the
+// least-index rule, at most kMaxPivotsPerElement changes per element.
+constexpr std::size_t kMaxEnumerated = 5, kMaxPivotsPerElement = 8;
+
+// The friction states in the order a candidate takes them: 0 the state `from` itself, 1 and 2 the other two,
+// stick before slip+ before slip-.
+std::int8_t other_friction_state(std::int8_t from, int digit) {
+  if (digit == 0) return from;
+  int k = 0;
+  for (const std::int8_t s : {kStick, kSlipPositive, kSlipNegative})
+    if (s != from && ++k == digit) return s;
+  return from;
+}
+
 // Rounding scale of Re(p v): the magnitude of the terms of the sum, times a safety factor.
 // |p_j| |v_j| as sqrt(|p_j|^2 |v_j|^2): one square root, not two hypot calls (the scale is a bound with a
 // factor 64 of margin, so the ulp between the two forms does not matter); std::abs where the squares could
@@ -269,7 +293,7 @@ StartClass classify_start(Witness& w, const Sample& s, const SpectralPropagator&
     }
   }
   if (dir < 0.0) return StartClass::immediate;
-  w.kappa += r0 + std::max(0.0, -w0);
+  w.kappa += hold_shift(r0 + std::max(0.0, -w0), w0);
   return StartClass::clamped;
 }
 
@@ -434,6 +458,174 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       throw NumericalError("event storm: more than " + std::to_string(opt.max_events_per_instant) +
                            " contact changes at t = " + number_text(t) + " s");
   };
+  // The segment that starts at t in configuration c (its propagator already in sg.propagator): its
+  // coefficients, its witnesses (wits) and their kernels (unless prepare_kernels is false: enough to classify
+  // them), the sample s0 of its start and the input's rounding scale (accel_scale).
+  const auto begin_segment = [&](Segment& sg, double piece_start, bool prepare_kernels) {
+    const SpectralPropagator& p = *sg.propagator;
+    sg.t_begin_s = t;
+    excitation.affine_on_piece(piece_start, t, sg.u0_N_m, sg.u1_N_m_s);
+    scaled = x;
+    scaled.tail(n) /= w0;
+    p.project_state(scaled, sg.coeffs.c0, residual);
+    if (p.n_frozen() > 0)  // stuck: the stuck twists' spring torques are part of the constant input
+      accel = Jinv.cwiseProduct(sg.u0_N_m + p.offsets() + p.frozen_torque(sg.coeffs.c0));
+    else
+      accel = Jinv.cwiseProduct(sg.u0_N_m + p.offsets());
+    p.project_accel(accel, sg.coeffs.b0);
+    // The accelerations' rounding scale per inertia (classify_start's input_rounding).
+    accel_scale = sg.u0_N_m.cwiseAbs() + p.offsets().cwiseAbs();
+    if (p.n_frozen() > 0) accel_scale += p.frozen_torque(sg.coeffs.c0).cwiseAbs();
+    accel_scale = accel_scale.cwiseProduct(Jinv);
+    // A constant torque (the common case): its slope projects to zero exactly, without the product.
+    if (sg.u1_N_m_s.isZero(0.0)) {
+      sg.coeffs.b1.setZero(p.n_state());
+    } else {
+      accel = Jinv.cwiseProduct(sg.u1_N_m_s);
+      p.project_accel(accel, sg.coeffs.b1);
+    }
+    if (!sg.coeffs.c0.allFinite() || !sg.coeffs.b0.allFinite() || !sg.coeffs.b1.allFinite())
+      throw NumericalError("non-finite state or input at t = " + number_text(t));
+    wits = witnesses_for(model, p, sg.u0_N_m, sg.u1_N_m_s, wit_pool);
+    loc.bind(&p, &sg.coeffs, tol, t);
+    // An element's witnesses watch one row (witnesses_for): the first one's kernel serves the others.
+    for (std::size_t i = 0; prepare_kernels && i < wits.size(); ++i) {
+      const bool same_row = i > 0 && wits[i].kind == WitnessKind::piece && wits[i - 1].kind == WitnessKind::piece &&
+                            wits[i].element == wits[i - 1].element;
+      if (same_row) loc.share_kernel(wits[i - 1], wits[i]);
+      else loc.prepare(wits[i]);
+    }
+    loc.sample(0.0, s0);
+  };
+  // Friction at one instant. The friction states just before it (each element's net change at the instant
+  // is recorded against them), and whether an element changed its friction state at this instant.
+  std::vector<std::int8_t> instant_friction = config.friction;
+  const auto friction_changed_now = [&](int e) {
+    return std::any_of(crossed.begin(), crossed.end(), [&](const std::pair<int, int>& c) {
+      return c.first == e && (c.second == kSlipEnd || c.second == kBreakPositive || c.second == kBreakNegative);
+    });
+  };
+  std::vector<std::size_t> immediate;  // the witnesses of a pass that leave their state at once
+  // Whether two or more friction elements changed at this instant.
+  const auto several_friction_changes = [&] {
+    return std::count_if(model.friction_elements().begin(), model.friction_elements().end(), friction_changed_now) >= 2;
+  };
+  double sequential_t = std::numeric_limits<double>::quiet_NaN();  // an instant left as its changes made it
+  // Each friction element's events of this instant become one, its net change (none if it has none), at
+  // the place of its first; the others keep their order.
+  const auto merge_instant_friction_events = [&] {
+    std::size_t i0 = events.size();
+    while (i0 > 0 && events[i0 - 1].t_s == t) --i0;
+    std::size_t out = i0, seen_removed = 0;
+    for (std::size_t i = i0; i < events.size(); ++i) {
+      const Event& ev = events[i];
+      const auto first = std::find_if(events.begin() + static_cast<std::ptrdiff_t>(i0), events.begin() + static_cast<std::ptrdiff_t>(out),
+                                      [&](const Event& k) { return ev.friction && k.friction && k.element == ev.element; });
+      if (first != events.begin() + static_cast<std::ptrdiff_t>(out)) {
+        first->to = ev.to;
+        seen_removed += i < events_seen;
+        continue;
+      }
+      events[out++] = ev;
+    }
+    events.resize(out);
+    const auto undone = [](const Event& ev) { return ev.friction && ev.from == ev.to; };
+    for (std::size_t i = i0; i < events.size(); ++i) seen_removed += i < events_seen && undone(events[i]);
+    std::erase_if(events, undone);
+    events_seen -= std::min(events_seen, seen_removed);
+  };
+  std::vector<int> zero_rate;  // the friction elements at zero twist rate at the instant
+  const auto at_zero_rate = [&](int e) { return std::find(zero_rate.begin(), zero_rate.end(), e) != zero_rate.end(); };
+  // The first element at zero rate (element order) whose friction state does not hold in configuration c
+  // at t, and the state it goes to: a stuck one whose torque leaves [-T_f, T_f] (its breakaway witness
+  // heads out: to that slip), a slipping one whose rate heads back through zero (to stick). Classified as
+  // every segment start is; none: every stuck element's constraint torque holds and every slipping one
+  // slips in the sign of its torque.
+  const auto first_inconsistent = [&](const Configuration& c, Segment& sg,
+                                      double piece_start) -> std::optional<std::pair<int, std::int8_t>> {
+    sg.propagator = workspace->propagator(c, opt.max_decomposition_bytes);
+    const SpectralPropagator& p = *sg.propagator;
+    begin_segment(sg, piece_start, false);
+    for (const Witness& w : wits) {
+      if (w.kind == WitnessKind::piece || !at_zero_rate(w.element)) continue;
+      Witness probe = w;
+      const bool slipping = w.kind == WitnessKind::slip_end;
+      if (classify_start(probe, s0, p, tol, slipping, 2 * n + 2, input_rounding(w.element)) == StartClass::immediate)
+        return std::pair<int, std::int8_t>{w.element, slipping ? kStick : w.to};
+    }
+    return std::nullopt;
+  };
+  // Resolves every friction element at zero rate together (doc/design.md, "Friction at one instant"): the
+  // friction states in which all of them hold, fewest changes from the states before the instant first
+  // (enumerated up to kMaxEnumerated elements; beyond, single changes by the least-index rule). Records each
+  // element's net change once, in place of its changes at this instant so far. False if none holds.
+  const auto resolve_friction = [&](Segment& sg, double piece_start) {
+    zero_rate.clear();
+    for (int e : model.friction_elements())
+      if (Model::friction_state(config, e) == kStick || friction_changed_now(e)) zero_rate.push_back(e);
+    const std::size_t m = zero_rate.size();
+    Configuration c = config;
+    bool found = false;
+    if (m <= kMaxEnumerated) {
+      std::size_t total = 1;
+      for (std::size_t j = 0; j < m; ++j) total *= 3;
+      for (std::size_t d = 0; d <= m && !found; ++d)
+        for (std::size_t code = 0; code < total && !found; ++code) {
+          std::size_t k = code, changed = 0;
+          for (std::size_t j = 0; j < m; ++j, k /= 3) {
+            const auto e = static_cast<std::size_t>(zero_rate[j]);
+            c.friction[e] = other_friction_state(instant_friction[e], static_cast<int>(k % 3));
+            changed += k % 3 != 0;
+          }
+          found = changed == d && !first_inconsistent(c, sg, piece_start);
+        }
+    } else {
+      for (std::size_t pivot = 0; pivot <= kMaxPivotsPerElement * m && !found; ++pivot) {
+        const auto bad = first_inconsistent(c, sg, piece_start);
+        if (bad) c.friction[static_cast<std::size_t>(bad->first)] = bad->second;
+        found = !bad;
+      }
+    }
+    if (!found) return false;
+    // Each element's first event of this instant becomes its net change (or goes, if it has none), its later
+    // ones go; an element without an event here whose state changed gets one at the end.
+    std::size_t i0 = events.size();
+    while (i0 > 0 && events[i0 - 1].t_s == t) --i0;
+    std::vector<int> recorded;
+    std::size_t out = i0, seen_removed = 0;
+    for (std::size_t i = i0; i < events.size(); ++i) {
+      Event ev = events[i];
+      if (ev.friction && at_zero_rate(ev.element)) {
+        const auto e = static_cast<std::size_t>(ev.element);
+        const bool first_here = std::find(recorded.begin(), recorded.end(), ev.element) == recorded.end();
+        if (first_here) recorded.push_back(ev.element);
+        if (!first_here || c.friction[e] == instant_friction[e]) {
+          seen_removed += i < events_seen;
+          continue;
+        }
+        ev.from = instant_friction[e];
+        ev.to = c.friction[e];
+      }
+      events[out++] = ev;
+    }
+    events.resize(out);
+    events_seen -= std::min(events_seen, seen_removed);
+    std::erase_if(crossed, [&](const std::pair<int, int>& cb) { return at_zero_rate(cb.first) && cb.second < 0; });
+    for (int e : zero_rate) {
+      const auto i = static_cast<std::size_t>(e);
+      if (c.friction[i] != instant_friction[i] && std::find(recorded.begin(), recorded.end(), e) == recorded.end()) {
+        events.push_back({t, e, instant_friction[i], c.friction[i], true});
+        count_change();
+      }
+      // A slip that starts at this instant starts from zero rate, as after a breakaway.
+      if (c.friction[i] != kStick) {
+        crossed.emplace_back(e, c.friction[i] > 0 ? kBreakPositive : kBreakNegative);
+        crossed.emplace_back(e, kSlipEnd);
+      }
+    }
+    config = c;
+    return true;
+  };
   while (true) {
     if (!(t == instant_t)) {
       instant_t = t;
@@ -449,43 +641,10 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
       seg.propagator = workspace->propagator(config, opt.max_decomposition_bytes);
       const SpectralPropagator& p = *seg.propagator;
       summary.max_condition = std::max(summary.max_condition, p.condition());
-      seg.t_begin_s = t;
-      excitation.affine_on_piece(piece_start, t, seg.u0_N_m, seg.u1_N_m_s);
-      scaled = x;
-      scaled.tail(n) /= w0;
-      p.project_state(scaled, seg.coeffs.c0, residual);
-      if (p.n_frozen() > 0)  // stuck: the stuck twists' spring torques are part of the constant input
-        accel = Jinv.cwiseProduct(seg.u0_N_m + p.offsets() + p.frozen_torque(seg.coeffs.c0));
-      else
-        accel = Jinv.cwiseProduct(seg.u0_N_m + p.offsets());
-      p.project_accel(accel, seg.coeffs.b0);
-      // The accelerations' rounding scale per inertia (classify_start's input_rounding).
-      accel_scale = seg.u0_N_m.cwiseAbs() + p.offsets().cwiseAbs();
-      if (p.n_frozen() > 0) accel_scale += p.frozen_torque(seg.coeffs.c0).cwiseAbs();
-      accel_scale = accel_scale.cwiseProduct(Jinv);
-      // A constant torque (the common case): its slope projects to zero exactly, without the product.
-      if (seg.u1_N_m_s.isZero(0.0)) {
-        seg.coeffs.b1.setZero(p.n_state());
-      } else {
-        accel = Jinv.cwiseProduct(seg.u1_N_m_s);
-        p.project_accel(accel, seg.coeffs.b1);
-      }
-      if (!seg.coeffs.c0.allFinite() || !seg.coeffs.b0.allFinite() || !seg.coeffs.b1.allFinite())
-        throw NumericalError("non-finite state or input at t = " + number_text(t));
-      wits = witnesses_for(model, p, seg.u0_N_m, seg.u1_N_m_s, wit_pool);
-      loc.bind(&p, &seg.coeffs, tol, t);
-      // An element's witnesses watch one row (witnesses_for): the first one's kernel serves the others.
-      for (std::size_t i = 0; i < wits.size(); ++i) {
-        const bool same_row = i > 0 && wits[i].kind == WitnessKind::piece && wits[i - 1].kind == WitnessKind::piece &&
-                              wits[i].element == wits[i - 1].element;
-        if (same_row) loc.share_kernel(wits[i - 1], wits[i]);
-        else loc.prepare(wits[i]);
-      }
-      loc.sample(0.0, s0);
+      begin_segment(seg, piece_start, true);
       start.assign(wits.size(), StartClass::safe);
-      bool any = false;
-      Configuration& next = next_config;
-      next = config;  // copied into storage reused from segment to segment
+      immediate.clear();
+      bool slip_ends_at_once = false;
       for (std::size_t i = 0; i < wits.size(); ++i) {
         if (wits[i].kind == WitnessKind::slip_end && broke_away(wits[i].element)) {
           // A slip that starts at this instant by a breakaway holds: psi_dot = 0 and psi_ddot is the excess of
@@ -501,6 +660,11 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
           // J^-1 (u + offsets + stuck torques), whose terms cancel at the breakaway (-4e-14 against 6e-12).
           // A rate beyond that is real: other elements changed at the same instant, and the slip ends at once
           // (a random friction scene, checked against the located BDF).
+          // Whether it ends at once (its rate heads back through zero): the changes of this instant, taken
+          // one at a time, left a set of friction states that does not hold (resolve_friction).
+          Witness probe = wits[i];
+          slip_ends_at_once = slip_ends_at_once || classify_start(probe, s0, p, tol, true, 2 * n + 2,
+                                                                  input_rounding(wits[i].element)) == StartClass::immediate;
           const double d0 = EventLocator::rate(wits[i], s0), d2 = EventLocator::curvature(wits[i], s0);
           const double r0 = 64.0 * std::numeric_limits<double>::epsilon() * std::abs(wits[i].kappa) + rounding_scale(wits[i].p, s0.c);
           double dip = 0.0;
@@ -508,23 +672,42 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
             const double r1 = rounding_scale(wits[i].p, s0.cdot) + p.max_rate() * r0 + input_rounding(wits[i].element);
             if (-d0 <= r1) dip = d0 * d0 / d2;
           }
-          wits[i].kappa += std::max(r0, dip) + std::max(0.0, -EventLocator::value(wits[i], s0));
+          // A slip with every term zero (no rate, no acceleration, no change of either) holds as any witness
+          // at rest on its boundary (hold_shift); one that starts moving keeps w(0) = 0, which the search's
+          // convexity decides.
+          const double v0 = EventLocator::value(wits[i], s0), shift = std::max(r0, dip) + std::max(0.0, -v0);
+          wits[i].kappa += d0 == 0.0 && d2 == 0.0 ? hold_shift(shift, v0) : shift;
           start[i] = StartClass::clamped;
           continue;
         }
         start[i] = classify_start(wits[i], s0, p, tol, on_boundary(wits[i]), 2 * n + 2, input_rounding(wits[i].element));
-        if (start[i] != StartClass::immediate) continue;
-        const auto e = static_cast<std::size_t>(wits[i].element);
-        // One change per element per pass: its other witness is of the state it leaves.
-        if (wits[i].kind == WitnessKind::piece ? next.state[e] != config.state[e] : next.friction[e] != config.friction[e])
-          continue;
-        fire(wits[i], t, config, next, events, crossed);
-        count_change();
-        any = true;
+        if (start[i] == StartClass::immediate) immediate.push_back(i);
+      }
+      if (immediate.empty()) {
+        // The changes of this instant are made. Where several friction elements changed, a slip they started
+        // that would end at once means that, taken one at a time, they left friction states that do not hold:
+        // all the friction elements at zero rate are resolved together instead (none holds: left as it is,
+        // the slip ends at once).
+        if (!slip_ends_at_once || t == sequential_t || !several_friction_changes()) {
+          if (several_friction_changes()) merge_instant_friction_events();
+          if (depth_e >= 0) follow_visits();
+          break;
+        }
+        if (!resolve_friction(seg, piece_start)) sequential_t = t;
+      } else {
+        Configuration& next = next_config;
+        next = config;  // copied into storage reused from segment to segment
+        for (const std::size_t i : immediate) {
+          const auto e = static_cast<std::size_t>(wits[i].element);
+          // One change per element per pass: its other witness is of the state it leaves.
+          if (wits[i].kind == WitnessKind::piece ? next.state[e] != config.state[e] : next.friction[e] != config.friction[e])
+            continue;
+          fire(wits[i], t, config, next, events, crossed);
+          count_change();
+        }
+        config = next;
       }
       if (depth_e >= 0) follow_visits();
-      if (!any) break;
-      config = next;
       count_pass();
     }
 
@@ -620,6 +803,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     }
     segments.push_back(std::move(seg));
     t = segments.back().t_end_s;
+    if (segments.back().t_begin_s != t) instant_friction = config.friction;  // a new instant
     if (first) {
       next_config = config;
       fire(wits[first_w], t, config, next_config, events, crossed);
