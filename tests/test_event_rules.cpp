@@ -264,3 +264,27 @@ TEST_CASE("random friction scenes: no event is followed by its own reversal with
   CHECK(scenes > 60);
   CHECK(stormed <= 1);  // one of these scenes (five friction elements, two of T_f = 1 N m in series) storms
 }
+
+TEST_CASE("a curve point between pieces of one slope is no state change: merged when the model is built, with a note") {
+  // [-0.1, 0.1, 0.3] -> [-1, 1, 3]: both pieces 10 N m/rad (10 and 10.000000000000002 in floating point).
+  Element e;
+  e.name = "k1";
+  e.curve = SpringCurve{{-0.1, 0.1, 0.3}, {-1.0, 1.0, 3.0}, {}};
+  const Model m({{"J1", 1.0}}, {e}, "m.toml");
+  CHECK(m.pieces(0).size() == 1);
+  CHECK(m.nonlinear_elements().empty());
+  REQUIRE(m.notes().size() == 1);
+  CHECK(m.notes()[0].rfind("element.k1.curve.twist[2]: psi = 0.1 rad joins two pieces of one slope", 0) == 0);
+  // So the body oscillates through psi = 0.1 with no event: theta = 0.2 cos(sqrt(10) t), the free oscillator.
+  const Solution sol = rest_on_curve({-0.1, 0.1, 0.3}, {-1.0, 1.0, 3.0}, 0.2, 2.0);
+  CHECK(sol.events().empty());
+  for (const double t : {0.3, 1.0, 2.0}) CHECK(std::abs(sol.state(t).theta_rad(0) - 0.2 * std::cos(std::sqrt(10.0) * t)) < 1e-12);
+  // A point with a change of slope stays: 10 and 10.005 N m/rad.
+  e.curve = SpringCurve{{-0.1, 0.1, 0.3}, {-1.0, 1.0, 3.001}, {}};
+  const Model kept({{"J1", 1.0}}, {e}, "m.toml");
+  CHECK(kept.pieces(0).size() == 2);
+  CHECK(kept.notes().empty());
+  // One slope but two dampings: a change of state.
+  e.curve = SpringCurve{{-0.1, 0.1, 0.3}, {-1.0, 1.0, 3.0}, {0.5, 0.7}};
+  CHECK(Model({{"J1", 1.0}}, {e}, "m.toml").pieces(0).size() == 2);
+}

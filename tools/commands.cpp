@@ -104,11 +104,14 @@ int run_modes(const ModesArgs& a) {
     nlohmann::json j = modes_json(m, config, modes);
     j["provenance"] = provenance_json(sc, {{"analysis", "modal"}, {"configuration", m.describe(config)}});
     j["scene"] = sc.source;
+    if (!m.notes().empty()) j["notes"] = m.notes();
     std::cout << json_text(j, 2) << '\n';
     return 0;
   }
   std::printf("clunk modes: scene %s (%s), configuration %s\n\n", sc.name.c_str(), sc.source.c_str(),
               m.describe(config).c_str());
+  for (const std::string& note : m.notes()) std::printf("note: %s\n", note.c_str());
+  if (!m.notes().empty()) std::printf("\n");
   std::printf("Undamped modes (eq 2, K phi = w^2 J phi); shapes scaled to largest component +1\n");
   std::printf("%4s %12s  ", "mode", "f (Hz)");
   for (const Inertia& in : m.inertias()) std::printf("%9s", in.name.c_str());
@@ -307,6 +310,7 @@ int run_simulate(const SimulateArgs& a) {
     j.array_member("events", sol.events().size(), [&](std::size_t i) { return event_json(sol.model(), sol.events()[i]); });
     if (sc.ramp)
       j.member("excitation", {{"Tm_N_m", sc.ramp->Tm_N_m}, {"dTm_N_m", sc.ramp->dTm_N_m}, {"ta_s", sc.ramp->ta_s}, {"tb_s", sc.ramp->tb_s}});
+    if (!sc.model->notes().empty()) j.member("notes", sc.model->notes());
     j.member("provenance", prov);
     j.member("scene", sc.source);
     j.member("summary", summary_json(sol.summary()));
@@ -318,6 +322,7 @@ int run_simulate(const SimulateArgs& a) {
   const Model& m = *sc.model;
   std::printf("clunk simulate: scene %s (%s), %g <= t <= %g s\n", sc.name.c_str(), sc.source.c_str(), sc.t_begin_s, sc.t_end_s);
   if (sc.ramp) std::printf("ramp: Tm = %g N m, dTm = %g N m, ta = %g s, tb = %g s\n", sc.ramp->Tm_N_m, sc.ramp->dTm_N_m, sc.ramp->ta_s, sc.ramp->tb_s);
+  for (const std::string& note : m.notes()) std::printf("note: %s\n", note.c_str());
   std::printf("%zu events:\n", sol.events().size());
   std::printf("%22s  %-8s %s\n", "t (s)", "element", "state");
   for (const Event& e : sol.events())

@@ -35,9 +35,8 @@ std::vector<Piece> clearance_pieces(const Element& el) {
   return {{el.k_N_m_per_rad, -half, 0.0, c}, {0.0, 0.0, 0.0, el.damper_in_gap ? c : 0.0}, {el.k_N_m_per_rad, half, 0.0, c}};
 }
 
-// The pieces of a curve; validated before.
-std::vector<Piece> curve_pieces(const Element& el) {
-  const SpringCurve& cv = *el.curve;
+// The pieces of curve cv of element el; validated before.
+std::vector<Piece> curve_pieces(const Element& el, const SpringCurve& cv) {
   const std::size_t m = cv.twist_rad.size() - 1;
   std::vector<Piece> out;
   for (std::size_t p = 0; p < m; ++p) {
@@ -53,6 +52,45 @@ std::vector<Piece> curve_pieces(const Element& el) {
     else
       pc.damping_N_m_s_per_rad = el.damper_in_gap || pc.slope_N_m_per_rad != 0.0 ? el.c_N_m_s_per_rad : 0.0;
     out.push_back(pc);
+  }
+  return out;
+}
+
+
+// Whether pieces p and p + 1 of curve cv have one slope to rounding (and one damping): their slopes differ by
+// no more than the rounding of the differences of points they come from (each point carrying its own
+// rounding). The point between them is then no state change.
+bool same_slope(const SpringCurve& cv, std::size_t p) {
+  const auto slope = [&](std::size_t q) {
+    return (cv.torque_N_m[q + 1] - cv.torque_N_m[q]) / (cv.twist_rad[q + 1] - cv.twist_rad[q]);
+  };
+  // The slope's rounding relative to it: of the twist difference, of the torque difference, of the quotient.
+  const auto rounding = [&](std::size_t q) {
+    const double dT = cv.torque_N_m[q + 1] - cv.torque_N_m[q];
+    if (dT == 0.0) return 0.0;  // a flat piece: its slope is exactly 0
+    const double r = (std::abs(cv.twist_rad[q]) + std::abs(cv.twist_rad[q + 1])) / (cv.twist_rad[q + 1] - cv.twist_rad[q]) +
+                     (std::abs(cv.torque_N_m[q]) + std::abs(cv.torque_N_m[q + 1])) / std::abs(dT) + 1.0;
+    return std::abs(slope(q)) * r;
+  };
+  if (!cv.damping_N_m_s_per_rad.empty() && cv.damping_N_m_s_per_rad[p] != cv.damping_N_m_s_per_rad[p + 1]) return false;
+  return std::abs(slope(p) - slope(p + 1)) <= 4.0 * std::numeric_limits<double>::epsilon() * (rounding(p) + rounding(p + 1));
+}
+
+// Curve cv without the points between pieces of one slope (same_slope), each dropped point noted.
+SpringCurve merge_equal_slopes(const SpringCurve& cv, const std::string& field, std::vector<std::string>& notes) {
+  SpringCurve out{{cv.twist_rad.front()}, {cv.torque_N_m.front()}, {}};
+  for (std::size_t j = 1; j < cv.twist_rad.size(); ++j) {
+    const bool interior = j + 1 < cv.twist_rad.size();
+    if (interior && same_slope(cv, j - 1)) {
+      notes.push_back(field + ".twist" + bracket(j) + ": psi = " + shortest_number_text(cv.twist_rad[j]) +
+                      " rad joins two pieces of one slope (" +
+                      shortest_number_text((cv.torque_N_m[j + 1] - cv.torque_N_m[j]) / (cv.twist_rad[j + 1] - cv.twist_rad[j])) +
+                      " N m/rad): no state change, the pieces are merged");
+      continue;
+    }
+    out.twist_rad.push_back(cv.twist_rad[j]);
+    out.torque_N_m.push_back(cv.torque_N_m[j]);
+    if (!cv.damping_N_m_s_per_rad.empty()) out.damping_N_m_s_per_rad.push_back(cv.damping_N_m_s_per_rad[j - 1]);
   }
   return out;
 }
@@ -155,11 +193,12 @@ Model::Model(std::vector<Inertia> inertias, std::vector<Element> elements, const
         for (std::size_t p = 0; p < m; ++p)
           require_finite_nonneg(source, cf + ".damping" + bracket(p), cv.damping_N_m_s_per_rad[p]);
       }
-      pieces = curve_pieces(el);
-      for (const Piece& pc : pieces)
+      for (const Piece& pc : curve_pieces(el, cv))
         if (!std::isfinite(pc.slope_N_m_per_rad))
           throw InputError(source, cf + ".twist", "a piece's slope is not finite (points too close for their torques)");
-      breaks.assign(cv.twist_rad.begin() + 1, cv.twist_rad.end() - 1);
+      const SpringCurve merged = merge_equal_slopes(cv, cf, notes_);
+      pieces = curve_pieces(el, merged);
+      breaks.assign(merged.twist_rad.begin() + 1, merged.twist_rad.end() - 1);
     } else {
       require_finite_nonneg(source, field + ".k", el.k_N_m_per_rad);
       require_finite_nonneg(source, field + ".clearance", el.clearance_rad);

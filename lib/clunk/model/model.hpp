@@ -215,6 +215,11 @@ class Model {
   bool spring_active(int e, std::int8_t s) const;
   bool damper_active(int e, std::int8_t s) const;
 
+  /// What the model made of its input that changes no result but the labels: each curve point between two
+  /// pieces of one slope (to rounding) is no state change, and its pieces are merged into one (the states
+  /// are labelled from the merged pieces). One line per point, naming its field.
+  const std::vector<std::string>& notes() const { return notes_; }
+
   /// Human-readable name of a configuration, e.g. "k23=+1 k45=0 fric=stick"; "linear" when there is
   /// neither a nonlinear element nor friction.
   std::string describe(const Configuration& config) const;
@@ -228,6 +233,7 @@ class Model {
   std::vector<std::vector<double>> breaks_;
   std::vector<std::vector<double>> energy_at_anchor_;  ///< potential energy at each piece's anchor (J)
   std::vector<int> zero_;                              ///< index of piece 0 among the element's pieces
+  std::vector<std::string> notes_;
   bool plain_ = true;
   Eigen::VectorXd J_;
 };
