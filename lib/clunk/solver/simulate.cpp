@@ -658,10 +658,10 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
           // rad/s^2 ended it at this very instant, again after each breakaway (a fuzz input that ran until
           // the scan cap). The rate's rounding: of the modal sum (as classify_start), and of the accelerations
           // J^-1 (u + offsets + stuck torques), whose terms cancel at the breakaway (-4e-14 against 6e-12).
-          // A rate beyond that is real: other elements changed at the same instant, and the slip ends at once
-          // (a random friction scene, checked against the located BDF).
-          // Whether it ends at once (its rate heads back through zero): the changes of this instant, taken
-          // one at a time, left a set of friction states that does not hold (resolve_friction).
+          // A rate beyond that is real: other elements changed at the same instant, and the slip would end at
+          // once (a random friction scene, checked against the located BDF). Where two or more friction
+          // elements changed, that means the changes, taken one at a time, left friction states that do not
+          // hold, and the instant is resolved together (resolve_friction, below).
           Witness probe = wits[i];
           slip_ends_at_once = slip_ends_at_once || classify_start(probe, s0, p, tol, true, 2 * n + 2,
                                                                   input_rounding(wits[i].element)) == StartClass::immediate;
