@@ -35,6 +35,19 @@ grep -q '"Q1": "D(m)"' "$tmp/out" || { echo "FAIL dl-map: no double-sided impact
 check dl-phase 0 "" -- "$clunk" phase --scene "$scene" --element gearbox --t0 0.35 --t1 0.6 --out "$tmp/phase"
 [ -s "$tmp/phase/phase.csv" ] || { echo "FAIL dl-phase: no phase.csv"; fail=1; }
 check dl-compare 0 "" -- "$clunk" simulate --scene "$scene" --compare --events located --rtol 1e-10 --atol 1e-12 --hmax 1e-4 --t-end 0.3
+# The clutch damper's friction sticks: --compare runs the located BDF (the stick-slip law) by default, and
+# at the default rtol 1e-3 theta stays within 100 rtol of the largest |theta| (17.13 rad, the static wind-up
+# at the engine); at rtol 1e-8 it gives every one of the exact solver's events (test_friction_bdf.cpp
+# bounds their times). Step-over has no stick state: refused before the run, never a run to the step cap.
+check dl-compare-friction 0 "" -- "$clunk" simulate --scene "$scene" --compare --json
+python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if j["provenance"]["solver"]["bdf"]["events"] == "located" and j["max_theta_error_rad"] < 100 * 1e-3 * 17.13 else 1)' "$tmp/out" \
+  || { echo "FAIL dl-compare-friction: not located, or theta beyond 100 rtol |theta|max"; fail=1; }
+check dl-compare-tight 0 "" -- "$clunk" simulate --scene "$scene" --compare --rtol 1e-8 --hmax 1e-4 --json
+python3 -c 'import json,sys; e=json.load(open(sys.argv[1]))["events"]; sys.exit(0 if e["exact_events"] == e["bdf_events"] == e["matched"] and e["missing"] == e["spurious"] == 0 else 1)' "$tmp/out" \
+  || { echo "FAIL dl-compare-tight: the events differ at rtol 1e-8"; fail=1; }
+stepover="--events: step-over: element 'damper' has Coulomb friction, and step-over has no stick state"
+check dl-compare-step-over 2 "$stepover" -- "$clunk" simulate --scene "$scene" --compare --events step-over
+check dl-bdf-step-over 2 "$stepover" -- "$clunk" simulate --scene "$scene" --solver bdf --events step-over
 
 check dl-decomposition-cap 3 "decomposition memory cap: one decomposition of a 10-inertia model" -- "$clunk" simulate --scene "$scene" --max-decomposition-bytes 10000
 check dl-decomposition-evict 0 "" -- "$clunk" simulate --scene "$scene" --max-decomposition-bytes 40000 --json

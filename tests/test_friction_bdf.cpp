@@ -387,3 +387,101 @@ TEST_CASE("located BDF with two elements stuck at once (a brake and a geared clu
   CHECK(tc.max_theta_error_rad < 100.0 * 1e-10 * theta_max);
   CHECK(tc.max_omega_error_rad_s < 100.0 * 1e-10 * omega_max);
 }
+
+namespace {
+
+Scene driveline() { return load_scene(std::string(CLUNK_SOURCE_DIR) + "/doc/scenes/driveline.toml"); }
+
+// The configuration the located BDF integrates with at each of its stored steps: the start's, with every
+// event up to the step's time applied (a step stored at an event's instant is the state after it).
+std::vector<Configuration> bdf_configurations(const Model& m, const Configuration& start, const BdfSolution& bd) {
+  std::vector<Configuration> out;
+  Configuration c = start;
+  if (c.friction.empty() && !m.friction_elements().empty()) c.friction.assign(c.state.size(), kStick);
+  std::size_t k = 0;
+  for (double t : bd.times()) {
+    for (; k < bd.events().size() && bd.events()[k].t_s <= t; ++k) {
+      const Event& e = bd.events()[k];
+      (e.friction ? c.friction : c.state)[static_cast<std::size_t>(e.element)] = e.to;
+    }
+    out.push_back(c);
+  }
+  return out;
+}
+
+double max_abs_theta(const Solution& ex) {
+  double m = 0.0;
+  for (double t = ex.t_begin(); t <= ex.t_end(); t += 1e-4) m = std::max(m, ex.state(t).theta_rad.cwiseAbs().maxCoeff());
+  return m;
+}
+
+}  // namespace
+
+// The driveline (doc/scenes/driveline.toml): ten inertias, three lashes, a two-stage clutch damper with a hard
+// stop and friction that sticks and slips. At the paper's tolerance (rtol 1e-3, what `clunk simulate --compare`
+// runs by default) the twists are resolved to about rtol times the chain's wind-up (17 rad), wider than the
+// lashes, so the rattle's events differ; but every element must stay in the state the BDF integrates it
+// with. A return through a boundary just crossed, while the redone step had left the state a step's error
+// outside it, went unseen: the gearbox then stayed "in its lash" 9 rad past it and the engine spun away
+// (theta 7.5 rad off at the end).
+TEST_CASE("located BDF on the driveline at the paper's tolerance: every element stays in its state, theta within 100 rtol") {
+  const Scene sc = driveline();
+  const Model& m = *sc.model;
+  const InitialState x0 = sc.initial_state();
+  const Solution ex = simulate(sc);
+  BdfOptions o;  // rtol 1e-3, atol 1e-6, hmax 4e-5 s: the paper's setting
+  o.events = BdfEvents::located;
+  const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, x0, sc.t_begin_s, sc.t_end_s, o);
+  const std::vector<Configuration> cs = bdf_configurations(m, *x0.config, bd);
+  // A witness on its boundary may lie within the twist's own error band, atol sum |g| + rtol |psi|, outside
+  // its state (bdf.cpp); nothing may lie further out.
+  double worst = 0.0;
+  for (std::size_t k = 0; k < cs.size(); ++k)
+    for (int e : m.nonlinear_elements()) {
+      const double psi = m.twist(e, bd.states()[k].head(m.n_inertias()));
+      const double band = m.twist_row(e).cwiseAbs().sum() * o.atol_value() + o.rtol * std::abs(psi);
+      for (const BoundaryWitness& w : m.witnesses(e, cs[k].state[static_cast<std::size_t>(e)]))
+        worst = std::min(worst, w.value(psi) + band);
+    }
+  CHECK(worst >= 0.0);
+  const TrajectoryComparison tc = compare_trajectories(ex, bd, 1e4);
+  CHECK(tc.max_theta_error_rad < 100.0 * o.rtol * max_abs_theta(ex));
+}
+
+// From rtol 1e-7 the located BDF gives every event of the exact solver on the driveline. At rtol 1e-8 (atol
+// 1e-11) the state bound of the header is 100 rtol |theta|_max; a lash event is then off by at most the
+// twist's error, sum |g| times that bound, over the twist rate at the crossing (the exact solver's); a
+// friction event, whose witness moves from rest (psi_dot = 0 at a stick, lambda_dot at a breakaway), by no more
+// than the neighbouring lash events allow it: their largest bound.
+TEST_CASE("located BDF on the driveline at rtol 1e-8: the exact solver's events, times and final state") {
+  const Scene sc = driveline();
+  const Model& m = *sc.model;
+  const Solution ex = simulate(sc);
+  REQUIRE(ex.events().size() == 195);
+  BdfOptions o;
+  o.rtol = 1e-8;
+  o.hmax_s = 1e-4;
+  o.events = BdfEvents::located;
+  const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, o);
+  REQUIRE(bd.events().size() == ex.events().size());
+  const double theta_bound = 100.0 * o.rtol * max_abs_theta(ex);
+  double lash_bound = 0.0;
+  for (std::size_t i = 0; i < ex.events().size(); ++i) {
+    const Event& a = ex.events()[i];
+    const Event& b = bd.events()[i];
+    CAPTURE(i);
+    REQUIRE(a.element == b.element);
+    REQUIRE(a.friction == b.friction);
+    REQUIRE(a.from == b.from);
+    REQUIRE(a.to == b.to);
+    if (a.friction) continue;
+    const double rate = std::abs(m.twist(a.element, ex.state(a.t_s).omega_rad_s));
+    const double bound = m.twist_row(a.element).cwiseAbs().sum() * theta_bound / rate;
+    CHECK(std::abs(a.t_s - b.t_s) <= bound);
+    lash_bound = std::max(lash_bound, bound);
+  }
+  for (std::size_t i = 0; i < ex.events().size(); ++i)
+    if (ex.events()[i].friction) CHECK(std::abs(ex.events()[i].t_s - bd.events()[i].t_s) <= lash_bound);
+  const State end_ex = ex.state(sc.t_end_s), end_bd = bd.state(sc.t_end_s);
+  CHECK((end_ex.theta_rad - end_bd.theta_rad).cwiseAbs().maxCoeff() <= theta_bound);
+}

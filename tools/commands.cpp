@@ -190,12 +190,27 @@ void check_bdf_span(const Scene& sc, const BdfOptions& b) {
                          shortest_number_text(cap) + " steps (--bdf-max-bytes " + shortest_number_text(static_cast<double>(b.max_stored_bytes)) + ")");
 }
 
-BdfOptions bdf_options(const SimulateArgs& a) {
+// The BDF's event mode: --events, or by default step-over (the paper's usage) on a scene without friction
+// and located on one with friction. Step-over has no stick state: at a stuck element its friction torque
+// T_f sign(psi_dot) flips from one evaluation to the next and the steps collapse until the step cap, so a
+// friction scene is refused with it before the run.
+BdfEvents bdf_events(const SimulateArgs& a, const Model& m) {
+  const bool given = a.app->count("--events") > 0;
+  if (m.friction_elements().empty()) return given && a.events == "located" ? BdfEvents::located : BdfEvents::step_over;
+  if (given && a.events == "step-over")
+    throw InputError("--events", "step-over",
+                     "element '" + m.element(m.friction_elements().front()).name +
+                         "' has Coulomb friction, and step-over has no stick state (at a stuck element the torque "
+                         "T_f sign(psi_dot) flips at every evaluation and the steps collapse); use --events located");
+  return BdfEvents::located;
+}
+
+BdfOptions bdf_options(const SimulateArgs& a, const Model& m) {
   BdfOptions b;
   b.rtol = a.rtol;
   b.atol = a.atol.value_or(-1.0);
   b.hmax_s = a.hmax;
-  b.events = a.events == "located" ? BdfEvents::located : BdfEvents::step_over;
+  b.events = bdf_events(a, m);
   b.max_stored_bytes = static_cast<std::size_t>(a.bdf_max_bytes);
   std::string err;
   if (!b.IsValid(&err)) throw InputError("--rtol/--atol/--hmax", "bdf", err);
@@ -216,15 +231,15 @@ int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOverride
     throw InputError("--rate", shortest_number_text(a.rate),
                      "the --compare grid would have " + shortest_number_text(points) + " points, more than " +
                          shortest_number_text(kMaxCompareGridPoints));
-  check_bdf_span(sc, bdf_options(a));
+  check_bdf_span(sc, bdf_options(a, *sc.model));
   const Solution ex = simulate(sc, ov);
-  const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, bdf_options(a));
+  const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, bdf_options(a, *sc.model));
   const TrajectoryComparison cmp = compare_trajectories(ex, bd, a.rate);
   const EventComparison& c = cmp.events;
   const double dtheta = cmp.max_theta_error_rad, domega = cmp.max_omega_error_rad_s;
   if (a.json) {
     nlohmann::json j{{"provenance", provenance_json(sc, {{"exact", solver_settings_json(simulation_options(sc, ov))},
-                                                         {"bdf", bdf_settings_json(bdf_options(a))}})},
+                                                         {"bdf", bdf_settings_json(bdf_options(a, *sc.model))}})},
                      {"scene", sc.source},
                      {"exact", summary_json(ex.summary())},
                      {"bdf", bdf_stats_json(bd)},
@@ -239,7 +254,7 @@ int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOverride
   std::printf("clunk simulate --compare: scene %s, %g <= t <= %g s\n", sc.name.c_str(), sc.t_begin_s, sc.t_end_s);
   std::printf("exact: %zu events, %.3f ms\n", ex.events().size(), 1e3 * ex.summary().wall_time_s);
   std::printf("%s (rtol %g, atol %g, hmax %g s): %zu events, %zu steps, %zu rhs, %zu jacobians, %zu rejected, %.3f ms\n",
-              bd.summary().solver.c_str(), a.rtol, bdf_options(a).atol_value(), a.hmax, bd.events().size(),
+              bd.summary().solver.c_str(), a.rtol, bdf_options(a, *sc.model).atol_value(), a.hmax, bd.events().size(),
               bd.statistics().steps, bd.statistics().rhs_evaluations, bd.statistics().jacobian_evaluations,
               bd.statistics().rejected_steps, 1e3 * bd.summary().wall_time_s);
   std::printf("events: %zu matched, %zu missing, %zu spurious; worst time error %.3e s\n", c.matched, c.missing,
@@ -265,10 +280,10 @@ int run_simulate(const SimulateArgs& a) {
     check_output_size("--rate", grid_points(sc.t_begin_s, sc.t_end_s, a.rate), csv_columns(*sc.model), a.max_output_bytes);
   if (a.compare) return run_compare(sc, a, ov);
   if (a.solver == "bdf") {
-    check_bdf_span(sc, bdf_options(a));
-    const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, bdf_options(a));
+    check_bdf_span(sc, bdf_options(a, *sc.model));
+    const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, bdf_options(a, *sc.model));
     const Model& m = *sc.model;
-    const nlohmann::json prov = provenance_json(sc, bdf_settings_json(bdf_options(a)));
+    const nlohmann::json prov = provenance_json(sc, bdf_settings_json(bdf_options(a, *sc.model)));
     const auto state = [&](double t) { return bd.state(t); };
     const auto config = [&](double, const State& s) { return m.configuration_for(s.theta_rad); };
     const auto torque = [&](double t) { return sc.excitation.torque(t); };
@@ -477,7 +492,8 @@ Command register_simulate(CLI::App& app) {
   add_force_flag(*sub, args->force, "Replace an existing output file");
   sub->add_option("--solver", args->solver, "exact (default) or bdf (GSL msbdf cross-check)")
       ->check(CLI::IsMember({"exact", "bdf"}));
-  sub->add_option("--events", args->events, "BDF event mode: step-over (the paper's ODE15S usage) or located")
+  sub->add_option("--events", args->events, "BDF event mode: step-over (the paper's ODE15S usage; the default without friction) or located "
+                  "(the default with friction, which step-over cannot run)")
       ->check(CLI::IsMember({"step-over", "located"}));
   sub->add_option("--rtol", args->rtol, "BDF relative tolerance (default 1e-3)")->check(positive_number());
   sub->add_option("--atol", args->atol, "BDF absolute tolerance (default rtol/1000)")->check(positive_number());

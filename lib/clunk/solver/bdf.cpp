@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <sstream>
 
 #include "clunk/errors.hpp"
@@ -170,6 +172,65 @@ int jac_fn(double t, const double y[], double* dfdy, double dfdt[], void* params
   return GSL_SUCCESS;
 }
 
+// The boundary id of a slip's witness (psi_dot = 0) among a clearance's or curve's breakpoint indices.
+constexpr int kSlipEnd = -1;
+
+// The earliest time in [ta, tb] at which w, a witness read on the step's cubic Hermite interpolant, leaves
+// its state (falls below zero), or tb + 1 if it holds. Every witness is affine in the state and the input
+// (piecewise linear, with the breakpoints as step limits), so along the interpolant it is a cubic in t: its
+// critical points split the step into monotone pieces, and the first piece that falls through zero
+// brackets the root, so a crossing that enters and leaves within the step is found too. wa < 0: the state
+// was already left at ta. A witness on the boundary it was switched across (`on_boundary`, until it has
+// moved into its state) counts as zero at ta, heading in; where the crossing was tangential (a breakaway
+// on a smooth input starts with psi_ddot = 0, a contact without load leaves with psi_dot = 0) its motion
+// over the first steps is of the order of the BDF's error, `band`, so a dip below zero right after ta is
+// not a crossing: such a witness fires only if it is below -band at tb, at its last fall through zero.
+double first_exit(const std::function<double(double)>& w, double ta, double tb, double wa, bool on_boundary,
+                  double band) {
+  if (on_boundary) wa = std::max(wa, 0.0);
+  if (wa < 0.0) return ta;
+  const double h = tb - ta;
+  const double v1 = w(ta + h / 3.0), v2 = w(ta + 2.0 * h / 3.0), v3 = w(tb);
+  if (on_boundary && !(v3 < -band)) return tb + 1.0;
+  // p(u) = a0 + a1 u + a2 u^2 + a3 u^3 through (0, wa), (1/3, v1), (2/3, v2), (1, v3); p'(u) = 0 at the
+  // critical points.
+  const double a1 = (-11.0 * wa + 18.0 * v1 - 9.0 * v2 + 2.0 * v3) / 2.0,
+               a2 = 9.0 * (2.0 * wa - 5.0 * v1 + 4.0 * v2 - v3) / 2.0, a3 = 9.0 * (-wa + 3.0 * v1 - 3.0 * v2 + v3) / 2.0;
+  std::vector<double> u{0.0};
+  const double qa = 3.0 * a3, qb = 2.0 * a2, qc = a1;
+  if (qa != 0.0) {
+    const double disc = qb * qb - 4.0 * qa * qc;
+    if (disc >= 0.0) {
+      const double q = -0.5 * (qb + std::copysign(std::sqrt(disc), qb));
+      if (q != 0.0) u.insert(u.end(), {q / qa, qc / q});
+    }
+  } else if (qb != 0.0) {
+    u.push_back(-qc / qb);
+  }
+  u.erase(std::remove_if(u.begin() + 1, u.end(), [](double x) { return !(x > 0.0 && x < 1.0); }), u.end());
+  std::sort(u.begin() + 1, u.end());
+  u.push_back(1.0);
+  std::vector<double> t(u.size()), v(u.size());
+  for (std::size_t k = 0; k < u.size(); ++k) {
+    t[k] = k == 0 ? ta : k + 1 == u.size() ? tb : ta + u[k] * h;
+    v[k] = k == 0 ? wa : k + 1 == u.size() ? v3 : w(t[k]);
+  }
+  // The piece [t[k], t[k + 1]] that falls through zero: the first one, or for a witness on its boundary
+  // the last one.
+  std::size_t k = 0;
+  if (on_boundary) {
+    k = u.size() - 2;
+    while (k > 0 && v[k] < 0.0) --k;
+  } else {
+    while (k + 1 < u.size() && !(v[k + 1] < 0.0)) ++k;
+    if (k + 1 == u.size()) return tb + 1.0;
+  }
+  // On the boundary at t[k] (w = 0) the witness leaves after t[k], not at it.
+  const double w_lo = v[k] > 0.0 ? v[k] : std::numeric_limits<double>::min();
+  const double t_lo = t[k];
+  return brent_root([&](double tt) { return tt == t_lo ? w_lo : w(tt); }, t_lo, t[k + 1], 1e-14);
+}
+
 }  // namespace
 
 BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitation& excitation,
@@ -263,6 +324,42 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
     // M^-1 G^T theta_dot = L J theta_dot.
     x.tail(n) -= sys.Jinv.cwiseProduct(sys.G * (sys.L * model.J().cwiseProduct(x.tail(n))));
   };
+  // The witnesses on the boundary they were switched across, as (element, boundary; kSlipEnd for a slip's),
+  // until a step ends with them inside their state: they start at zero by construction, heading in, so
+  // only a step's own motion beyond the BDF's error can make them fire (first_exit; the exact solver's
+  // on-boundary rule, simulate.cpp, at the rounding scale).
+  std::vector<std::pair<int, int>> on_boundary;
+  // The value at x of the witness on boundary b of element e in the current state (NaN: none).
+  const auto boundary_value = [&](int e, int b, const Eigen::VectorXd& x) {
+    if (b == kSlipEnd) {
+      const std::int8_t s = Model::friction_state(sys.config, e);
+      return s == kStick ? std::numeric_limits<double>::quiet_NaN() : (s > 0 ? 1.0 : -1.0) * model.twist(e, x.tail(n));
+    }
+    for (const BoundaryWitness& w : model.witnesses(e, sys.config.state[static_cast<std::size_t>(e)]))
+      if (w.boundary == b) return w.value(model.twist(e, x.head(n)));
+    return std::numeric_limits<double>::quiet_NaN();
+  };
+  // Element e switched across boundary b (a breakpoint, or kSlipEnd for a slip's start): its earlier entry of
+  // the same kind is void.
+  const auto enter_boundary = [&](int e, int b) {
+    std::erase_if(on_boundary, [&](const std::pair<int, int>& p) { return p.first == e && (p.second == kSlipEnd) == (b == kSlipEnd); });
+    on_boundary.emplace_back(e, b);
+  };
+  // At the end of a step (state x): a witness that has moved into its state (> 0) is no longer on its boundary.
+  const auto prune_boundary = [&](const Eigen::VectorXd& x) {
+    std::erase_if(on_boundary, [&](const std::pair<int, int>& p) { return !(boundary_value(p.first, p.second, x) <= 0.0); });
+  };
+  // Puts a clearance or curve element that has just crossed breakpoint `boundary` exactly on it: theta moves
+  // by the mass-weighted correction -J^-1 g^T (psi - psi_b) / (g J^-1 g^T), no larger than the BDF's error
+  // between the located crossing and the step redone to it. Its new state's witness then starts at zero
+  // (to rounding) rather than up to a step's error outside its state, where a return through the boundary
+  // would not be seen.
+  const auto project_onto_breakpoint = [&](Eigen::VectorXd& x, int e, int boundary) {
+    const Eigen::RowVectorXd g = model.twist_row(e);
+    const double level = model.breakpoints(e)[static_cast<std::size_t>(boundary)];
+    const Eigen::VectorXd Jig = sys.Jinv.cwiseProduct(g.transpose());
+    x.head(n) -= Jig * ((g.dot(x.head(n)) - level) / g.dot(Jig));
+  };
   // Every friction witness that fails at this instant fires, pass after pass, until none does (the exact
   // solver's segment start). `changed` holds the elements that changed state at this instant.
   const auto settle = [&](double t, Eigen::VectorXd& x, std::vector<int> changed) {
@@ -287,7 +384,11 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
         changed.push_back(w.element);
         any = true;
       }
-      if (!any) return;
+      if (!any) {
+        for (int e : changed)
+          if (Model::friction_state(sys.config, e) != kStick) enter_boundary(e, kSlipEnd);
+        return;
+      }
       if (pass + 1 >= max_passes)
         throw NumericalError("BDF friction event storm: more than " + std::to_string(max_passes) +
                              " friction changes at t = " + std::to_string(t));
@@ -367,33 +468,50 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
         return Eigen::VectorXd(h00 * ya + h10 * hh * fa + h01 * y + h11 * hh * fb);
       };
       double best = t;
-      int best_e = -1;
+      int best_e = -1, best_boundary = 0;
       bool best_friction = false;
       std::int8_t best_to = 0;
-      const auto consider = [&](double tc, int e, bool friction, std::int8_t to) {
-        if (tc < best || best_e < 0) {
+      const auto consider = [&](double tc, int e, bool friction, std::int8_t to, int boundary) {
+        if (tc <= t && (tc < best || best_e < 0)) {
           best = tc;
           best_e = e;
           best_friction = friction;
           best_to = to;
+          best_boundary = boundary;
         }
+      };
+      // The band within which a witness on its boundary is not read as having left it: what the BDF's error
+      // control lets a step leave in the witness. For a slip's rate psi_dot = g theta_dot, the per-component
+      // bound sum |g_i| (atol + rtol |theta_dot_i|); for a twist the same bound would carry rtol times the
+      // chain's rigid wind-up (17 rad in the driveline's static state), wider than its lashes, so the twist's
+      // own scale is taken: sum |g_i| atol + rtol |psi|.
+      const auto rate_band = [&](int e, const Eigen::VectorXd& om) {
+        return model.twist_row(e).cwiseAbs().dot((opt.atol_value() + opt.rtol * om.array().abs()).matrix().transpose());
+      };
+      const auto twist_band = [&](int e, const Eigen::VectorXd& th) {
+        return model.twist_row(e).cwiseAbs().sum() * opt.atol_value() + opt.rtol * std::abs(model.twist(e, th));
+      };
+      // A witness of the boundary crossed at ta is on it (zero by construction, heading in).
+      const auto on = [&](int e, int boundary) {
+        return std::find(on_boundary.begin(), on_boundary.end(), std::pair{e, boundary}) != on_boundary.end();
       };
       for (int e : model.nonlinear_elements()) {
         // The exact solver's witnesses (model.hpp): >= 0 while the state holds.
         const std::int8_t s = sys.config.state[static_cast<std::size_t>(e)];
         for (const BoundaryWitness& w : model.witnesses(e, s)) {
+          const auto value = [&](double tt) { return w.value(model.twist(e, interp(tt).head(n))); };
           const double wa = w.value(model.twist(e, ya.head(n)));
-          const double wb = w.value(model.twist(e, y.head(n)));
-          if (!(wa >= 0.0 && wb < 0.0)) continue;
-          consider(brent_root([&](double tt) { return w.value(model.twist(e, interp(tt).head(n))); }, ta, t, 1e-14), e,
-                   false, w.to);
+          const bool start = on(e, w.boundary);
+          consider(first_exit(value, ta, t, wa, start, start ? twist_band(e, ya.head(n)) : 0.0), e, false, w.to,
+                   w.boundary);
         }
       }
       friction_witnesses();
       for (const FrictionWitness& w : fwits) {
-        const double wa = fvalue(w, ta, ya), wb = fvalue(w, t, y);
-        if (!(wa >= 0.0 && wb < 0.0)) continue;
-        consider(brent_root([&](double tt) { return fvalue(w, tt, interp(tt)); }, ta, t, 1e-14), w.element, true, w.to);
+        const auto value = [&](double tt) { return fvalue(w, tt, interp(tt)); };
+        const bool slip_start = w.stuck_index < 0 && on(w.element, kSlipEnd);
+        const double band = slip_start ? rate_band(w.element, ya.tail(n)) : 0.0;
+        consider(first_exit(value, ta, t, fvalue(w, ta, ya), slip_start, band), w.element, true, w.to, 0);
       }
       if (best_e >= 0) {
         // Redo the step from its start exactly to the crossing, then switch and restart the history.
@@ -410,6 +528,7 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
           xs.push_back(y);
           xds.push_back(rate_at(t, y));
         }
+        prune_boundary(y);
         const auto i = static_cast<std::size_t>(best_e);
         std::vector<int> changed;
         if (best_friction) {
@@ -422,6 +541,8 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
           events.push_back({t, best_e, sys.config.state[i], best_to});
           sys.config.state[i] = best_to;
           sys.refresh();
+          project_onto_breakpoint(y, best_e, best_boundary);
+          enter_boundary(best_e, best_boundary);
         }
         settle(t, y, changed);
         restart();
@@ -431,6 +552,7 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
         h = std::min(1e-6, opt.hmax_s);
         continue;
       }
+      prune_boundary(y);
       if (next_bp < bps.size() && t >= bps[next_bp]) {
         ++next_bp;
         restart();

@@ -6,9 +6,14 @@
 //    every evaluation (a discontinuous right-hand side); only hmax keeps the solver near the corners.
 //    Events are read from sign changes between accepted steps (time by linear interpolation of psi).
 //  - located:   the right-hand side uses the current contact state (smooth); after each step the witnesses
-//    of the exact solver are checked, a crossing is located on the cubic Hermite interpolant of the step
-//    (Brent), the integration is redone from the step start exactly to the crossing, the state switches and
-//    the multistep history restarts. A crossing that comes and goes within one step is not seen.
+//    of the exact solver are checked on the cubic Hermite interpolant of the step, where each is a cubic in
+//    t (so a crossing that enters and leaves within the step is found too), the earliest crossing is
+//    located (Brent), the integration is redone from the step start exactly to it, the state switches and
+//    the multistep history restarts. A clearance or curve that switches is put exactly on its breakpoint
+//    (theta by the mass-weighted correction, within the BDF's error), and a witness on the boundary it was
+//    switched across fires back only once it is beyond the BDF's error band of it (atol sum |g| + rtol |psi|
+//    for a twist, sum |g_i| (atol + rtol |theta_dot_i|) for a slip's rate). A witness already below zero at
+//    a step's start fires there.
 // Coulomb friction (model.hpp, "Friction"):
 //  - step_over: the friction torque T_f sign(psi_dot) (sign(0) = 0) in the right-hand side at every
 //    evaluation, no stick state ("what others do"); friction events are sign changes of psi_dot between
