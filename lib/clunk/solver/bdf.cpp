@@ -179,19 +179,12 @@ constexpr int kSlipEnd = -1;
 // its state (falls below zero), or tb + 1 if it holds. Every witness is affine in the state and the input
 // (piecewise linear, with the breakpoints as step limits), so along the interpolant it is a cubic in t: its
 // critical points split the step into monotone pieces, and the first piece that falls through zero
-// brackets the root, so a crossing that enters and leaves within the step is found too. wa < 0: the state
-// was already left at ta. A witness on the boundary it was switched across (`on_boundary`, until it has
-// moved into its state) counts as zero at ta, heading in; where the crossing was tangential (a breakaway
-// on a smooth input starts with psi_ddot = 0, a contact without load leaves with psi_dot = 0) its motion
-// over the first steps is of the order of the BDF's error, `band`, so a dip below zero right after ta is
-// not a crossing: such a witness fires only if it is below -band at tb, at its last fall through zero.
-double first_exit(const std::function<double(double)>& w, double ta, double tb, double wa, bool on_boundary,
-                  double band) {
-  if (on_boundary) wa = std::max(wa, 0.0);
+// brackets the root, so a crossing that enters and leaves within the step is found too. wa = w(ta) < 0:
+// the state was already left at ta.
+double first_exit(const std::function<double(double)>& w, double ta, double tb, double wa) {
   if (wa < 0.0) return ta;
   const double h = tb - ta;
   const double v1 = w(ta + h / 3.0), v2 = w(ta + 2.0 * h / 3.0), v3 = w(tb);
-  if (on_boundary && !(v3 < -band)) return tb + 1.0;
   // p(u) = a0 + a1 u + a2 u^2 + a3 u^3 through (0, wa), (1/3, v1), (2/3, v2), (1, v3); p'(u) = 0 at the
   // critical points.
   const double a1 = (-11.0 * wa + 18.0 * v1 - 9.0 * v2 + 2.0 * v3) / 2.0,
@@ -210,25 +203,19 @@ double first_exit(const std::function<double(double)>& w, double ta, double tb, 
   u.erase(std::remove_if(u.begin() + 1, u.end(), [](double x) { return !(x > 0.0 && x < 1.0); }), u.end());
   std::sort(u.begin() + 1, u.end());
   u.push_back(1.0);
-  std::vector<double> t(u.size()), v(u.size());
-  for (std::size_t k = 0; k < u.size(); ++k) {
-    t[k] = k == 0 ? ta : k + 1 == u.size() ? tb : ta + u[k] * h;
-    v[k] = k == 0 ? wa : k + 1 == u.size() ? v3 : w(t[k]);
+  double t_lo = ta, w_lo = wa;
+  for (std::size_t k = 1; k < u.size(); ++k) {
+    const double t_hi = k + 1 == u.size() ? tb : ta + u[k] * h;
+    const double w_hi = k + 1 == u.size() ? v3 : w(t_hi);
+    if (w_hi < 0.0) {
+      // On the boundary at t_lo (w = 0) the witness leaves after t_lo, not at it.
+      const double f_lo = w_lo > 0.0 ? w_lo : std::numeric_limits<double>::min();
+      return brent_root([&](double tt) { return tt == t_lo ? f_lo : w(tt); }, t_lo, t_hi, 1e-14);
+    }
+    t_lo = t_hi;
+    w_lo = w_hi;
   }
-  // The piece [t[k], t[k + 1]] that falls through zero: the first one, or for a witness on its boundary
-  // the last one.
-  std::size_t k = 0;
-  if (on_boundary) {
-    k = u.size() - 2;
-    while (k > 0 && v[k] < 0.0) --k;
-  } else {
-    while (k + 1 < u.size() && !(v[k + 1] < 0.0)) ++k;
-    if (k + 1 == u.size()) return tb + 1.0;
-  }
-  // On the boundary at t[k] (w = 0) the witness leaves after t[k], not at it.
-  const double w_lo = v[k] > 0.0 ? v[k] : std::numeric_limits<double>::min();
-  const double t_lo = t[k];
-  return brent_root([&](double tt) { return tt == t_lo ? w_lo : w(tt); }, t_lo, t[k + 1], 1e-14);
+  return tb + 1.0;
 }
 
 }  // namespace
@@ -325,9 +312,11 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
     x.tail(n) -= sys.Jinv.cwiseProduct(sys.G * (sys.L * model.J().cwiseProduct(x.tail(n))));
   };
   // The witnesses on the boundary they were switched across, as (element, boundary; kSlipEnd for a slip's),
-  // until a step ends with them inside their state: they start at zero by construction, heading in, so
-  // only a step's own motion beyond the BDF's error can make them fire (first_exit; the exact solver's
-  // on-boundary rule, simulate.cpp, at the rounding scale).
+  // until a step ends with them inside their state. They start at zero by construction, heading in; where
+  // the crossing was tangential (a breakaway on a smooth input starts with psi_ddot = 0, a contact without
+  // load leaves with psi_dot = 0) their motion over the first steps is of the order of the BDF's error, so
+  // each is shifted by its error band (rate_band, twist_band below) and fires only beyond it, as the exact
+  // solver shifts a witness held on its boundary by its rounding scale (simulate.cpp).
   std::vector<std::pair<int, int>> on_boundary;
   // The value at x of the witness on boundary b of element e in the current state (NaN: none).
   const auto boundary_value = [&](int e, int b, const Eigen::VectorXd& x) {
@@ -480,8 +469,8 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
           best_boundary = boundary;
         }
       };
-      // The band within which a witness on its boundary is not read as having left it: what the BDF's error
-      // control lets a step leave in the witness. For a slip's rate psi_dot = g theta_dot, the per-component
+      // The band by which a witness on its boundary is shifted: what the BDF's error control lets a step leave
+      // in the witness. For a slip's rate psi_dot = g theta_dot, the per-component
       // bound sum |g_i| (atol + rtol |theta_dot_i|); for a twist the same bound would carry rtol times the
       // chain's rigid wind-up (17 rad in the driveline's static state), wider than its lashes, so the twist's
       // own scale is taken: sum |g_i| atol + rtol |psi|.
@@ -491,7 +480,6 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
       const auto twist_band = [&](int e, const Eigen::VectorXd& th) {
         return model.twist_row(e).cwiseAbs().sum() * opt.atol_value() + opt.rtol * std::abs(model.twist(e, th));
       };
-      // A witness of the boundary crossed at ta is on it (zero by construction, heading in).
       const auto on = [&](int e, int boundary) {
         return std::find(on_boundary.begin(), on_boundary.end(), std::pair{e, boundary}) != on_boundary.end();
       };
@@ -501,17 +489,16 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
         for (const BoundaryWitness& w : model.witnesses(e, s)) {
           const auto value = [&](double tt) { return w.value(model.twist(e, interp(tt).head(n))); };
           const double wa = w.value(model.twist(e, ya.head(n)));
-          const bool start = on(e, w.boundary);
-          consider(first_exit(value, ta, t, wa, start, start ? twist_band(e, ya.head(n)) : 0.0), e, false, w.to,
-                   w.boundary);
+          const double band = on(e, w.boundary) ? twist_band(e, ya.head(n)) : 0.0;
+          consider(first_exit([&](double tt) { return value(tt) + band; }, ta, t, wa + band), e, false, w.to, w.boundary);
         }
       }
       friction_witnesses();
       for (const FrictionWitness& w : fwits) {
         const auto value = [&](double tt) { return fvalue(w, tt, interp(tt)); };
-        const bool slip_start = w.stuck_index < 0 && on(w.element, kSlipEnd);
-        const double band = slip_start ? rate_band(w.element, ya.tail(n)) : 0.0;
-        consider(first_exit(value, ta, t, fvalue(w, ta, ya), slip_start, band), w.element, true, w.to, 0);
+        const double band = w.stuck_index < 0 && on(w.element, kSlipEnd) ? rate_band(w.element, ya.tail(n)) : 0.0;
+        consider(first_exit([&](double tt) { return value(tt) + band; }, ta, t, fvalue(w, ta, ya) + band), w.element,
+                 true, w.to, 0);
       }
       if (best_e >= 0) {
         // Redo the step from its start exactly to the crossing, then switch and restart the history.
