@@ -42,9 +42,16 @@ check dl-compare 0 "" -- "$clunk" simulate --scene "$scene" --compare --events l
 check dl-compare-friction 0 "" -- "$clunk" simulate --scene "$scene" --compare --json
 python3 -c 'import json,sys; j=json.load(open(sys.argv[1])); sys.exit(0 if j["provenance"]["solver"]["bdf"]["events"] == "located" and j["max_theta_error_rad"] < 100 * 1e-3 * 17.13 else 1)' "$tmp/out" \
   || { echo "FAIL dl-compare-friction: not located, or theta beyond 100 rtol |theta|max"; fail=1; }
+# At rtol 1e-3 the BDF controls theta to 1e-3 of 17 rad: the gearbox twist (gains 1 and 3.5) only to about
+# 0.08 rad, forty times its 2 mrad lash, so the report says that its events there are not comparable; at
+# rtol 1e-8 (7.7e-7 rad) every lash is resolved and no such note is given.
+python3 -c 'import json,sys; n=json.load(open(sys.argv[1])).get("notes", []); sys.exit(0 if len(n) == 1 and "twist of '"'"'gearbox'"'"'" in n[0] and "not comparable" in n[0] else 1)' "$tmp/out" \
+  || { echo "FAIL dl-compare-friction: no note that the gearbox lash is below the BDF's resolution"; fail=1; }
 check dl-compare-tight 0 "" -- "$clunk" simulate --scene "$scene" --compare --rtol 1e-8 --hmax 1e-4 --json
 python3 -c 'import json,sys; e=json.load(open(sys.argv[1]))["events"]; sys.exit(0 if e["exact_events"] == e["bdf_events"] == e["matched"] and e["missing"] == e["spurious"] == 0 else 1)' "$tmp/out" \
   || { echo "FAIL dl-compare-tight: the events differ at rtol 1e-8"; fail=1; }
+python3 -c 'import json,sys; sys.exit(0 if "notes" not in json.load(open(sys.argv[1])) else 1)' "$tmp/out" \
+  || { echo "FAIL dl-compare-tight: a resolution note at rtol 1e-8"; fail=1; }
 stepover="--events: step-over: element 'damper' has Coulomb friction, and step-over has no stick state"
 check dl-compare-step-over 2 "$stepover" -- "$clunk" simulate --scene "$scene" --compare --events step-over
 check dl-bdf-step-over 2 "$stepover" -- "$clunk" simulate --scene "$scene" --solver bdf --events step-over

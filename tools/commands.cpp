@@ -229,6 +229,39 @@ nlohmann::json bdf_stats_json(const BdfSolution& s) {
           {"wall_time_s", s.summary().wall_time_s}};
 }
 
+// The BDF controls each theta_i to about rtol |theta_i| + atol, so it resolves a twist only to the sum of
+// that over the twist's terms. Where that exceeds an element's clearance, the BDF cannot say on which side
+// of the lash the element is, and its events there are not comparable (the states still are, to its
+// tolerance). Returns the coarsest such element's line for the report, or "" when every lash is resolved.
+std::string unresolved_lash_note(const Solution& ex, const BdfOptions& b) {
+  const auto g3 = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", v);
+    return std::string(buf);
+  };
+  const Model& m = ex.model();
+  double theta_max = 0.0;
+  for (const Segment& s : ex.segments()) theta_max = std::max(theta_max, ex.state(s.t_begin_s).theta_rad.cwiseAbs().maxCoeff());
+  theta_max = std::max(theta_max, ex.state(ex.t_end()).theta_rad.cwiseAbs().maxCoeff());
+  std::string note;
+  double worst = 1.0;
+  for (int e : m.clearance_elements()) {
+    double gains = 0.0;
+    for (const TwistTerm& g : m.terms(e)) gains += std::abs(g.gain);
+    const double resolution = gains * (b.rtol * theta_max + b.atol_value());
+    const double ratio = resolution / m.element(e).clearance_rad;
+    if (ratio > 0.5 && (note.empty() || ratio > worst)) {
+      worst = ratio;
+      const double rtol_needed = b.rtol * 0.1 / ratio;
+      note = "the BDF at rtol " + g3(b.rtol) + " resolves the twist of '" + m.element(e).name + "' to about " +
+             g3(resolution) + " rad, coarser than its clearance " + g3(m.element(e).clearance_rad) +
+             " rad: its events there are not comparable (its states are, to its tolerance); --rtol " + g3(rtol_needed) +
+             " or less resolves it";
+    }
+  }
+  return note;
+}
+
 int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOverrides& ov) {
   const double points = grid_points(sc.t_begin_s, sc.t_end_s, a.rate);
   if (points > kMaxCompareGridPoints)
@@ -241,6 +274,7 @@ int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOverride
   const TrajectoryComparison cmp = compare_trajectories(ex, bd, a.rate);
   const EventComparison& c = cmp.events;
   const double dtheta = cmp.max_theta_error_rad, domega = cmp.max_omega_error_rad_s;
+  const std::string lash_note = unresolved_lash_note(ex, bdf_options(a, *sc.model));
   if (a.json) {
     nlohmann::json j{{"provenance", provenance_json(sc, {{"exact", solver_settings_json(simulation_options(sc, ov))},
                                                          {"bdf", bdf_settings_json(bdf_options(a, *sc.model))}})},
@@ -252,6 +286,7 @@ int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOverride
                      {"max_theta_error_rad", dtheta},
                      {"max_omega_error_rad_s", domega},
                      {"grid_rate_Hz", a.rate}};
+    if (!lash_note.empty()) j["notes"] = nlohmann::json::array({lash_note});
     std::cout << json_text(j, 2) << '\n';
     return 0;
   }
@@ -264,6 +299,7 @@ int run_compare(const Scene& sc, const SimulateArgs& a, const SimulationOverride
   std::printf("events: %zu matched, %zu missing, %zu spurious; worst time error %.3e s\n", c.matched, c.missing,
               c.spurious, c.max_time_error_s);
   std::printf("max state error on a %g Hz grid: theta %.3e rad, theta_dot %.3e rad/s\n", a.rate, dtheta, domega);
+  if (!lash_note.empty()) std::printf("note: %s\n", lash_note.c_str());
   return 0;
 }
 
