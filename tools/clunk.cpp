@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "clunk/errors.hpp"
+#include "clunk/sweeps/hdf5_table.hpp"
 #include "clunk/version.hpp"
 #include "commands.hpp"
 #include "output_dir.hpp"
@@ -83,6 +84,7 @@ int run(std::vector<clunk::cli::Command>& commands) {
 
 int main(int argc, char** argv) {
   clunk::cli::ignore_file_size_signal();  // a file-size limit: a failed write (exit 3), not a kill
+  clunk::hdf5_no_exit_handler();          // a failed HDF5 close: exit 3, not a crash at exit (hdf5_table.hpp)
   // A large model's decompositions allocate and free matrices of 0.1 to 1 MB each (40 (2n)^2 bytes for n
   // inertias). glibc's defaults give each its own mmap, or trim the heap's top after each decomposition,
   // and the pages are faulted in again every time: on this project's virtual machine a third of a

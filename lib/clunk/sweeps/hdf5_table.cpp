@@ -27,6 +27,7 @@ InputError no_hdf5() { return InputError("--format", "hdf5", "this clunk was bui
 }  // namespace
 
 bool hdf5_available() { return false; }
+void hdf5_no_exit_handler() {}
 std::string hdf5_groups_image(const std::vector<std::pair<std::string, SweepTable>>&,
                               const std::vector<std::pair<std::string, std::string>>&) {
   throw no_hdf5();
@@ -60,15 +61,8 @@ struct H {
   operator hid_t() const { return id; }
 };
 
-// Before any other call into libhdf5: no exit handler, and no error stack printed (each call is checked).
-// A file whose close failed (its flush met a full disk or a file-size limit) keeps its id, which nothing can
-// close; libhdf5 1.10's exit handler closes it again and dereferences the half-closed file (SIGSEGV). So
-// every id that can be closed is closed where it goes out of scope (H), and such a file's memory goes with
-// the process. H5dont_atexit only sets a flag read when the library starts; later calls change nothing.
-void start_library() {
-  H5dont_atexit();
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-}
+// Before any other call into libhdf5: no error stack printed (each call is checked).
+void start_library() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 void check(bool ok, const char* what) {
   if (!ok) throw NumericalError(std::string("HDF5: ") + what + " failed");
@@ -89,6 +83,12 @@ H property_list(hid_t cls, const char* what) {
 }  // namespace
 
 bool hdf5_available() { return true; }
+
+// A file whose close failed (its flush met a full disk or a file-size limit) keeps its id, which nothing can
+// close; libhdf5 1.10's exit handler closes it again and dereferences the half-closed file (SIGSEGV). Every
+// id that can be closed is closed where it goes out of scope (H); such a file's memory goes with the
+// process. H5dont_atexit only sets a flag read when the library starts, so this must come first.
+void hdf5_no_exit_handler() { H5dont_atexit(); }
 
 namespace detail {
 

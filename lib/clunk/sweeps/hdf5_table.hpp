@@ -16,6 +16,11 @@
 namespace clunk {
 
 bool hdf5_available();
+/// For a program that owns the process (the command line), called before any other HDF5 use: libhdf5's
+/// exit handler is switched off, so that a file whose close failed (a full disk) ends the process with
+/// exit 3 and not in a crash of the handler. A library shares libhdf5 with its host (Python's h5py), so
+/// clunk's library never does this itself.
+void hdf5_no_exit_handler();
 /// The bytes of an HDF5 file holding the table (built in memory with the core driver).
 std::string hdf5_table_image(const SweepTable& table);
 /// The bytes of an HDF5 file with one group per (name, table), each laid out as hdf5_table_image's root,
