@@ -39,4 +39,14 @@ check modes-cap-flag-json 3 "more than max_decomposition_bytes = 1000" -- "$clun
 check report-decomposition-cap 3 "more than max_decomposition_bytes = 1000" -- \
   "$clunk" report --out "$tmp/rep2" --max-decomposition-bytes 1000
 [ ! -e "$tmp/rep2/report.md" ] || { echo "FAIL report-decomposition-cap: a report written"; fail=1; }
+# The report's map holds one run's decompositions per thread: the paper scene's run visits 3 configurations
+# of 5728 bytes each (SpectralPropagator::memory_bytes of 5 inertias and one clearance), 17184 bytes. Under a
+# cap of 20000 one run fits but two threads' (34368) do not, so the map is left out with the reason; on one
+# thread it runs.
+check report-map-left-out 0 "" -- "$clunk" report --out "$tmp/rep3" --max-decomposition-bytes 20000
+grep -q "Left out: one run of this scene holds 17184 bytes of decompositions, and the map's 2 thread(s)" "$tmp/rep3/report.md" \
+  || { echo "FAIL report-map-left-out: no reason, or the map ran"; fail=1; }
+check report-map-one-thread 0 "" -- "$clunk" report --out "$tmp/rep4" --max-decomposition-bytes 20000 --threads 1
+grep -q "Q1 per case" "$tmp/rep4/report.md" && ! grep -q "Left out" "$tmp/rep4/report.md" \
+  || { echo "FAIL report-map-one-thread: the map did not run"; fail=1; }
 exit $fail

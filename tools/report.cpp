@@ -303,11 +303,12 @@ MapOptions report_map_options(const Scene& sc, int threads) {
   return o;
 }
 
-Section map_section(const Scene& sc, const MapResult* r, const std::map<std::string, std::vector<std::string>>* paper_table4) {
+Section map_section(const Scene& sc, const MapResult* r, const std::map<std::string, std::vector<std::string>>* paper_table4,
+                    const std::string& left_out) {
   Section s;
   s.heading("Excitation map");
   if (!r) {
-    s.text("Not applicable: the map varies a single ramp excitation of a scene with a clearance.");
+    s.text(left_out.empty() ? "Not applicable: the map varies a single ramp excitation of a scene with a clearance." : left_out);
     return s;
   }
   if (paper_table4) {

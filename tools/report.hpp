@@ -62,7 +62,9 @@ bool map_applies(const Scene& sc);
 MapOptions report_map_options(const Scene& sc, int threads);
 /// The excitation map: Q1 per case, Table 4. With `paper_table4` (map_markdown's), the paper's Table 4
 /// beside clunk's. `r` null: a line saying that the map does not apply.
-Section map_section(const Scene& sc, const MapResult* r, const std::map<std::string, std::vector<std::string>>* paper_table4 = nullptr);
+/// `left_out`: why a map that applies was not run (shown instead of the map); "" for the usual text.
+Section map_section(const Scene& sc, const MapResult* r, const std::map<std::string, std::vector<std::string>>* paper_table4 = nullptr,
+                    const std::string& left_out = "");
 /// The provenance: a table and the effective scene text (the text its scene_sha256 is of).
 Section provenance_section(const nlohmann::json& provenance);
 
