@@ -33,7 +33,7 @@ grep -q '"tip-in"' "$tmp/out" && { echo "FAIL zc-json: tip-in not asked for"; fa
 # the linear reference of the scene's own case: its first crossing is the clearance scene's gap entry c
 # (doc/paper.md: c at 0.074979426352348 s, d at 0.078901423875394 s)
 check zc-reference 0 "" -- "$clunk" study zero-crossing --reference
-# each within 1e-13 s, issue 12's bound on how far a change of the root refinement may move an event
+# each within 1e-13 s, the bound on how far a change of the root refinement may move an event
 near() {  # near NAME PATTERN VALUE: the number after PATTERN (a line's start if empty) in $tmp/out is VALUE +- 1e-13
   awk -v pat="$2" -v want="$3" 'BEGIN { ok = 0 } {
       i = pat == "" ? 1 : index($0, pat); if (pat == "" && $0 !~ /^  [0-9]/) next; if (i == 0) next

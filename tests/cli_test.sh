@@ -190,7 +190,7 @@ check two-map 0 "" -- "$clunk" map --scene "$two" --element k45 --body J4 --tm 1
 grep -q '"element": "k45"' "$tmp/out" || { echo "FAIL two-map: element"; fail=1; }
 check two-phase 0 "" -- "$clunk" phase --scene "$two" --element k45 --t0 0.06 --t1 0.1 --out "$tmp/ph45"
 check two-modes 0 "" -- "$clunk" modes --scene "$two" --open k23 --open k45 --json
-# Sample times (issue 8 item 7): an interval of one ulp gives one row, never an empty list or a crash.
+# Sample times: an interval of one ulp gives one row, never an empty list or a crash.
 sed 's/^t_end = 0.5$/t_begin = -1.0000000000000002\nt_end = -1.0/' "$src/doc/scenes/paper.toml" >"$tmp/ulp.toml"
 check csv-one-ulp 0 "" -- "$clunk" simulate --scene "$tmp/ulp.toml" --csv "$tmp/ulp.csv"
 [ "$(grep -vc '^#' "$tmp/ulp.csv")" -eq 2 ] || { echo "FAIL csv-one-ulp: expected header + 1 row"; fail=1; }
@@ -228,7 +228,7 @@ check csv-planted-temp 0 "" -- bash -c "ln -s '$tmp/victim2' '$tmp/p.csv.tmp.'\$
   { echo "FAIL csv-planted-temp: link followed or moved"; ls -l "$tmp" | grep p.csv; fail=1; }
 rm -f "$tmp"/p.csv.tmp.*
 
-# Scene strings and paths are data, never commands (issue 8 item 4): gnuplot and the shell get nothing to run.
+# Scene strings and paths are data, never commands: gnuplot and the shell get nothing to run.
 evil_scene() {  # evil_scene FILE NAME_LINE: the paper scene with the clearance element k23 renamed
   LINE="$2" awk '/^name = "k23"/ {print ENVIRON["LINE"]; next} {print}' "$src/doc/scenes/paper.toml" >"$1"
 }

@@ -1,4 +1,4 @@
-// Real drivelines (issue 10): gear ratios and general twists, multi-piece spring curves, the static state
+// Real drivelines: gear ratios and general twists, multi-piece spring curves, the static state
 // of any piecewise-linear model, and the driveline scene. Every expected value is independent of the code
 // under test: closed forms, the same system reflected through its ratios by hand, the clearance element
 // the curve must reproduce, a BDF integration, and the energy balance.

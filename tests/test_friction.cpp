@@ -1,4 +1,4 @@
-// Coulomb friction with stick and slip (issue 11). Every expected value is independent of the code under
+// Coulomb friction with stick and slip. Every expected value is independent of the code under
 // test: the closed form of the Coulomb oscillator, a hand-solved breakaway, conservation of energy with the
 // friction work, and the frictionless solver on scenes without friction.
 #include <doctest/doctest.h>

@@ -1,4 +1,4 @@
-// Friction in the BDF cross-check (issue 11, item 4): the located BDF against the exact solver, and the
+// Friction in the BDF cross-check : the located BDF against the exact solver, and the
 // step-over BDF's chatter at stick.
 #include <doctest/doctest.h>
 

@@ -1,4 +1,4 @@
-// Large models (issue 12): the bounded decomposition cache and the decomposition itself.
+// Large models: the bounded decomposition cache and the decomposition itself.
 #include <dlfcn.h>
 #include <doctest/doctest.h>
 

@@ -1,4 +1,4 @@
-// The paper's open questions (issue 14): the zero-crossing study and the clearance-location study.
+// The paper's open questions: the zero-crossing study and the clearance-location study.
 #include <doctest/doctest.h>
 
 #include <cmath>

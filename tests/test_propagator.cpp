@@ -101,7 +101,7 @@ int check_fast_split(const SpectralPropagator& p, const ModalCoeffs& k, const Ei
   return undecided;
 }
 
-// The witness kernel (issue 12) against the whole closed form it folds: for functionals of every kind
+// The witness kernel against the whole closed form it folds: for functionals of every kind
 // (a twist, a speed, a mix of all coordinates) its f, f' and f'' agree with Re(r c), Re(r c'), Re(r c'') of
 // evaluate() and second_derivative(); and its bounds M2, M3 on [tau, tau + h] are never below the second
 // and third derivatives (the third from next_derivative) at 201 points of the interval, nor above the

@@ -1,4 +1,4 @@
-// Regression tests of issue 8's solver items: breakpoints that round, rest on a boundary, runs that must
+// Regression tests of the solver's robustness: breakpoints that round, rest on a boundary, runs that must
 // end (scan and search caps, overflow), each against a closed form or an exact expected error.
 #include <doctest/doctest.h>
 
@@ -100,7 +100,7 @@ TEST_CASE("on a boundary, a load that pulls away opens the contact at once; one 
 
 TEST_CASE("every run ends: the scan is capped, and a quiet span costs a handful of intervals") {
   // J = 1e-18 on k = 100: a 1.6 GHz mode. Without a witness (a linear element) nothing can happen, and the
-  // scan interval doubles without bound while whole intervals are certified at once (issue 12): 0.5 s
+  // scan interval doubles without bound while whole intervals are certified at once: 0.5 s
   // costs about log2(0.5 s / quarter period) ~ 31 intervals, where 5e9 quarter periods fit. The undamped
   // oscillator keeps its energy (k A^2 / 2 at rest) to rounding of a phase of 5e9 rad.
   const double A = 0.001;
@@ -228,7 +228,7 @@ TEST_CASE("random scenes with awkward breakpoints: the exact solver agrees with 
   // Independent method: GSL's BDF steps the ODE, evaluates the torque at its own times and locates each
   // crossing on its dense output; it shares no code with the closed form or its event search. Breakpoints
   // are drawn at arbitrary (non-representable) times, jumps included, so a lost breakpoint shows as a
-  // wrong event (the defect of issue 8 moved events by 1-39 ms).
+  // wrong event (a breakpoint lost to rounding moved events by 1-39 ms).
   std::mt19937_64 rng(20261214);
   const auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
   const auto label = [](const char* prefix, int i) {  // (not "J" + to_string: a GCC 12 -Wrestrict false positive)

@@ -716,7 +716,7 @@ Solution simulate(std::shared_ptr<const Model> model_ptr, const Excitation& exci
     const double tau_stop = t_stop - t;
     const SpectralPropagator& p = *seg.propagator;
     // Scan interval: a quarter period of the fastest mode, doubled while whole intervals are certified
-    // root-free at once, without a cap (issue 12: a quiet span, where the bounds decide at once, costs a
+    // root-free at once, without a cap (a quiet span, where the bounds decide at once, costs a
     // number of intervals logarithmic in its length), halved again (not below the quarter period) when one
     // is not. Only the cost depends on it; the scan is certified for any length. A fixed scan_step is
     // used as given, and a segment that would exceed the cap at it is refused before the work.

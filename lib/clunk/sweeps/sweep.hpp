@@ -1,4 +1,4 @@
-// Parameter sweeps (issue 9 item 3): a design of cases over scene parameter paths, each case simulated
+// Parameter sweeps: a design of cases over scene parameter paths, each case simulated
 // exactly and reduced to one row of a tidy table (doc/sweeps.md).
 //
 // A design is a list of parameter paths (lib/clunk/scene/parameters.hpp) and, per case, one value for each.
