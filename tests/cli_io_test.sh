@@ -20,17 +20,6 @@ nothing_left() {
   fail=1
   return 1
 }
-# check, with standard output going to FILE: check_to FILE NAME RC MSG -- cmd...
-check_to() {
-  local to=$1 name=$2 want=$3 msg=$4
-  shift 5
-  "$@" >"$to" 2>"$tmp/err"
-  local rc=$?
-  if [ "$rc" -ne "$want" ]; then echo "FAIL $name: exit $rc, expected $want"; cat "$tmp/err"; fail=1; return; fi
-  if [ -n "$msg" ] && ! grep -qF -- "$msg" "$tmp/err"; then echo "FAIL $name: stderr lacks '$msg'"; cat "$tmp/err"; fail=1; return; fi
-  if [ "$want" -ne 0 ] && [ "$(wc -l <"$tmp/err")" -ne 1 ]; then echo "FAIL $name: error is not one line"; cat "$tmp/err"; fail=1; return; fi
-  echo "ok   $name"
-}
 hdf5=1
 "$clunk" simulate --t-end 0.01 --csv "$tmp/probe.h5" --format hdf5 >/dev/null 2>&1 || hdf5=0
 rm -f "$tmp/probe.h5"

@@ -3,13 +3,16 @@
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
-check() {  # check NAME EXPECTED_RC EXPECTED_STDERR_SUBSTRING -- command...
-  local name=$1 want=$2 msg=$3
-  shift 4
-  "$@" >"$tmp/out" 2>"$tmp/err"
+check_to() {  # check_to FILE NAME EXPECTED_RC EXPECTED_STDERR_SUBSTRING -- command...: stdout into FILE
+  local to=$1 name=$2 want=$3 msg=$4
+  shift 5
+  "$@" >"$to" 2>"$tmp/err"
   local rc=$?
   if [ "$rc" -ne "$want" ]; then echo "FAIL $name: exit $rc, expected $want"; cat "$tmp/err"; fail=1; return; fi
   if [ -n "$msg" ] && ! grep -qF -- "$msg" "$tmp/err"; then echo "FAIL $name: stderr lacks '$msg'"; cat "$tmp/err"; fail=1; return; fi
   if [ "$want" -ne 0 ] && [ "$(wc -l <"$tmp/err")" -ne 1 ]; then echo "FAIL $name: error is not one line"; cat "$tmp/err"; fail=1; return; fi
   echo "ok   $name"
+}
+check() {  # check NAME EXPECTED_RC EXPECTED_STDERR_SUBSTRING -- command...: stdout into $tmp/out
+  check_to "$tmp/out" "$@"
 }
