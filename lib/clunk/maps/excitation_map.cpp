@@ -106,38 +106,20 @@ MapResult run_map(const Scene& scene, const MapGrid& grid, const MapOptions& opt
   out.grid = grid;
   const std::size_t n = grid.Tm_N_m.size() * grid.ratios.size();
   out.cases.resize(n);
-  std::atomic<std::size_t> next{0};
-  std::size_t done = 0;  // under failure_mutex, with the progress callback
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
   // The workers' caches share the decomposition cap (each at least one decomposition, which a run needs):
   // a map holds no more cached decompositions than one run may. Only the time depends on the bound.
   const int threads = std::min<int>(opt.threads, static_cast<int>(n));
   MapOptions shared = opt;
   shared.simulation.max_decomposition_bytes =
-      std::max(opt.simulation.max_decomposition_bytes / static_cast<std::size_t>(threads),
+      std::max(opt.simulation.max_decomposition_bytes / static_cast<std::size_t>(std::max(threads, 1)),
                std::min(opt.simulation.max_decomposition_bytes, SpectralPropagator::memory_bytes(*scene.model)));
-  const auto worker = [&] {
-    Workspace ws(*scene.model);
-    while (true) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= n) return;
-      try {
-        out.cases[i] = run_case(scene, grid, i, shared, ws);
-        if (opt.progress) {
-          std::lock_guard<std::mutex> lock(failure_mutex);
-          opt.progress(++done, n);
-        }
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(failure_mutex);
-        if (!failure) failure = std::current_exception();
-        next = n;
-        return;
-      }
-    }
-  };
-  run_workers(threads, worker);
-  if (failure) std::rethrow_exception(failure);
+  std::size_t done = 0;
+  parallel_for(
+      n, threads, [&] { return Workspace(*scene.model); },
+      [&](std::size_t i, Workspace& ws) { out.cases[i] = run_case(scene, grid, i, shared, ws); },
+      [&](std::size_t) {
+        if (opt.progress) opt.progress(++done, n);
+      });
 
   // Table 4: mean over the cases where the point exists of Q^_r / Q^_q.
   const std::array<const char*, 5> names{"Q4", "Q5", "Q6", "Q7", "Q7*"};

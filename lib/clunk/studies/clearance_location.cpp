@@ -118,31 +118,17 @@ ClearanceLocationResult run_clearance_location(const Scene& scene, const Clearan
   }
   const std::size_t nk = o.grid.ratios.size(), per = o.grid.Tm_N_m.size() * nk, n = per * scenes.size();
   for (PlacementResult& p : out.placements) p.cases.resize(per);
-  std::atomic<std::size_t> next{0};
   std::size_t done = 0;
-  std::exception_ptr failure;
-  std::mutex mutex;
-  const auto worker = [&] {
-    while (true) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= n) return;
-      try {
+  parallel_for(
+      n, std::min<int>(o.threads, static_cast<int>(std::min<std::size_t>(n, 256))),
+      [&](std::size_t i) {
         const std::size_t pi = i / per, ci = i % per;
         const double Tm = o.grid.Tm_N_m[ci / nk], dTm = -o.grid.ratios[ci % nk] * Tm;
         out.placements[pi].cases[ci] = run_location_case(scenes[pi], out.placements[pi].elements, Tm, dTm, o);
-        std::lock_guard<std::mutex> lock(mutex);
-        ++done;
-        if (o.progress) o.progress(done, n);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failure) failure = std::current_exception();
-        next = n;
-        return;
-      }
-    }
-  };
-  run_workers(std::min<int>(o.threads, static_cast<int>(std::min<std::size_t>(n, 256))), worker);
-  if (failure) std::rethrow_exception(failure);
+      },
+      [&](std::size_t) {
+        if (o.progress) o.progress(++done, n);
+      });
   for (PlacementResult& p : out.placements) summarise(p);
   out.ranking.resize(out.placements.size());
   std::iota(out.ranking.begin(), out.ranking.end(), std::size_t{0});

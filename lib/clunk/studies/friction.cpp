@@ -59,12 +59,10 @@ FrictionStudy run_friction_study(const Scene& scene, const FrictionStudyOptions&
   }
 
   out.cases.resize(o.friction_N_m.size());
-  std::atomic<std::size_t> next{0}, done{0};
-  std::mutex mu;
-  std::exception_ptr failure;
-  run_workers(o.threads, [&] {
-    for (std::size_t i = next++; i < out.cases.size(); i = next++) {
-      try {
+  std::size_t done = 0;
+  parallel_for(
+      out.cases.size(), o.threads,
+      [&](std::size_t i) {
         FrictionCase c;
         c.friction_N_m = o.friction_N_m[i];
         const Scene sc = with_friction(scene, out.element, c.friction_N_m);
@@ -100,18 +98,10 @@ FrictionStudy run_friction_study(const Scene& scene, const FrictionStudyOptions&
         for (const Event& e : sol.events())
           if (e.friction && e.element == o.element && e.from == kStick && (!c.d || e.t_s < c.d->t_s)) ++c.breakaways_before_d;
         out.cases[i] = std::move(c);
-      } catch (...) {
-        const std::lock_guard<std::mutex> lock(mu);
-        if (!failure) failure = std::current_exception();
-      }
-      const std::size_t n = ++done;
-      if (o.progress) {
-        const std::lock_guard<std::mutex> lock(mu);
-        o.progress(n, out.cases.size());
-      }
-    }
-  });
-  if (failure) std::rethrow_exception(failure);
+      },
+      [&](std::size_t) {
+        if (o.progress) o.progress(++done, out.cases.size());
+      });
   return out;
 }
 

@@ -245,16 +245,16 @@ ZeroCrossingMap run_zero_crossing_map(const Scene& scene, const ZeroCrossingGrid
   if (grid.tip_in) directions.push_back(1);
   const std::size_t n = per_direction * directions.size();
   out.cases.resize(n);
-  std::atomic<std::size_t> next{0};
+  struct Workspaces {  // per thread: one per ramp time, of the placed and of the linear scene
+    std::vector<std::unique_ptr<Workspace>> ws, ws_lin;
+  };
   std::size_t done = 0;
-  std::exception_ptr failure;
-  std::mutex mutex;
-  const auto worker = [&] {
-    std::vector<std::unique_ptr<Workspace>> ws(nt), ws_lin(nt);
-    while (true) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= n) return;
-      try {
+  parallel_for(
+      n, std::min<int>(o.threads, static_cast<int>(std::min<std::size_t>(n, 256))),
+      [&] { return Workspaces{std::vector<std::unique_ptr<Workspace>>(nt), std::vector<std::unique_ptr<Workspace>>(nt)}; },
+      [&](std::size_t i, Workspaces& w) {
+        auto& ws = w.ws;
+        auto& ws_lin = w.ws_lin;
         ZeroCrossingCase c;
         const std::size_t rest = i % per_direction;
         const std::size_t iT = rest / (nr * nt), ir = rest / nt % nr, it = rest % nt;
@@ -278,19 +278,10 @@ ZeroCrossingMap run_zero_crossing_map(const Scene& scene, const ZeroCrossingGrid
           c.metrics = impact_metrics(s, *c.d, contact_end(s, *c.d, o.element), mo);
         }
         out.cases[i] = std::move(c);
-        std::lock_guard<std::mutex> lock(mutex);
-        ++done;
-        if (o.progress) o.progress(done, n);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!failure) failure = std::current_exception();
-        next = n;
-        return;
-      }
-    }
-  };
-  run_workers(std::min<int>(o.threads, static_cast<int>(std::min<std::size_t>(n, 256))), worker);
-  if (failure) std::rethrow_exception(failure);
+      },
+      [&](std::size_t) {
+        if (o.progress) o.progress(++done, n);
+      });
   return out;
 }
 

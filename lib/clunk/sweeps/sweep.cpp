@@ -176,32 +176,17 @@ SweepTable run_sweep(const Scene& scene, const Design& design, const SweepOption
   std::vector<Row> computed(todo.size());
   std::vector<char> have(todo.size(), 0);
   std::size_t done_count = opt.done.size();
-  std::atomic<std::size_t> next{0};
-  std::mutex lock;
-  std::exception_ptr failure;
-  const auto worker = [&] {
-    while (true) {
-      const std::size_t k = next.fetch_add(1);
-      if (k >= todo.size()) return;
-      Row r = run_sweep_case(scene, design, todo[k]);
-      std::lock_guard<std::mutex> g(lock);
-      if (failure) return;
-      try {
-        if (opt.on_row) opt.on_row(todo[k], r);
+  if (opt.progress) opt.progress(done_count, total);
+  // The caller's callbacks (writing the journal) run one at a time; one that fails stops the sweep.
+  parallel_for(
+      todo.size(), std::min<int>(opt.threads, static_cast<int>(std::min<std::size_t>(todo.size(), 1024))),
+      [&](std::size_t k) { computed[k] = run_sweep_case(scene, design, todo[k]); },
+      [&](std::size_t k) {
+        if (opt.on_row) opt.on_row(todo[k], computed[k]);
         ++done_count;
         if (opt.progress) opt.progress(done_count, total);
-      } catch (...) {  // the caller's callback failed (e.g. writing the journal): stop the sweep
-        failure = std::current_exception();
-        next = todo.size();
-        return;
-      }
-      computed[k] = std::move(r);
-      have[k] = 1;
-    }
-  };
-  if (opt.progress) opt.progress(done_count, total);
-  run_workers(std::min<int>(opt.threads, static_cast<int>(std::min<std::size_t>(todo.size(), 1024))), worker);
-  if (failure) std::rethrow_exception(failure);
+        have[k] = 1;
+      });
   // Rows in case order: the reused ones and the computed ones.
   std::size_t k = 0;
   for (std::size_t i = opt.shard.index; i < design.size(); i += opt.shard.count) {
