@@ -63,6 +63,7 @@ add_library(clunk
   clunk/studies/clearance_location.cpp
   clunk/studies/friction.cpp
   clunk/simulation.cpp
+  clunk/analysis.cpp
 )
 add_library(clunk::clunk ALIAS clunk)
 include(GNUInstallDirs)

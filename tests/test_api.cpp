@@ -73,3 +73,44 @@ TEST_CASE("the embedded two-clearance scene is doc/scenes/two-clearances.toml") 
   REQUIRE(two.model->clearance_elements().size() == 2);
   CHECK(two.model->element(3).clearance_rad == 0.005);
 }
+
+TEST_CASE("analysis_options: the scene's [metrics] defaults, in one home, with the overrides given") {
+  // The paper scene names no [metrics] element or body: its first clearance is k23 (element 1, from J2 to
+  // J3), whose `to` body is J3 (inertia 2); the window is tw1 = tw2 = 2 ms, the depth threshold 0.
+  const Scene paper = paper_scene();
+  const AnalysisOptions a = analysis_options(paper);
+  CHECK(paper.model->element(a.impacts.element).name == "k23");
+  CHECK(a.metrics.element == a.impacts.element);
+  CHECK(paper.model->inertias()[static_cast<std::size_t>(a.metrics.body)].name == "J3");
+  CHECK(a.metrics.window.tw1_s == 0.002);
+  CHECK(a.metrics.window.tw2_s == 0.002);
+  CHECK(a.impacts.min_depth_fraction == 0.0);
+  // The driveline names both: gearbox and gb_out. An overridden element keeps the scene's body.
+  const Scene dl = load_scene(std::string(CLUNK_SOURCE_DIR) + "/doc/scenes/driveline.toml");
+  const AnalysisOptions d = analysis_options(dl);
+  CHECK(dl.model->element(d.impacts.element).name == "gearbox");
+  CHECK(dl.model->inertias()[static_cast<std::size_t>(d.metrics.body)].name == "gb_out");
+  AnalysisOverrides o;
+  o.element = *dl.model->find_element("final_drive");
+  o.tw1_s = 0.005;
+  o.min_depth_fraction = 0.1;
+  const AnalysisOptions f = analysis_options(dl, o);
+  CHECK(f.impacts.element == *o.element);
+  CHECK(f.metrics.element == *o.element);
+  CHECK(dl.model->inertias()[static_cast<std::size_t>(f.metrics.body)].name == "gb_out");
+  CHECK(f.metrics.window.tw1_s == 0.005);
+  CHECK(f.metrics.window.tw2_s == dl.metrics.tw2_s);
+  CHECK(f.impacts.min_depth_fraction == 0.1);
+  // Without a [metrics] body, an element's body is its `to` inertia, or its `from` where `to` is ground.
+  Scene free_body = dl;
+  free_body.metrics.body.reset();
+  CHECK(free_body.model->inertias()[static_cast<std::size_t>(metric_body(free_body, *o.element))].name == "carrier");
+  const int road = *dl.model->find_element("road");  // from vehicle to ground
+  CHECK(free_body.model->inertias()[static_cast<std::size_t>(metric_body(free_body, road))].name == "vehicle");
+  // A scene without a clearance has no metric element.
+  const Scene plain = parse_scene("[[inertia]]\nname = \"J1\"\nJ = 1.0\n[[element]]\nname = \"k\"\nfrom = \"J1\"\n"
+                                  "to = \"ground\"\nk = 10.0\n[excitation]\ntype = \"ramp\"\ninertia = \"J1\"\n"
+                                  "Tm = 1.0\ndTm = -1.0\nta = 0.0\ntb = 0.1\n[time]\nt_end = 0.2\n",
+                                  "no-clearance.toml");
+  CHECK_THROWS_WITH_AS(metric_element(plain), doctest::Contains("the scene has no clearance element"), InputError);
+}

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <memory>
 
+#include "clunk/analysis.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/model/modal.hpp"
 #include "clunk/solution/compare.hpp"
@@ -49,8 +50,7 @@ int clearance_element(const Scene& sc, const std::string& name) {
     if (!m.element(*e).has_clearance()) throw InputError("--element", name, "has no clearance");
     return *e;
   }
-  if (m.clearance_elements().empty()) throw InputError(sc.source, "element", "the scene has no clearance element");
-  return sc.metrics.element.value_or(m.clearance_elements().front());
+  return metric_element(sc);
 }
 
 namespace {

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "clunk/util/number_text.hpp"
+#include "clunk/analysis.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/sweeps/hdf5_table.hpp"
@@ -47,19 +48,21 @@ int run_map_command(const MapArgs& a) {
   const Scene sc = open_scene(a.scene);
   const Model& m = *sc.model;
   MapOptions o;
-  o.impacts.element = clearance_element(sc, a.element);
-  const Element& el = m.element(o.impacts.element);
-  o.metrics.element = o.impacts.element;
-  o.metrics.body = sc.metrics.body.value_or(el.b == kGround ? el.a : el.b);
+  AnalysisOverrides ao;
+  ao.element = clearance_element(sc, a.element);
+  ao.tw1_s = a.tw1;
+  ao.tw2_s = a.tw2;
+  ao.min_depth_fraction = a.min_depth;
   if (!a.body.empty()) {
     auto b = m.find_inertia(a.body);
     if (!b) throw InputError("--body", a.body, "names no inertia of the scene");
-    o.metrics.body = *b;
+    ao.body = *b;
   }
-  o.metrics.window = {a.tw1.value_or(sc.metrics.tw1_s), a.tw2.value_or(sc.metrics.tw2_s)};
+  const AnalysisOptions an = analysis_options(sc, ao);
+  o.impacts = an.impacts;
+  o.metrics = an.metrics;
   std::string err;
   if (!o.metrics.window.IsValid(&err)) throw InputError("--tw1/--tw2", "window", err);
-  o.impacts.min_depth_fraction = a.min_depth.value_or(sc.metrics.min_depth_fraction);
   if (!(o.impacts.min_depth_fraction >= 0.0 && o.impacts.min_depth_fraction <= 1.0))
     throw InputError("--min-depth", "min_depth", "must be within [0, 1]");
   o.simulation = with_caps(simulation_options(sc), a.caps);

@@ -2,6 +2,7 @@
 // paper_command.cpp so that the report's structure and this section change independently.
 #include <sstream>
 
+#include "clunk/analysis.hpp"
 #include "clunk/maps/excitation_map.hpp"
 #include "open_questions_output.hpp"
 
@@ -29,11 +30,12 @@ std::string open_questions_section(const Scene& sc, int threads) {
   g.ramp_times_s = lin(0.005, 0.1, 11);
   g.tip_in = false;
   ZeroCrossingOptions zo;
-  zo.element = sc.metrics.element.value_or(m.clearance_elements().front());
+  const AnalysisOptions an = analysis_options(sc);
+  zo.element = an.impacts.element;
   const Element& el = m.element(zo.element);
-  zo.metrics.body = sc.metrics.body.value_or(el.b == kGround ? el.a : el.b);
-  zo.metrics.window = {sc.metrics.tw1_s, sc.metrics.tw2_s};
-  zo.impacts.min_depth_fraction = sc.metrics.min_depth_fraction;
+  zo.metrics.body = an.metrics.body;
+  zo.metrics.window = an.metrics.window;
+  zo.impacts.min_depth_fraction = an.impacts.min_depth_fraction;
   zo.threads = threads;
   const ZeroCrossingMap zc = run_zero_crossing_map(sc, g, zo);
   const ZeroCrossingRun zr{sc.source, el.name, m.inertias()[static_cast<std::size_t>(zo.metrics.body)].name, 1, sc.ramp->ta_s, nlohmann::json()};

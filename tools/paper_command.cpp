@@ -7,6 +7,7 @@
 #include <memory>
 #include <sstream>
 
+#include "clunk/analysis.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/metrics/impacts.hpp"
@@ -62,18 +63,20 @@ Section modal_section(const Scene& sc) {
 // Section 3.3: Figs. 3, 4, 6 and the labelled points, beside the paper's (read from its figures) when `paper`.
 Section sample_section(OutputDir& out, const Scene& sc, const Solution& s35, bool paper) {
   const Model& m = *sc.model;
-  const ImpactAnalysis i35 = analyse_impacts(s35, ImpactOptions{});
+  const AnalysisOptions an = analysis_options(sc);  // k23 and J3 on the paper's scene
+  const int e = an.impacts.element, b = an.metrics.body;
+  const ImpactAnalysis i35 = analyse_impacts(s35, an.impacts);
   const auto state35 = [&](double t) { return s35.state(t); };
-  const auto p1 = [&](const State& s, double) { return std::vector<double>{m.twist(1, s.theta_rad)}; };
+  const auto p1 = [&](const State& s, double) { return std::vector<double>{m.twist(e, s.theta_rad)}; };
   const auto name = [&](int i) { return m.inertias()[static_cast<std::size_t>(i)].name; };
-  const std::string k23 = m.element(1).name;
+  const std::string k23 = m.element(e).name;
   std::vector<std::string> thetas, theta_columns;
   for (int i = 0; i < m.n_inertias(); ++i) thetas.push_back("theta " + name(i)), theta_columns.push_back(column::theta(name(i)));
-  const Panel psi_panel{"psi " + k23 + " (rad)", {"psi " + k23}, {column::psi(k23)}, p1, 0.5 * m.element(1).clearance_rad};
-  const Panel omega_panel{"theta_dot " + name(2) + " (rad/s)", {"theta_dot " + name(2)}, {column::omega(name(2))},
-                          [](const State& s, double) { return std::vector<double>{s.omega_rad_s(2)}; }};
-  const Panel alpha_panel{"theta_ddot " + name(2) + " (rad/s^2)", {"theta_ddot " + name(2)}, {column::alpha(name(2))},
-                          [](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(2)}; }};
+  const Panel psi_panel{"psi " + k23 + " (rad)", {"psi " + k23}, {column::psi(k23)}, p1, 0.5 * m.element(e).clearance_rad};
+  const Panel omega_panel{"theta_dot " + name(b) + " (rad/s)", {"theta_dot " + name(b)}, {column::omega(name(b))},
+                          [b](const State& s, double) { return std::vector<double>{s.omega_rad_s(b)}; }};
+  const Panel alpha_panel{"theta_ddot " + name(b) + " (rad/s^2)", {"theta_ddot " + name(b)}, {column::alpha(name(b))},
+                          [b](const State& s, double) { return std::vector<double>{s.alpha_rad_s2(b)}; }};
   const std::string of = ", scene " + scene_label(sc);
   add_time_plot(out, "fig3", "Fig. 3: M3,5, Tm = 80 N m, dTm = -Tm" + of, state35, 0.0, 0.5, 20000,
                 {{"theta (rad)", thetas, theta_columns,
@@ -82,7 +85,7 @@ Section sample_section(OutputDir& out, const Scene& sc, const Solution& s35, boo
   add_time_plot(out, "fig4", "Fig. 4: M3,5 for 0.07 < t < 0.14 s" + of, state35, 0.07, 0.14, 14000, {psi_panel, omega_panel, alpha_panel});
   add_time_plot(out, "fig6", "Fig. 6: interfacial torque of " + k23 + of, [&](double t) { return s35.state(t); }, 0.0, 0.5, 20000,
                 {{"torque " + k23 + " (N m)", {"torque " + k23}, {column::torque(k23)},
-                  [&](const State&, double t) { return std::vector<double>{s35.element_torque(1, t)}; }}});
+                  [&](const State&, double t) { return std::vector<double>{s35.element_torque(e, t)}; }}});
   Section s;
   s.markdown("## Sample simulation M3,5 (Section 3.3)\n\n![Fig. 3](fig3.png)\n\n![Fig. 4](fig4.png)\n\n![Fig. 6](fig6.png)\n\n");
   const auto at = [](const std::optional<double>& t) { return t ? fmt("%.9f", *t) : std::string("-"); };
@@ -132,6 +135,9 @@ Section convergence_section(const Scene& sc, bool paper) {
 
 Section paper_map_section(OutputDir& out, const Scene& sc, int threads) {
   MapOptions mo;
+  const AnalysisOptions an = analysis_options(sc);
+  mo.impacts = an.impacts;
+  mo.metrics = an.metrics;
   mo.simulation = simulation_options(sc);
   mo.threads = threads;
   const MapResult map = run_map(sc, paper_map_grid(), mo);
@@ -196,8 +202,9 @@ void two_clearances_section(std::ostream& rep, OutputDir& out, const Scene& pape
 }
 
 void fig13_section(std::ostream& rep, OutputDir& out, const Scene& sc, const Solution& s35, bool paper) {
-  const std::string pts = add_phase_plane(out, s35, 1, 0.07, 0.14, "fig13",
-                                          "Fig. 13: relative phase plane of " + s35.model().element(1).name + " for 0.07 < t < 0.14 s, scene " +
+  const int e = metric_element(sc);
+  const std::string pts = add_phase_plane(out, s35, e, 0.07, 0.14, "fig13",
+                                          "Fig. 13: relative phase plane of " + s35.model().element(e).name + " for 0.07 < t < 0.14 s, scene " +
                                               scene_label(sc));
   rep << "## Phase plane (Section 6, Fig. 13)\n\n![Fig. 13](fig13.png)\n\n```\n" << pts << "```\n\n"
       << (paper ? "As the paper finds, |psi_hat| after the secondary impact e exceeds that after the primary d.\n\n" : "");

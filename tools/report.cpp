@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "clunk/analysis.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/metrics/impacts.hpp"
 #include "clunk/model/modal.hpp"
@@ -292,12 +293,9 @@ bool map_applies(const Scene& sc) { return sc.ramp && !sc.model->clearance_eleme
 
 MapOptions report_map_options(const Scene& sc, int threads) {
   MapOptions o;
-  o.impacts.element = sc.metrics.element.value_or(sc.model->clearance_elements().front());
-  const Element& el = sc.model->element(o.impacts.element);
-  o.metrics.element = o.impacts.element;
-  o.metrics.body = sc.metrics.body.value_or(el.b == kGround ? el.a : el.b);
-  o.metrics.window = {sc.metrics.tw1_s, sc.metrics.tw2_s};
-  o.impacts.min_depth_fraction = sc.metrics.min_depth_fraction;
+  const AnalysisOptions an = analysis_options(sc);
+  o.impacts = an.impacts;
+  o.metrics = an.metrics;
   o.simulation = simulation_options(sc);
   o.threads = threads;
   return o;

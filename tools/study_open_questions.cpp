@@ -9,6 +9,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "clunk/analysis.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/simulation.hpp"
@@ -69,8 +70,7 @@ int body_of(const Scene& sc, int element, const std::string& name) {
     if (!b) throw InputError("--body", name, "names no inertia of the scene");
     return *b;
   }
-  const Element& el = m.element(element);
-  return sc.metrics.body.value_or(el.b == kGround ? el.a : el.b);
+  return metric_body(sc, element);
 }
 
 // The solver settings of the scene's own case (each study case changes the excitation or the clearances).
@@ -92,7 +92,9 @@ int run_reference(const StudyArgs& a, const Scene& sc, int element) {
   const Solution sol = simulate(sc);
   ImpactOptions io;
   io.element = element;
-  io.min_depth_fraction = sc.metrics.min_depth_fraction;
+  AnalysisOverrides ao;
+  ao.element = element;
+  io.min_depth_fraction = analysis_options(sc, ao).impacts.min_depth_fraction;
   const ImpactAnalysis ia = analyse_impacts(sol, io);
   const std::optional<double> t_d = ia.d ? std::optional<double>(ia.impacts[*ia.d].t_s) : std::nullopt;
   if (a.json) {
@@ -133,9 +135,10 @@ int run_zero_crossing_command(const StudyArgs& a) {
       needs_flag(*a.zc, f, false, "--reference", "does not apply to the linear reference of the scene's own case");
     return run_reference(a, sc, o.element);
   }
+  const AnalysisOptions an = analysis_options(sc);
   o.metrics.body = body_of(sc, o.element, a.body);
-  o.metrics.window = {sc.metrics.tw1_s, sc.metrics.tw2_s};
-  o.impacts.min_depth_fraction = sc.metrics.min_depth_fraction;
+  o.metrics.window = an.metrics.window;
+  o.impacts.min_depth_fraction = an.impacts.min_depth_fraction;
   o.threads = a.threads;
   ZeroCrossingGrid g = default_zero_crossing_grid();
   if (!a.Tm.empty()) g.Tm_N_m = values_of("--tm", a.Tm);
@@ -176,14 +179,17 @@ int run_clearance_location_command(const StudyArgs& a) {
   const Model& m = *sc.model;
   if (!sc.ramp) throw InputError(sc.source, "excitation.type", "the clearance-location study needs a ramp excitation");
   ClearanceLocationOptions o;
-  const int own = m.clearance_elements().empty() ? -1 : sc.metrics.element.value_or(m.clearance_elements().front());
+  const int own = m.clearance_elements().empty() ? -1 : metric_element(sc);
   if (!a.delta && own < 0) throw InputError("--delta", "delta", "is required: the scene has no clearance to take it from");
   o.delta_rad = a.delta.value_or(own >= 0 ? m.element(own).clearance_rad : 0.0);
   o.second_delta_rad = a.second_delta.value_or(o.delta_rad);
   o.pairs = !a.singles;
   o.body = body_of(sc, own >= 0 ? own : 0, a.body);
-  o.window = {sc.metrics.tw1_s, sc.metrics.tw2_s};
-  o.min_depth_fraction = sc.metrics.min_depth_fraction;
+  AnalysisOverrides ao;
+  ao.element = own >= 0 ? own : 0;  // the window and the depth threshold do not depend on it
+  const AnalysisOptions an = analysis_options(sc, ao);
+  o.window = an.metrics.window;
+  o.min_depth_fraction = an.impacts.min_depth_fraction;
   o.threads = a.threads;
   o.grid = paper_map_grid();
   if (!sc.map_Tm_N_m.empty()) o.grid = {sc.map_Tm_N_m, sc.map_ratios};

@@ -10,6 +10,7 @@
 // and the studies take. Find the package with find_package(clunk) and link clunk::clunk.
 #pragma once
 
+#include "clunk/analysis.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/metrics/impacts.hpp"

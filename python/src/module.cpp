@@ -25,6 +25,8 @@
 #include <variant>
 #include <vector>
 
+#include "clunk/analysis.hpp"
+#include "clunk/simulation.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/metrics/impacts.hpp"
@@ -123,24 +125,21 @@ CaseSettings settings_of(const clunk::Scene& sc, const std::string& element, con
     if (!m.element(*e).has_clearance()) throw clunk::InputError("element", element, "has no clearance");
     s.impacts.element = *e;
   } else {
-    if (m.clearance_elements().empty())
-      throw clunk::InputError(sc.source, "element", "the scene has no clearance element");
-    s.impacts.element = sc.metrics.element.value_or(m.clearance_elements().front());
+    s.impacts.element = clunk::metric_element(sc);
   }
-  const clunk::Element& el = m.element(s.impacts.element);
-  s.metrics.element = s.impacts.element;
-  s.metrics.body = sc.metrics.body.value_or(el.b == clunk::kGround ? el.a : el.b);
+  clunk::AnalysisOverrides ao;
+  ao.element = s.impacts.element;
   if (!body.empty()) {
     auto b = m.find_inertia(body);
     if (!b) throw clunk::InputError("body", body, "names no inertia of the scene");
-    s.metrics.body = *b;
+    ao.body = *b;
   }
-  s.metrics.window = {sc.metrics.tw1_s, sc.metrics.tw2_s};
+  const clunk::AnalysisOptions an = clunk::analysis_options(sc, ao);
+  s.impacts = an.impacts;
+  s.metrics = an.metrics;
   std::string err;
   if (!s.metrics.window.IsValid(&err)) throw clunk::InputError(sc.source, "metrics.tw1/tw2", err);
-  s.impacts.min_depth_fraction = sc.metrics.min_depth_fraction;
-  s.simulation.t_begin_s = sc.t_begin_s;
-  s.simulation.t_end_s = sc.t_end_s;
+  s.simulation = clunk::simulation_options(sc);
   return s;
 }
 

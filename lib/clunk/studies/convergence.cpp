@@ -1,4 +1,5 @@
 #include "clunk/studies/convergence.hpp"
+#include "clunk/analysis.hpp"
 
 #include <algorithm>
 #include <limits>
@@ -10,11 +11,6 @@
 
 namespace clunk {
 namespace {
-
-int clearance_element(const Scene& sc) {
-  if (sc.model->clearance_elements().empty()) throw InputError(sc.source, "element", "the scene has no clearance element");
-  return sc.metrics.element.value_or(sc.model->clearance_elements().front());
-}
 
 ConvergenceRow bdf_row(const Scene& sc, int element, int body, const BdfOptions& b) {
   const BdfSolution s = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, b);
@@ -56,9 +52,8 @@ void finish(ConvergenceStudy& st, double exact) {
 
 ConvergenceResult run_convergence(const Scene& base, double Tm, double dTm) {
   const Scene sc = base.with_ramp(Tm, dTm);
-  const int element = clearance_element(sc);
-  const Element& el = sc.model->element(element);
-  const int body = sc.metrics.body.value_or(el.b == kGround ? el.a : el.b);
+  const int element = metric_element(sc);
+  const int body = metric_body(sc, element);
   ConvergenceResult out;
   out.Tm_N_m = Tm;
   out.dTm_N_m = dTm;

@@ -1,4 +1,5 @@
 #include "clunk/studies/friction.hpp"
+#include "clunk/analysis.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -35,9 +36,9 @@ FrictionStudy run_friction_study(const Scene& scene, const FrictionStudyOptions&
       throw InputError(scene.source, "friction", "must be finite and >= 0, got " + shortest_number_text(f));
   FrictionStudy out;
   out.element = model.element(o.element).name;
-  const int clearance = scene.metrics.element.value_or(model.clearance_elements().front());
+  const int clearance = metric_element(scene);
   const Element& ce = model.element(clearance);
-  const int body = scene.metrics.body.value_or(ce.b == kGround ? ce.a : ce.b);
+  const int body = metric_body(scene, clearance);
   out.metrics_element = ce.name;
   out.body = model.inertias()[static_cast<std::size_t>(body)].name;
 
@@ -82,14 +83,8 @@ FrictionStudy run_friction_study(const Scene& scene, const FrictionStudyOptions&
           const double b = sol.model().twist(o.element, sol.state_in(s, seg.t_end_s).theta_rad);
           c.friction_work_J += c.friction_N_m * std::abs(b - a);
         }
-        ImpactOptions io;
-        io.element = clearance;
-        io.min_depth_fraction = sc.metrics.min_depth_fraction;
-        MetricOptions mo;
-        mo.element = clearance;
-        mo.body = body;
-        mo.window = {sc.metrics.tw1_s, sc.metrics.tw2_s};
-        const CaseAnalysis a = analyse_case(sol, io, mo);
+        const AnalysisOptions an = analysis_options(sc);
+        const CaseAnalysis a = analyse_case(sol, an.impacts, an.metrics);
         c.Q1 = a.impacts.Q1;
         if (const Impact* d = a.impacts.at("d")) {
           c.d = *d;

@@ -1,5 +1,6 @@
 // Running a sweep: one exact simulation and its metrics per case, on threads, rows by case index.
 #include "clunk/sweeps/sweep.hpp"
+#include "clunk/analysis.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -61,11 +62,6 @@ struct Layout {
 };
 Layout layout(const Design& d) { return {1, 1 + d.paths.size(), 2 + d.paths.size()}; }
 
-int metrics_element(const Scene& scene) {
-  const Model& m = *scene.model;
-  if (m.clearance_elements().empty()) throw InputError(scene.source, "element", "the scene has no clearance element");
-  return scene.metrics.element.value_or(m.clearance_elements().front());
-}
 
 }  // namespace
 
@@ -104,21 +100,16 @@ Row run_sweep_case(const Scene& scene, const Design& design, std::size_t index) 
     assignments.emplace_back(design.paths[p], design.cases[index][p]);
   }
   try {
-    const int element = metrics_element(scene);
+    const int element = metric_element(scene);
     const Scene sc = with_parameters(scene, assignments);
     SimulationOverrides ov;
     // The impact analysis reads the visits' depths (a non-clearance element is refused by it, as before).
     if (sc.model->element(element).has_clearance()) ov.visit_depth_element = element;
     const Solution sol = simulate(sc, ov);
-    ImpactOptions io;
-    io.element = element;
-    io.min_depth_fraction = sc.metrics.min_depth_fraction;
-    const Element& el = sc.model->element(element);
-    MetricOptions mo;
-    mo.element = element;
-    mo.body = sc.metrics.body.value_or(el.b == kGround ? el.a : el.b);
-    mo.window = {sc.metrics.tw1_s, sc.metrics.tw2_s};
-    const CaseAnalysis a = analyse_case(sol, io, mo);
+    AnalysisOverrides ao;
+    ao.element = element;
+    const AnalysisOptions an = analysis_options(sc, ao);
+    const CaseAnalysis a = analyse_case(sol, an.impacts, an.metrics);
     const EnergyBalance eb = energy_balance(sol);
     const auto [peak, body] = peak_alpha(sol);
 
@@ -157,7 +148,7 @@ Row run_sweep_case(const Scene& scene, const Design& design, std::size_t index) 
 
 SweepTable run_sweep(const Scene& scene, const Design& design, const SweepOptions& opt) {
   validate_design(scene, design, "design");
-  (void)metrics_element(scene);
+  (void)metric_element(scene);
   if (opt.threads < 1) throw InputError("options", "threads", "must be >= 1");
   if (opt.shard.count == 0 || opt.shard.index >= opt.shard.count) throw InputError("options", "shard", "needs 0 <= i < N");
   for (const auto& [i, r] : opt.done)
