@@ -490,3 +490,25 @@ TEST_CASE("sweep: a table that is not UTF-8 is refused naming its line (not an e
   CHECK(invalid_utf8_at("abc\xF4\x90\x80\x80") == 3);                                         // above U+10FFFF
   CHECK(invalid_utf8_at("\xE2\x82") == 0);                                                    // cut short
 }
+
+TEST_CASE("sweep: a provenance value that cannot be written back as the same comment line is refused") {
+  Design d = clearance_design();
+  d.cases.resize(1);
+  SweepTable t = run_sweep(short_scene(), d, {});
+  t.provenance = R"({"clunk_version":"0.1.0","git_commit":"abc"})";
+  const std::string csv = format_table(t, "csv");
+  // a value ending in '\r' (CRLF line ends strip one) and a NUL inside a value
+  CHECK_THROWS_WITH_AS(parse_table(replaced(csv, "0.1.0\n", "0.1.0\r\r\n"), "csv", "t.csv"),
+                       doctest::Contains("t.csv: provenance clunk_version: holds a control character"), InputError);
+  CHECK_THROWS_WITH_AS(parse_table(replaced(csv, "abc", std::string("a\0c", 3)), "csv", "t.csv"),
+                       doctest::Contains("t.csv: provenance git_commit: holds a control character"), InputError);
+  // the same from JSON lines, where a line break in a value would split the CSV's comment line
+  const std::string jsonl = format_table(t, "jsonl");
+  CHECK_THROWS_WITH_AS(parse_table(replaced(jsonl, "\"abc\"", "\"a\\nc\""), "jsonl", "t.jsonl"),
+                       doctest::Contains("t.jsonl: provenance git_commit: holds a control character"), InputError);
+  CHECK_THROWS_WITH_AS(parse_table(replaced(jsonl, "\"abc\"", "7"), "jsonl", "t.jsonl"),
+                       doctest::Contains("t.jsonl: provenance git_commit: is not a string"), InputError);
+  // CRLF line ends and a scene text with tabs still read back whole
+  const SweepTable crlf = parse_table(replaced(replaced(csv, "0.1.0\n", "0.1.0\r\n"), "abc\n", "abc\r\n"), "csv", "t.csv");
+  CHECK(nlohmann::json::parse(crlf.provenance) == nlohmann::json::parse(t.provenance));
+}

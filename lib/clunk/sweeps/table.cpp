@@ -152,6 +152,29 @@ std::string_view comment_head(std::string_view t, std::size_t* lines) {
   return t.substr(0, at);
 }
 
+// A provenance read from a table must write back as the same lines (CSV comments are split on '\n' and lose a
+// trailing '\r'): the plain keys are strings free of control characters, scene_toml a string free of them but
+// for '\n' and '\t'. InputError naming `source` and the key.
+void check_provenance_text(const std::string& provenance, const std::string& source) {
+  if (provenance.empty()) return;
+  const ojson p = provenance_object(provenance);
+  const auto control_in = [](const std::string& s, std::string_view allowed) {
+    return std::any_of(s.begin(), s.end(), [&](char c) {
+      const auto b = static_cast<unsigned char>(c);
+      return (b < 0x20 || b == 0x7F) && allowed.find(c) == std::string_view::npos;
+    });
+  };
+  const auto check = [&](const char* key, std::string_view allowed) {
+    if (!p.contains(key)) return;
+    if (!p.at(key).is_string()) throw InputError(source, std::string("provenance ") + key, "is not a string");
+    if (control_in(p.at(key).get<std::string>(), allowed))
+      throw InputError(source, std::string("provenance ") + key, "holds a control character");
+  };
+  for (const ProvenanceKey& k : kProvenanceKeys)
+    if (!k.json) check(k.name, "");
+  check("scene_toml", "\n\t");
+}
+
 }  // namespace
 
 std::string provenance_comment_text(const std::string& provenance) {
@@ -301,7 +324,11 @@ std::size_t invalid_utf8_at(std::string_view s) {
 
 SweepTable parse_table(std::string_view bytes, const std::string& format, const std::string& source) {
   SweepTable t;
-  if (format == "hdf5") return hdf5_table_read(bytes, source);
+  if (format == "hdf5") {
+    t = hdf5_table_read(bytes, source);
+    check_provenance_text(t.provenance, source);
+    return t;
+  }
   if (bytes.starts_with(kBom)) bytes.remove_prefix(kBom.size());
   if (const std::size_t bad = invalid_utf8_at(bytes); bad != std::string_view::npos)
     throw InputError(source, "line " + std::to_string(1 + std::count(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(bad), '\n')),
@@ -366,6 +393,7 @@ SweepTable parse_table(std::string_view bytes, const std::string& format, const 
   for (const Row& r : t.rows)
     if (!std::holds_alternative<std::int64_t>(r[0]) || std::get<std::int64_t>(r[0]) < 0)
       throw InputError(source, "case", "every row needs a case index >= 0");
+  check_provenance_text(t.provenance, source);
   if (!identity.empty()) check_identity_json(identity, &t, source);
   return t;
 }
