@@ -34,6 +34,9 @@ clunk_warnings(clunk_tests)
 target_compile_definitions(clunk_tests PRIVATE CLUNK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doctest_discover_tests(clunk_tests PROPERTIES LABELS "fast;unit")
 
+# One `clunk paper` run read by the three suites that check its report (tests/paper_fixture.sh).
+add_test(NAME paper_output COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/paper_fixture.sh $<TARGET_FILE:clunk_cli> ${CMAKE_CURRENT_BINARY_DIR}/paper_output)
+set_tests_properties(paper_output PROPERTIES FIXTURES_SETUP paper_output LABELS "fast;cli")
 add_test(NAME cli COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli PROPERTIES LABELS "fast;cli")  # the CLI smoke test of scripts/test.sh --fast
 add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_outputs_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
@@ -45,6 +48,8 @@ add_test(NAME cli_bounds COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bounds_test.sh 
 set_tests_properties(cli_bounds PROPERTIES TIMEOUT 300)
 add_test(NAME cli_driveline COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_driveline_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_io COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_io_test.sh $<TARGET_FILE:clunk_cli>)
+set_tests_properties(cli cli_outputs report_render PROPERTIES FIXTURES_REQUIRED paper_output
+                     ENVIRONMENT CLUNK_TEST_PAPER_DIR=${CMAKE_CURRENT_BINARY_DIR}/paper_output)
 
 # The installed package and an outside consumer (examples/) built against it. Release builds only: a
 # sanitizer-instrumented static library links only into a consumer built with the same sanitizer flags,

@@ -75,7 +75,8 @@ python3 -c 'import json,sys; c=json.load(open(sys.argv[1]))["provenance"]["comma
   || { echo "FAIL provenance: command_line"; fail=1; }
 
 # --- one naming scheme: the header of every CSV of every command -----------------------------------------------
-check paper-out 0 "" -- "$clunk" paper --out "$tmp/paper"
+shared_paper
+ln -s "$paper" "$tmp/paper"
 check sweep-out 0 "" -- "$clunk" sweep --grid element.k23.clearance=0.001,0.002 --out "$tmp/sweep.csv"
 check sweep-out-jsonl 0 "" -- "$clunk" sweep --grid element.k23.clearance=0.001,0.002 --out "$tmp/sweep.jsonl"
 $py "$(dirname "$0")/check_columns.py" "$tmp/sim.csv" "$tmp/bdf.csv" "$tmp/map2" "$tmp/phase" "$tmp/ctl" "$tmp/paper" "$tmp/sweep.csv" \
@@ -151,9 +152,8 @@ grep -Eq '^clunk 0\.1\.0 \(git [^)]+\)$' "$tmp/out" || { echo "FAIL version: $(c
 # --- progress on a terminal only ------------------------------------------------------------------------------
 # In a pipe nothing but the result: stderr stays empty.
 "$clunk" map --tm 60,80 --ratios 1 >/dev/null 2>"$tmp/err" && [ ! -s "$tmp/err" ] || { echo "FAIL progress: map wrote to stderr in a pipe"; cat "$tmp/err"; fail=1; }
-"$clunk" paper --out "$tmp/paper-quiet" >"$tmp/out" 2>"$tmp/err" && [ ! -s "$tmp/err" ] \
-  || { echo "FAIL progress: paper wrote to stderr in a pipe"; cat "$tmp/err"; fail=1; }
-grep -qx "wrote $tmp/paper-quiet/report.html and $tmp/paper-quiet/report.md" "$tmp/out" || { echo "FAIL progress: paper's result line"; fail=1; }
+[ ! -s "$paper_stderr" ] || { echo "FAIL progress: paper wrote to stderr in a pipe"; cat "$paper_stderr"; fail=1; }
+grep -qx "wrote $paper/report.html and $paper/report.md" "$paper_stdout" || { echo "FAIL progress: paper's result line"; fail=1; }
 # On a terminal (script(1) gives the command a pseudo-terminal): the bar, and the steps of clunk paper.
 if command -v script >/dev/null; then
   script -qec "'$clunk' map --tm 60,80 --ratios 1,1.2 >/dev/null" /dev/null >"$tmp/tty" 2>&1

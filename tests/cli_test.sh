@@ -180,7 +180,8 @@ printf 't_s,"a, quoted"\r\n# comment\r\n0,1\r\n0.001,"2"\r\n' >"$tmp/quoted.csv"
 check signal-quoted 2 "quoted.csv: window at t = 0: leaves the record" -- "$clunk" signal "$tmp/quoted.csv" --column "a, quoted" --impacts 0
 printf 't_s,a\n0,1\n0.001,"2\n' >"$tmp/open.csv"
 check signal-unclosed 2 "open.csv: line 3, column 2: quoted field is not closed" -- "$clunk" signal "$tmp/open.csv" --column a
-check paper 0 "" -- "$clunk" paper --out "$tmp/paper"
+shared_paper
+ln -s "$paper" "$tmp/paper"
 for f in report.md fig3.png fig4.png fig9_d.png fig10_e.png fig12.png fig13.png fig15.png fig16.png map.json; do
   [ -s "$tmp/paper/$f" ] || { echo "FAIL paper: $f missing"; fail=1; }
 done

@@ -15,8 +15,9 @@ check report-paper 0 "" -- "$clunk" report --out "$tmp/paper"
 check report-table-scene 0 "" -- "$clunk" report --scene "$src/fuzz/corpus/scene/two-inertias-table.toml" --out "$tmp/table"
 check report-two 0 "" -- "$clunk" report --scene "$src/doc/scenes/two-clearances.toml" --set excitation.0.Tm=100 --out "$tmp/two"
 check report-needs-out 2 "--out is required" -- "$clunk" report
-check paper-report 0 "" -- "$clunk" paper --out "$tmp/clunk-paper"
-grep -qx "wrote $tmp/clunk-paper/report.html and $tmp/clunk-paper/report.md" "$tmp/out" || { echo "FAIL paper-report: result line"; fail=1; }
+shared_paper
+ln -s "$paper" "$tmp/clunk-paper"
+grep -qx "wrote $paper/report.html and $paper/report.md" "$paper_stdout" || { echo "FAIL paper-report: result line"; fail=1; }
 for d in paper table two clunk-paper; do
   h="$tmp/$d/report.html"
   [ -s "$h" ] && [ -s "$tmp/$d/report.md" ] || { echo "FAIL report-$d: report.html or report.md missing"; fail=1; continue; }
