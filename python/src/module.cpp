@@ -150,11 +150,8 @@ struct PySolution {
 
 PySolution run_simulate(const PyScene& s) {
   py::gil_scoped_release release;
-  const clunk::Scene& sc = *s.scene;
-  clunk::SimulationOptions opt;
-  opt.t_begin_s = sc.t_begin_s;
-  opt.t_end_s = sc.t_end_s;
-  auto sol = std::make_shared<const clunk::Solution>(clunk::simulate(sc.model, sc.excitation, sc.initial_state(), opt));
+  // the scene-level run (clunk/simulation.hpp): the options every command takes from a scene
+  auto sol = std::make_shared<const clunk::Solution>(clunk::simulate(*s.scene));
   return {s.scene, std::move(sol)};
 }
 
