@@ -74,7 +74,7 @@ check set-file-json 0 "" -- "$clunk" simulate --scene "$tmp/wide.toml" --json
 if ! diff <(nowall "$tmp/set.json") <(nowall "$tmp/out") >/dev/null; then echo "FAIL set-json: differs from the scene file"; fail=1; fi
 cmp -s "$tmp/set.json" "$tmp/out" && { echo "FAIL set-json: identical with the scene field (not compared?)"; fail=1; }
 [ "$(grep -c '"from"' "$tmp/set.json")" -ne 94 ] || { echo "FAIL set-json: same 94 events as the 0.001 clearance"; fail=1; }
-check set-unknown 2 "clunk: <paper scene> (--set): element.k99.clearance: unknown parameter path; valid paths: inertia.{J1,J2,J3,J4,J5}.J, element.{k12,k23,k34,k45}.{k,c,clearance,friction,ratio}, element.k5.{k,c,clearance,friction}, excitation.0.{Tm,dTm,ta,tb}, time.{t_begin,t_end}, metrics.{tw1,tw2,min_depth}" -- "$clunk" simulate --set element.k99.clearance=1
+check set-unknown 2 "clunk: <paper scene> (--set): element.k99.clearance: unknown parameter path; valid paths: inertia.{J1,J2,J3,J4,J5}.J, element.{k12,k23,k34,k45}.{k,c,clearance,friction,ratio}, element.k5.{k,c,clearance,friction}, excitation.0.{Tm,dTm,ta,tb}, time.{t_begin,t_end}, metrics.{tw1,tw2,min_depth,element,body}" -- "$clunk" simulate --set element.k99.clearance=1
 check set-negative 2 "clunk: <paper scene> (--set): element.k23.clearance: must be finite and >= 0, got -0.001" -- "$clunk" simulate --set element.k23.clearance=-0.001
 check set-no-equals 2 "clunk: --set: foo: expected PATH=VALUE, got no '='" -- "$clunk" simulate --set foo
 check set-file-source 2 "wide.toml (--set): time.t_end: " -- "$clunk" simulate --scene "$tmp/wide.toml" --set time.t_end=-1
@@ -189,6 +189,9 @@ grep -q "D(1)" "$tmp/paper/report.md" || { echo "FAIL paper: no Q1 table"; fail=
 two="$src/doc/scenes/two-clearances.toml"
 check two-map 0 "" -- "$clunk" map --scene "$two" --element k45 --body J4 --tm 100,120 --ratios 1.2,1.4 --json
 grep -q '"element": "k45"' "$tmp/out" || { echo "FAIL two-map: element"; fail=1; }
+check two-map-set 0 "" -- "$clunk" map --scene "$two" --set metrics.element=k45 --set metrics.body=J4 --tm 100,120 --ratios 1.2,1.4 --json
+grep -q '"element": "k45"' "$tmp/out" && grep -q '"body": "J4"' "$tmp/out" || { echo "FAIL two-map-set: element or body"; fail=1; }
+check set-name-bad 2 "two-clearances.toml (--set): metrics.element: 'k12' has no clearance" -- "$clunk" simulate --scene "$two" --set metrics.element=k12
 check two-phase 0 "" -- "$clunk" phase --scene "$two" --element k45 --t0 0.06 --t1 0.1 --out "$tmp/ph45"
 check two-modes 0 "" -- "$clunk" modes --scene "$two" --open k23 --open k45 --json
 # Sample times: an interval of one ulp gives one row, never an empty list or a crash.

@@ -6,9 +6,14 @@
 #include <utility>
 #include <vector>
 
+#include <fstream>
+#include <sstream>
+
+#include "clunk/analysis.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/scene/parameters.hpp"
 #include "clunk/scene/scene.hpp"
+#include "clunk/scene/scene_writer.hpp"
 #include "helpers.hpp"
 
 using namespace clunk;
@@ -222,7 +227,7 @@ TEST_CASE("table channels, a given initial state and a map have paths too, and m
 TEST_CASE("parameter errors: one line naming the scene (--set), the path and the reason") {
   const Scene sc = paper_scene();
   const std::string valid = "inertia.{J1,J2,J3,J4,J5}.J, element.{k12,k23,k34,k45}.{k,c,clearance,friction,ratio}, element.k5.{k,c,clearance,friction}, "
-                            "excitation.0.{Tm,dTm,ta,tb}, time.{t_begin,t_end}, metrics.{tw1,tw2,min_depth}";
+                            "excitation.0.{Tm,dTm,ta,tb}, time.{t_begin,t_end}, metrics.{tw1,tw2,min_depth,element,body}";
   CHECK(error_of([&] { get_parameter(sc, "element.k99.k"); }) ==
         "<paper scene> (--set): element.k99.k: unknown parameter path; valid paths: " + valid);
   CHECK(error_of([&] { with_parameters(sc, {{"initial.theta.J1", 0.0}}); }) ==
@@ -242,9 +247,9 @@ TEST_CASE("parameter errors: one line naming the scene (--set), the path and the
 }
 
 TEST_CASE("assignments PATH=VALUE: strict numbers") {
-  CHECK(parse_assignment("element.k23.k=1e5", "--set") == std::pair<std::string, double>{"element.k23.k", 1e5});
-  CHECK(parse_assignment("excitation.0.dTm=-80", "--set") == std::pair<std::string, double>{"excitation.0.dTm", -80.0});
-  CHECK(parse_assignment("time.t_end=+0.25", "--set") == std::pair<std::string, double>{"time.t_end", 0.25});
+  CHECK(parse_assignment("element.k23.k=1e5", "--set") == ParameterAssignment{"element.k23.k", 1e5});
+  CHECK(parse_assignment("excitation.0.dTm=-80", "--set") == ParameterAssignment{"excitation.0.dTm", -80.0});
+  CHECK(parse_assignment("time.t_end=+0.25", "--set") == ParameterAssignment{"time.t_end", 0.25});
   CHECK(error_of([] { parse_assignment("element.k23.k=1e5x", "--set"); }) ==
         "--set: element.k23.k: must be a number, got '1e5x'");
   CHECK(error_of([] { parse_assignment("=3", "--set"); }) == "--set: =3: expected PATH=VALUE, the path is empty");
@@ -258,4 +263,32 @@ TEST_CASE("assignments PATH=VALUE: strict numbers") {
   CHECK(error_of([] { parse_assignment("a=nan", "--set"); }) == "--set: a: must be finite, got 'nan'");
   CHECK(error_of([] { parse_assignment("a=1e400", "--set"); }) == "--set: a: is beyond the range of a double, got '1e400'");
   CHECK(error_of([] { parse_assignment("a=1e-400", "--set"); }) == "--set: a: is beyond the range of a double, got '1e-400'");
+}
+
+TEST_CASE("metrics.element and metrics.body take names: the scene is the file with that [metrics] table") {
+  std::ifstream f(std::string(CLUNK_SOURCE_DIR) + "/doc/scenes/two-clearances.toml");
+  std::stringstream text;
+  text << f.rdbuf();
+  const Scene sc = parse_scene(text.str(), "two.toml");
+  const Scene set = with_parameters(sc, {{"metrics.element", std::string("k45")}, {"metrics.body", std::string("J4")}});
+  const Scene file = parse_scene(text.str() + "\n[metrics]\nelement = \"k45\"\nbody = \"J4\"\n", "two.toml");
+  CHECK(scene_to_toml(set) == scene_to_toml(file));
+  const AnalysisOptions an = analysis_options(set);
+  CHECK(an.impacts.element == *sc.model->find_element("k45"));
+  CHECK(an.metrics.body == *sc.model->find_inertia("J4"));
+  CHECK(metric_element(sc) == *sc.model->find_element("k23"));  // the original keeps its first clearance
+  // parsed from the command line, a name path keeps its text
+  CHECK(parse_assignment("metrics.element=k45", "--set") == ParameterAssignment{"metrics.element", std::string("k45")});
+  CHECK(error_of([] { parse_assignment("metrics.body=", "--set"); }) == "--set: metrics.body: takes a name, got nothing");
+  CHECK(error_of([] { parse_assignment("metrics.body=J\x1b", "--set"); }) == "--set: metrics.body: a name holds no control character");
+  // checked as the scene file's [metrics] is, and each path takes its kind of value
+  CHECK(error_of([&] { with_parameters(sc, {{"metrics.element", std::string("k12")}}); }) ==
+        "two.toml (--set): metrics.element: 'k12' has no clearance");
+  CHECK(error_of([&] { with_parameters(sc, {{"metrics.element", std::string("k99")}}); }) ==
+        "two.toml (--set): metrics.element: names no element: 'k99'");
+  CHECK(error_of([&] { with_parameters(sc, {{"metrics.body", 2.0}}); }) == "two.toml (--set): metrics.body: takes a name, got the number 2");
+  CHECK(error_of([&] { with_parameters(sc, {{"element.k23.k", std::string("stiff")}}); }) ==
+        "two.toml (--set): element.k23.k: must be a number, got 'stiff'");
+  CHECK(is_name_parameter_path("metrics.element"));
+  CHECK_FALSE(is_name_parameter_path("metrics.tw1"));
 }

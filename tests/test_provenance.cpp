@@ -161,7 +161,7 @@ TEST_CASE("scene_to_toml round-trips random parameter values (with_parameters, e
     const std::vector<std::string> paths = parameter_paths(base);
     int accepted = 0;
     for (int trial = 0; trial < 40; ++trial) {
-      std::vector<std::pair<std::string, double>> set;
+      std::vector<ParameterAssignment> set;
       for (const std::string& p : paths)
         if (std::uniform_int_distribution<int>(0, 3)(rng) == 0) set.emplace_back(p, get_parameter(base, p) * factor(rng));
       Scene sc;

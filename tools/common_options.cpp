@@ -19,7 +19,7 @@ void add_scene_options(CLI::App& sub, SceneArgs& a) {
 Scene open_scene(const SceneArgs& a) {
   Scene sc = load_scene_or_default(a.file);
   if (a.set.empty()) return sc;
-  std::vector<std::pair<std::string, double>> assignments;
+  std::vector<ParameterAssignment> assignments;
   for (const std::string& text : a.set) assignments.push_back(parse_assignment(text, "--set"));
   return with_parameters(sc, assignments);
 }

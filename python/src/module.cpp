@@ -41,7 +41,7 @@ namespace py = pybind11;
 
 namespace {
 
-using Assignments = std::vector<std::pair<std::string, double>>;
+using Assignments = std::vector<clunk::ParameterAssignment>;
 
 /// A scene together with what rebuilds it anywhere: the TOML text it was parsed from, its source name, and
 /// each with_parameters step applied since. Pickled as that triple, so a Dask worker rebuilds exactly the
@@ -74,12 +74,18 @@ std::string read_file(const std::string& path) {
   return text;
 }
 
-/// One assignment: a str path and a real number (an int, a float, a numpy scalar; not a str). TypeError
-/// naming the path otherwise.
-std::pair<std::string, double> assignment_of(const py::handle& path, const py::handle& value) {
+/// One assignment: a str path and a real number (an int, a float, a numpy scalar; not a str), or a str for
+/// a name path (metrics.element, metrics.body). TypeError naming the path otherwise.
+clunk::ParameterAssignment assignment_of(const py::handle& path, const py::handle& value) {
   if (!py::isinstance<py::str>(path))
     throw py::type_error("with_parameters: a parameter path is a str, got " + std::string(py::str(py::type::of(path).attr("__name__"))));
   const std::string p = path.cast<std::string>();
+  if (clunk::is_name_parameter_path(p)) {
+    if (!py::isinstance<py::str>(value))
+      throw py::type_error("with_parameters: the value of '" + p + "' must be a name (str), got " +
+                           std::string(py::str(py::type::of(value).attr("__name__"))) + " " + std::string(py::repr(value)));
+    return {p, value.cast<std::string>()};
+  }
   const auto refuse = [&] {
     return py::type_error("with_parameters: the value of '" + p + "' must be a real number, got " +
                           std::string(py::str(py::type::of(value).attr("__name__"))) + " " + std::string(py::repr(value)));

@@ -108,3 +108,22 @@ def test_public_api_has_docstrings():
         for attr, value in vars(cls).items():
             if not attr.startswith("_"):
                 assert value.__doc__, f"{cls.__name__}.{attr}"
+
+
+def test_metrics_names_are_parameters(source_dir):
+    # metrics.element / metrics.body take names: the impacts are those of the element named in the call
+    base = clunk.load_scene(str(source_dir / "doc/scenes/two-clearances.toml"))
+    sc = base.with_parameters({"metrics.element": "k45", "metrics.body": "J4", "excitation.0.Tm": 100.0})
+    sol = clunk.simulate(sc)
+    assert sol.impacts() == sol.impacts(element="k45", body="J4")
+    assert sol.impacts() != clunk.simulate(base.with_parameters({"excitation.0.Tm": 100.0})).impacts()
+    back = pickle.loads(pickle.dumps(sc))
+    assert back.assignments == sc.assignments
+    assert clunk.simulate(back).impacts() == sol.impacts()
+    assert clunk.parse_assignment("metrics.element=k45") == ("metrics.element", "k45")
+    with pytest.raises(clunk.InputError) as e:
+        base.with_parameters({"metrics.element": "k12"})
+    assert str(e.value).endswith("metrics.element: 'k12' has no clearance")
+    with pytest.raises(TypeError) as t:
+        base.with_parameters({"metrics.element": 3})
+    assert "the value of 'metrics.element' must be a name (str), got int 3" in str(t.value)

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <optional>
 #include <system_error>
+#include <variant>
 
 #include "clunk/errors.hpp"
 #include "clunk/scene/scene_toml.hpp"
@@ -192,11 +193,36 @@ std::vector<std::string> paths_of(const std::vector<Slot>& s) {
   return out;
 }
 
+constexpr const char* kNamePaths[] = {"metrics.element", "metrics.body"};
+
+// The paths an unknown path's error lists: the numeric ones with the name paths after the metrics' numbers.
+std::vector<std::string> listed_paths(const std::vector<Slot>& s) {
+  std::vector<std::string> out = paths_of(s);
+  const auto at = std::find(out.begin(), out.end(), "metrics.min_depth");
+  out.insert(at == out.end() ? out.end() : at + 1, std::begin(kNamePaths), std::end(kNamePaths));
+  return out;
+}
+
 Slot& find_slot(std::vector<Slot>& s, std::string_view path, const Scene& sc) {
   for (Slot& x : s)
     if (x.path == path) return x;
   throw InputError(sc.source + kSetSuffix, std::string(path),
-                   "unknown parameter path; valid paths: " + compact_paths(paths_of(s)));
+                   "unknown parameter path; valid paths: " + compact_paths(listed_paths(s)));
+}
+
+// Assigns one value to the table of scene_table: a name to [metrics], a number to its slot.
+void assign(toml::table& root, std::vector<Slot>& s, const ParameterAssignment& a, const Scene& sc) {
+  const auto& [path, value] = a;
+  if (is_name_parameter_path(path)) {
+    const std::string* name = std::get_if<std::string>(&value);
+    if (!name) throw InputError(sc.source + kSetSuffix, path, "takes a name, got the number " + parameter_value_text(value));
+    root.get_as<toml::table>("metrics")->insert_or_assign(path.substr(std::string_view("metrics.").size()), *name);
+    return;
+  }
+  Slot& slot = find_slot(s, path, sc);
+  const double* v = std::get_if<double>(&value);
+  if (!v) throw InputError(sc.source + kSetSuffix, path, "must be a number, got '" + std::get<std::string>(value) + "'");
+  slot.value->get() = *v;
 }
 
 // A field of the scene parser's errors for a table from scene_table ("element[2].k", "excitation[1].t[3]",
@@ -301,10 +327,19 @@ double get_parameter(const Scene& scene, std::string_view path) {
   return find_slot(s, path, scene).value->get();
 }
 
-Scene with_parameters(const Scene& scene, const std::vector<std::pair<std::string, double>>& assignments) {
+bool is_name_parameter_path(std::string_view path) {
+  return std::find(std::begin(kNamePaths), std::end(kNamePaths), path) != std::end(kNamePaths);
+}
+
+std::string parameter_value_text(const ParameterValue& value) {
+  if (const double* v = std::get_if<double>(&value)) return number_text(*v);
+  return std::get<std::string>(value);
+}
+
+Scene with_parameters(const Scene& scene, const std::vector<ParameterAssignment>& assignments) {
   toml::table root = scene_table(scene);
   std::vector<Slot> s = slots(root);
-  for (const auto& [path, v] : assignments) find_slot(s, path, scene).value->get() = v;
+  for (const ParameterAssignment& a : assignments) assign(root, s, a, scene);
   try {
     return scene_from_toml(root, scene.source);
   } catch (const InputError& e) {
@@ -313,19 +348,25 @@ Scene with_parameters(const Scene& scene, const std::vector<std::pair<std::strin
     const bool assigned = std::any_of(assignments.begin(), assignments.end(), [&](const auto& a) { return a.first == field; });
     if (!assigned && !assignments.empty()) {
       std::vector<std::string> set;
-      for (const auto& [path, v] : assignments) set.push_back(path + "=" + number_text(v));
+      for (const auto& [path, v] : assignments) set.push_back(path + "=" + parameter_value_text(v));
       reason += " (with " + joined(set, ", ") + ")";
     }
     throw InputError(scene.source + kSetSuffix, field, reason);
   }
 }
 
-std::pair<std::string, double> parse_assignment(std::string_view text, const std::string& source) {
+ParameterAssignment parse_assignment(std::string_view text, const std::string& source) {
   const std::size_t eq = text.find('=');
   if (eq == std::string_view::npos) throw InputError(source, std::string(text), "expected PATH=VALUE, got no '='");
   std::string path(text.substr(0, eq));
   if (path.empty()) throw InputError(source, std::string(text), "expected PATH=VALUE, the path is empty");
   const std::string_view value = text.substr(eq + 1);
+  if (is_name_parameter_path(path)) {
+    if (value.empty()) throw InputError(source, path, "takes a name, got nothing");
+    if (std::any_of(value.begin(), value.end(), [](char ch) { return static_cast<unsigned char>(ch) < 0x20 || ch == 0x7F; }))
+      throw InputError(source, path, "a name holds no control character");
+    return {std::move(path), std::string(value)};
+  }
   const std::string got = ", got '" + std::string(value) + "'";
   std::string_view digits = value;
   if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);  // TOML allows a leading '+'

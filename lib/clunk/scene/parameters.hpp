@@ -9,6 +9,7 @@
 //   initial.theta.<inertia>, initial.omega.<inertia>   rad, rad/s (only when the initial type is "given")
 //   time.{t_begin,t_end}                               s
 //   metrics.{tw1,tw2,min_depth}                        s, s, fraction of the clearance
+//   metrics.{element,body}                             names: a clearance element, an inertia
 //   map.Tm.<j>, map.ratio.<j>                          N m, 1 (only when the scene has a [map])
 //
 // A changed scene is rebuilt through the scene parser's own checks (scene_from_toml), so it is exactly
@@ -19,15 +20,24 @@
 #include <string>
 #include <string_view>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include "clunk/scene/scene.hpp"
 
 namespace clunk {
 
+/// A parameter's value: a number, or a name of the scene where the field is one (is_name_parameter_path).
+using ParameterValue = std::variant<double, std::string>;
+using ParameterAssignment = std::pair<std::string, ParameterValue>;
+
 /// Every numeric parameter path of the scene, in scene order (inertia, element, excitation, initial, time,
 /// metrics, map).
 std::vector<std::string> parameter_paths(const Scene& scene);
+
+/// The paths whose value is a name, the same for every scene: metrics.element (a clearance element of the
+/// scene) and metrics.body (an inertia). with_parameters checks the name as the scene file's [metrics] is.
+bool is_name_parameter_path(std::string_view path);
 
 /// The value at a path. InputError (source: the scene's source + " (--set)", field: the path) for an
 /// unknown path; its reason lists the valid paths compactly (see compact_paths).
@@ -37,12 +47,16 @@ double get_parameter(const Scene& scene, std::string_view path);
 /// win); the original is unchanged. InputError for an unknown path or a value the scene file would refuse:
 /// source is the scene's source + " (--set)", field the parameter path the check concerns, and when that is
 /// not one of the assigned paths the reason ends with the assignments, e.g. "(with excitation.0.ta=0.1)".
-Scene with_parameters(const Scene& scene, const std::vector<std::pair<std::string, double>>& assignments);
+/// A name path takes a name and every other path a number: the other kind is an InputError naming the path.
+Scene with_parameters(const Scene& scene, const std::vector<ParameterAssignment>& assignments);
 
-/// Parses "PATH=VALUE" (split at the first '='; VALUE a whole decimal number, optional sign and exponent,
-/// finite, nothing else around it). InputError naming `source`: field is the path (the whole text when it
-/// has no path).
-std::pair<std::string, double> parse_assignment(std::string_view text, const std::string& source);
+/// Parses "PATH=VALUE" (split at the first '='). For a name path VALUE is the name as given (not empty);
+/// otherwise a whole decimal number, optional sign and exponent, finite, nothing else around it.
+/// InputError naming `source`: field is the path (the whole text when it has no path).
+ParameterAssignment parse_assignment(std::string_view text, const std::string& source);
+
+/// A value as text: a number by number_text (shortest round trip), a name as it is.
+std::string parameter_value_text(const ParameterValue& value);
 
 /// Paths joined compactly: runs that differ in one segment share braces, runs of consecutive indices are
 /// ranges: "inertia.{J1,J2}.J, element.{k12,k23}.{k,c,clearance}, excitation.0.t.{0..9}".

@@ -24,7 +24,7 @@ Eigen::VectorXd vec(std::initializer_list<double> v) {
 StabilityScene paper_variant(const std::string& name, const std::string& what, double k23_factor, double delta,
                              double c_factor, double t_end) {
   const Scene paper = paper_scene();
-  std::vector<std::pair<std::string, double>> set{{"element.k23.k", get_parameter(paper, "element.k23.k") * k23_factor},
+  std::vector<ParameterAssignment> set{{"element.k23.k", get_parameter(paper, "element.k23.k") * k23_factor},
                                                   {"element.k23.clearance", delta},
                                                   {"time.t_end", t_end}};
   for (const Element& e : paper.model->elements())

@@ -94,7 +94,7 @@ Row run_sweep_case(const Scene& scene, const Design& design, std::size_t index) 
   const std::size_t ncols = sweep_columns(design).size();
   Row row(ncols);
   row[0] = static_cast<std::int64_t>(index);
-  std::vector<std::pair<std::string, double>> assignments;
+  std::vector<ParameterAssignment> assignments;
   for (std::size_t p = 0; p < design.paths.size(); ++p) {
     row[L.params + p] = design.cases[index][p];
     assignments.emplace_back(design.paths[p], design.cases[index][p]);
