@@ -170,45 +170,15 @@ def sweep(design, scene=None, *, threads=None, backend="threads", client=None, c
 
 
 def read_table(path):
-    """Reads a table written by `clunk sweep --out` (.csv or .jsonl) into the DataFrame clunk.sweep gives for
-    the same design and scene, bit for bit: index 'case', dtypes by column (integer Int64, real float64, text
-    string; an empty CSV cell or a JSON null is missing). CSV reals are read back exactly (17 digits,
-    float_precision='round_trip'). The table's provenance (the leading '#' lines of a CSV, the first line of
-    JSON lines; doc/sweeps.md) is skipped: rows only."""
-    path = os.fspath(path)
-    if path.endswith(".csv"):
-        with open(path, encoding="utf-8") as f:
-            skip = 0
-            for line in f:
-                if not line.startswith("#"):
-                    break
-                skip += 1
-        header = pd.read_csv(path, nrows=0, skiprows=skip).columns
-        dtypes = {c: DTYPES[_clunk._column_type(c)] for c in header}
-        dtypes["case"] = "int64"
-        df = pd.read_csv(path, skiprows=skip, dtype=dtypes, keep_default_na=False, na_values=[""],
-                         float_precision="round_trip")
-    elif path.endswith((".jsonl", ".ndjson")):
-        with open(path, encoding="utf-8") as f:
-            rows = [json.loads(line) for line in f if line.strip()]
-        if rows and list(rows[0]) == ["provenance"]:
-            rows = rows[1:]
-        names = list(rows[0]) if rows else []
-        columns = []
-        for c in names:
-            kind = _clunk._column_type(c)
-            cells = [r[c] for r in rows]
-            missing = np.array([x is None for x in cells], dtype=bool)
-            if kind == "text":
-                values = cells
-            else:
-                values = np.array([(0 if kind == "integer" else math.nan) if x is None else x for x in cells],
-                                  dtype=np.int64 if kind == "integer" else np.float64)
-            columns.append((c, kind, values, missing))
-        return _frame(columns)
-    else:
-        raise _clunk.InputError(f"{path}: format: read_table reads .csv and .jsonl")
-    return df.set_index("case")
+    """Reads a table written by `clunk sweep --out` (.csv, .jsonl or .h5) into the DataFrame clunk.sweep gives
+    for the same design and scene, bit for bit: index 'case', dtypes by column (integer Int64, real float64,
+    text string; an empty CSV cell or a JSON null is missing). The reader is the one of `clunk sweep merge`
+    (reals read back exactly; the table's identity checked, so an edited row is refused with InputError).
+    The provenance (doc/outputs.md) is in df.attrs["provenance"] as a dict, empty when the table has none."""
+    columns, provenance = _clunk._read_table(os.fspath(path))
+    df = _frame(columns)
+    df.attrs["provenance"] = json.loads(provenance) if provenance else {}
+    return df
 
 
 # Q2-Q7 and Q7* with their units in the names (doc/outputs.md, "Names"): the JSON keys, metrics.csv, the sweep.

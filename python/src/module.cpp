@@ -330,6 +330,20 @@ py::list run_sweep_block(const PyScene& s, const std::vector<std::string>& paths
   return table_columns(t, first);
 }
 
+/// A table written by `clunk sweep --out` read by the C++ reader of `clunk sweep merge` (clunk::parse_table:
+/// CSV, JSON lines, HDF5 where built; its identity checked): (columns as table_columns, provenance JSON text).
+py::tuple read_table_columns(const std::string& path) {
+  const std::string format = clunk::format_from_extension(path);
+  if (format.empty()) throw clunk::InputError(path, "format", "read_table reads .csv, .jsonl, .ndjson, .h5 and .hdf5");
+  if (format == "hdf5" && !clunk::have_hdf5()) throw clunk::InputError(path, "format", "this build has no HDF5");
+  clunk::SweepTable t;
+  {
+    py::gil_scoped_release release;
+    t = clunk::parse_table(read_file(path), format, path);
+  }
+  return py::make_tuple(table_columns(t, 0), t.provenance);
+}
+
 py::dict modes_of(const PyScene& s, const std::vector<std::string>& open) {
   const clunk::Model& m = *s.scene->model;
   clunk::Configuration config = m.all_contact();
@@ -618,6 +632,8 @@ as `clunk modes --json` (undamped_f_Hz and undamped_shapes as numpy arrays, damp
         py::arg("threads") = 1,
         R"doc(The C++ sweep (clunk sweep's table) of the cases in values (rows, one column per path), numbered from
 first, on threads: a list of (name, type, values, missing) per column of the table, in order.)doc");
+  m.def("_read_table", &read_table_columns, py::arg("path"),
+        "A sweep table read by clunk sweep merge's reader: (columns, provenance JSON text or '').");
   m.def("_column_type", [](const std::string& name) { return type_name(clunk::column_type(name)); }, py::arg("name"),
         "The type of a sweep table column from its name: 'integer', 'real' or 'text' (parameter paths are real).");
   m.def("_sweep_columns",

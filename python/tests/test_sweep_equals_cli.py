@@ -1,6 +1,8 @@
 """clunk.sweep is the C++ sweep: its DataFrame equals `clunk sweep`'s table read back with pandas, bit for bit
 (column names, order, dtypes, index, every double), threaded and on a Dask LocalCluster."""
 
+import hashlib
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -29,6 +31,7 @@ def grid_tables(cli, tmp_path_factory):
     d = tmp_path_factory.mktemp("grid")
     cli("sweep", *GRID_ARGS, "--threads", "2", "--quiet", "--out", d / "t.csv")
     cli("sweep", *GRID_ARGS, "--quiet", "--out", d / "t.jsonl")
+    cli("sweep", *GRID_ARGS, "--quiet", "--out", d / "t.h5")
     return d / "t.csv", d / "t.jsonl"
 
 
@@ -56,6 +59,28 @@ def test_threaded_sweep_equals_cli_csv(grid_tables):
     # clunk.read_table reads both formats to the same frame
     pd.testing.assert_frame_equal(clunk.read_table(csv), expected, check_exact=True)
     pd.testing.assert_frame_equal(clunk.read_table(jsonl), expected, check_exact=True)
+    h5 = clunk.read_table(csv.with_suffix(".h5"))
+    pd.testing.assert_frame_equal(h5, expected, check_exact=True)
+    # the provenance, as the CSV's comment lines give it
+    def provenance(df):  # the command lines differ (--out, --threads)
+        return {k: v for k, v in df.attrs["provenance"].items() if k != "command_line"}
+    prov = provenance(h5)
+    assert prov == provenance(clunk.read_table(csv)) == provenance(clunk.read_table(jsonl))
+    assert h5.attrs["provenance"]["command_line"][-2:] == ["--out", str(csv.with_suffix(".h5"))]
+    assert prov["scene_sha256"] == hashlib.sha256(prov["scene_toml"].encode()).hexdigest()
+
+
+def test_read_table_refuses_an_edited_row(grid_tables, tmp_path):
+    csv, _ = grid_tables
+    text = csv.read_text().splitlines(keepends=True)
+    row = next(i for i, l in enumerate(text) if l.startswith("3,"))
+    text[row] = text[row].replace(",", ",9", 2)  # the same row with its numbers changed
+    (tmp_path / "edited.csv").write_text("".join(text))
+    with pytest.raises(clunk.InputError) as e:
+        clunk.read_table(tmp_path / "edited.csv")
+    assert str(e.value).startswith(str(tmp_path / "edited.csv") + ": ")
+    with pytest.raises(clunk.InputError):
+        clunk.read_table(tmp_path / "table.txt")
 
 
 def test_case_error_equals_cli(error_tables):
