@@ -14,6 +14,14 @@ numerical trouble, with the messages the command line prints. The GIL is release
 The tutorial is doc/python.md.
 """
 
+import sys
+
+try:  # the native module needs both; without them its import fails with a bare "initialization failed"
+    import numpy  # noqa: F401
+    import pandas  # noqa: F401
+except ImportError as e:
+    raise ImportError(f"clunk needs numpy and pandas for this interpreter ({sys.executable}): {e}") from e
+
 from ._clunk import (
     InputError,
     NumericalError,
@@ -31,6 +39,20 @@ InputError.__doc__ = "Bad input (a scene field, a parameter path or value, an op
 NumericalError.__doc__ = "Valid input met numerical trouble (an event storm, a work cap, a non-finite state)."
 
 from . import _clunk
+
+
+def _events_frame(self):
+    """The events as a pandas DataFrame: t_s (s), element (a Categorical of the element names), from, to,
+    friction (as Solution.events, whose element column indexes Solution.elements)."""
+    ev = self.events
+    return pandas.DataFrame({
+        "t_s": ev["t_s"],
+        "element": pandas.Categorical.from_codes(ev["element"], categories=self.elements),
+        "from": ev["from"], "to": ev["to"], "friction": ev["friction"],
+    })
+
+
+Solution.events_frame = _events_frame
 
 
 def _scene_from_state(text, source, assignments):

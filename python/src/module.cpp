@@ -27,6 +27,7 @@
 
 #include "clunk/analysis.hpp"
 #include "clunk/simulation.hpp"
+#include "clunk/util/number_text.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/metrics/impacts.hpp"
@@ -154,10 +155,15 @@ struct PySolution {
   std::shared_ptr<const clunk::Solution> solution;
 };
 
-PySolution run_simulate(const PyScene& s) {
+PySolution run_simulate(const PyScene& s, std::optional<double> t_end, std::optional<std::size_t> max_scan_intervals,
+                        std::optional<std::size_t> max_decomposition_bytes) {
+  clunk::SimulationOverrides ov;  // the CLI's --t-end, --max-scan-intervals, --max-decomposition-bytes
+  ov.t_end_s = t_end;
+  ov.max_scan_intervals = max_scan_intervals;
+  ov.max_decomposition_bytes = max_decomposition_bytes;
   py::gil_scoped_release release;
   // the scene-level run (clunk/simulation.hpp): the options every command takes from a scene
-  auto sol = std::make_shared<const clunk::Solution>(clunk::simulate(*s.scene));
+  auto sol = std::make_shared<const clunk::Solution>(clunk::simulate(*s.scene, ov));
   return {s.scene, std::move(sol)};
 }
 
@@ -536,6 +542,10 @@ where friction is true the friction states -1 (slip-), 0 (stick), +1 (slip+).)do
           }, "Inertia names, in model order (the columns of states()).")
       .def_property_readonly("t_begin", [](const PySolution& s) { return s.solution->t_begin(); }, "Start time (s).")
       .def_property_readonly("t_end", [](const PySolution& s) { return s.solution->t_end(); }, "End time (s).")
+      .def("__repr__", [](const PySolution& s) {
+            return "<clunk.Solution of '" + s.scene->name + "': " + std::to_string(s.solution->events().size()) + " events, t = " +
+                   clunk::shortest_number_text(s.solution->t_begin()) + " to " + clunk::shortest_number_text(s.solution->t_end()) + " s>";
+          })
       .def_property_readonly("summary", [](const PySolution& s) { return summary_dict(s.solution->summary()); },
                              "The solver summary as a dict (the 'summary' object of `clunk simulate --json`).")
       .def("states",
@@ -621,8 +631,16 @@ Q7star at the labelled points d, e, g, h, keys as `clunk map --json` (t_s, Q2_J 
       },
       py::is_method(solution_class));
 
-  m.def("simulate", &run_simulate, py::arg("scene"),
-        "Exact simulation of a scene over its time span [t_begin, t_end]. Raises InputError / NumericalError.");
+  m.def("simulate", &run_simulate, py::arg("scene"), py::kw_only(), py::arg("t_end") = py::none(),
+        py::arg("max_scan_intervals") = py::none(), py::arg("max_decomposition_bytes") = py::none(),
+        R"doc(Exact simulation of a scene from its initial state over [t_begin, t_end], as `clunk simulate`.
+
+t_end: end time (s) instead of the scene's; max_scan_intervals, max_decomposition_bytes: the work and
+memory caps of the CLI's options of those names (NumericalError when reached). Raises InputError for a
+bad value (e.g. t_end <= t_begin), NumericalError for numerical trouble.
+
+    sol = clunk.simulate(clunk.paper_scene(), t_end=0.3)
+    sol.events["t_s"][:3]   # the first event times (s))doc");
   m.def("modes", &modes_of, py::arg("scene"), py::arg("open") = std::vector<std::string>{},
         R"doc(Undamped and damped modes of the all-contact configuration, or with the named clearances open: a dict
 as `clunk modes --json` (undamped_f_Hz and undamped_shapes as numpy arrays, damped shapes complex).)doc");

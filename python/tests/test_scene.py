@@ -127,3 +127,28 @@ def test_metrics_names_are_parameters(source_dir):
     with pytest.raises(TypeError) as t:
         base.with_parameters({"metrics.element": 3})
     assert "the value of 'metrics.element' must be a name (str), got int 3" in str(t.value)
+
+
+def test_simulate_takes_the_cli_options():
+    sc = clunk.paper_scene()
+    short = clunk.simulate(sc, t_end=0.3)
+    same = clunk.simulate(sc.with_parameters({"time.t_end": 0.3}))
+    assert short.t_end == 0.3 and (short.events == same.events).all()
+    assert repr(short) == f"<clunk.Solution of 'paper': {len(short.events)} events, t = 0 to 0.3 s>"
+    with pytest.raises(clunk.NumericalError) as e:
+        clunk.simulate(sc, max_scan_intervals=10)
+    assert "max_scan_intervals" in str(e.value) or "scan intervals" in str(e.value)
+    with pytest.raises(clunk.InputError):
+        clunk.simulate(sc, t_end=-1.0)
+    with pytest.raises(TypeError):
+        clunk.simulate(sc, 0.3)  # keyword only
+
+
+def test_events_frame_names_the_elements(source_dir):
+    sol = clunk.simulate(clunk.load_scene(str(source_dir / "doc/scenes/two-clearances.toml")))
+    df = sol.events_frame()
+    ev = sol.events
+    assert list(df["element"]) == [sol.elements[i] for i in ev["element"]]
+    assert list(df["element"].cat.categories) == sol.elements
+    assert set(df["element"]) == {"k23", "k45"}
+    assert (df["t_s"].to_numpy() == ev["t_s"]).all() and (df["to"].to_numpy() == ev["to"]).all()
