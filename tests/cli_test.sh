@@ -16,6 +16,8 @@ while IFS=$'\t' read -r name description; do
   [ "$(head -1 "$tmp/out")" = "$description" ] || { echo "FAIL help-$name: first line is not '$description'"; fail=1; }
   grep -qF "Usage: $clunk $name [OPTIONS]" "$tmp/out" || { echo "FAIL help-$name: no usage line of $name"; fail=1; }
 done <"$tmp/subcommands"
+# doc/cli.md holds every command's --help verbatim (tests/cli_doc.py; --write regenerates it)
+/usr/bin/python3 "$src/tests/cli_doc.py" "$clunk" "$src/doc/cli.md" || fail=1
 check modes-json 0 "" -- "$clunk" modes --json
 grep -q '"undamped_f_Hz"' "$tmp/out" || { echo "FAIL modes-json: no undamped_f_Hz"; fail=1; }
 check simulate-json 0 "" -- "$clunk" simulate --json
