@@ -1,10 +1,10 @@
-// The read-back check of rendered figures (tools/figure_check.hpp): a whole PNG and a well-formed SVG pass,
+// The read-back check of rendered figures (tools/io/figure_check.hpp): a whole PNG and a well-formed SVG pass,
 // and a file cut at any byte (what gnuplot leaves on a full disk, exiting 0) or changed in one byte fails.
 #include <doctest/doctest.h>
 
 #include <string>
 
-#include "figure_check.hpp"
+#include "io/figure_check.hpp"
 
 using clunk::cli::figure_problem;
 using clunk::cli::png_problem;

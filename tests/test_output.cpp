@@ -28,9 +28,9 @@
 #include "clunk/util/number_text.hpp"
 #include "clunk/util/read_file.hpp"
 #include "clunk/util/json_text.hpp"
-#include "map_output.hpp"
-#include "output.hpp"
-#include "safe_file.hpp"
+#include "output/map_output.hpp"
+#include "output/output.hpp"
+#include "io/safe_file.hpp"
 
 using namespace clunk;
 using namespace clunk::cli;

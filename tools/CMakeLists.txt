@@ -1,6 +1,16 @@
 # The command line's code as a library (all but main), so that the tests can call its writers directly
 # (tests/test_output.cpp); the clunk executable is main on top of it.
-add_library(clunk_cli_core STATIC cli_checks.cpp common_options.cpp commands.cpp map_command.cpp map_output.cpp paper_command.cpp study_commands.cpp signal_command.cpp studies_output.cpp output.cpp output_dir.cpp figure_check.cpp progress.cpp provenance.cpp report.cpp report_command.cpp safe_file.cpp svg_plot.cpp sweep_command.cpp open_questions_output.cpp open_questions_report.cpp study_open_questions.cpp friction_output.cpp)
+# Rooms, each including only those before it: io/ (files written safely, the output directory, progress on
+# the terminal) <- output/ (the writers: solutions, maps, studies, provenance) <- report/ (report.md and
+# report.html) <- commands/ (the subcommands and their shared options) <- clunk.cpp (main).
+add_library(clunk_cli_core STATIC
+  io/safe_file.cpp io/output_dir.cpp io/figure_check.cpp io/progress.cpp
+  output/output.cpp output/provenance.cpp output/map_output.cpp output/studies_output.cpp
+  output/open_questions_output.cpp output/friction_output.cpp
+  report/report.cpp report/svg_plot.cpp report/open_questions_report.cpp
+  commands/cli_checks.cpp commands/common_options.cpp commands/commands.cpp commands/map_command.cpp
+  commands/paper_command.cpp commands/study_commands.cpp commands/signal_command.cpp commands/report_command.cpp
+  commands/sweep_command.cpp commands/study_open_questions.cpp)
 target_include_directories(clunk_cli_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(clunk_cli_core PUBLIC clunk::clunk CLI11::CLI11 nlohmann_json::nlohmann_json)
 clunk_warnings(clunk_cli_core)

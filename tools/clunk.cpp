@@ -17,10 +17,10 @@
 #include "clunk/errors.hpp"
 #include "clunk/sweeps/hdf5_table.hpp"
 #include "clunk/version.hpp"
-#include "commands.hpp"
-#include "output_dir.hpp"
-#include "provenance.hpp"
-#include "safe_file.hpp"
+#include "commands/commands.hpp"
+#include "io/output_dir.hpp"
+#include "output/provenance.hpp"
+#include "io/safe_file.hpp"
 
 namespace {
 
