@@ -37,6 +37,7 @@ add_library(clunk
   clunk/model/modal.cpp
   clunk/model/initial_state.cpp
   clunk/scene/scene.cpp
+  clunk/scene/toml_guard.cpp
   clunk/scene/parameters.cpp
   clunk/scene/scene_writer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/paper_scene.cpp
@@ -85,7 +86,7 @@ install(TARGETS clunk EXPORT clunkTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY clunk DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         FILES_MATCHING PATTERN "*.hpp"
-        PATTERN "event_locator.hpp" EXCLUDE PATTERN "scene_toml.hpp" EXCLUDE)
+        PATTERN "event_locator.hpp" EXCLUDE PATTERN "scene_toml.hpp" EXCLUDE PATTERN "toml_guard.hpp" EXCLUDE)
 install(EXPORT clunkTargets NAMESPACE clunk:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clunk)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/clunkConfig.cmake.in
                               ${CMAKE_CURRENT_BINARY_DIR}/clunkConfig.cmake

@@ -1,4 +1,4 @@
-// The text checks in front of toml++ 3.3.0 (lib/clunk/scene/scene.cpp): invalid UTF-8, and the inputs on
+// The text checks in front of toml++ 3.3.0 (lib/clunk/scene/toml_guard.cpp): invalid UTF-8, and the inputs on
 // which that toml++ reaches __builtin_unreachable (upstream issue 295, PR 305) or fails an assertion in
 // parse_key (PR 301), parse_time or parse_value (three, found by fuzz/). Each is rejected
 // with one InputError naming the file, the line, the byte offset and the reason; non-ASCII where toml++
