@@ -84,9 +84,17 @@ set_target_properties(clunk PROPERTIES EXPORT_NAME clunk)
 include(CMakePackageConfigHelpers)
 install(TARGETS clunk EXPORT clunkTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# The installed headers are the public API: clunk.hpp and what it includes (tests/install_test.sh checks
+# both ways). Not installed: the *_internal.hpp headers (the metrics' overloads that take the event
+# locator), the event locator (GSL), the TOML-level parser and its pre-parse guard (toml++), and the
+# helpers that only the library and its own front ends use (util/: Brent, the worker pool, number and JSON
+# text, whole-file reading; model/lapack.hpp: the OpenBLAS loader behind SpectralPropagator).
 install(DIRECTORY clunk DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         FILES_MATCHING PATTERN "*.hpp"
-        PATTERN "event_locator.hpp" EXCLUDE PATTERN "scene_toml.hpp" EXCLUDE PATTERN "toml_guard.hpp" EXCLUDE)
+        PATTERN "*_internal.hpp" EXCLUDE
+        PATTERN "event_locator.hpp" EXCLUDE PATTERN "scene_toml.hpp" EXCLUDE PATTERN "toml_guard.hpp" EXCLUDE
+        PATTERN "brent.hpp" EXCLUDE PATTERN "workers.hpp" EXCLUDE PATTERN "json_text.hpp" EXCLUDE
+        PATTERN "number_text.hpp" EXCLUDE PATTERN "read_file.hpp" EXCLUDE PATTERN "lapack.hpp" EXCLUDE)
 install(EXPORT clunkTargets NAMESPACE clunk:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clunk)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/clunkConfig.cmake.in
                               ${CMAKE_CURRENT_BINARY_DIR}/clunkConfig.cmake

@@ -8,7 +8,7 @@
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/metrics/impacts.hpp"
 #include "clunk/metrics/impulse_metrics.hpp"
-#include "clunk/metrics/signals.hpp"
+#include "clunk/metrics/signals_internal.hpp"
 #include "clunk/scene/parameters.hpp"
 #include "helpers.hpp"
 

@@ -10,7 +10,8 @@
 #include <utility>
 
 #include "clunk/errors.hpp"
-#include "clunk/metrics/signals.hpp"
+#include "clunk/metrics/impacts_internal.hpp"
+#include "clunk/metrics/impulse_metrics_internal.hpp"
 #include "clunk/solver/event_locator.hpp"
 #include "clunk/util/workers.hpp"
 

@@ -1,4 +1,5 @@
 #include "clunk/metrics/impacts.hpp"
+#include "clunk/metrics/impacts_internal.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +7,7 @@
 #include <numbers>
 
 #include "clunk/errors.hpp"
-#include "clunk/metrics/signals.hpp"
+#include "clunk/metrics/signals_internal.hpp"
 #include "clunk/solver/event_locator.hpp"
 
 namespace clunk {

@@ -31,10 +31,6 @@
 #include "clunk/solution/solution.hpp"
 
 namespace clunk {
-class EventLocator;
-}
-
-namespace clunk {
 
 enum class ImpactKind { primary, secondary, single_sided };
 std::string to_string(ImpactKind k);
@@ -67,8 +63,6 @@ struct ImpactAnalysis {
 
 /// Classifies the impacts of options.element in `sol`. Throws InputError if the element has no clearance.
 ImpactAnalysis analyse_impacts(const Solution& sol, const ImpactOptions& options);
-/// The same with the caller's locator (see first_extremum).
-ImpactAnalysis analyse_impacts(const Solution& sol, const ImpactOptions& options, EventLocator& loc);
 
 /// The Q1 rule above from the counts.
 std::string q1_class(int primaries, int single_sided);

@@ -1,4 +1,5 @@
 #include "clunk/metrics/impulse_metrics.hpp"
+#include "clunk/metrics/impulse_metrics_internal.hpp"
 
 #include <algorithm>
 #include <array>
@@ -8,7 +9,7 @@
 #include <optional>
 #include <sstream>
 
-#include "clunk/metrics/signals.hpp"
+#include "clunk/metrics/signals_internal.hpp"
 #include "clunk/solver/event_locator.hpp"
 
 namespace clunk {

@@ -27,11 +27,6 @@
 #include "clunk/solution/solution.hpp"
 
 namespace clunk {
-class EventLocator;
-class StateRowCache;
-}
-
-namespace clunk {
 
 /// Window of eq 17.
 struct Window {
@@ -56,12 +51,6 @@ struct ImpactMetrics {
 
 /// Q2-Q7 at impact `im`. `t_contact_end_s` is the next gap entry of the element (or the end of the run).
 ImpactMetrics impact_metrics(const Solution& sol, const Impact& im, double t_contact_end_s, const MetricOptions& opt);
-/// The same with the caller's locator (see first_extremum).
-ImpactMetrics impact_metrics(const Solution& sol, const Impact& im, double t_contact_end_s, const MetricOptions& opt,
-                             EventLocator& loc);
-/// The same with the caller's cache of state rows too (the impacts of one solution share it).
-ImpactMetrics impact_metrics(const Solution& sol, const Impact& im, double t_contact_end_s, const MetricOptions& opt,
-                             EventLocator& loc, StateRowCache& rows);
 
 /// The time of the gap entry that ends the contact begun at impact `im` (or the end of the solution).
 double contact_end(const Solution& sol, const Impact& im, int element);

@@ -1,4 +1,5 @@
 #include "clunk/metrics/signals.hpp"
+#include "clunk/metrics/signals_internal.hpp"
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_integration.h>

@@ -12,7 +12,7 @@
 #include <utility>
 
 #include "clunk/errors.hpp"
-#include "clunk/metrics/signals.hpp"
+#include "clunk/metrics/signals_internal.hpp"
 #include "clunk/model/modal.hpp"
 #include "clunk/scene/parameters.hpp"
 #include "clunk/simulation.hpp"
