@@ -39,6 +39,7 @@ add_library(clunk
   clunk/scene/scene.cpp
   clunk/scene/parameters.cpp
   clunk/scene/scene_writer.cpp
+  clunk/scene/torque_file.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/paper_scene.cpp
   clunk/model/lapack.cpp
   clunk/model/spectral_propagator.cpp

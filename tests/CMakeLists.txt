@@ -28,6 +28,7 @@ add_executable(clunk_tests
   test_figure_check.cpp
   test_large_models.cpp
   test_workers.cpp
+  test_torque_file.cpp
 )
 target_link_libraries(clunk_tests PRIVATE clunk::clunk clunk_cli_core clunk_gsl doctest::doctest nlohmann_json::nlohmann_json)  # GSL (clunk_gsl: lib/CMakeLists.txt): the tests of the private event locator; clunk_cli_core: the command line's writers (test_output)
 clunk_warnings(clunk_tests)

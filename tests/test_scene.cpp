@@ -85,7 +85,7 @@ TEST_CASE("bad scenes: one error naming file, field and reason") {
       {"clearance = 0.001", "clearence = 0.001", "s.toml: element[1].clearence: unknown key"},
       {"t_end = 0.1", "t_end = 0.0", "s.toml: time.t_end: must be greater than time.t_begin"},
       {"tb = 0.02", "tb = 0.005", "s.toml: excitation.tb: must be >= ta"},
-      {"type = \"ramp\"", "type = \"sine\"", "s.toml: excitation.type: must be \"ramp\" or \"table\", got \"sine\""},
+      {"type = \"ramp\"", "type = \"sine\"", "s.toml: excitation.type: must be \"ramp\", \"table\" or \"file\", got \"sine\""},
       {"c = 0.1", "c = \"x\"", "s.toml: element[1].c: must be a number"},
       {"to = \"ground\"", "to = \"A\"",
        "s.toml: initial.type: static twist needs a grounded model: inertia 'A' has no path of springs (k > 0) to "

@@ -149,6 +149,7 @@ SampledSignal parse_signal_csv(std::string_view text, const std::string& source,
       in.fail(r.line, it + 1, "time must increase (" + r.fields[it] + " after " + shortest_number_text(s.t_s.back()) + ")");
     s.t_s.push_back(t);
     s.value.push_back(v);
+    s.line.push_back(r.line);
   }
   if (s.t_s.size() < 2) throw InputError(source, "data", "needs at least two samples");
   return s;

@@ -25,6 +25,7 @@ struct SampledSignal {
   std::vector<double> t_s;
   std::vector<double> value;
   std::string name;
+  std::vector<std::size_t> line;  ///< where each sample's record starts in the file (1-based), for messages
 };
 
 /// Reads two columns (by header name) of a CSV file. The dialect, exactly:

@@ -77,7 +77,13 @@ toml::table scene_table(const Scene& sc) {
   toml::array excitation;
   for (std::size_t i = 0; i < sc.excitation.channels().size(); ++i) {
     const TorqueChannel& ch = sc.excitation.channels()[i];
-    if (const auto rp = channel_ramp(sc, i)) {
+    if (sc.excitation_files.size() == sc.excitation.channels().size() && sc.excitation_files[i]) {
+      const TorqueFileParameters& f = *sc.excitation_files[i];
+      excitation.push_back(toml::table{{"type", "file"}, {"inertia", name_of(ch.inertia)}, {"file", f.file},
+                                       {"time", f.time_column}, {"column", f.torque_column}, {"scale", f.scale},
+                                       {"offset", f.offset_N_m}, {"interpolation", f.previous ? "previous" : "linear"},
+                                       {"sha256", f.sha256}});
+    } else if (const auto rp = channel_ramp(sc, i)) {
       excitation.push_back(toml::table{{"type", "ramp"}, {"inertia", name_of(ch.inertia)}, {"Tm", rp->Tm_N_m},
                                        {"dTm", rp->dTm_N_m}, {"ta", rp->ta_s}, {"tb", rp->tb_s}});
     } else {
@@ -165,8 +171,11 @@ std::vector<Slot> slots(toml::table& root) {
   const std::vector<toml::table*> xtabs = tables_of(root, "excitation");
   for (std::size_t i = 0; i < xtabs.size(); ++i) {
     const std::string prefix = "excitation." + std::to_string(i);
-    if (xtabs[i]->get_as<std::string>("type")->get() == "ramp") {
+    const std::string& type = xtabs[i]->get_as<std::string>("type")->get();
+    if (type == "ramp") {
       add_keys(out, prefix, *xtabs[i], {"Tm", "dTm", "ta", "tb"});
+    } else if (type == "file") {
+      add_keys(out, prefix, *xtabs[i], {"scale", "offset"});
     } else {
       add_array(out, prefix, *xtabs[i], "t");
       add_array(out, prefix, *xtabs[i], "torque");

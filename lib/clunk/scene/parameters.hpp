@@ -6,6 +6,7 @@
 //   element.<name>.{k,c,clearance}                     N m/rad, N m s/rad, rad
 //   excitation.<i>.{Tm,dTm,ta,tb}                      ramp channel i: N m, N m, s, s
 //   excitation.<i>.t.<j>, excitation.<i>.torque.<j>    table channel i, breakpoint j: s, N m
+//   excitation.<i>.{scale,offset}                      trace-file channel i: 1, N m
 //   initial.theta.<inertia>, initial.omega.<inertia>   rad, rad/s (only when the initial type is "given")
 //   time.{t_begin,t_end}                               s
 //   metrics.{tw1,tw2,min_depth}                        s, s, fraction of the clearance

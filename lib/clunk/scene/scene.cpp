@@ -11,6 +11,7 @@
 #include <toml++/toml.h>
 
 #include "clunk/errors.hpp"
+#include "clunk/scene/torque_file.hpp"
 #include "clunk/util/number_text.hpp"
 
 namespace clunk {
@@ -492,6 +493,7 @@ Scene scene_from_toml(const toml::table& root, const std::string& source) {
       if (rp.tb_s < rp.ta_s) r.fail(path + ".tb", "must be >= ta");
       channels.push_back({inertia, {{rp.ta_s, rp.Tm_N_m}, {rp.tb_s, rp.Tm_N_m + rp.dTm_N_m}}});
       sc.excitation_ramps.push_back(rp);
+      sc.excitation_files.push_back(std::nullopt);
       if (xtabs.size() == 1) sc.ramp = rp;
     } else if (type == "table") {
       r.only_keys(t, path, {"type", "inertia", "t", "torque"});
@@ -507,8 +509,21 @@ Scene scene_from_toml(const toml::table& root, const std::string& source) {
       }
       channels.push_back(ch);
       sc.excitation_ramps.push_back(std::nullopt);
+      sc.excitation_files.push_back(std::nullopt);
+    } else if (type == "file") {
+      r.only_keys(t, path, {"type", "inertia", "file", "time", "column", "scale", "offset", "interpolation", "sha256"});
+      TorqueFileParameters f{inertia, r.required_string(t, path, "file"), r.required_string(t, path, "time"),
+                             r.required_string(t, path, "column"), r.number(t, path, "scale").value_or(1.0),
+                             r.number(t, path, "offset").value_or(0.0), false, r.string(t, path, "sha256").value_or("")};
+      const std::string interpolation = r.string(t, path, "interpolation").value_or("linear");
+      if (interpolation != "linear" && interpolation != "previous")
+        r.fail(path + ".interpolation", "must be \"linear\" or \"previous\", got \"" + interpolation + "\"");
+      f.previous = interpolation == "previous";
+      channels.push_back({inertia, read_torque_trace(f, source, path, sc.t_begin_s, sc.t_end_s)});
+      sc.excitation_ramps.push_back(std::nullopt);
+      sc.excitation_files.push_back(std::move(f));
     } else {
-      r.fail(path + ".type", "must be \"ramp\" or \"table\", got \"" + type + "\"");
+      r.fail(path + ".type", "must be \"ramp\", \"table\" or \"file\", got \"" + type + "\"");
     }
   }
   sc.excitation = Excitation(channels, n, source);

@@ -24,6 +24,18 @@ struct RampParameters {
   double Tm_N_m = 0.0, dTm_N_m = 0.0, ta_s = 0.0, tb_s = 0.0;
 };
 
+/// An excitation channel read from a measured torque trace (type "file"): what the scene says, and the
+/// SHA-256 of the bytes read, so that the scene writes back as the same entry and a changed trace is a
+/// different scene. T(t) = scale * column(t) + offset_N_m.
+struct TorqueFileParameters {
+  int inertia = 0;
+  std::string file;  ///< as written; a relative path is taken from the directory of the scene's source
+  std::string time_column, torque_column;
+  double scale = 1.0, offset_N_m = 0.0;
+  bool previous = false;  ///< interpolation "previous" (each row's value holds until the next row), else "linear"
+  std::string sha256;     ///< of the file's bytes, 64 lowercase hexadecimal digits
+};
+
 /// What the metrics look at (scene table [metrics]); indices into the model.
 struct MetricSettings {
   std::optional<int> element;  ///< clearance element; default: the first one
@@ -42,6 +54,9 @@ struct Scene {
   /// Per excitation channel, in order: the ramp (eq 4) it was given as, or nullopt for a table. A scene built
   /// in code may leave this empty; then only `ramp` (a single ramp) marks a channel as a ramp.
   std::vector<std::optional<RampParameters>> excitation_ramps;
+  /// Per excitation channel, in order: the trace file it was read from, or nullopt. Empty (or of another
+  /// length than the channels): no channel is a file.
+  std::vector<std::optional<TorqueFileParameters>> excitation_files;
   bool static_initial = true;           ///< eq 9-10; else theta0/omega0
   Eigen::VectorXd theta0_rad, omega0_rad_s;
   double t_begin_s = 0.0;

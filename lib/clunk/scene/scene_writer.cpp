@@ -84,7 +84,13 @@ std::string scene_to_toml(const Scene& sc) {
     if (sc.excitation_ramps.size() == channels.size()) ramp = sc.excitation_ramps[i];
     else if (channels.size() == 1) ramp = sc.ramp;
     o << "\n[[excitation]]\n";
-    if (ramp) {
+    if (sc.excitation_files.size() == channels.size() && sc.excitation_files[i]) {
+      const TorqueFileParameters& f = *sc.excitation_files[i];
+      o << "type = \"file\"\ninertia = " << toml_string(inertia_name(f.inertia)) << "\nfile = " << toml_string(f.file)
+        << "\ntime = " << toml_string(f.time_column) << "\ncolumn = " << toml_string(f.torque_column)
+        << "\nscale = " << toml_number(f.scale) << "\noffset = " << toml_number(f.offset_N_m)
+        << "\ninterpolation = " << (f.previous ? "\"previous\"" : "\"linear\"") << "\nsha256 = " << toml_string(f.sha256) << '\n';
+    } else if (ramp) {
       o << "type = \"ramp\"\ninertia = " << toml_string(inertia_name(ramp->inertia)) << "\nTm = " << toml_number(ramp->Tm_N_m)
         << "\ndTm = " << toml_number(ramp->dTm_N_m) << "\nta = " << toml_number(ramp->ta_s) << "\ntb = " << toml_number(ramp->tb_s) << '\n';
     } else {

@@ -10,8 +10,10 @@
 
 namespace clunk {
 
-/// The scene as TOML. Excitation channels are written as ramps where the scene knows them as ramps
-/// (Scene::excitation_ramps, or Scene::ramp for a single channel), else as tables of their breakpoints;
+/// The scene as TOML. Excitation channels are written as trace files where the scene read them from one
+/// (Scene::excitation_files: the file as named, its columns, scale, offset, interpolation and the SHA-256 of
+/// its bytes), as ramps where the scene knows them as ramps (Scene::excitation_ramps, or Scene::ramp for a
+/// single channel), else as tables of their breakpoints;
 /// [metrics] is always written (defaults included), [map] when the scene has one.
 std::string scene_to_toml(const Scene& scene);
 

@@ -52,6 +52,7 @@ std::vector<ControlledResult> run_controlled_impacts(const Scene& scene, const s
     run.excitation = Excitation::constant(i1, m.n_inertias(), r.Te_N_m);
     run.ramp.reset();
     run.excitation_ramps = {std::nullopt};
+    run.excitation_files.clear();
     run.static_initial = false;
     run.theta0_rad = Eigen::VectorXd::Zero(m.n_inertias());
     run.omega0_rad_s = Eigen::VectorXd::Zero(m.n_inertias());
