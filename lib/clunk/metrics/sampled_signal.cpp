@@ -39,11 +39,14 @@ class CsvReader {
       ++line_;
     }
     if (pos_ >= s_.size()) return false;
-    r.fields.clear();
     r.line = line_;
+    // The fields are filled in place: a long file reuses the strings of the record before, unallocated.
+    std::size_t n = 0;
     while (true) {
-      const std::size_t column = r.fields.size() + 1;
-      std::string f;
+      const std::size_t column = n + 1;
+      if (n == r.fields.size()) r.fields.emplace_back();
+      std::string& f = r.fields[n++];
+      f.clear();
       const bool quoted = pos_ < s_.size() && s_[pos_] == '"';
       if (quoted) {
         const std::size_t opened = line_;
@@ -64,25 +67,29 @@ class CsvReader {
           }
         }
       } else {
+        std::size_t lo = pos_;
         while (pos_ < s_.size() && s_[pos_] != ',' && s_[pos_] != '\n' && s_[pos_] != '\r') {
           if (s_[pos_] == '"') fail(line_, column, "a quote inside an unquoted field (quote the whole field)");
-          f += s_[pos_++];
+          ++pos_;
         }
         const auto space = [](char c) { return c == ' ' || c == '\t'; };
-        while (!f.empty() && space(f.back())) f.pop_back();
-        std::size_t lead = 0;
-        while (lead < f.size() && space(f[lead])) ++lead;
-        f.erase(0, lead);
+        std::size_t hi = pos_;
+        while (hi > lo && space(s_[hi - 1])) --hi;
+        while (lo < hi && space(s_[lo])) ++lo;
+        f.assign(s_.substr(lo, hi - lo));
       }
-      r.fields.push_back(std::move(f));
-      if (pos_ >= s_.size()) return true;
+      const auto done = [&] {
+        r.fields.resize(n);
+        return true;
+      };
+      if (pos_ >= s_.size()) return done();
       const char c = s_[pos_];
       if (c == ',') {
         ++pos_;
       } else if (c == '\n' || s_.substr(pos_, 2) == "\r\n") {
         pos_ += c == '\n' ? 1 : 2;
         ++line_;
-        return true;
+        return done();
       } else if (c == '\r') {
         fail(line_, column, "a carriage return not followed by a line feed (records end with LF or CRLF)");
       } else {

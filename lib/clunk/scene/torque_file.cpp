@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
+#include <cstdio>
+#include <future>
+#include <optional>
+#include <memory>
 #include <limits>
 #include <system_error>
 
@@ -25,16 +28,23 @@ std::string bounded_bytes(const std::filesystem::path& p, const Fail& fail) {
   const std::uintmax_t size = std::filesystem::file_size(p, ec);
   const std::string too_large = "is larger than " + std::to_string(kMaxTraceFileBytes >> 20) + " MiB, the bound on a trace file";
   if (!ec && size > kMaxTraceFileBytes) fail(too_large);
-  std::ifstream in(p, std::ios::binary);
+  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> in(std::fopen(p.c_str(), "rb"), &std::fclose);
   if (!in) fail("cannot be opened");
-  std::string bytes;
-  if (!ec) bytes.reserve(static_cast<std::size_t>(size));
-  std::string chunk(std::size_t{1} << 16, '\0');
-  while (in.read(chunk.data(), static_cast<std::streamsize>(chunk.size())) || in.gcount() > 0) {
-    bytes.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
-    if (bytes.size() > kMaxTraceFileBytes) fail(too_large);  // a file that grew, or reports no size
+  // One byte more than the size reported, so that the end is seen by the first short read.
+  std::string bytes(ec ? std::size_t{1} << 16 : static_cast<std::size_t>(size) + 1, '\0');
+  std::size_t have = 0;
+  while (true) {
+    if (have == bytes.size()) {  // a file that grew, or reports no size
+      if (have > kMaxTraceFileBytes) fail(too_large);
+      bytes.resize(2 * have);
+    }
+    const std::size_t got = std::fread(bytes.data() + have, 1, bytes.size() - have, in.get());
+    if (got == 0) break;
+    have += got;
   }
-  if (in.bad()) fail("cannot be read");
+  if (std::ferror(in.get())) fail("cannot be read");
+  if (have > kMaxTraceFileBytes) fail(too_large);
+  bytes.resize(have);
   return bytes;
 }
 
@@ -91,17 +101,22 @@ std::vector<Breakpoint> read_torque_trace(TorqueFileParameters& f, const std::st
   if (std::any_of(f.file.begin(), f.file.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7F; }))
     throw InputError(scene_source, field + ".file", "must not hold a control character");
   const std::string bytes = bounded_bytes(path, fail);
-  const std::string hash = sha256_hex(bytes);
+  // The hash on a thread of its own while the rows are read (it takes as long); a wrong hash is reported
+  // before any error of the rows.
+  std::future<std::string> hashing = std::async(std::launch::async, [&bytes] { return sha256_hex(bytes); });
+  SampledSignal s;
+  std::optional<InputError> bad_rows;
+  try {
+    s = parse_signal_csv(bytes, path.string(), f.time_column, f.torque_column);
+  } catch (const InputError& e) {
+    bad_rows = InputError(scene_source, field + ".file", name + " " + e.field() + ": " + e.reason());
+  }
+  const std::string hash = hashing.get();
   if (!f.sha256.empty() && f.sha256 != hash)
     throw InputError(scene_source, field + ".sha256",
                      "is " + f.sha256 + ", but " + name + " has SHA-256 " + hash + " (the trace is not the one the scene names)");
   f.sha256 = hash;
-  SampledSignal s;
-  try {
-    s = parse_signal_csv(bytes, path.string(), f.time_column, f.torque_column);
-  } catch (const InputError& e) {
-    fail(e.field() + ": " + e.reason());
-  }
+  if (bad_rows) throw *bad_rows;
   const auto at = [&](std::size_t k) { return name + " line " + std::to_string(s.line[k]) + ": '"; };
   if (s.t_s.front() > t_begin)
     throw InputError(scene_source, field + ".file", at(0) + f.time_column + "' starts at " + shortest_number_text(s.t_s.front()) +
