@@ -46,6 +46,7 @@ add_test(NAME cli_bounds COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bounds_test.sh 
 set_tests_properties(cli_bounds PROPERTIES TIMEOUT 300)
 add_test(NAME cli_driveline COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_driveline_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_io COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_io_test.sh $<TARGET_FILE:clunk_cli>)
+add_test(NAME cli_torque_file COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_torque_file_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 
 # The installed package and an outside consumer (examples/) built against it. Release builds only: a
 # sanitizer-instrumented static library links only into a consumer built with the same sanitizer flags,

@@ -7,7 +7,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
+#include <system_error>
 #include <unistd.h>
 #include <vector>
 
@@ -32,6 +34,14 @@ fs::path work_dir() {
   fs::create_directories(d);
   return d;
 }
+
+// Removes the directory when the test program ends.
+struct RemoveWorkDir {
+  ~RemoveWorkDir() {
+    std::error_code ec;
+    fs::remove_all(fs::temp_directory_path(ec) / (std::string("clunk_torque_file_") + std::to_string(::getpid())), ec);
+  }
+} const remove_work_dir;
 
 std::string write(const std::string& name, const std::string& text) {
   const fs::path p = work_dir() / name;
@@ -287,4 +297,23 @@ TEST_CASE("torque file: errors name the scene, the field, the trace file, its li
   CHECK(error_of(scene_text(file_excitation("")), "s.toml") == "s.toml: excitation.file: must not be empty");
   CHECK(error_of(scene_text("[excitation]\ntype = \"file\"\ninertia = \"J1\"\nfile = \"x.csv\"\ntime = \"t_s\"\n"), "s.toml") ==
         "s.toml: excitation.column: is required");
+}
+
+TEST_CASE("torque file: the worked example doc/scenes/tip-in-trace.toml reads its committed trace and round-trips") {
+  const std::string source = std::string(CLUNK_SOURCE_DIR) + "/doc/scenes/tip-in-trace.toml";
+  const Scene sc = load_scene(source);
+  REQUIRE(sc.excitation_files.size() == 1);
+  std::ifstream in(std::string(CLUNK_SOURCE_DIR) + "/doc/scenes/tip-in-trace.csv", std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(sc.excitation_files[0]->sha256 == sha256_hex(bytes));
+  const auto& p = sc.excitation.channels()[0].points;
+  CHECK(p.size() <= 501);
+  CHECK(p.size() > 400);
+  CHECK(p.front().torque_N_m == -9.59);  // the first row, as the file holds it
+  const std::string text = scene_to_toml(sc);
+  const Scene back = parse_scene(text, source);
+  CHECK(scene_to_toml(back) == text);
+  REQUIRE(back.excitation.channels()[0].points.size() == p.size());
+  for (std::size_t k = 0; k < p.size(); ++k) CHECK(back.excitation.channels()[0].points[k].torque_N_m == p[k].torque_N_m);
+  CHECK(test::run_scene(sc).events().size() >= 2);  // the tip-in closes the backlash
 }
