@@ -41,12 +41,12 @@ add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_outputs_test.s
 add_test(NAME report_render COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_render_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_test.sh $<TARGET_FILE:clunk_cli>)
 add_test(NAME cli_study COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_study_test.sh $<TARGET_FILE:clunk_cli>)
+add_test(NAME cli_torque_file COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_torque_file_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 # Would run for hours without the caps it tests: the timeout turns a regression into a failure.
 add_test(NAME cli_bounds COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bounds_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_bounds PROPERTIES TIMEOUT 300)
 add_test(NAME cli_driveline COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_driveline_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_io COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_io_test.sh $<TARGET_FILE:clunk_cli>)
-add_test(NAME cli_torque_file COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_torque_file_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 
 # The installed package and an outside consumer (examples/) built against it. Release builds only: a
 # sanitizer-instrumented static library links only into a consumer built with the same sanitizer flags,
