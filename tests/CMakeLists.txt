@@ -28,6 +28,7 @@ add_executable(clunk_tests
   test_figure_check.cpp
   test_large_models.cpp
   test_workers.cpp
+  test_torque_file.cpp
 )
 target_link_libraries(clunk_tests PRIVATE clunk::clunk clunk_cli_core clunk_gsl doctest::doctest nlohmann_json::nlohmann_json)  # GSL (clunk_gsl: lib/CMakeLists.txt): the tests of the private event locator; clunk_cli_core: the command line's writers (test_output)
 clunk_warnings(clunk_tests)
@@ -43,6 +44,7 @@ add_test(NAME cli_outputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_outputs_test.s
 add_test(NAME report_render COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_render_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep_test.sh $<TARGET_FILE:clunk_cli>)
 add_test(NAME cli_study COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_study_test.sh $<TARGET_FILE:clunk_cli>)
+add_test(NAME cli_torque_file COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_torque_file_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 # Would run for hours without the caps it tests: the timeout turns a regression into a failure.
 add_test(NAME cli_bounds COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_bounds_test.sh $<TARGET_FILE:clunk_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_bounds PROPERTIES TIMEOUT 300)
