@@ -9,7 +9,7 @@
 //              literal first extremum is often a trivial one microseconds later, driven by the in-gap
 //              acceleration; it is skipped.) The sense on body i is +s for i = b, -s for i = a (the contact
 //              torque has the sign s and acts as +T on b, -T on a), and +s for any other body.
-//  Q5 (eq 14-15) T_e(t_peak) - T_e(t_p) for the element torque T_e = spring + damper, t_peak the first time
+//  Q5 (eq 14-15) T_e(t_peak) - T_e(t_p) for the element torque T_e = spring + damper (+ friction), t_peak the first time
 //              dT_e/dt turns from sense s to -s.
 //  For Q4 and Q5 the search ends where the contact ends (the next gap entry of e): a response interrupted
 //  there, as at a shallow secondary impact, takes its peak at the end of contact and is flagged.

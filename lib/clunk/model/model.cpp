@@ -488,6 +488,24 @@ double Model::element_torque(int e, std::int8_t s, const Eigen::VectorXd& theta,
   return spring_torque(e, s, twist(e, theta)) + damper_torque(e, s, twist(e, omega));
 }
 
+double Model::friction_torque(int e, std::int8_t s, double constraint_torque_N_m) const {
+  const Element& el = element(e);
+  if (!el.has_friction()) return 0.0;
+  if (s == kStick) return constraint_torque_N_m;
+  return s > 0 ? el.friction_N_m : -el.friction_N_m;
+}
+
+Eigen::MatrixXd Model::stuck_constraint_map(const Configuration& config) const {
+  const std::vector<int> stuck = stuck_elements(config);
+  if (stuck.empty()) return Eigen::MatrixXd(0, n_inertias());
+  Eigen::MatrixXd G(n_inertias(), static_cast<Eigen::Index>(stuck.size()));
+  for (std::size_t j = 0; j < stuck.size(); ++j) G.col(static_cast<Eigen::Index>(j)) = twist_row(stuck[j]).transpose();
+  const Eigen::MatrixXd JiG = J_.cwiseInverse().asDiagonal() * G;
+  // M is symmetric positive definite: the stuck twists are independent (no friction loop, see "Friction").
+  const Eigen::LDLT<Eigen::MatrixXd> M(G.transpose() * JiG);
+  return M.solve(JiG.transpose());
+}
+
 double Model::max_resolvable_angle_rad() const {
   double d = 1.0;
   for (int e : nonlinear_elements_) {

@@ -205,8 +205,18 @@ class Model {
   double spring_torque(int e, std::int8_t s, double psi_rad) const;
   /// Damper torque of element e in state s at twist rate psi_dot.
   double damper_torque(int e, std::int8_t s, double psi_dot_rad_s) const;
-  /// Element torque (spring + damper, N m) of element e in state s at angles theta and rates omega.
+  /// Spring + damper torque (N m) of element e in state s at angles theta and rates omega: the element
+  /// torque without its friction (the whole torque is this + friction_torque).
   double element_torque(int e, std::int8_t s, const Eigen::VectorXd& theta_rad, const Eigen::VectorXd& omega_rad_s) const;
+  /// The one rule of every solver's friction torque of element e in friction state s (see "Friction"):
+  /// +T_f in slip+, -T_f in slip-, `constraint_torque_N_m` (the torque that holds it) while stuck, 0 for an
+  /// element without friction.
+  double friction_torque(int e, std::int8_t s, double constraint_torque_N_m) const;
+  /// The map L (s x n, rows in stuck_elements(config) order; 0 rows if none is stuck) from the load
+  /// F = u + f - K theta - C theta_dot of `config` (N m per inertia) to the constraint torques lambda = L F
+  /// that hold its stuck friction elements: L = (G^T J^-1 G)^-1 G^T J^-1, G the stuck twist rows as columns
+  /// (theta_ddot = J^-1 (F - G lambda) keeps G^T theta_dot constant).
+  Eigen::MatrixXd stuck_constraint_map(const Configuration& config) const;
   /// Potential energy stored in element e in state s at twist psi (J): the integral of the spring torque
   /// from psi = 0 (a clearance: from its gap), continuous across breakpoints.
   double spring_energy(int e, std::int8_t s, double psi_rad) const;

@@ -57,11 +57,11 @@ Eigen::VectorXd Solution::torque(double t) const {
 
 double Solution::twist(int e, double t) const { return model_->twist(e, state(t).theta_rad); }
 
-double Solution::element_torque(int e, double t) const {
+double Trajectory::element_torque(int e, double t) const {
   const State st = state(t);
-  const std::int8_t s = configuration(t).state[static_cast<std::size_t>(e)];
-  const double T = model_->element_torque(e, s, st.theta_rad, st.omega_rad_s);
-  return model_->element(e).has_friction() ? T + friction_torque(e, t) : T;
+  const std::int8_t s = configuration_at(t).state[static_cast<std::size_t>(e)];
+  const double T = model().element_torque(e, s, st.theta_rad, st.omega_rad_s);
+  return model().element(e).has_friction() ? T + friction_torque(e, t) : T;
 }
 
 double Solution::friction_torque(int e, double t) const {
@@ -70,11 +70,11 @@ double Solution::friction_torque(int e, double t) const {
   const Segment& s = segments_[segment_index(t)];
   const SpectralPropagator& p = *s.propagator;
   const std::int8_t fs = Model::friction_state(p.config(), e);
-  if (fs != kStick) return fs > 0 ? el.friction_N_m : -el.friction_N_m;
+  if (fs != kStick) return model_->friction_torque(e, fs, 0.0);
   const auto j = static_cast<int>(std::find(p.stuck().begin(), p.stuck().end(), e) - p.stuck().begin());
   Eigen::VectorXcd c, cd;
   p.evaluate(s.coeffs, t - s.t_begin_s, c, cd);
-  return p.constraint_torque(j, c, torque(t));
+  return model_->friction_torque(e, fs, p.constraint_torque(j, c, torque(t)));
 }
 
 double kinetic_energy(const Model& model, const Eigen::VectorXd& omega) {

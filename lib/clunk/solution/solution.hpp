@@ -89,6 +89,16 @@ class Trajectory {
   virtual double t_end() const = 0;
   /// State at t (for the exact solver the right limit at an event; for the BDF interpolated between steps).
   virtual State state(double t_s) const = 0;
+  /// The configuration at t: every element's contact or piece state and friction state (for the exact
+  /// solver the right limit at an event).
+  virtual Configuration configuration_at(double t_s) const = 0;
+  /// External torque vector at t, N m.
+  virtual Eigen::VectorXd torque(double t_s) const = 0;
+  /// Friction torque of element e at t (N m, Model::friction_torque): +-T_f while slipping, the constraint
+  /// torque that holds it while stuck (|T| <= T_f), 0 for an element without friction.
+  virtual double friction_torque(int element, double t_s) const = 0;
+  /// The whole torque element e transmits at t (N m): spring + damper (eq 14 for k23) + friction.
+  double element_torque(int element, double t_s) const;
 
  protected:
   Trajectory() = default;
@@ -124,14 +134,11 @@ class Solution final : public Trajectory {
   /// State of segment `index` at t (t may be any time; the segment's closed form is used).
   State state_in(std::size_t index, double t_s) const;
   const Configuration& configuration(double t_s) const;
-  /// External torque vector at t, N m.
-  Eigen::VectorXd torque(double t_s) const;
+  Configuration configuration_at(double t_s) const override { return configuration(t_s); }
+  Eigen::VectorXd torque(double t_s) const override;
   double twist(int element, double t_s) const;
-  /// Element torque (spring + damper, eq 14 for k23, + friction where the element has it), N m.
-  double element_torque(int element, double t_s) const;
-  /// Friction torque of element e at t (N m): +-T_f while slipping, the torque that holds it while stuck
-  /// (|T| <= T_f), 0 for an element without friction.
-  double friction_torque(int element, double t_s) const;
+  /// While stuck, the constraint torque of the segment's modal coordinates (SpectralPropagator::constraint_torque).
+  double friction_torque(int element, double t_s) const override;
 
  private:
   friend class Workspace;  // Workspace::recycle takes the segments' storage back

@@ -38,9 +38,45 @@ std::size_t BdfOptions::step_cap(int n) const { return std::min(max_steps, max_s
 
 BdfSolution::BdfSolution(std::shared_ptr<const Model> model, std::vector<double> t, std::vector<Eigen::VectorXd> x,
                          std::vector<Eigen::VectorXd> xdot, std::vector<Event> events, BdfStatistics stats,
-                         SolverSummary summary)
+                         SolverSummary summary, Excitation excitation, BdfEvents mode,
+                         std::vector<ConfigurationChange> configurations)
     : model_(std::move(model)), t_(std::move(t)), x_(std::move(x)), xdot_(std::move(xdot)), events_(std::move(events)),
-      stats_(stats), summary_(std::move(summary)) {}
+      stats_(stats), summary_(std::move(summary)), excitation_(std::move(excitation)), mode_(mode),
+      configs_(std::move(configurations)) {}
+
+Configuration BdfSolution::configuration_at(double t) const {
+  if (!(t >= t_.front() && t <= t_.back())) throw std::out_of_range("time outside the BDF solution");
+  if (mode_ == BdfEvents::located && !configs_.empty()) {
+    const auto step = static_cast<std::size_t>(std::upper_bound(t_.begin(), t_.end(), t) - t_.begin()) - 1;
+    const auto it = std::upper_bound(configs_.begin(), configs_.end(), step,
+                                     [](std::size_t i, const ConfigurationChange& c) { return i < c.step; });
+    return std::prev(it)->config;
+  }
+  const State s = state(t);
+  Configuration c = model_->configuration_for(s.theta_rad);
+  if (mode_ == BdfEvents::step_over && !model_->friction_elements().empty()) {
+    c.friction.assign(c.state.size(), kStick);
+    for (int e : model_->friction_elements()) {
+      const double r = model_->twist(e, s.omega_rad_s);
+      c.friction[static_cast<std::size_t>(e)] = r > 0.0 ? kSlipPositive : r < 0.0 ? kSlipNegative : kStick;
+    }
+  }
+  return c;
+}
+
+double BdfSolution::friction_torque(int e, double t) const {
+  if (!model_->element(e).has_friction()) return 0.0;
+  const Configuration c = configuration_at(t);
+  const std::int8_t fs = Model::friction_state(c, e);
+  if (fs != kStick) return model_->friction_torque(e, fs, 0.0);
+  if (mode_ == BdfEvents::step_over) return 0.0;  // sign(0) = 0: its right-hand side has no friction torque
+  const std::vector<int> stuck = model_->stuck_elements(c);
+  const auto j = static_cast<Eigen::Index>(std::find(stuck.begin(), stuck.end(), e) - stuck.begin());
+  const State s = state(t);
+  const Eigen::VectorXd F = excitation_.torque(t) + model_->offsets(c) - model_->damping(c) * s.omega_rad_s -
+                            model_->stiffness(c) * s.theta_rad;
+  return model_->friction_torque(e, fs, model_->stuck_constraint_map(c).row(j).dot(F));
+}
 
 State BdfSolution::state(double t) const {
   if (!(t >= t_.front() && t <= t_.back())) throw std::out_of_range("time outside the BDF solution");
@@ -94,9 +130,7 @@ struct System {
     G.resize(n, static_cast<Eigen::Index>(stuck.size()));
     for (std::size_t j = 0; j < stuck.size(); ++j) G.col(static_cast<Eigen::Index>(j)) = model->twist_row(stuck[j]).transpose();
     const Eigen::MatrixXd JiG = Jinv.asDiagonal() * G;
-    // M is symmetric positive definite: the stuck twists are independent (no friction loop, model.hpp).
-    const Eigen::LDLT<Eigen::MatrixXd> M(G.transpose() * JiG);
-    L = M.solve(JiG.transpose());
+    L = model->stuck_constraint_map(config);
     PJ = Eigen::MatrixXd(Jinv.asDiagonal()) - JiG * L;
   }
 
@@ -391,6 +425,16 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
   std::vector<double> ts{t0};
   std::vector<Eigen::VectorXd> xs{y}, xds;
   xds.push_back(rate_at(t0, y));
+  // Located mode: the configuration of each stored step point, kept where it changes.
+  std::vector<BdfSolution::ConfigurationChange> configs;
+  const auto note_configuration = [&] {
+    if (sys.mode != BdfEvents::located) return;
+    const std::size_t step = ts.size() - 1;
+    if (!configs.empty() && configs.back().config == sys.config) return;
+    if (!configs.empty() && configs.back().step == step) configs.back().config = sys.config;
+    else configs.push_back({step, sys.config});
+  };
+  note_configuration();
   Configuration prev = sys.mode == BdfEvents::located ? sys.config : sys.config_for(y.data());
   double t = t0, h = std::min(1e-6, opt.hmax_s);
   std::vector<double> bps;
@@ -514,6 +558,7 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
           ts.push_back(t);
           xs.push_back(y);
           xds.push_back(rate_at(t, y));
+          note_configuration();
         }
         prune_boundary(y);
         const auto i = static_cast<std::size_t>(best_e);
@@ -536,6 +581,7 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
         ++st.restarts;
         xs.back() = y;
         xds.back() = rate_at(t, y);
+        note_configuration();
         h = std::min(1e-6, opt.hmax_s);
         continue;
       }
@@ -550,6 +596,7 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
     ts.push_back(t);
     xs.push_back(y);
     xds.push_back(rate_at(t, y));
+    note_configuration();
   }
   st.rhs_evaluations = sys.rhs;
   st.jacobian_evaluations = sys.jac;
@@ -561,7 +608,8 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
   sum.evaluations = sys.rhs;
   sum.segments = st.steps;
   sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  return BdfSolution(std::move(model_ptr), std::move(ts), std::move(xs), std::move(xds), std::move(events), st, sum);
+  return BdfSolution(std::move(model_ptr), std::move(ts), std::move(xs), std::move(xds), std::move(events), st, sum, excitation, opt.events,
+                     std::move(configs));
 }
 
 }  // namespace clunk

@@ -70,8 +70,15 @@ struct BdfStatistics {
 /// Accepted steps (t, x = [theta; theta_dot], x' and contact state) and the events read from them.
 class BdfSolution final : public Trajectory {
  public:
+  /// A configuration of located mode and the first step from which it holds.
+  struct ConfigurationChange {
+    std::size_t step;
+    Configuration config;
+  };
   BdfSolution(std::shared_ptr<const Model> model, std::vector<double> t, std::vector<Eigen::VectorXd> x,
-              std::vector<Eigen::VectorXd> xdot, std::vector<Event> events, BdfStatistics stats, SolverSummary summary);
+              std::vector<Eigen::VectorXd> xdot, std::vector<Event> events, BdfStatistics stats, SolverSummary summary,
+              Excitation excitation = {}, BdfEvents mode = BdfEvents::step_over,
+              std::vector<ConfigurationChange> configurations = {});
   const Model& model() const override { return *model_; }
   const std::vector<double>& times() const { return t_; }
   const std::vector<Eigen::VectorXd>& states() const { return x_; }
@@ -84,6 +91,14 @@ class BdfSolution final : public Trajectory {
   double t_end() const override { return t_.back(); }
   /// theta, theta_dot by cubic Hermite interpolation between steps; theta_ddot linear between step values.
   State state(double t_s) const override;
+  /// Located mode: the tracked configuration of the step that holds t (the later one at a step point, so the
+  /// right limit at an event). Step-over mode: the right-hand side's, read from the interpolated state (the
+  /// contact state from theta, the friction "state" sign(psi_dot), 0 meaning no friction torque).
+  Configuration configuration_at(double t_s) const override;
+  Eigen::VectorXd torque(double t_s) const override { return excitation_.torque(t_s); }
+  /// Located mode: +-T_f slipping; stuck, lambda = L F (Model::stuck_constraint_map) of the interpolated
+  /// state. Step-over mode: T_f sign(psi_dot), the torque its right-hand side applies.
+  double friction_torque(int element, double t_s) const override;
 
  private:
   std::shared_ptr<const Model> model_;
@@ -92,6 +107,9 @@ class BdfSolution final : public Trajectory {
   std::vector<Event> events_;
   BdfStatistics stats_;
   SolverSummary summary_;
+  Excitation excitation_;
+  BdfEvents mode_;
+  std::vector<ConfigurationChange> configs_;  ///< located mode, ascending by step; the first at step 0
 };
 
 /// Runs the BDF. Throws InputError for invalid options, NumericalError if GSL fails or the step limit is hit.
