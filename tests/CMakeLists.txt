@@ -25,6 +25,7 @@ add_executable(clunk_tests
   test_event_rules.cpp
   test_provenance.cpp
   test_output.cpp
+  test_sampled_torques.cpp
   test_figure_check.cpp
   test_large_models.cpp
   test_workers.cpp

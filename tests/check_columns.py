@@ -3,7 +3,7 @@
 
 check_columns.py FILE...   (directories are walked for *.csv)
 A column is a quantity with its unit in the name (theta_J3_rad, omega_J3_rad_s, alpha_J3_rad_s2,
-psi_k23_rad, psi_dot_k23_rad_s, torque_k23_N_m, Te_J1_N_m, Q2_J ... Q7star_rad_s2, at a point Q2_d_J, t_d_s),
+psi_k23_rad, psi_dot_k23_rad_s, torque_k23_N_m, Te_J1_N_m, state_k23, friction_state_damper, Q2_J ... Q7star_rad_s2, at a point Q2_d_J, t_d_s),
 a dimensionless name from the fixed list, or a scene parameter path (a sweep's parameters; units in
 doc/scene-format.md). Prints one line per bad column and exits 1 if there was any.
 """
@@ -23,6 +23,8 @@ QUANTITY = [
     rf"psi_{NAME}_rad",
     rf"psi_dot_{NAME}_rad_s",
     rf"torque_{NAME}_N_m",
+    # the sampled time histories' integer codes: a nonlinear element's state, a friction element's state
+    rf"state_{NAME}", rf"friction_state_{NAME}",
     rf"Q2{POINT}_J", rf"Q3{POINT}_rad_s2", rf"Q4{POINT}_rad_s", rf"Q5{POINT}_N_m", rf"Q6{POINT}_rad_s2",
     rf"Q7{POINT}_rad2_s4", rf"Q7star{POINT}_rad_s2",
     rf"psi_ddot0_{NAME}_rad_s2", rf"psi_hat_{NAME}_rad", rf"psi_dot_impact_{NAME}_rad_s",

@@ -122,10 +122,10 @@ printf 't_s,a\n0,1\n0.2,2\n0.1,3\n' >"$tmp/bad.csv"
 check signal-order 2 "bad.csv: line 4, column 1: time must increase (0.1 after 0.2)" -- "$clunk" signal "$tmp/bad.csv" --column a
 # Issue 8, item 6: every numeric flag strict and finite; output size estimated before starting; BDF steps capped.
 check rate-nan 2 "command line: --rate: 'nan' must be finite" -- "$clunk" simulate --csv "$tmp/n.csv" --rate nan
-check rate-huge 2 "--rate: output size: the CSV would be about 372000000001488 bytes (500000000002 rows x 31 columns), above --max-output-bytes 1073741824" -- "$clunk" simulate --csv "$tmp/n.csv" --rate 1e12
+check rate-huge 2 "--rate: output size: the CSV would be about 384000000001536 bytes (500000000002 rows x 32 columns), above --max-output-bytes 1073741824" -- "$clunk" simulate --csv "$tmp/n.csv" --rate 1e12
 check rate-1e8 2 "above --max-output-bytes 1073741824" -- "$clunk" simulate --csv "$tmp/n.csv" --rate 1e8
-check max-output-bytes 2 "--rate: output size: the CSV would be about 75888 bytes (102 rows x 31 columns), above --max-output-bytes 75000" -- "$clunk" simulate --t-end 0.1 --rate 1000 --csv "$tmp/n.csv" --max-output-bytes 75000
-check max-output-bytes-fits 0 "" -- "$clunk" simulate --t-end 0.1 --rate 1000 --csv "$tmp/n.csv" --max-output-bytes 76000
+check max-output-bytes 2 "--rate: output size: the CSV would be about 78336 bytes (102 rows x 32 columns), above --max-output-bytes 78000" -- "$clunk" simulate --t-end 0.1 --rate 1000 --csv "$tmp/n.csv" --max-output-bytes 78000
+check max-output-bytes-fits 0 "" -- "$clunk" simulate --t-end 0.1 --rate 1000 --csv "$tmp/n.csv" --max-output-bytes 79000
 rm -f "$tmp/n.csv"
 check max-output-bytes-bad 2 "--max-output-bytes: '1GiB' is not a number" -- "$clunk" simulate --csv "$tmp/n.csv" --max-output-bytes 1GiB
 [ ! -e "$tmp/n.csv" ] || { echo "FAIL rate checks: output file left behind"; fail=1; }

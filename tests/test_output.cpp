@@ -201,7 +201,9 @@ TEST_CASE("simulate CSV: every value read back with strtod is bit for bit the li
   const Csv csv = read_csv(path);
 
   const Model& m = sol.model();
-  REQUIRE(csv.header.size() == 1 + 4 * static_cast<std::size_t>(m.n_inertias()) + 2 * static_cast<std::size_t>(m.n_elements()));
+  REQUIRE(m.friction_elements().empty());
+  REQUIRE(csv.header.size() == 1 + 4 * static_cast<std::size_t>(m.n_inertias()) + 2 * static_cast<std::size_t>(m.n_elements()) +
+                                   m.nonlinear_elements().size());
   REQUIRE(csv.rows.size() == 753);  // t = k/3000 for k = 0 ... 751, then t_end itself
   std::size_t compared = 0, nonzero_alpha = 0;
   for (std::size_t r = 0; r < csv.rows.size(); ++r) {
@@ -226,6 +228,8 @@ TEST_CASE("simulate CSV: every value read back with strtod is bit for bit the li
       want.push_back({"psi_" + n + "_rad", sol.twist(e, t)});
       want.push_back({"torque_" + n + "_N_m", sol.element_torque(e, t)});
     }
+    for (int e : m.nonlinear_elements())
+      want.push_back({"state_" + m.element(e).name, sol.configuration(t).state[static_cast<std::size_t>(e)]});
     for (const auto& w : want) {  // no structured binding: INFO captures it, which clang 14 refuses
       const std::string& name = w.first;
       const double value = w.second;

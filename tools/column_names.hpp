@@ -15,6 +15,12 @@ inline std::string psi(const std::string& element) { return "psi_" + element + "
 inline std::string psi_dot(const std::string& element) { return "psi_dot_" + element + "_rad_s"; }
 inline std::string psi_hat(const std::string& element) { return "psi_hat_" + element + "_rad"; }
 inline std::string torque(const std::string& element) { return "torque_" + element + "_N_m"; }
+/// The friction part of an element's torque (torque_ is the whole: spring + damper + friction).
+inline std::string friction_torque(const std::string& element) { return "torque_" + element + "_friction_N_m"; }
+/// Integer codes (doc/outputs.md, "Names"): a clearance's contact side or a curve's piece label, and the
+/// friction state (-1 slip-, 0 stick, +1 slip+).
+inline std::string state(const std::string& element) { return "state_" + element; }
+inline std::string friction_state(const std::string& element) { return "friction_state_" + element; }
 
 /// Q2-Q7 and Q7* with their units (impulse_metrics.hpp): kinetic energy, acceleration, velocity, torque,
 /// acceleration, windowed mean square of an acceleration, and its square root. The sweep table adds the

@@ -158,7 +158,7 @@ constexpr double kMaxCompareGridPoints = 1e7;
 
 /// Columns of the time-history CSV (see states_csv): t, theta, omega, alpha and Te of every inertia, psi and
 /// torque of every element.
-double csv_columns(const Model& m) { return 1.0 + 4.0 * m.n_inertias() + 2.0 * m.n_elements(); }
+double csv_columns(const Model& m) { return static_cast<double>(sample_columns(m).size()); }
 
 /// Samples of a grid at `rate` over [t0, t1], the end included.
 double grid_points(double t0, double t1, double rate) { return std::floor((t1 - t0) * rate) + 2.0; }
@@ -324,14 +324,8 @@ int run_simulate(const SimulateArgs& a) {
     const BdfSolution bd = simulate_bdf(sc.model, sc.excitation, sc.initial_state(), sc.t_begin_s, sc.t_end_s, bdf_options(a, *sc.model));
     const Model& m = *sc.model;
     const nlohmann::json prov = provenance_json(sc, bdf_settings_json(bdf_options(a, *sc.model)));
-    const auto state = [&](double t) { return bd.state(t); };
-    const auto config = [&](double, const State& s) { return m.configuration_for(s.theta_rad); };
-    const auto torque = [&](double t) { return sc.excitation.torque(t); };
-    if (!a.csv.empty() && a.format == "hdf5")
-      write_states_hdf5(a.csv, a.force, m, sc.t_begin_s, sc.t_end_s, a.rate, state, config, torque, bd.events(), prov);
-    else if (!a.csv.empty())
-      write_states_csv(a.csv, a.force, m, sc.t_begin_s, sc.t_end_s, a.rate, state, config, torque, provenance_comment_lines(prov),
-                       progress_on_terminal());
+    if (!a.csv.empty() && a.format == "hdf5") write_trajectory_hdf5(a.csv, a.force, bd, a.rate, prov);
+    else if (!a.csv.empty()) write_solution_csv(a.csv, a.force, bd, a.rate, provenance_comment_lines(prov), progress_on_terminal());
     if (a.json) {
       JsonObjectStream j(std::cout);  // the events one at a time: a long run's list is never one document
       j.array_member("events", bd.events().size(), [&](std::size_t i) { return event_json(m, bd.events()[i]); });
@@ -352,9 +346,7 @@ int run_simulate(const SimulateArgs& a) {
   const Solution sol = simulate(sc, ov);
   const nlohmann::json prov = provenance_json(sc, solver_settings_json(simulation_options(sc, ov)));
   if (!a.csv.empty() && a.format == "hdf5")
-    write_states_hdf5(a.csv, a.force, sol.model(), sol.t_begin(), sol.t_end(), a.rate, [&](double t) { return sol.state(t); },
-                      [&](double t, const State&) { return sol.configuration(t); }, [&](double t) { return sol.torque(t); },
-                      sol.events(), prov);
+    write_trajectory_hdf5(a.csv, a.force, sol, a.rate, prov);
   else if (!a.csv.empty())
     write_solution_csv(a.csv, a.force, sol, a.rate, provenance_comment_lines(prov), progress_on_terminal());
   if (a.json) {

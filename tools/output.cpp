@@ -186,37 +186,68 @@ std::vector<std::string> sample_columns(const Model& m) {
   for (const Element& el : m.elements()) c.push_back(column::psi(el.name));
   for (const Element& el : m.elements()) c.push_back(column::torque(el.name));
   for (const Inertia& in : m.inertias()) c.push_back(column::external_torque(in.name));
+  for (int e : m.friction_elements()) c.push_back(column::friction_torque(m.element(e).name));
+  for (int e : m.nonlinear_elements()) c.push_back(column::state(m.element(e).name));
+  for (int e : m.friction_elements()) c.push_back(column::friction_state(m.element(e).name));
   return c;
 }
 
-std::vector<double> sample_values(const Model& m, double t, const State& s, const Configuration& c, const Eigen::VectorXd& Te) {
+std::size_t sample_real_columns(const Model& m) {
+  return sample_columns(m).size() - m.nonlinear_elements().size() - m.friction_elements().size();
+}
+
+namespace {
+
+// The friction torque of every friction element at t (none for a model without friction).
+std::vector<double> friction_torques(const Model& m, const FrictionTorque& friction, double t) {
+  std::vector<double> out;
+  if (m.friction_elements().empty()) return out;
+  if (!friction) throw std::logic_error("sampled output of a model with friction needs its friction torques");
+  for (int e : m.friction_elements()) out.push_back(friction(e, t));
+  return out;
+}
+
+}  // namespace
+
+std::vector<double> sample_values(const Model& m, double t, const State& s, const Configuration& c, const Eigen::VectorXd& Te,
+                                  const std::vector<double>& friction_N_m) {
   std::vector<double> v{t};
   for (Eigen::Index i = 0; i < s.theta_rad.size(); ++i) v.push_back(s.theta_rad(i));
   for (Eigen::Index i = 0; i < s.omega_rad_s.size(); ++i) v.push_back(s.omega_rad_s(i));
   for (Eigen::Index i = 0; i < s.alpha_rad_s2.size(); ++i) v.push_back(s.alpha_rad_s2(i));
   for (int e = 0; e < m.n_elements(); ++e) v.push_back(m.twist(e, s.theta_rad));
-  for (int e = 0; e < m.n_elements(); ++e) v.push_back(m.element_torque(e, c.state[static_cast<std::size_t>(e)], s.theta_rad, s.omega_rad_s));
+  std::vector<double> whole(static_cast<std::size_t>(m.n_elements()));
+  for (int e = 0; e < m.n_elements(); ++e)
+    whole[static_cast<std::size_t>(e)] = m.element_torque(e, c.state[static_cast<std::size_t>(e)], s.theta_rad, s.omega_rad_s);
+  for (std::size_t j = 0; j < m.friction_elements().size(); ++j)
+    whole[static_cast<std::size_t>(m.friction_elements()[j])] += friction_N_m[j];
+  v.insert(v.end(), whole.begin(), whole.end());
   for (Eigen::Index i = 0; i < Te.size(); ++i) v.push_back(Te(i));
+  v.insert(v.end(), friction_N_m.begin(), friction_N_m.end());
+  for (int e : m.nonlinear_elements()) v.push_back(c.state[static_cast<std::size_t>(e)]);
+  for (int e : m.friction_elements()) v.push_back(Model::friction_state(c, e));
   return v;
 }
 
 void write_states_hdf5(const std::string& path, bool force, const Model& m, double t0, double t1, double rate,
                        const std::function<State(double)>& state,
                        const std::function<Configuration(double, const State&)>& config,
-                       const std::function<Eigen::VectorXd(double)>& torque, const std::vector<Event>& events,
-                       const nlohmann::json& provenance) {
+                       const std::function<Eigen::VectorXd(double)>& torque, const FrictionTorque& friction,
+                       const std::vector<Event>& events, const nlohmann::json& provenance) {
   try {
     SampleTimes times(t0, t1, rate);
     std::optional<Hdf5Writer> h5;  // before the file: on an error the temporary is removed, then HDF5 closes it
     AtomicFile file(path, force, [&](const std::string& tmp) { h5.emplace(tmp, path); });
     std::vector<Column> columns;
-    for (const std::string& n : sample_columns(m)) columns.push_back({n, ColumnType::real});
+    const std::size_t reals = sample_real_columns(m);
+    for (const std::string& n : sample_columns(m)) columns.push_back({n, columns.size() < reals ? ColumnType::real : ColumnType::integer});
     h5->begin_table("samples", columns, times.size());
     Row row;
     for (double t; times.next(&t);) {
       const State s = state(t);
-      const std::vector<double> v = sample_values(m, t, s, config(t, s), torque(t));
-      row.assign(v.begin(), v.end());
+      const std::vector<double> v = sample_values(m, t, s, config(t, s), torque(t), friction_torques(m, friction, t));
+      row.assign(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(reals));
+      for (std::size_t c = reals; c < v.size(); ++c) row.emplace_back(static_cast<std::int64_t>(v[c]));
       h5->add_row(row);
     }
     h5->begin_table("events", {{"t_s", ColumnType::real}, {"element", ColumnType::text}, {"from", ColumnType::integer}, {"to", ColumnType::integer}},
@@ -237,18 +268,27 @@ void write_states_hdf5(const std::string& path, bool force, const Model& m, doub
   }
 }
 
-void write_solution_csv(const std::string& path, bool force, const Solution& sol, double rate, const std::string& comment_lines,
+void write_trajectory_hdf5(const std::string& path, bool force, const Trajectory& tr, double rate,
+                           const nlohmann::json& provenance) {
+  write_states_hdf5(
+      path, force, tr.model(), tr.t_begin(), tr.t_end(), rate, [&](double t) { return tr.state(t); },
+      [&](double t, const State&) { return tr.configuration_at(t); }, [&](double t) { return tr.torque(t); },
+      [&](int e, double t) { return tr.friction_torque(e, t); }, tr.events(), provenance);
+}
+
+void write_solution_csv(const std::string& path, bool force, const Trajectory& tr, double rate, const std::string& comment_lines,
                         bool progress) {
   write_states_csv(
-      path, force, sol.model(), sol.t_begin(), sol.t_end(), rate, [&](double t) { return sol.state(t); },
-      [&](double t, const State&) { return sol.configuration(t); }, [&](double t) { return sol.torque(t); }, comment_lines, progress);
+      path, force, tr.model(), tr.t_begin(), tr.t_end(), rate, [&](double t) { return tr.state(t); },
+      [&](double t, const State&) { return tr.configuration_at(t); }, [&](double t) { return tr.torque(t); },
+      [&](int e, double t) { return tr.friction_torque(e, t); }, comment_lines, progress);
 }
 
 void write_states_csv(const std::string& path, bool force, const Model& m, double t0, double t1, double rate,
                       const std::function<State(double)>& state,
                       const std::function<Configuration(double, const State&)>& config,
-                      const std::function<Eigen::VectorXd(double)>& torque, const std::string& comment_lines,
-                      bool progress) {
+                      const std::function<Eigen::VectorXd(double)>& torque, const FrictionTorque& friction,
+                      const std::string& comment_lines, bool progress) {
   SampleTimes times(t0, t1, rate);
   ProgressBar bar(progress && times.size() >= kProgressRows, "rows");
   AtomicFile file(path, force);  // buffered: each row goes to disk as it is produced
@@ -261,7 +301,7 @@ void write_states_csv(const std::string& path, bool force, const Model& m, doubl
   std::size_t row = 0;
   for (double t; times.next(&t);) {
     const State s = state(t);
-    const std::vector<double> v = sample_values(m, t, s, config(t, s), torque(t));
+    const std::vector<double> v = sample_values(m, t, s, config(t, s), torque(t), friction_torques(m, friction, t));
     line.clear();
     for (std::size_t c = 0; c < v.size(); ++c) {
       if (c) line += ',';

@@ -89,9 +89,18 @@ inline constexpr double kMaxSamples = 1e7;
 inline constexpr std::size_t kProgressRows = 100000;
 
 /// The columns of a sampled time history (the scheme of column_names.hpp): t_s, theta, omega, alpha of every
-/// inertia, psi and torque of every element, Te of every inertia; and one row of values.
+/// inertia, psi and the whole torque (spring + damper + friction) of every element, Te of every inertia,
+/// then the friction part of the torque of every friction element, the state of every nonlinear element
+/// and the friction state of every friction element (integers); and one row of values, `friction_N_m`
+/// holding the friction torque of each friction element (Model::friction_elements order).
 std::vector<std::string> sample_columns(const Model& m);
-std::vector<double> sample_values(const Model& m, double t_s, const State& s, const Configuration& c, const Eigen::VectorXd& Te);
+/// How many of the columns, from the first, are reals (the rest are integer codes).
+std::size_t sample_real_columns(const Model& m);
+std::vector<double> sample_values(const Model& m, double t_s, const State& s, const Configuration& c, const Eigen::VectorXd& Te,
+                                  const std::vector<double>& friction_N_m);
+/// The friction torque of element e at t (N m, Trajectory::friction_torque); may be empty for a model
+/// without friction.
+using FrictionTorque = std::function<double(int, double)>;
 
 /// The samples of write_states_csv and the events as one HDF5 file (doc/outputs.md, "HDF5"): groups
 /// /samples (one float64 dataset per column) and /events (t_s, element, from, to), the provenance as root
@@ -100,8 +109,11 @@ std::vector<double> sample_values(const Model& m, double t_s, const State& s, co
 void write_states_hdf5(const std::string& path, bool force, const Model& m, double t0_s, double t1_s, double rate_Hz,
                        const std::function<State(double)>& state,
                        const std::function<Configuration(double, const State&)>& config,
-                       const std::function<Eigen::VectorXd(double)>& torque, const std::vector<Event>& events,
-                       const nlohmann::json& provenance);
+                       const std::function<Eigen::VectorXd(double)>& torque, const FrictionTorque& friction,
+                       const std::vector<Event>& events, const nlohmann::json& provenance);
+/// The same of a solver's result (the exact solver's or the BDF's).
+void write_trajectory_hdf5(const std::string& path, bool force, const Trajectory& tr, double rate_Hz,
+                           const nlohmann::json& provenance);
 
 /// Writes a solution sampled at `rate_Hz` (and at its end) to `path`: theta, theta_dot, theta_ddot of every
 /// inertia, psi and torque of every element and the external torque, with a header naming columns and
@@ -111,13 +123,13 @@ void write_states_hdf5(const std::string& path, bool force, const Model& m, doub
 /// target or rate, OutputError for I/O trouble, and leaves no file then.
 /// `comment_lines` (provenance_comment_lines) are written first.
 /// `progress`: a bar of the rows written on stderr (progress.hpp), for a long CSV on a terminal.
-void write_solution_csv(const std::string& path, bool force, const Solution& sol, double rate_Hz,
+void write_solution_csv(const std::string& path, bool force, const Trajectory& tr, double rate_Hz,
                         const std::string& comment_lines = "", bool progress = false);
-/// The same columns from any state function (used for the BDF's interpolated output).
+/// The same columns from any state function (`friction` may be empty only for a model without friction).
 void write_states_csv(const std::string& path, bool force, const Model& m, double t0_s, double t1_s, double rate_Hz,
                       const std::function<State(double)>& state,
                       const std::function<Configuration(double, const State&)>& config,
-                      const std::function<Eigen::VectorXd(double)>& torque, const std::string& comment_lines = "",
-                      bool progress = false);
+                      const std::function<Eigen::VectorXd(double)>& torque, const FrictionTorque& friction = {},
+                      const std::string& comment_lines = "", bool progress = false);
 
 }  // namespace clunk::cli
