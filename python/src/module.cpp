@@ -555,6 +555,48 @@ where friction is true the friction states -1 (slip-), 0 (stick), +1 (slip+).)do
            py::arg("times"),
            R"doc(The exact state at each time (s): a dict of arrays t_s (n), theta_rad, omega_rad_s, alpha_rad_s2
 (n x inertias, columns in Scene.inertias order; the right limit at an event).)doc")
+      .def("element_torques",
+           [](const PySolution& s, py::array_t<double, py::array::c_style | py::array::forcecast> times) {
+             const auto t = times.unchecked<1>();
+             const clunk::Solution& sol = *s.solution;
+             const py::ssize_t n = t.shape(0), ne = sol.model().n_elements();
+             py::array_t<double> whole({n, ne}), fric({n, ne});
+             py::array_t<std::int8_t> state({n, ne}), fstate({n, ne});
+             auto a = whole.mutable_unchecked<2>(), b = fric.mutable_unchecked<2>();
+             auto c = state.mutable_unchecked<2>(), d = fstate.mutable_unchecked<2>();
+             std::vector<double> tv(static_cast<std::size_t>(n));
+             for (py::ssize_t k = 0; k < n; ++k) tv[static_cast<std::size_t>(k)] = t(k);
+             {
+               py::gil_scoped_release release;
+               for (py::ssize_t k = 0; k < n; ++k) {
+                 const double tk = tv[static_cast<std::size_t>(k)];
+                 if (!(tk >= sol.t_begin() && tk <= sol.t_end()))
+                   throw clunk::InputError("element_torques", "t", "time " + std::to_string(tk) + " s is outside the solution [" +
+                                                                      std::to_string(sol.t_begin()) + ", " +
+                                                                      std::to_string(sol.t_end()) + "] s");
+                 const clunk::Configuration& cfg = sol.configuration(tk);
+                 for (py::ssize_t e = 0; e < ne; ++e) {
+                   const int ei = static_cast<int>(e);
+                   a(k, e) = sol.element_torque(ei, tk);
+                   b(k, e) = sol.friction_torque(ei, tk);
+                   c(k, e) = cfg.state[static_cast<std::size_t>(e)];
+                   d(k, e) = clunk::Model::friction_state(cfg, ei);
+                 }
+               }
+             }
+             py::dict out;
+             out["t_s"] = times;
+             out["torque_N_m"] = whole;
+             out["friction_N_m"] = fric;
+             out["state"] = state;
+             out["friction_state"] = fstate;
+             return out;
+           },
+           py::arg("times"),
+           R"doc(Every element's torque at each time (s): a dict of arrays t_s (n), torque_N_m (n x elements: the whole
+torque, spring + damper + friction, the CSV's torque_ columns), friction_N_m (its friction part, 0 without
+friction), state and friction_state (int8 codes of the CSV's state_ and friction_state_ columns), columns in
+Solution.elements order; the right limit at an event.)doc")
       .def("energy_balance", [](const PySolution& s) {
             clunk::EnergyBalance e;
             {

@@ -94,3 +94,28 @@ def test_energy_balance_closes():
     e = clunk.simulate(clunk.paper_scene()).energy_balance()
     assert e["dissipated_J"] > 0
     assert abs(e["residual_J"]) < 1e-9 * max(abs(e["work_in_J"]), e["dissipated_J"])
+
+
+def test_element_torques_equal_cli_csv_with_friction(cli, source_dir, tmp_path):
+    # The driveline's clutch damper has friction: the whole torque, its friction part and the state codes
+    # are the CSV's, bit for bit, and the damper's friction part is +-T_f wherever it slips.
+    scene_path = source_dir / "doc" / "scenes" / "driveline.toml"
+    path = tmp_path / "d.csv"
+    cli("simulate", "--scene", scene_path, "--t-end", "0.3", "--csv", path, "--rate", "1000")
+    with open(path) as f:
+        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    sol = clunk.simulate(clunk.load_scene(str(scene_path)).with_parameters({"time.t_end": 0.3}))
+    t = np.array([float(r["t_s"]) for r in rows])
+    et = sol.element_torques(t)
+    assert et["torque_N_m"].shape == (len(rows), len(sol.elements))
+    for j, name in enumerate(sol.elements):
+        want = np.array([float(r[f"torque_{name}_N_m"]) for r in rows])
+        np.testing.assert_array_equal(et["torque_N_m"][:, j], want, err_msg=name)
+        if f"state_{name}" in rows[0]:
+            np.testing.assert_array_equal(et["state"][:, j], [int(r[f"state_{name}"]) for r in rows], err_msg=name)
+    d = sol.elements.index("damper")
+    np.testing.assert_array_equal(et["friction_N_m"][:, d], [float(r["torque_damper_friction_N_m"]) for r in rows])
+    np.testing.assert_array_equal(et["friction_state"][:, d], [int(r["friction_state_damper"]) for r in rows])
+    slipping = et["friction_state"][:, d] != 0
+    assert slipping.sum() > 10 and (~slipping).sum() > 10
+    np.testing.assert_array_equal(et["friction_N_m"][slipping, d], 15.0 * et["friction_state"][slipping, d])
