@@ -56,9 +56,9 @@ def main():
             same_table(f["samples"], csv, errors)
             ev = json.load(open(js))["events"]
             e = f["events"]
-            got = [(float(t), n.decode() if isinstance(n, bytes) else n, int(a), int(b))
-                   for t, n, a, b in zip(e["t_s"][:], e["element"][:], e["from"][:], e["to"][:])]
-            want = [(x["t_s"], x["element"], x["from"], x["to"]) for x in ev]
+            got = [(float(t), n.decode() if isinstance(n, bytes) else n, int(a), int(b), bool(fr))
+                   for t, n, a, b, fr in zip(e["t_s"][:], e["element"][:], e["from"][:], e["to"][:], e["friction"][:])]
+            want = [(x["t_s"], x["element"], x["from"], x["to"], x.get("friction", False)) for x in ev]
             if got != want:
                 errors.append(f"/events differ from the JSON's ({len(got)} against {len(want)})")
             if len(want) < 10:

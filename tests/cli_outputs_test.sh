@@ -137,6 +137,13 @@ check hdf5-bdf 0 "" -- "$clunk" simulate --solver bdf --t-end 0.2 --csv "$tmp/b.
 cp "$tmp/out" "$tmp/b.json"
 check hdf5-bdf-csv 0 "" -- "$clunk" simulate --solver bdf --t-end 0.2 --csv "$tmp/b.csv" --rate 2000
 $py "$(dirname "$0")/check_hdf5.py" simulate "$tmp/b.h5" "$tmp/b.csv" "$tmp/b.json" || fail=1
+# The driveline's clutch damper has friction: the friction events and the integer state columns too.
+driveline="$src/doc/scenes/driveline.toml"
+check hdf5-friction 0 "" -- "$clunk" simulate --scene "$driveline" --csv "$tmp/f.h5" --format hdf5 --rate 2000 --json
+cp "$tmp/out" "$tmp/f.json"
+check hdf5-friction-csv 0 "" -- "$clunk" simulate --scene "$driveline" --csv "$tmp/f.csv" --rate 2000
+$py "$(dirname "$0")/check_hdf5.py" simulate "$tmp/f.h5" "$tmp/f.csv" "$tmp/f.json" || fail=1
+$py "$(dirname "$0")/check_columns.py" "$tmp/f.csv" >/dev/null || { echo "FAIL columns: the friction CSV"; fail=1; }
 check hdf5-map 0 "" -- "$clunk" map --tm 60,80 --ratios 1,1.2 --out "$tmp/mh" --format hdf5
 [ -e "$tmp/mh/q1.csv" ] && { echo "FAIL hdf5-map: CSV tables written beside map.h5"; fail=1; }
 $py "$(dirname "$0")/check_hdf5.py" map "$tmp/mh/map.h5" "$tmp/map2" || fail=1

@@ -250,9 +250,11 @@ void write_states_hdf5(const std::string& path, bool force, const Model& m, doub
       for (std::size_t c = reals; c < v.size(); ++c) row.emplace_back(static_cast<std::int64_t>(v[c]));
       h5->add_row(row);
     }
-    h5->begin_table("events", {{"t_s", ColumnType::real}, {"element", ColumnType::text}, {"from", ColumnType::integer}, {"to", ColumnType::integer}},
+    h5->begin_table("events", {{"t_s", ColumnType::real}, {"element", ColumnType::text}, {"from", ColumnType::integer}, {"to", ColumnType::integer},
+                               {"friction", ColumnType::integer}},
                     events.size());
-    for (const Event& e : events) h5->add_row({e.t_s, m.element(e.element).name, std::int64_t{e.from}, std::int64_t{e.to}});
+    for (const Event& e : events)
+      h5->add_row({e.t_s, m.element(e.element).name, std::int64_t{e.from}, std::int64_t{e.to}, std::int64_t{e.friction ? 1 : 0}});
     h5->add_attributes(provenance_attributes(provenance));
     h5->close();
     file.commit();
