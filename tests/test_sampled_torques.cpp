@@ -19,7 +19,7 @@
 #include "clunk/scene/scene.hpp"
 #include "clunk/simulation.hpp"
 #include "clunk/solver/bdf.hpp"
-#include "output.hpp"
+#include "output/output.hpp"
 
 using namespace clunk;
 using namespace clunk::cli;
