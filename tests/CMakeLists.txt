@@ -7,6 +7,7 @@ add_executable(clunk_tests
   test_propagator.cpp
   test_crossings.cpp
   test_free_free.cpp
+  test_steady_state.cpp
   test_paper_scene.cpp
   test_scene.cpp
   test_parameters.cpp

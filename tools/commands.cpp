@@ -32,7 +32,7 @@ Scene with_ramp_flags(const Scene& base, std::optional<double> Tm, std::optional
   if (!Tm && !dTm) return base;
   if (!base.ramp) throw InputError(base.source, "excitation.type", "--tm/--dtm need a ramp excitation");
   Scene sc = base.with_ramp(Tm.value_or(base.ramp->Tm_N_m), dTm.value_or(base.ramp->dTm_N_m));
-  if (sc.static_initial) {  // as parse_scene checks the scene's own torque
+  if (sc.static_initial || sc.steady_initial) {  // as parse_scene checks the scene's own torque
     const double th = sc.initial_state().theta_rad.cwiseAbs().maxCoeff(), max = sc.model->max_resolvable_angle_rad();
     if (!(th <= max))
       throw InputError("--tm/--dtm", "static initial state",
@@ -66,7 +66,8 @@ struct ModesArgs {
 };
 
 int run_modes(const ModesArgs& a) {
-  const Scene sc = open_scene(a.scene);
+  // The modes need no initial state (a free model's static start does not exist) unless --at-start asks for it.
+  const Scene sc = open_scene(a.scene, a.at_start ? InitialCheck::resolve : InitialCheck::defer);
   const Model& m = *sc.model;
   Configuration config = m.all_contact();
   if (a.at_start) {

@@ -16,12 +16,12 @@ void add_scene_options(CLI::App& sub, SceneArgs& a) {
       ->allow_extra_args(false);
 }
 
-Scene open_scene(const SceneArgs& a) {
-  Scene sc = load_scene_or_default(a.file);
+Scene open_scene(const SceneArgs& a, InitialCheck check) {
+  Scene sc = a.file.empty() ? paper_scene() : load_scene(a.file, check);
   if (a.set.empty()) return sc;
   std::vector<std::pair<std::string, double>> assignments;
   for (const std::string& text : a.set) assignments.push_back(parse_assignment(text, "--set"));
-  return with_parameters(sc, assignments);
+  return with_parameters(sc, assignments, check);
 }
 
 void add_cap_options(CLI::App& sub, CapArgs& a) {

@@ -24,8 +24,9 @@ void add_scene_options(CLI::App& sub, SceneArgs& args);
 
 /// The scene the options name: the file (or the embedded paper scene) with every --set applied at once
 /// (clunk::with_parameters). InputError for a malformed assignment (source --set), an unknown path (the
-/// reason lists the valid paths) or a value the scene file would refuse (clunk exits with 2).
-Scene open_scene(const SceneArgs& args);
+/// reason lists the valid paths) or a value the scene file would refuse (clunk exits with 2). `check`:
+/// whether the initial state is resolved now (clunk::InitialCheck).
+Scene open_scene(const SceneArgs& args, InitialCheck check = InitialCheck::resolve);
 
 /// --max-scan-intervals and --max-decomposition-bytes: the exact solver's work cap and decomposition cap
 /// (SimulationOptions) for every run a command makes; the analyses of each run (metrics, studies) scan within

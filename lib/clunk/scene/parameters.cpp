@@ -93,6 +93,11 @@ toml::table scene_table(const Scene& sc) {
   if (!excitation.empty()) root.insert("excitation", std::move(excitation));
   if (sc.static_initial)
     root.insert("initial", toml::table{{"type", "static"}});
+  else if (sc.steady_initial && sc.initial_speed)
+    root.insert("initial", toml::table{{"type", "steady"}, {"speed", sc.initial_speed->speed_rad_s},
+                                       {"speed_inertia", name_of(sc.initial_speed->inertia)}});
+  else if (sc.steady_initial)
+    root.insert("initial", toml::table{{"type", "steady"}});
   else
     root.insert("initial", toml::table{{"type", "given"}, {"theta", number_array(sc.theta0_rad)},
                                        {"omega", number_array(sc.omega0_rad_s)}});
@@ -177,6 +182,7 @@ std::vector<Slot> slots(toml::table& root) {
     add_array(out, "initial", initial, "theta", &inertias);
     add_array(out, "initial", initial, "omega", &inertias);
   }
+  if (initial.get("speed")) add_keys(out, "initial", initial, {"speed"});
   add_keys(out, "time", *root.get_as<toml::table>("time"), {"t_begin", "t_end"});
   add_keys(out, "metrics", *root.get_as<toml::table>("metrics"), {"tw1", "tw2", "min_depth"});
   if (toml::table* map = root.get_as<toml::table>("map")) {
@@ -301,12 +307,12 @@ double get_parameter(const Scene& scene, std::string_view path) {
   return find_slot(s, path, scene).value->get();
 }
 
-Scene with_parameters(const Scene& scene, const std::vector<std::pair<std::string, double>>& assignments) {
+Scene with_parameters(const Scene& scene, const std::vector<std::pair<std::string, double>>& assignments, InitialCheck check) {
   toml::table root = scene_table(scene);
   std::vector<Slot> s = slots(root);
   for (const auto& [path, v] : assignments) find_slot(s, path, scene).value->get() = v;
   try {
-    return scene_from_toml(root, scene.source);
+    return scene_from_toml(root, scene.source, check);
   } catch (const InputError& e) {
     const std::string field = parameter_field(e.field(), root);
     std::string reason = e.reason();

@@ -7,6 +7,7 @@
 //   excitation.<i>.{Tm,dTm,ta,tb}                      ramp channel i: N m, N m, s, s
 //   excitation.<i>.t.<j>, excitation.<i>.torque.<j>    table channel i, breakpoint j: s, N m
 //   initial.theta.<inertia>, initial.omega.<inertia>   rad, rad/s (only when the initial type is "given")
+//   initial.speed                                      rad/s (only when a "steady" initial state gives one)
 //   time.{t_begin,t_end}                               s
 //   metrics.{tw1,tw2,min_depth}                        s, s, fraction of the clearance
 //   map.Tm.<j>, map.ratio.<j>                          N m, 1 (only when the scene has a [map])
@@ -37,7 +38,9 @@ double get_parameter(const Scene& scene, std::string_view path);
 /// win); the original is unchanged. InputError for an unknown path or a value the scene file would refuse:
 /// source is the scene's source + " (--set)", field the parameter path the check concerns, and when that is
 /// not one of the assigned paths the reason ends with the assignments, e.g. "(with excitation.0.ta=0.1)".
-Scene with_parameters(const Scene& scene, const std::vector<std::pair<std::string, double>>& assignments);
+/// `check` as parse_scene's.
+Scene with_parameters(const Scene& scene, const std::vector<std::pair<std::string, double>>& assignments,
+                      InitialCheck check = InitialCheck::resolve);
 
 /// Parses "PATH=VALUE" (split at the first '='; VALUE a whole decimal number, optional sign and exponent,
 /// finite, nothing else around it). InputError naming `source`: field is the path (the whole text when it

@@ -380,7 +380,7 @@ class TextCheck {
 
 }  // namespace
 
-Scene parse_scene(std::string_view text, const std::string& source) {
+Scene parse_scene(std::string_view text, const std::string& source, InitialCheck check) {
   TextCheck(text, source).run();
   toml::table root;
   try {
@@ -390,10 +390,10 @@ Scene parse_scene(std::string_view text, const std::string& source) {
     where << "line " << e.source().begin.line;
     throw InputError(source, where.str(), std::string(e.description()));
   }
-  return scene_from_toml(root, source);
+  return scene_from_toml(root, source, check);
 }
 
-Scene scene_from_toml(const toml::table& root, const std::string& source) {
+Scene scene_from_toml(const toml::table& root, const std::string& source, InitialCheck check) {
   Reader r(source);
   r.only_keys(root, "", {"name", "reference", "inertia", "element", "excitation", "initial", "time", "metrics", "map"});
 
@@ -534,8 +534,17 @@ Scene scene_from_toml(const toml::table& root, const std::string& source) {
         if (static_cast<int>(om.size()) != n) r.fail("initial.omega", "must have one entry per inertia (" + std::to_string(n) + ")");
         sc.omega0_rad_s = Eigen::Map<const Eigen::VectorXd>(om.data(), n);
       }
+    } else if (type == "steady") {
+      r.only_keys(*t, "initial", {"type", "speed", "speed_inertia"});
+      sc.static_initial = false;
+      sc.steady_initial = true;
+      const std::optional<double> speed = r.number(*t, "initial", "speed");
+      const std::optional<std::string> at = r.string(*t, "initial", "speed_inertia");
+      if (speed && !at) r.fail("initial.speed_inertia", "is required with initial.speed (the inertia whose speed it is)");
+      if (at && !speed) r.fail("initial.speed", "is required with initial.speed_inertia");
+      if (speed) sc.initial_speed = RigidSpeed{inertia_index(r, inertias, "initial.speed_inertia", *at), *speed};
     } else {
-      r.fail("initial.type", "must be \"static\" or \"given\", got \"" + type + "\"");
+      r.fail("initial.type", "must be \"static\", \"steady\" or \"given\", got \"" + type + "\"");
     }
   }
   if (const toml::node* mn = root.get("metrics")) {
@@ -569,6 +578,7 @@ Scene scene_from_toml(const toml::table& root, const std::string& source) {
     if (sc.map_ratios.empty()) r.fail("map.ratio", "needs at least one value");
     if (sc.map_Tm_N_m.size() * sc.map_ratios.size() > 10000) r.fail("map", "too large (at most 10000 cases)");
   }
+  if (check == InitialCheck::defer) return sc;
   // A static problem that cannot be solved is an input error, and so are angles that cannot resolve the
   // clearances (Model::max_resolvable_angle_rad), whether given or the static twist of huge torques.
   const InitialState x0 = sc.initial_state();
@@ -580,12 +590,19 @@ Scene scene_from_toml(const toml::table& root, const std::string& source) {
     r.fail(sc.static_initial ? "initial.type" : "initial.theta",
            (sc.static_initial ? "the static initial state (eq 9-10) reaches " : "reaches ") + number_text(th) + beyond);
   if (!(th + om * (sc.t_end_s - sc.t_begin_s) <= max_angle))
-    r.fail("initial.omega", "turns the model by |omega| (t_end - t_begin) to " + number_text(th + om * (sc.t_end_s - sc.t_begin_s)) + beyond);
+    r.fail(sc.steady_initial ? "initial.speed" : "initial.omega",
+           "turns the model by |omega| (t_end - t_begin) to " + number_text(th + om * (sc.t_end_s - sc.t_begin_s)) + beyond);
+  if (sc.steady_initial) {  // the steady state accelerates: theta grows by |alpha| T^2 / 2 more
+    const double T = sc.t_end_s - sc.t_begin_s, reach = th + om * T + 0.5 * x0.alpha_rad_s2.cwiseAbs().maxCoeff() * T * T;
+    if (!(reach <= max_angle))
+      r.fail("initial.type", "the steady state accelerates the model to " + number_text(reach) + " rad by t_end" + beyond);
+  }
   return sc;
 }
 
 InitialState Scene::initial_state() const {
   if (static_initial) return static_initial_state(*model, excitation, t_begin_s, source);
+  if (steady_initial) return steady_initial_state(*model, excitation, t_begin_s, initial_speed, source);
   return InitialState{theta0_rad, omega0_rad_s, std::nullopt};
 }
 
@@ -601,12 +618,12 @@ Scene Scene::with_ramp(double Tm, double dTm) const {
   return s;
 }
 
-Scene load_scene(const std::string& path) {
+Scene load_scene(const std::string& path, InitialCheck check) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, "file", "cannot be opened");
   std::ostringstream ss;
   ss << in.rdbuf();
-  return parse_scene(ss.str(), path);
+  return parse_scene(ss.str(), path, check);
 }
 
 }  // namespace clunk

@@ -42,7 +42,9 @@ struct Scene {
   /// Per excitation channel, in order: the ramp (eq 4) it was given as, or nullopt for a table. A scene built
   /// in code may leave this empty; then only `ramp` (a single ramp) marks a channel as a ramp.
   std::vector<std::optional<RampParameters>> excitation_ramps;
-  bool static_initial = true;           ///< eq 9-10; else theta0/omega0
+  bool static_initial = true;           ///< eq 9-10; else the steady state, or theta0/omega0
+  bool steady_initial = false;          ///< the steady state (static_initial is then false)
+  std::optional<RigidSpeed> initial_speed;  ///< the steady state's rigid speed; none: at rest
   Eigen::VectorXd theta0_rad, omega0_rad_s;
   double t_begin_s = 0.0;
   double t_end_s = 0.5;
@@ -50,14 +52,20 @@ struct Scene {
   /// Excitation map grid (scene table [map]); empty: the paper's eq 8.
   std::vector<double> map_Tm_N_m, map_ratios;
 
-  /// The initial state this scene asks for (static twist at t_begin, or the given one).
+  /// The initial state this scene asks for (static twist or steady state at t_begin, or the given one).
   InitialState initial_state() const;
   /// A copy with the ramp's Tm and dTm replaced (InputError if the excitation is not a ramp).
   Scene with_ramp(double Tm_N_m, double dTm_N_m) const;
 };
 
-Scene parse_scene(std::string_view toml_text, const std::string& source);
-Scene load_scene(const std::string& path);
+/// Whether parsing resolves the initial state (and refuses a scene whose initial state cannot be found or
+/// reaches angles beyond Model::max_resolvable_angle_rad), or leaves that to Scene::initial_state(), which
+/// throws the same InputError: for analyses that need no initial state (the modes of a free model whose
+/// scene asks for a static start).
+enum class InitialCheck { resolve, defer };
+
+Scene parse_scene(std::string_view toml_text, const std::string& source, InitialCheck check = InitialCheck::resolve);
+Scene load_scene(const std::string& path, InitialCheck check = InitialCheck::resolve);
 /// The embedded default: doc/scenes/paper.toml.
 Scene paper_scene();
 /// The TOML text of the embedded default.

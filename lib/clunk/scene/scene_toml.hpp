@@ -11,6 +11,6 @@
 namespace clunk {
 
 /// parse_scene after the TOML syntax step: every field check, the model, the excitation, the initial state.
-Scene scene_from_toml(const toml::table& root, const std::string& source);
+Scene scene_from_toml(const toml::table& root, const std::string& source, InitialCheck check = InitialCheck::resolve);
 
 }  // namespace clunk

@@ -96,6 +96,10 @@ std::string scene_to_toml(const Scene& sc) {
   }
   if (sc.static_initial) {
     o << "\n[initial]\ntype = \"static\"\n";
+  } else if (sc.steady_initial) {
+    o << "\n[initial]\ntype = \"steady\"\n";
+    if (sc.initial_speed)
+      o << "speed = " << toml_number(sc.initial_speed->speed_rad_s) << "\nspeed_inertia = " << toml_string(inertia_name(sc.initial_speed->inertia)) << '\n';
   } else {
     o << "\n[initial]\ntype = \"given\"\ntheta = " << toml_array(sc.theta0_rad.data(), static_cast<std::size_t>(sc.theta0_rad.size()))
       << "\nomega = " << toml_array(sc.omega0_rad_s.data(), static_cast<std::size_t>(sc.omega0_rad_s.size())) << '\n';
