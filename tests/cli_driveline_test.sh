@@ -77,4 +77,31 @@ bad ratio-zero 's/^ratio = 3.5/ratio = 0.0/' "element.gearbox.ratio: must be fin
 bad static-unique 's/^Tm = 150.0/Tm = 0.0/' "initial.type: the static state is not unique: inertias {engine, gb_in} float in the free piece of gearbox (state 0) with no load to place them; give initial.type = \"given\""
 sed 's/^to = "ground"/to = "vehicle"/; s/^from = "vehicle"/from = "wheel_L"/' "$scene" >"$tmp/floating.toml"
 check static-none 2 "floating.toml: initial.type: static twist needs a grounded model: inertia 'engine' has no path of springs (k > 0) to ground, so the linearised stiffness is singular" -- "$clunk" simulate --scene "$tmp/floating.toml"
+# The free car (the scene without its road spring): modes need no initial state; a static start has none;
+# the steady start runs, and its bad fields are one line, exit 2, no output file.
+python3 -c 'import sys; t=open(sys.argv[1]).read(); a=t.index("[[element]]\nname = \"road\""); b=t.index("[excitation]"); open(sys.argv[2], "w").write(t[:a] + t[b:])' "$scene" "$tmp/free.toml"
+check free-modes 0 "" -- "$clunk" modes --scene "$tmp/free.toml"
+grep -qE '^ +1 +0\.0000 +1\.0000 +1\.0000 +0\.2857 +0\.2857 +0\.0733 +0\.0733' "$tmp/out" || { echo "FAIL free-modes: no 0 Hz rigid mode 1 : 1/3.5 : 1/13.65"; cat "$tmp/out"; fail=1; }
+check free-static 2 "free.toml: initial.type: static twist needs a grounded model" -- "$clunk" simulate --scene "$tmp/free.toml"
+check free-modes-at-start 2 "free.toml: initial.type: static twist needs a grounded model" -- "$clunk" modes --scene "$tmp/free.toml" --at-start
+steady() { sed "s/^type = \"static\"/type = \"steady\"$1/" "$tmp/free.toml" >"$tmp/$2.toml"; }
+steady '\nspeed = 10.0\nspeed_inertia = "vehicle"' free-steady
+check free-steady 0 "" -- "$clunk" simulate --scene "$tmp/free-steady.toml" --t-end 0.02 --csv "$tmp/free-steady.csv"
+# The first row: the vehicle at 10 rad/s, the engine at 13.65 times that.
+python3 -c 'import csv,sys; r=list(csv.DictReader(l for l in open(sys.argv[1]) if not l.startswith("#"))); v=float(r[0]["omega_vehicle_rad_s"]); e=float(r[0]["omega_engine_rad_s"]); sys.exit(0 if abs(v - 10) < 1e-12 and abs(e - 136.5) < 1e-9 else 1)' "$tmp/free-steady.csv" \
+  || { echo "FAIL free-steady: the start is not 10 rad/s at the vehicle, 136.5 at the engine"; fail=1; }
+check free-steady-modes 0 "" -- "$clunk" modes --scene "$tmp/free-steady.toml" --at-start
+check free-steady-set 0 "" -- "$clunk" simulate --scene "$tmp/free-steady.toml" --set initial.speed=0 --t-end 0.01 --json
+steady '\nspeed = 10.0\nspeed_inertia = "nobody"' free-bad-inertia
+check free-bad-inertia 2 "free-bad-inertia.toml: initial.speed_inertia: names no inertia: 'nobody'" -- "$clunk" simulate --scene "$tmp/free-bad-inertia.toml" --csv "$tmp/bad.csv"
+[ ! -e "$tmp/bad.csv" ] || { echo "FAIL free-bad-inertia: an output file"; fail=1; }
+steady '\nspeed = 10.0' free-no-inertia
+check free-no-inertia 2 "free-no-inertia.toml: initial.speed_inertia: is required with initial.speed" -- "$clunk" simulate --scene "$tmp/free-no-inertia.toml"
+sed 's/^type = "static"/type = "steady"\nspeed = 1.0\nspeed_inertia = "engine"/' "$scene" >"$tmp/grounded-speed.toml"
+check grounded-speed 2 "grounded-speed.toml: initial.speed_inertia: 'engine' has no rigid-body motion" -- "$clunk" simulate --scene "$tmp/grounded-speed.toml"
+# The propshaft as a friction clutch (k = 0) of 50 N m: the steady drive needs about 380 N m through it.
+sed '/^name = "propshaft"/,/^c = 2.0/ s/^k = 60000.0/k = 0.0\nfriction = 50.0/' "$tmp/free-steady.toml" >"$tmp/free-slip.toml"
+check free-slip 2 "free-slip.toml: initial.type: no steady state: friction element 'propshaft' must slip" -- "$clunk" simulate --scene "$tmp/free-slip.toml"
+sed -i 's/^friction = 50.0/friction = 500.0/' "$tmp/free-slip.toml"
+check free-clutch-held 0 "" -- "$clunk" simulate --scene "$tmp/free-slip.toml" --t-end 0.02 --json
 exit $fail
