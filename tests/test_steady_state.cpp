@@ -11,7 +11,9 @@
 #include "clunk/errors.hpp"
 #include "clunk/model/initial_state.hpp"
 #include "clunk/model/modal.hpp"
+#include "clunk/scene/parameters.hpp"
 #include "clunk/scene/scene.hpp"
+#include "clunk/scene/scene_writer.hpp"
 #include "clunk/solver/simulate.hpp"
 #include "helpers.hpp"
 
@@ -236,4 +238,22 @@ TEST_CASE("modes of a free pair: a 0 Hz rigid mode and sqrt(k (J1 + J2) / (J1 J2
   // Momentum: the elastic shape has J1 phi1 + J2 phi2 = 0.
   CHECK(2.0 * modes.undamped[1].shape(0) + 3.0 * modes.undamped[1].shape(1) == doctest::Approx(0.0).scale(1.0));
   CHECK_THROWS_AS(sc.initial_state(), InputError);
+}
+
+TEST_CASE("a steady start survives the scene's own TOML (provenance) and the parameter path initial.speed") {
+  const Scene sc = parse_scene(free_pair_text("type = \"steady\"\nspeed = 5.0\nspeed_inertia = \"J2\""), "pair");
+  const Scene back = parse_scene(scene_to_toml(sc), "pair (written)");
+  CHECK(back.steady_initial);
+  CHECK(!back.static_initial);
+  REQUIRE(back.initial_speed);
+  CHECK(back.initial_speed->inertia == 1);
+  CHECK(back.initial_speed->speed_rad_s == 5.0);
+  CHECK(back.initial_state().theta_rad == sc.initial_state().theta_rad);
+  CHECK(get_parameter(sc, "initial.speed") == 5.0);
+  const Scene faster = with_parameters(sc, {{"initial.speed", 7.0}});
+  CHECK(faster.initial_state().omega_rad_s(0) == 7.0);
+  CHECK(faster.initial_state().omega_rad_s(1) == 7.0);
+  const Scene at_rest = parse_scene(free_pair_text("type = \"steady\""), "pair");
+  CHECK(!parse_scene(scene_to_toml(at_rest), "pair (written)").initial_speed);
+  CHECK_THROWS_AS(get_parameter(at_rest, "initial.speed"), InputError);
 }

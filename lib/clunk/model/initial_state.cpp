@@ -435,7 +435,7 @@ Eigen::VectorXd rigid_velocity(const Model& model, const Eigen::MatrixXd& R, con
   const Eigen::VectorXd v = R.col(cols[0]);
   if (!(std::abs(v(speed.inertia)) > 1e-12 * v.cwiseAbs().maxCoeff()))
     throw InputError(source, "initial.speed_inertia", "'" + name + "' does not turn in the rigid-body motion of its part of the model");
-  return speed.speed_rad_s / v(speed.inertia) * v;
+  return speed.speed_rad_s * (v / v(speed.inertia));  // the named inertia at exactly the speed
 }
 }  // namespace
 
