@@ -27,6 +27,7 @@
 
 #include "clunk/analysis.hpp"
 #include "clunk/simulation.hpp"
+#include "clunk/util/number_text.hpp"
 #include "clunk/errors.hpp"
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/metrics/impacts.hpp"
@@ -41,7 +42,7 @@ namespace py = pybind11;
 
 namespace {
 
-using Assignments = std::vector<std::pair<std::string, double>>;
+using Assignments = std::vector<clunk::ParameterAssignment>;
 
 /// A scene together with what rebuilds it anywhere: the TOML text it was parsed from, its source name, and
 /// each with_parameters step applied since. Pickled as that triple, so a Dask worker rebuilds exactly the
@@ -74,12 +75,18 @@ std::string read_file(const std::string& path) {
   return text;
 }
 
-/// One assignment: a str path and a real number (an int, a float, a numpy scalar; not a str). TypeError
-/// naming the path otherwise.
-std::pair<std::string, double> assignment_of(const py::handle& path, const py::handle& value) {
+/// One assignment: a str path and a real number (an int, a float, a numpy scalar; not a str), or a str for
+/// a name path (metrics.element, metrics.body). TypeError naming the path otherwise.
+clunk::ParameterAssignment assignment_of(const py::handle& path, const py::handle& value) {
   if (!py::isinstance<py::str>(path))
     throw py::type_error("with_parameters: a parameter path is a str, got " + std::string(py::str(py::type::of(path).attr("__name__"))));
   const std::string p = path.cast<std::string>();
+  if (clunk::is_name_parameter_path(p)) {
+    if (!py::isinstance<py::str>(value))
+      throw py::type_error("with_parameters: the value of '" + p + "' must be a name (str), got " +
+                           std::string(py::str(py::type::of(value).attr("__name__"))) + " " + std::string(py::repr(value)));
+    return {p, value.cast<std::string>()};
+  }
   const auto refuse = [&] {
     return py::type_error("with_parameters: the value of '" + p + "' must be a real number, got " +
                           std::string(py::str(py::type::of(value).attr("__name__"))) + " " + std::string(py::repr(value)));
@@ -148,13 +155,15 @@ struct PySolution {
   std::shared_ptr<const clunk::Solution> solution;
 };
 
-PySolution run_simulate(const PyScene& s) {
+PySolution run_simulate(const PyScene& s, std::optional<double> t_end, std::optional<std::size_t> max_scan_intervals,
+                        std::optional<std::size_t> max_decomposition_bytes) {
+  clunk::SimulationOverrides ov;  // the CLI's --t-end, --max-scan-intervals, --max-decomposition-bytes
+  ov.t_end_s = t_end;
+  ov.max_scan_intervals = max_scan_intervals;
+  ov.max_decomposition_bytes = max_decomposition_bytes;
   py::gil_scoped_release release;
-  const clunk::Scene& sc = *s.scene;
-  clunk::SimulationOptions opt;
-  opt.t_begin_s = sc.t_begin_s;
-  opt.t_end_s = sc.t_end_s;
-  auto sol = std::make_shared<const clunk::Solution>(clunk::simulate(sc.model, sc.excitation, sc.initial_state(), opt));
+  // the scene-level run (clunk/simulation.hpp): the options every command takes from a scene
+  auto sol = std::make_shared<const clunk::Solution>(clunk::simulate(*s.scene, ov));
   return {s.scene, std::move(sol)};
 }
 
@@ -325,6 +334,20 @@ py::list run_sweep_block(const PyScene& s, const std::vector<std::string>& paths
   }
   if (interrupted) throw py::error_already_set();
   return table_columns(t, first);
+}
+
+/// A table written by `clunk sweep --out` read by the C++ reader of `clunk sweep merge` (clunk::parse_table:
+/// CSV, JSON lines, HDF5 where built; its identity checked): (columns as table_columns, provenance JSON text).
+py::tuple read_table_columns(const std::string& path) {
+  const std::string format = clunk::format_from_extension(path);
+  if (format.empty()) throw clunk::InputError(path, "format", "read_table reads .csv, .jsonl, .ndjson, .h5 and .hdf5");
+  if (format == "hdf5" && !clunk::have_hdf5()) throw clunk::InputError(path, "format", "this build has no HDF5");
+  clunk::SweepTable t;
+  {
+    py::gil_scoped_release release;
+    t = clunk::parse_table(read_file(path), format, path);
+  }
+  return py::make_tuple(table_columns(t, 0), t.provenance);
 }
 
 py::dict modes_of(const PyScene& s, const std::vector<std::string>& open) {
@@ -519,6 +542,10 @@ where friction is true the friction states -1 (slip-), 0 (stick), +1 (slip+).)do
           }, "Inertia names, in model order (the columns of states()).")
       .def_property_readonly("t_begin", [](const PySolution& s) { return s.solution->t_begin(); }, "Start time (s).")
       .def_property_readonly("t_end", [](const PySolution& s) { return s.solution->t_end(); }, "End time (s).")
+      .def("__repr__", [](const PySolution& s) {
+            return "<clunk.Solution of '" + s.scene->name + "': " + std::to_string(s.solution->events().size()) + " events, t = " +
+                   clunk::shortest_number_text(s.solution->t_begin()) + " to " + clunk::shortest_number_text(s.solution->t_end()) + " s>";
+          })
       .def_property_readonly("summary", [](const PySolution& s) { return summary_dict(s.solution->summary()); },
                              "The solver summary as a dict (the 'summary' object of `clunk simulate --json`).")
       .def("states",
@@ -604,8 +631,16 @@ Q7star at the labelled points d, e, g, h, keys as `clunk map --json` (t_s, Q2_J 
       },
       py::is_method(solution_class));
 
-  m.def("simulate", &run_simulate, py::arg("scene"),
-        "Exact simulation of a scene over its time span [t_begin, t_end]. Raises InputError / NumericalError.");
+  m.def("simulate", &run_simulate, py::arg("scene"), py::kw_only(), py::arg("t_end") = py::none(),
+        py::arg("max_scan_intervals") = py::none(), py::arg("max_decomposition_bytes") = py::none(),
+        R"doc(Exact simulation of a scene from its initial state over [t_begin, t_end], as `clunk simulate`.
+
+t_end: end time (s) instead of the scene's; max_scan_intervals, max_decomposition_bytes: the work and
+memory caps of the CLI's options of those names (NumericalError when reached). Raises InputError for a
+bad value (e.g. t_end <= t_begin), NumericalError for numerical trouble.
+
+    sol = clunk.simulate(clunk.paper_scene(), t_end=0.3)
+    sol.events["t_s"][:3]   # the first event times (s))doc");
   m.def("modes", &modes_of, py::arg("scene"), py::arg("open") = std::vector<std::string>{},
         R"doc(Undamped and damped modes of the all-contact configuration, or with the named clearances open: a dict
 as `clunk modes --json` (undamped_f_Hz and undamped_shapes as numpy arrays, damped shapes complex).)doc");
@@ -615,6 +650,8 @@ as `clunk modes --json` (undamped_f_Hz and undamped_shapes as numpy arrays, damp
         py::arg("threads") = 1,
         R"doc(The C++ sweep (clunk sweep's table) of the cases in values (rows, one column per path), numbered from
 first, on threads: a list of (name, type, values, missing) per column of the table, in order.)doc");
+  m.def("_read_table", &read_table_columns, py::arg("path"),
+        "A sweep table read by clunk sweep merge's reader: (columns, provenance JSON text or '').");
   m.def("_column_type", [](const std::string& name) { return type_name(clunk::column_type(name)); }, py::arg("name"),
         "The type of a sweep table column from its name: 'integer', 'real' or 'text' (parameter paths are real).");
   m.def("_sweep_columns",
