@@ -8,6 +8,7 @@
 //   excitation.<i>.t.<j>, excitation.<i>.torque.<j>    table channel i, breakpoint j: s, N m
 //   excitation.<i>.{scale,offset}                      trace-file channel i: 1, N m
 //   initial.theta.<inertia>, initial.omega.<inertia>   rad, rad/s (only when the initial type is "given")
+//   initial.speed                                      rad/s (only when a "steady" initial state gives one)
 //   time.{t_begin,t_end}                               s
 //   metrics.{tw1,tw2,min_depth}                        s, s, fraction of the clearance
 //   metrics.{element,body}                             names: a clearance element, an inertia
@@ -49,7 +50,9 @@ double get_parameter(const Scene& scene, std::string_view path);
 /// source is the scene's source + " (--set)", field the parameter path the check concerns, and when that is
 /// not one of the assigned paths the reason ends with the assignments, e.g. "(with excitation.0.ta=0.1)".
 /// A name path takes a name and every other path a number: the other kind is an InputError naming the path.
-Scene with_parameters(const Scene& scene, const std::vector<ParameterAssignment>& assignments);
+/// `check` as parse_scene's.
+Scene with_parameters(const Scene& scene, const std::vector<ParameterAssignment>& assignments,
+                      InitialCheck check = InitialCheck::resolve);
 
 /// Parses "PATH=VALUE" (split at the first '='). For a name path VALUE is the name as given (not empty);
 /// otherwise a whole decimal number, optional sign and exponent, finite, nothing else around it.
