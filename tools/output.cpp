@@ -84,7 +84,7 @@ void JsonObjectStream::end() { out_ << (first_ ? "{}\n" : "\n}\n"); }
 
 nlohmann::json summary_json(const SolverSummary& s) {
   nlohmann::json j{{"solver", s.solver},
-          {"termination", s.termination},
+          {"termination", to_string(s.termination)},
           {"segments", s.segments},
           {"events", s.events},
           {"configurations", s.configurations},

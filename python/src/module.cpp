@@ -184,13 +184,18 @@ py::dict fields(const T& x, Rest... rest) {
 /// The `summary` object of `clunk simulate --json`.
 py::dict summary_dict(const clunk::SolverSummary& s) {
   using S = clunk::SolverSummary;
-  return fields(s, "solver", &S::solver, "termination", &S::termination, "segments", &S::segments, "events", &S::events,
+  py::dict d;  // in the order of the JSON: solver, termination, then the counters
+  d["solver"] = s.solver;
+  d["termination"] = clunk::to_string(s.termination);
+  const py::dict counters = fields(s, "segments", &S::segments, "events", &S::events,
                 "configurations", &S::configurations, "cache_hits", &S::cache_hits, "cache_evictions",
                 &S::cache_evictions, "decomposition_bytes", &S::decomposition_bytes, "peak_decomposition_bytes",
                 &S::peak_decomposition_bytes, "solution_decomposition_bytes", &S::solution_decomposition_bytes, "evaluations",
                 &S::evaluations, "root_iterations",
                 &S::root_iterations, "scan_intervals", &S::scan_intervals, "max_condition", &S::max_condition,
                 "wall_time_s", &S::wall_time_s);
+  for (const auto& [key, value] : counters) d[key] = value;
+  return d;
 }
 
 /// The metrics of a labelled impact as `clunk map --json` has them.

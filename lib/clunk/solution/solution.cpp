@@ -10,6 +10,14 @@
 
 namespace clunk {
 
+const char* to_string(Termination termination) {
+  switch (termination) {
+    case Termination::reached_end_time:
+      return "reached end time";
+  }
+  return "unknown";
+}
+
 Solution::Solution(std::shared_ptr<const Model> model, std::vector<Segment> segments, std::vector<Event> events,
                    SolverSummary summary)
     : model_(std::move(model)), segments_(std::move(segments)), events_(std::move(events)), summary_(std::move(summary)) {

@@ -50,10 +50,21 @@ struct State {
   Eigen::VectorXd alpha_rad_s2;
 };
 
+/// Why a run ended (as Drake's ReturnReason, Ceres' TerminationType). A run that returns a result reached
+/// its end time: every cap (event storm, scan limit, decomposition memory, the BDF's step and storage limits)
+/// and every numerical trouble (a non-finite state, a failed step) stops the run with a NumericalError
+/// instead, and there is no result to describe.
+enum class Termination {
+  reached_end_time,
+};
+
+/// The words of the outputs' "termination" field: "reached end time".
+const char* to_string(Termination termination);
+
 /// Why and how a run ended, with its counters (in the manner of Ceres' Solver::Summary).
 struct SolverSummary {
   std::string solver = "exact";
-  std::string termination = "reached end time";
+  Termination termination = Termination::reached_end_time;
   std::size_t segments = 0;
   std::size_t events = 0;
   std::size_t configurations = 0;   ///< spectral decompositions computed (cache misses)

@@ -135,7 +135,7 @@ Row run_sweep_case(const Scene& scene, const Design& design, std::size_t index) 
     row[c++] = sc.model->inertias()[static_cast<std::size_t>(body)].name;
     row[c++] = eb.dissipated_J;
     const SolverSummary& s = sol.summary();
-    row[c++] = s.termination;
+    row[c++] = std::string(to_string(s.termination));
     for (std::size_t v : {s.segments, s.configurations, s.evaluations, s.root_iterations, s.scan_intervals})
       row[c++] = static_cast<std::int64_t>(v);
     row[c++] = s.max_condition;
