@@ -44,6 +44,7 @@ add_library(clunk
   clunk/model/spectral_propagator.cpp
   clunk/solver/event_locator.cpp
   clunk/solver/simulate.cpp
+  clunk/solver/visit_depth_observer.cpp
   clunk/solver/bdf.cpp
   clunk/solution/solution.cpp
   clunk/solution/compare.cpp
@@ -85,7 +86,8 @@ install(TARGETS clunk EXPORT clunkTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY clunk DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         FILES_MATCHING PATTERN "*.hpp"
-        PATTERN "event_locator.hpp" EXCLUDE PATTERN "scene_toml.hpp" EXCLUDE)
+        PATTERN "event_locator.hpp" EXCLUDE PATTERN "visit_depth_observer.hpp" EXCLUDE
+        PATTERN "scene_toml.hpp" EXCLUDE)
 install(EXPORT clunkTargets NAMESPACE clunk:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clunk)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/clunkConfig.cmake.in
                               ${CMAKE_CURRENT_BINARY_DIR}/clunkConfig.cmake

@@ -20,12 +20,14 @@
 #include <memory>
 #include <string>
 #include <unordered_map>
+#include <vector>
 
 #include "clunk/model/excitation.hpp"
 #include "clunk/model/initial_state.hpp"
 #include "clunk/model/model.hpp"
 #include "clunk/solution/solution.hpp"
 #include "clunk/model/spectral_propagator.hpp"
+#include "clunk/solver/segment_observer.hpp"
 
 namespace clunk {
 
@@ -65,7 +67,12 @@ struct SimulationOptions {
   /// points and bounds the event search forms anyway; -1 (the default): none, at no cost. Nothing else of
   /// the Solution depends on it: its segments, events and summary (whose counters count the event search's
   /// work alone) are the same, bit for bit, but for the summary's wall time.
+  /// Measured by an observer of the run that the solver adds before `observers` (VisitDepthObserver).
   int visit_depth_element = -1;
+  /// Observers of the run (segment_observer.hpp), called in this order; not owned, null entries skipped.
+  /// They see the run, they do not change it: the Solution is the same with or without them, but for what
+  /// they annotate in its events.
+  std::vector<SegmentObserver*> observers;
 
   /// Ceres-style check; the message names the option, its value and the violated constraint.
   bool IsValid(std::string* error) const;
