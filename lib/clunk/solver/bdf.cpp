@@ -8,6 +8,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "clunk/errors.hpp"
@@ -218,19 +219,103 @@ double first_exit(const std::function<double(double)>& w, double ta, double tb, 
   return tb + 1.0;
 }
 
-}  // namespace
+// Located mode, friction. The witnesses of the exact solver (simulate.cpp, witnesses_for), >= 0 while the
+// state holds: slipping, sigma psi_dot (-> stick); stuck, T_f - lambda (-> slip+) and T_f + lambda
+// (-> slip-), lambda = L F of the current configuration.
+struct FrictionWitness {
+  int element;
+  std::int8_t to;
+  int stuck_index;  // row of L (stuck), or -1 (slipping)
+};
 
-BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitation& excitation,
-                         const InitialState& initial, double t0, double t_end, const BdfOptions& opt) {
-  const auto wall0 = std::chrono::steady_clock::now();
-  std::string err;
-  if (!opt.IsValid(&err)) throw InputError("options", "bdf", err);
-  gsl_set_error_handler_off();
-  const Model& model = *model_ptr;
-  const int n = model.n_inertias();
-  System sys{&model, &excitation, opt.events, initial.config ? *initial.config : model.configuration_for(initial.theta_rad),
-             0, 0, model.J().cwiseInverse()};
-  const std::vector<int>& fric = model.friction_elements();
+// The earliest crossing of a located step: when, which element and witness, and the state it leads to.
+struct Crossing {
+  double t;
+  int element;
+  bool friction;
+  std::int8_t to;
+  int boundary;
+};
+
+// One run of the BDF: its main loop (run) in phases, and the state they share. Each iteration is one
+// accepted step of GSL's msbdf from t; step-over mode reads the events the step passed over
+// (read_step_over_events); located mode looks for the first crossing within it (locate_crossing) and, if
+// there is one, redoes the step up to it and switches there (fire_crossing), else it ends the step at a
+// breakpoint of the input if it reached one (end_located_step). summarize makes the BdfSolution once t
+// reaches the end time. Preconditions of the constructor: the options are valid.
+class BdfRun {
+ public:
+  BdfRun(std::shared_ptr<const Model> model, const Excitation& excitation, const InitialState& initial, double t0,
+         double t_end, const BdfOptions& opt, std::chrono::steady_clock::time_point wall0);
+  BdfRun(const BdfRun&) = delete;
+  BdfRun& operator=(const BdfRun&) = delete;
+  BdfSolution run();
+
+ private:
+  void check_caps() const;
+  void read_step_over_events(double ta, const Eigen::VectorXd& ya);
+  std::optional<Crossing> locate_crossing(double ta, const Eigen::VectorXd& ya);
+  void fire_crossing(const Crossing& c, double ta, const Eigen::VectorXd& ya);
+  void end_located_step();
+  BdfSolution summarize();
+
+  Eigen::VectorXd rate_at(double tt, const Eigen::VectorXd& x);
+  void restart();
+  void friction_witnesses();
+  double fvalue(const FrictionWitness& w, double tt, const Eigen::VectorXd& x) const;
+  void record_friction(double tt, int e, std::int8_t from, std::int8_t to);
+  void project_stuck(Eigen::VectorXd& x) const;
+  double boundary_value(int e, int b, const Eigen::VectorXd& x) const;
+  void enter_boundary(int e, int b);
+  void prune_boundary(const Eigen::VectorXd& x);
+  void project_onto_breakpoint(Eigen::VectorXd& x, int e, int boundary) const;
+  void settle(double tt, Eigen::VectorXd& x, std::vector<int> changed);
+
+  std::shared_ptr<const Model> model_ptr;
+  const Model& model;
+  const BdfOptions& opt;
+  const std::chrono::steady_clock::time_point wall0;
+  const int n;
+  const double t_end;
+  System sys;
+  const std::vector<int>& fric;
+  gsl_odeiv2_system gs;
+  std::unique_ptr<gsl_odeiv2_driver, void (*)(gsl_odeiv2_driver*)> drv{nullptr, gsl_odeiv2_driver_free};
+  Eigen::VectorXd y;
+  std::vector<Event> events;
+  BdfStatistics st;
+  std::vector<FrictionWitness> fwits;
+  // The witnesses on the boundary they were switched across, as (element, boundary; kSlipEnd for a slip's),
+  // until a step ends with them inside their state. They start at zero by construction, heading in; where
+  // the crossing was tangential (a breakaway on a smooth input starts with psi_ddot = 0, a contact without
+  // load leaves with psi_dot = 0) their motion over the first steps is of the order of the BDF's error, so
+  // each is shifted by its error band (rate_band, twist_band in locate_crossing) and fires only beyond it, as
+  // the exact solver shifts a witness held on its boundary by its rounding scale (simulate.cpp).
+  std::vector<std::pair<int, int>> on_boundary;
+  std::vector<double> ts;
+  std::vector<Eigen::VectorXd> xs, xds;
+  Configuration prev;  // step-over mode: the configuration read at the last accepted step
+  double t, h;
+  std::vector<double> bps;
+  std::size_t next_bp = 0;
+  std::size_t step_cap;
+};
+
+BdfRun::BdfRun(std::shared_ptr<const Model> model_in, const Excitation& excitation, const InitialState& initial,
+               double t0, double t_end_in, const BdfOptions& opt_in, std::chrono::steady_clock::time_point wall0_in)
+    : model_ptr(std::move(model_in)),
+      model(*model_ptr),
+      opt(opt_in),
+      wall0(wall0_in),
+      n(model.n_inertias()),
+      t_end(t_end_in),
+      sys{&model, &excitation, opt.events, initial.config ? *initial.config : model.configuration_for(initial.theta_rad),
+          0, 0, model.J().cwiseInverse()},
+      fric(model.friction_elements()),
+      y(2 * n),
+      t(t0),
+      h(std::min(1e-6, opt.hmax_s)),
+      step_cap(opt.step_cap(n)) {
   if (!fric.empty()) {
     // As the exact solver: a friction element starts stuck unless its initial twist rate is not zero.
     if (sys.config.friction.empty()) sys.config.friction.assign(sys.config.state.size(), kStick);
@@ -240,178 +325,24 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
     }
   }
   sys.refresh();
-  gsl_odeiv2_system gs{rhs_fn, jac_fn, static_cast<std::size_t>(2 * n), &sys};
-  std::unique_ptr<gsl_odeiv2_driver, void (*)(gsl_odeiv2_driver*)> drv(
-      gsl_odeiv2_driver_alloc_y_new(&gs, gsl_odeiv2_step_msbdf, std::min(1e-6, opt.hmax_s), opt.atol_value(), opt.rtol),
-      gsl_odeiv2_driver_free);
+  gs = gsl_odeiv2_system{rhs_fn, jac_fn, static_cast<std::size_t>(2 * n), &sys};
+  drv.reset(gsl_odeiv2_driver_alloc_y_new(&gs, gsl_odeiv2_step_msbdf, std::min(1e-6, opt.hmax_s), opt.atol_value(), opt.rtol));
   if (!drv) throw NumericalError("cannot allocate the GSL BDF driver");
-
-  Eigen::VectorXd y(2 * n);
   y << initial.theta_rad, initial.omega_rad_s;
-  std::vector<Event> events;
-  BdfStatistics st;
-  const auto rate_at = [&](double t, const Eigen::VectorXd& x) {
-    Eigen::VectorXd f(2 * n);
-    const std::vector<std::int8_t> signs = sys.last_signs;
-    const std::size_t changes = sys.sign_changes;
-    rhs_fn(t, x.data(), f.data(), &sys);
-    --sys.rhs;  // output only, not solver work
-    sys.last_signs = signs;
-    sys.sign_changes = changes;
-    return f;
-  };
-
-  // Located mode, friction. The witnesses of the exact solver (simulate.cpp, witnesses_for), >= 0 while the
-  // state holds: slipping, sigma psi_dot (-> stick); stuck, T_f - lambda (-> slip+) and T_f + lambda
-  // (-> slip-), lambda = L F of the current configuration.
-  struct FrictionWitness {
-    int element;
-    std::int8_t to;
-    int stuck_index;  // row of L (stuck), or -1 (slipping)
-  };
-  std::vector<FrictionWitness> fwits;
-  const auto friction_witnesses = [&] {
-    fwits.clear();
-    for (int e : fric) {
-      const std::int8_t s = Model::friction_state(sys.config, e);
-      if (s != kStick) {
-        fwits.push_back({e, kStick, -1});
-        continue;
-      }
-      const auto j = static_cast<int>(std::find(sys.stuck.begin(), sys.stuck.end(), e) - sys.stuck.begin());
-      fwits.push_back({e, kSlipPositive, j});
-      fwits.push_back({e, kSlipNegative, j});
-    }
-  };
-  const auto fvalue = [&](const FrictionWitness& w, double tt, const Eigen::VectorXd& x) {
-    const double Tf = model.element(w.element).friction_N_m;
-    if (w.stuck_index < 0) {
-      const double sigma = Model::friction_state(sys.config, w.element) > 0 ? 1.0 : -1.0;
-      return sigma * model.twist(w.element, x.tail(n));
-    }
-    const double lambda = sys.L.row(w.stuck_index).dot(sys.load(tt, x));
-    return w.to == kSlipPositive ? Tf - lambda : Tf + lambda;
-  };
-  // Records a friction change of element e at t as the exact solver's `fire` does: a slip that sticks and
-  // breaks away again at the same instant is one event (slip+ -> slip-), a round trip to the same state none.
-  const auto record_friction = [&](double t, int e, std::int8_t from, std::int8_t to) {
-    if (!events.empty() && events.back().friction && events.back().element == e && events.back().t_s == t &&
-        events.back().to == kStick) {
-      if (events.back().from == to) events.pop_back();
-      else events.back().to = to;
-      return;
-    }
-    events.push_back({t, e, from, to, true});
-  };
-  // Sets the stuck twist rates to exactly zero (to rounding) by the mass-weighted projection
-  // theta_dot -= J^-1 G M^-1 G^T theta_dot, which keeps the momentum J theta_dot in the directions
-  // the constraint leaves free.
-  const auto project_stuck = [&](Eigen::VectorXd& x) {
-    if (sys.stuck.empty()) return;
-    // M^-1 G^T theta_dot = L J theta_dot.
-    x.tail(n) -= sys.Jinv.cwiseProduct(sys.G * (sys.L * model.J().cwiseProduct(x.tail(n))));
-  };
-  // The witnesses on the boundary they were switched across, as (element, boundary; kSlipEnd for a slip's),
-  // until a step ends with them inside their state. They start at zero by construction, heading in; where
-  // the crossing was tangential (a breakaway on a smooth input starts with psi_ddot = 0, a contact without
-  // load leaves with psi_dot = 0) their motion over the first steps is of the order of the BDF's error, so
-  // each is shifted by its error band (rate_band, twist_band below) and fires only beyond it, as the exact
-  // solver shifts a witness held on its boundary by its rounding scale (simulate.cpp).
-  std::vector<std::pair<int, int>> on_boundary;
-  // The value at x of the witness on boundary b of element e in the current state (NaN: none).
-  const auto boundary_value = [&](int e, int b, const Eigen::VectorXd& x) {
-    if (b == kSlipEnd) {
-      const std::int8_t s = Model::friction_state(sys.config, e);
-      return s == kStick ? std::numeric_limits<double>::quiet_NaN() : (s > 0 ? 1.0 : -1.0) * model.twist(e, x.tail(n));
-    }
-    for (const BoundaryWitness& w : model.witnesses(e, sys.config.state[static_cast<std::size_t>(e)]))
-      if (w.boundary == b) return w.value(model.twist(e, x.head(n)));
-    return std::numeric_limits<double>::quiet_NaN();
-  };
-  // Element e switched across boundary b (a breakpoint, or kSlipEnd for a slip's start): its earlier entry of
-  // the same kind is void.
-  const auto enter_boundary = [&](int e, int b) {
-    std::erase_if(on_boundary, [&](const std::pair<int, int>& p) { return p.first == e && (p.second == kSlipEnd) == (b == kSlipEnd); });
-    on_boundary.emplace_back(e, b);
-  };
-  // At the end of a step (state x): a witness that has moved into its state (> 0) is no longer on its boundary.
-  const auto prune_boundary = [&](const Eigen::VectorXd& x) {
-    std::erase_if(on_boundary, [&](const std::pair<int, int>& p) { return !(boundary_value(p.first, p.second, x) <= 0.0); });
-  };
-  // Puts a clearance or curve element that has just crossed breakpoint `boundary` exactly on it: theta moves
-  // by the mass-weighted correction -J^-1 g^T (psi - psi_b) / (g J^-1 g^T), no larger than the BDF's error
-  // between the located crossing and the step redone to it. Its new state's witness then starts at zero
-  // (to rounding) rather than up to a step's error outside its state, where a return through the boundary
-  // would not be seen.
-  const auto project_onto_breakpoint = [&](Eigen::VectorXd& x, int e, int boundary) {
-    const Eigen::RowVectorXd g = model.twist_row(e);
-    const double level = model.breakpoints(e)[static_cast<std::size_t>(boundary)];
-    const Eigen::VectorXd Jig = sys.Jinv.cwiseProduct(g.transpose());
-    x.head(n) -= Jig * ((g.dot(x.head(n)) - level) / g.dot(Jig));
-  };
-  // Every friction witness that fails at this instant fires, pass after pass, until none does (the exact
-  // solver's segment start). `changed` holds the elements that changed state at this instant.
-  const auto settle = [&](double t, Eigen::VectorXd& x, std::vector<int> changed) {
-    if (sys.mode != BdfEvents::located || fric.empty()) return;
-    const int max_passes = 2 * static_cast<int>(fric.size()) + 2;
-    for (int pass = 0;; ++pass) {
-      friction_witnesses();
-      Configuration next = sys.config;
-      bool any = false, sticks = false;
-      for (const FrictionWitness& w : fwits) {
-        const auto i = static_cast<std::size_t>(w.element);
-        if (next.friction[i] != sys.config.friction[i]) continue;  // one change per element per pass
-        // A slip entered at this instant starts on its boundary, psi_dot = 0, heading out by construction:
-        // its breakaway found T_f -+ lambda < 0, i.e. sigma psi_ddot > 0, or = 0 at a breakaway located on a
-        // smooth input, where the next derivative (lambda_dot) takes over. Its sign at this instant is
-        // rounding, so it does not fire here (the exact solver's on-boundary rule, simulate.cpp).
-        if (w.stuck_index < 0 && std::find(changed.begin(), changed.end(), w.element) != changed.end()) continue;
-        if (!(fvalue(w, t, x) < 0.0)) continue;
-        record_friction(t, w.element, sys.config.friction[i], w.to);
-        next.friction[i] = w.to;
-        sticks = sticks || w.to == kStick;
-        changed.push_back(w.element);
-        any = true;
-      }
-      if (!any) {
-        for (int e : changed)
-          if (Model::friction_state(sys.config, e) != kStick) enter_boundary(e, kSlipEnd);
-        return;
-      }
-      if (pass + 1 >= max_passes)
-        throw NumericalError("BDF friction event storm: more than " + std::to_string(max_passes) +
-                             " friction changes at t = " + std::to_string(t));
-      sys.config = next;
-      sys.refresh();
-      if (sticks) project_stuck(x);
-    }
-  };
-
-  settle(t0, y, {});
-  std::vector<double> ts{t0};
-  std::vector<Eigen::VectorXd> xs{y}, xds;
-  xds.push_back(rate_at(t0, y));
-  Configuration prev = sys.mode == BdfEvents::located ? sys.config : sys.config_for(y.data());
-  double t = t0, h = std::min(1e-6, opt.hmax_s);
-  std::vector<double> bps;
   for (double b : excitation.breakpoints())
     if (b > t0 && b < t_end) bps.push_back(b);
-  std::size_t next_bp = 0;
-  const std::size_t step_cap = opt.step_cap(n);
-  const auto restart = [&] {
-    gsl_odeiv2_evolve_reset(drv->e);
-    gsl_odeiv2_step_reset(drv->s);
-  };
+}
 
+// The loop: one accepted step per iteration (pre of each: t, y the state of the last accepted step, stored
+// in ts, xs, xds; sys.config the current state in located mode). Post: t = t_end.
+BdfSolution BdfRun::run() {
+  settle(t, y, {});
+  ts.push_back(t);
+  xs.push_back(y);
+  xds.push_back(rate_at(t, y));
+  prev = sys.mode == BdfEvents::located ? sys.config : sys.config_for(y.data());
   while (t < t_end) {
-    if (st.steps >= opt.max_steps)
-      throw NumericalError("BDF step limit (" + std::to_string(opt.max_steps) + ") reached at t = " + std::to_string(t));
-    if (ts.size() >= step_cap && step_cap == opt.max_steps)
-      throw NumericalError("BDF step limit (" + std::to_string(opt.max_steps) + ") reached at t = " + std::to_string(t));
-    if (ts.size() >= step_cap)
-      throw NumericalError("BDF stored steps would exceed max_stored_bytes = " + std::to_string(opt.max_stored_bytes) +
-                           " (" + std::to_string(step_cap) + " steps) at t = " + std::to_string(t) +
-                           "; raise the cap or hmax, or shorten the span");
+    check_caps();
     // Step-over mode knows nothing of the breakpoints either (the paper's usage); located mode stops there.
     const double t_lim = sys.mode == BdfEvents::located && next_bp < bps.size() ? bps[next_bp] : t_end;
     const double ta = t;
@@ -422,146 +353,322 @@ BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitatio
     if (status != GSL_SUCCESS) throw NumericalError(std::string("BDF step failed: ") + gsl_strerror(status) + " at t = " + std::to_string(t));
     ++st.steps;
     if (sys.mode == BdfEvents::step_over) {
-      const Configuration now = sys.config_for(y.data());
-      for (int e : model.nonlinear_elements()) {
-        const std::int8_t a = prev.state[static_cast<std::size_t>(e)], b = now.state[static_cast<std::size_t>(e)];
-        if (a == b) continue;
-        const double pa = model.twist(e, ya.head(n)), pb = model.twist(e, y.head(n));
-        // Breakpoints crossed in order (a clearance crossed whole in one step gives two events: a -> 0 -> b).
-        const int dir = b > a ? 1 : -1;
-        for (int from = a; from != b; from += dir) {
-          const int to = from + dir;
-          const double level = model.breakpoints(e)[static_cast<std::size_t>(std::min(from, to) - model.min_state(e))];
-          const double frac = pb != pa ? std::clamp((level - pa) / (pb - pa), 0.0, 1.0) : 1.0;
-          events.push_back({ta + frac * (t - ta), e, static_cast<std::int8_t>(from), static_cast<std::int8_t>(to)});
-        }
-      }
-      // Friction: a sign change of psi_dot between the accepted steps (time by linear interpolation of psi_dot).
-      for (int e : fric) {
-        const std::int8_t a = Model::friction_state(prev, e), b = Model::friction_state(now, e);
-        if (a == b) continue;
-        const double ra = model.twist(e, ya.tail(n)), rb = model.twist(e, y.tail(n));
-        const double frac = rb != ra ? std::clamp(ra / (ra - rb), 0.0, 1.0) : 1.0;
-        events.push_back({ta + frac * (t - ta), e, a, b, true});
-      }
-      prev = now;
+      read_step_over_events(ta, ya);
+    } else if (const std::optional<Crossing> c = locate_crossing(ta, ya)) {
+      fire_crossing(*c, ta, ya);
+      continue;
     } else {
-      // Located mode: the earliest crossing of the current state's witnesses within the step, on the cubic
-      // Hermite interpolant of the step.
-      const Eigen::VectorXd fa = rate_at(ta, ya), fb = rate_at(t, y);
-      const double tb = t;
-      const auto interp = [&](double tt) {
-        const double hh = tb - ta, u = (tt - ta) / hh;
-        const double h00 = (1 + 2 * u) * (1 - u) * (1 - u), h10 = u * (1 - u) * (1 - u), h01 = u * u * (3 - 2 * u),
-                     h11 = u * u * (u - 1);
-        return Eigen::VectorXd(h00 * ya + h10 * hh * fa + h01 * y + h11 * hh * fb);
-      };
-      double best = t;
-      int best_e = -1, best_boundary = 0;
-      bool best_friction = false;
-      std::int8_t best_to = 0;
-      const auto consider = [&](double tc, int e, bool friction, std::int8_t to, int boundary) {
-        if (tc <= t && (tc < best || best_e < 0)) {
-          best = tc;
-          best_e = e;
-          best_friction = friction;
-          best_to = to;
-          best_boundary = boundary;
-        }
-      };
-      // The band by which a witness on its boundary is shifted: what the BDF's error control lets a step leave
-      // in the witness. For a slip's rate psi_dot = g theta_dot, the per-component
-      // bound sum |g_i| (atol + rtol |theta_dot_i|); for a twist the same bound would carry rtol times the
-      // chain's rigid wind-up (17 rad in the driveline's static state), wider than its lashes, so the twist's
-      // own scale is taken: sum |g_i| atol + rtol |psi|.
-      const auto rate_band = [&](int e, const Eigen::VectorXd& om) {
-        return model.twist_row(e).cwiseAbs().dot((opt.atol_value() + opt.rtol * om.array().abs()).matrix().transpose());
-      };
-      const auto twist_band = [&](int e, const Eigen::VectorXd& th) {
-        return model.twist_row(e).cwiseAbs().sum() * opt.atol_value() + opt.rtol * std::abs(model.twist(e, th));
-      };
-      const auto on = [&](int e, int boundary) {
-        return std::find(on_boundary.begin(), on_boundary.end(), std::pair{e, boundary}) != on_boundary.end();
-      };
-      for (int e : model.nonlinear_elements()) {
-        // The exact solver's witnesses (model.hpp): >= 0 while the state holds.
-        const std::int8_t s = sys.config.state[static_cast<std::size_t>(e)];
-        for (const BoundaryWitness& w : model.witnesses(e, s)) {
-          const auto value = [&](double tt) { return w.value(model.twist(e, interp(tt).head(n))); };
-          const double wa = w.value(model.twist(e, ya.head(n)));
-          const double band = on(e, w.boundary) ? twist_band(e, ya.head(n)) : 0.0;
-          consider(first_exit([&](double tt) { return value(tt) + band; }, ta, t, wa + band), e, false, w.to, w.boundary);
-        }
-      }
-      friction_witnesses();
-      for (const FrictionWitness& w : fwits) {
-        const auto value = [&](double tt) { return fvalue(w, tt, interp(tt)); };
-        const double band = w.stuck_index < 0 && on(w.element, kSlipEnd) ? rate_band(w.element, ya.tail(n)) : 0.0;
-        consider(first_exit([&](double tt) { return value(tt) + band; }, ta, t, fvalue(w, ta, ya) + band), w.element,
-                 true, w.to, 0);
-      }
-      if (best_e >= 0) {
-        // Redo the step from its start exactly to the crossing, then switch and restart the history.
-        y = ya;
-        t = ta;
-        restart();
-        double hh = std::min(best - ta, opt.hmax_s);
-        while (t < best) {
-          hh = std::min(hh, opt.hmax_s);
-          const int s2 = gsl_odeiv2_evolve_apply(drv->e, drv->c, drv->s, &gs, &t, best, &hh, y.data());
-          if (s2 != GSL_SUCCESS) throw NumericalError(std::string("BDF step failed: ") + gsl_strerror(s2));
-          ++st.steps;
-          ts.push_back(t);
-          xs.push_back(y);
-          xds.push_back(rate_at(t, y));
-        }
-        prune_boundary(y);
-        const auto i = static_cast<std::size_t>(best_e);
-        std::vector<int> changed;
-        if (best_friction) {
-          record_friction(t, best_e, sys.config.friction[i], best_to);
-          sys.config.friction[i] = best_to;
-          sys.refresh();
-          if (best_to == kStick) project_stuck(y);
-          changed.push_back(best_e);
-        } else {
-          events.push_back({t, best_e, sys.config.state[i], best_to});
-          sys.config.state[i] = best_to;
-          sys.refresh();
-          project_onto_breakpoint(y, best_e, best_boundary);
-          enter_boundary(best_e, best_boundary);
-        }
-        settle(t, y, changed);
-        restart();
-        ++st.restarts;
-        xs.back() = y;
-        xds.back() = rate_at(t, y);
-        h = std::min(1e-6, opt.hmax_s);
-        continue;
-      }
-      prune_boundary(y);
-      if (next_bp < bps.size() && t >= bps[next_bp]) {
-        ++next_bp;
-        restart();
-        ++st.restarts;
-        settle(t, y, {});  // a corner of the input may break a stuck element away at once
-      }
+      end_located_step();
     }
     ts.push_back(t);
     xs.push_back(y);
     xds.push_back(rate_at(t, y));
   }
+  return summarize();
+}
+
+// The step and storage caps, before a step (NumericalError).
+void BdfRun::check_caps() const {
+  if (st.steps >= opt.max_steps)
+    throw NumericalError("BDF step limit (" + std::to_string(opt.max_steps) + ") reached at t = " + std::to_string(t));
+  if (ts.size() >= step_cap && step_cap == opt.max_steps)
+    throw NumericalError("BDF step limit (" + std::to_string(opt.max_steps) + ") reached at t = " + std::to_string(t));
+  if (ts.size() >= step_cap)
+    throw NumericalError("BDF stored steps would exceed max_stored_bytes = " + std::to_string(opt.max_stored_bytes) +
+                         " (" + std::to_string(step_cap) + " steps) at t = " + std::to_string(t) +
+                         "; raise the cap or hmax, or shorten the span");
+}
+
+// Step-over mode, after the step from (ta, ya) to (t, y): the events are the state changes between the
+// configurations read at the two accepted steps. Post: prev is the configuration at t.
+void BdfRun::read_step_over_events(double ta, const Eigen::VectorXd& ya) {
+  const Configuration now = sys.config_for(y.data());
+  for (int e : model.nonlinear_elements()) {
+    const std::int8_t a = prev.state[static_cast<std::size_t>(e)], b = now.state[static_cast<std::size_t>(e)];
+    if (a == b) continue;
+    const double pa = model.twist(e, ya.head(n)), pb = model.twist(e, y.head(n));
+    // Breakpoints crossed in order (a clearance crossed whole in one step gives two events: a -> 0 -> b).
+    const int dir = b > a ? 1 : -1;
+    for (int from = a; from != b; from += dir) {
+      const int to = from + dir;
+      const double level = model.breakpoints(e)[static_cast<std::size_t>(std::min(from, to) - model.min_state(e))];
+      const double frac = pb != pa ? std::clamp((level - pa) / (pb - pa), 0.0, 1.0) : 1.0;
+      events.push_back({ta + frac * (t - ta), e, static_cast<std::int8_t>(from), static_cast<std::int8_t>(to)});
+    }
+  }
+  // Friction: a sign change of psi_dot between the accepted steps (time by linear interpolation of psi_dot).
+  for (int e : fric) {
+    const std::int8_t a = Model::friction_state(prev, e), b = Model::friction_state(now, e);
+    if (a == b) continue;
+    const double ra = model.twist(e, ya.tail(n)), rb = model.twist(e, y.tail(n));
+    const double frac = rb != ra ? std::clamp(ra / (ra - rb), 0.0, 1.0) : 1.0;
+    events.push_back({ta + frac * (t - ta), e, a, b, true});
+  }
+  prev = now;
+}
+
+// Located mode, after the step from (ta, ya) to (t, y): the earliest crossing of the current state's
+// witnesses within the step, on the cubic Hermite interpolant of the step; none if every witness holds.
+std::optional<Crossing> BdfRun::locate_crossing(double ta, const Eigen::VectorXd& ya) {
+  const Eigen::VectorXd fa = rate_at(ta, ya), fb = rate_at(t, y);
+  const double tb = t;
+  const auto interp = [&](double tt) {
+    const double hh = tb - ta, u = (tt - ta) / hh;
+    const double h00 = (1 + 2 * u) * (1 - u) * (1 - u), h10 = u * (1 - u) * (1 - u), h01 = u * u * (3 - 2 * u),
+                 h11 = u * u * (u - 1);
+    return Eigen::VectorXd(h00 * ya + h10 * hh * fa + h01 * y + h11 * hh * fb);
+  };
+  Crossing best{t, -1, false, 0, 0};
+  const auto consider = [&](double tc, int e, bool friction, std::int8_t to, int boundary) {
+    if (tc <= t && (tc < best.t || best.element < 0)) best = Crossing{tc, e, friction, to, boundary};
+  };
+  // The band by which a witness on its boundary is shifted: what the BDF's error control lets a step leave
+  // in the witness. For a slip's rate psi_dot = g theta_dot, the per-component
+  // bound sum |g_i| (atol + rtol |theta_dot_i|); for a twist the same bound would carry rtol times the
+  // chain's rigid wind-up (17 rad in the driveline's static state), wider than its lashes, so the twist's
+  // own scale is taken: sum |g_i| atol + rtol |psi|.
+  const auto rate_band = [&](int e, const Eigen::VectorXd& om) {
+    return model.twist_row(e).cwiseAbs().dot((opt.atol_value() + opt.rtol * om.array().abs()).matrix().transpose());
+  };
+  const auto twist_band = [&](int e, const Eigen::VectorXd& th) {
+    return model.twist_row(e).cwiseAbs().sum() * opt.atol_value() + opt.rtol * std::abs(model.twist(e, th));
+  };
+  const auto on = [&](int e, int boundary) {
+    return std::find(on_boundary.begin(), on_boundary.end(), std::pair{e, boundary}) != on_boundary.end();
+  };
+  for (int e : model.nonlinear_elements()) {
+    // The exact solver's witnesses (model.hpp): >= 0 while the state holds.
+    const std::int8_t s = sys.config.state[static_cast<std::size_t>(e)];
+    for (const BoundaryWitness& w : model.witnesses(e, s)) {
+      const auto value = [&](double tt) { return w.value(model.twist(e, interp(tt).head(n))); };
+      const double wa = w.value(model.twist(e, ya.head(n)));
+      const double band = on(e, w.boundary) ? twist_band(e, ya.head(n)) : 0.0;
+      consider(first_exit([&](double tt) { return value(tt) + band; }, ta, t, wa + band), e, false, w.to, w.boundary);
+    }
+  }
+  friction_witnesses();
+  for (const FrictionWitness& w : fwits) {
+    const auto value = [&](double tt) { return fvalue(w, tt, interp(tt)); };
+    const double band = w.stuck_index < 0 && on(w.element, kSlipEnd) ? rate_band(w.element, ya.tail(n)) : 0.0;
+    consider(first_exit([&](double tt) { return value(tt) + band; }, ta, t, fvalue(w, ta, ya) + band), w.element,
+             true, w.to, 0);
+  }
+  if (best.element < 0) return std::nullopt;
+  return best;
+}
+
+// Located mode, a crossing c within the step from (ta, ya): the step is redone from its start exactly to
+// the crossing (its steps stored), the state switches there, the friction changes of the instant settle,
+// and the multistep history restarts. Post: t, y at the crossing, stored as the last step.
+void BdfRun::fire_crossing(const Crossing& c, double ta, const Eigen::VectorXd& ya) {
+  y = ya;
+  t = ta;
+  restart();
+  double hh = std::min(c.t - ta, opt.hmax_s);
+  while (t < c.t) {
+    hh = std::min(hh, opt.hmax_s);
+    const int s2 = gsl_odeiv2_evolve_apply(drv->e, drv->c, drv->s, &gs, &t, c.t, &hh, y.data());
+    if (s2 != GSL_SUCCESS) throw NumericalError(std::string("BDF step failed: ") + gsl_strerror(s2));
+    ++st.steps;
+    ts.push_back(t);
+    xs.push_back(y);
+    xds.push_back(rate_at(t, y));
+  }
+  prune_boundary(y);
+  const auto i = static_cast<std::size_t>(c.element);
+  std::vector<int> changed;
+  if (c.friction) {
+    record_friction(t, c.element, sys.config.friction[i], c.to);
+    sys.config.friction[i] = c.to;
+    sys.refresh();
+    if (c.to == kStick) project_stuck(y);
+    changed.push_back(c.element);
+  } else {
+    events.push_back({t, c.element, sys.config.state[i], c.to});
+    sys.config.state[i] = c.to;
+    sys.refresh();
+    project_onto_breakpoint(y, c.element, c.boundary);
+    enter_boundary(c.element, c.boundary);
+  }
+  settle(t, y, changed);
+  restart();
+  ++st.restarts;
+  xs.back() = y;
+  xds.back() = rate_at(t, y);
+  h = std::min(1e-6, opt.hmax_s);
+}
+
+// Located mode, a step without a crossing: the witnesses that moved into their state leave their boundary,
+// and at a breakpoint of the input the history restarts and the friction states settle.
+void BdfRun::end_located_step() {
+  prune_boundary(y);
+  if (next_bp < bps.size() && t >= bps[next_bp]) {
+    ++next_bp;
+    restart();
+    ++st.restarts;
+    settle(t, y, {});  // a corner of the input may break a stuck element away at once
+  }
+}
+
+BdfSolution BdfRun::summarize() {
   st.rhs_evaluations = sys.rhs;
   st.jacobian_evaluations = sys.jac;
   st.friction_sign_changes = sys.sign_changes;
   st.rejected_steps = drv->e->failed_steps;
   SolverSummary sum;
   sum.solver = opt.events == BdfEvents::step_over ? "bdf step-over" : "bdf located";
+  sum.termination = Termination::reached_end_time;
   sum.events = events.size();
   sum.evaluations = sys.rhs;
   sum.segments = st.steps;
   sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return BdfSolution(std::move(model_ptr), std::move(ts), std::move(xs), std::move(xds), std::move(events), st, sum);
+}
+
+// x' at (tt, x), for the output: not counted as solver work, and leaving step-over mode's sign record as it was.
+Eigen::VectorXd BdfRun::rate_at(double tt, const Eigen::VectorXd& x) {
+  Eigen::VectorXd f(2 * n);
+  const std::vector<std::int8_t> signs = sys.last_signs;
+  const std::size_t changes = sys.sign_changes;
+  rhs_fn(tt, x.data(), f.data(), &sys);
+  --sys.rhs;  // output only, not solver work
+  sys.last_signs = signs;
+  sys.sign_changes = changes;
+  return f;
+}
+
+void BdfRun::restart() {
+  gsl_odeiv2_evolve_reset(drv->e);
+  gsl_odeiv2_step_reset(drv->s);
+}
+
+void BdfRun::friction_witnesses() {
+  fwits.clear();
+  for (int e : fric) {
+    const std::int8_t s = Model::friction_state(sys.config, e);
+    if (s != kStick) {
+      fwits.push_back({e, kStick, -1});
+      continue;
+    }
+    const auto j = static_cast<int>(std::find(sys.stuck.begin(), sys.stuck.end(), e) - sys.stuck.begin());
+    fwits.push_back({e, kSlipPositive, j});
+    fwits.push_back({e, kSlipNegative, j});
+  }
+}
+
+double BdfRun::fvalue(const FrictionWitness& w, double tt, const Eigen::VectorXd& x) const {
+  const double Tf = model.element(w.element).friction_N_m;
+  if (w.stuck_index < 0) {
+    const double sigma = Model::friction_state(sys.config, w.element) > 0 ? 1.0 : -1.0;
+    return sigma * model.twist(w.element, x.tail(n));
+  }
+  const double lambda = sys.L.row(w.stuck_index).dot(sys.load(tt, x));
+  return w.to == kSlipPositive ? Tf - lambda : Tf + lambda;
+}
+
+// Records a friction change of element e at tt as the exact solver's `fire` does: a slip that sticks and
+// breaks away again at the same instant is one event (slip+ -> slip-), a round trip to the same state none.
+void BdfRun::record_friction(double tt, int e, std::int8_t from, std::int8_t to) {
+  if (!events.empty() && events.back().friction && events.back().element == e && events.back().t_s == tt &&
+      events.back().to == kStick) {
+    if (events.back().from == to) events.pop_back();
+    else events.back().to = to;
+    return;
+  }
+  events.push_back({tt, e, from, to, true});
+}
+
+// Sets the stuck twist rates to exactly zero (to rounding) by the mass-weighted projection
+// theta_dot -= J^-1 G M^-1 G^T theta_dot, which keeps the momentum J theta_dot in the directions
+// the constraint leaves free.
+void BdfRun::project_stuck(Eigen::VectorXd& x) const {
+  if (sys.stuck.empty()) return;
+  // M^-1 G^T theta_dot = L J theta_dot.
+  x.tail(n) -= sys.Jinv.cwiseProduct(sys.G * (sys.L * model.J().cwiseProduct(x.tail(n))));
+}
+
+// The value at x of the witness on boundary b of element e in the current state (NaN: none).
+double BdfRun::boundary_value(int e, int b, const Eigen::VectorXd& x) const {
+  if (b == kSlipEnd) {
+    const std::int8_t s = Model::friction_state(sys.config, e);
+    return s == kStick ? std::numeric_limits<double>::quiet_NaN() : (s > 0 ? 1.0 : -1.0) * model.twist(e, x.tail(n));
+  }
+  for (const BoundaryWitness& w : model.witnesses(e, sys.config.state[static_cast<std::size_t>(e)]))
+    if (w.boundary == b) return w.value(model.twist(e, x.head(n)));
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+// Element e switched across boundary b (a breakpoint, or kSlipEnd for a slip's start): its earlier entry of
+// the same kind is void.
+void BdfRun::enter_boundary(int e, int b) {
+  std::erase_if(on_boundary, [&](const std::pair<int, int>& p) { return p.first == e && (p.second == kSlipEnd) == (b == kSlipEnd); });
+  on_boundary.emplace_back(e, b);
+}
+
+// At the end of a step (state x): a witness that has moved into its state (> 0) is no longer on its boundary.
+void BdfRun::prune_boundary(const Eigen::VectorXd& x) {
+  std::erase_if(on_boundary, [&](const std::pair<int, int>& p) { return !(boundary_value(p.first, p.second, x) <= 0.0); });
+}
+
+// Puts a clearance or curve element that has just crossed breakpoint `boundary` exactly on it: theta moves
+// by the mass-weighted correction -J^-1 g^T (psi - psi_b) / (g J^-1 g^T), no larger than the BDF's error
+// between the located crossing and the step redone to it. Its new state's witness then starts at zero
+// (to rounding) rather than up to a step's error outside its state, where a return through the boundary
+// would not be seen.
+void BdfRun::project_onto_breakpoint(Eigen::VectorXd& x, int e, int boundary) const {
+  const Eigen::RowVectorXd g = model.twist_row(e);
+  const double level = model.breakpoints(e)[static_cast<std::size_t>(boundary)];
+  const Eigen::VectorXd Jig = sys.Jinv.cwiseProduct(g.transpose());
+  x.head(n) -= Jig * ((g.dot(x.head(n)) - level) / g.dot(Jig));
+}
+
+// Every friction witness that fails at this instant fires, pass after pass, until none does (the exact
+// solver's segment start). `changed` holds the elements that changed state at this instant.
+void BdfRun::settle(double tt, Eigen::VectorXd& x, std::vector<int> changed) {
+  if (sys.mode != BdfEvents::located || fric.empty()) return;
+  const int max_passes = 2 * static_cast<int>(fric.size()) + 2;
+  for (int pass = 0;; ++pass) {
+    friction_witnesses();
+    Configuration next = sys.config;
+    bool any = false, sticks = false;
+    for (const FrictionWitness& w : fwits) {
+      const auto i = static_cast<std::size_t>(w.element);
+      if (next.friction[i] != sys.config.friction[i]) continue;  // one change per element per pass
+      // A slip entered at this instant starts on its boundary, psi_dot = 0, heading out by construction:
+      // its breakaway found T_f -+ lambda < 0, i.e. sigma psi_ddot > 0, or = 0 at a breakaway located on a
+      // smooth input, where the next derivative (lambda_dot) takes over. Its sign at this instant is
+      // rounding, so it does not fire here (the exact solver's on-boundary rule, simulate.cpp).
+      if (w.stuck_index < 0 && std::find(changed.begin(), changed.end(), w.element) != changed.end()) continue;
+      if (!(fvalue(w, tt, x) < 0.0)) continue;
+      record_friction(tt, w.element, sys.config.friction[i], w.to);
+      next.friction[i] = w.to;
+      sticks = sticks || w.to == kStick;
+      changed.push_back(w.element);
+      any = true;
+    }
+    if (!any) {
+      for (int e : changed)
+        if (Model::friction_state(sys.config, e) != kStick) enter_boundary(e, kSlipEnd);
+      return;
+    }
+    if (pass + 1 >= max_passes)
+      throw NumericalError("BDF friction event storm: more than " + std::to_string(max_passes) +
+                           " friction changes at t = " + std::to_string(tt));
+    sys.config = next;
+    sys.refresh();
+    if (sticks) project_stuck(x);
+  }
+}
+
+}  // namespace
+
+BdfSolution simulate_bdf(std::shared_ptr<const Model> model_ptr, const Excitation& excitation,
+                         const InitialState& initial, double t0, double t_end, const BdfOptions& opt) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  std::string err;
+  if (!opt.IsValid(&err)) throw InputError("options", "bdf", err);
+  gsl_set_error_handler_off();
+  return BdfRun(std::move(model_ptr), excitation, initial, t0, t_end, opt, wall0).run();
 }
 
 }  // namespace clunk
