@@ -9,6 +9,8 @@ trap 'rm -rf "$tmp"' EXIT
 cmake --install "$build" --prefix "$tmp/prefix" > "$tmp/install.log"
 test -f "$tmp/prefix/include/clunk/clunk.hpp"
 test ! -e "$tmp/prefix/include/clunk/solver/event_locator.hpp"  # private
+test ! -e "$tmp/prefix/include/clunk/solver/visit_depth_observer.hpp"  # private
+test -f "$tmp/prefix/include/clunk/solver/segment_observer.hpp"
 cmake -S "$src/examples" -B "$tmp/build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$tmp/prefix" > "$tmp/configure.log" \
   || { cat "$tmp/configure.log"; exit 1; }
 cmake --build "$tmp/build" > "$tmp/build.log" 2>&1 || { cat "$tmp/build.log"; exit 1; }
