@@ -46,6 +46,7 @@ add_library(clunk
   clunk/model/spectral_propagator.cpp
   clunk/solver/event_locator.cpp
   clunk/solver/simulate.cpp
+  clunk/solver/visit_depth_observer.cpp
   clunk/solver/bdf.cpp
   clunk/solution/solution.cpp
   clunk/solution/compare.cpp
@@ -95,7 +96,8 @@ install(DIRECTORY clunk DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         PATTERN "*_internal.hpp" EXCLUDE
         PATTERN "event_locator.hpp" EXCLUDE PATTERN "scene_toml.hpp" EXCLUDE PATTERN "toml_guard.hpp" EXCLUDE
         PATTERN "brent.hpp" EXCLUDE PATTERN "workers.hpp" EXCLUDE PATTERN "json_text.hpp" EXCLUDE
-        PATTERN "number_text.hpp" EXCLUDE PATTERN "read_file.hpp" EXCLUDE PATTERN "lapack.hpp" EXCLUDE)
+        PATTERN "number_text.hpp" EXCLUDE PATTERN "read_file.hpp" EXCLUDE PATTERN "lapack.hpp" EXCLUDE
+        PATTERN "visit_depth_observer.hpp" EXCLUDE)
 install(EXPORT clunkTargets NAMESPACE clunk:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clunk)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/clunkConfig.cmake.in
                               ${CMAKE_CURRENT_BINARY_DIR}/clunkConfig.cmake
