@@ -90,14 +90,15 @@ install(TARGETS clunk EXPORT clunkTargets
 # both ways). Not installed: the *_internal.hpp headers (the metrics' overloads that take the event
 # locator), the event locator (GSL), the TOML-level parser and its pre-parse guard (toml++), and the
 # helpers that only the library and its own front ends use (util/: Brent, the worker pool, number and JSON
-# text, whole-file reading; model/lapack.hpp: the OpenBLAS loader behind SpectralPropagator).
+# text, whole-file reading; model/lapack.hpp: the OpenBLAS loader behind SpectralPropagator; scene/torque_file.hpp:
+# the reader of a measured trace behind the scene parser).
 install(DIRECTORY clunk DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         FILES_MATCHING PATTERN "*.hpp"
         PATTERN "*_internal.hpp" EXCLUDE
         PATTERN "event_locator.hpp" EXCLUDE PATTERN "scene_toml.hpp" EXCLUDE PATTERN "toml_guard.hpp" EXCLUDE
         PATTERN "brent.hpp" EXCLUDE PATTERN "workers.hpp" EXCLUDE PATTERN "json_text.hpp" EXCLUDE
         PATTERN "number_text.hpp" EXCLUDE PATTERN "read_file.hpp" EXCLUDE PATTERN "lapack.hpp" EXCLUDE
-        PATTERN "visit_depth_observer.hpp" EXCLUDE)
+        PATTERN "visit_depth_observer.hpp" EXCLUDE PATTERN "torque_file.hpp" EXCLUDE)
 install(EXPORT clunkTargets NAMESPACE clunk:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clunk)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/clunkConfig.cmake.in
                               ${CMAKE_CURRENT_BINARY_DIR}/clunkConfig.cmake

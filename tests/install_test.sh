@@ -13,7 +13,7 @@ test -f "$inc/clunk/clunk.hpp"
 # event locator, the locator itself, the TOML-level parser and its guard, the library's own helpers) ...
 internal=$(cd "$inc" && find clunk -name '*_internal.hpp' -o -name event_locator.hpp -o -name scene_toml.hpp \
            -o -name toml_guard.hpp -o -name brent.hpp -o -name workers.hpp -o -name json_text.hpp \
-           -o -name number_text.hpp -o -name read_file.hpp -o -name lapack.hpp -o -name visit_depth_observer.hpp)
+           -o -name number_text.hpp -o -name read_file.hpp -o -name lapack.hpp -o -name visit_depth_observer.hpp -o -name torque_file.hpp)
 [[ -z $internal ]] || { echo "internal headers installed:"; echo "$internal"; exit 1; }
 test -f "$inc/clunk/solver/segment_observer.hpp"  # the observer interface is public
 # ... and every installed header is clunk.hpp or one that it includes (directly or not): the preprocessor's
