@@ -51,6 +51,7 @@ add_library(clunk
   clunk/solution/solution.cpp
   clunk/solution/compare.cpp
   clunk/metrics/signals.cpp
+  clunk/metrics/nvh.cpp
   clunk/metrics/impacts.cpp
   clunk/metrics/impulse_metrics.cpp
   clunk/metrics/sampled_signal.cpp

@@ -14,6 +14,7 @@ add_executable(clunk_tests
   test_scene_text.cpp
   test_sweep.cpp
   test_metrics.cpp
+  test_nvh.cpp
   test_observer.cpp
   test_bdf.cpp
   test_stability.cpp

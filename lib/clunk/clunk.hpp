@@ -15,6 +15,7 @@
 #include "clunk/maps/excitation_map.hpp"
 #include "clunk/metrics/impacts.hpp"
 #include "clunk/metrics/impulse_metrics.hpp"
+#include "clunk/metrics/nvh.hpp"
 #include "clunk/metrics/sampled_signal.hpp"
 #include "clunk/metrics/signals.hpp"
 #include "clunk/model/excitation.hpp"

@@ -351,11 +351,13 @@ int run_simulate(const SimulateArgs& a) {
   else if (!a.csv.empty())
     write_solution_csv(a.csv, a.force, sol, a.rate, provenance_comment_lines(prov), progress_on_terminal());
   if (a.json) {
+    const nlohmann::json nvh = nvh_json(sol);  // before the first byte: its numerical trouble leaves no partial output
     JsonObjectStream j(std::cout);  // the events one at a time: a long run's list is never one document
     j.array_member("events", sol.events().size(), [&](std::size_t i) { return event_json(sol.model(), sol.events()[i]); });
     if (sc.ramp)
       j.member("excitation", {{"Tm_N_m", sc.ramp->Tm_N_m}, {"dTm_N_m", sc.ramp->dTm_N_m}, {"ta_s", sc.ramp->ta_s}, {"tb_s", sc.ramp->tb_s}});
     if (!sc.model->notes().empty()) j.member("notes", sc.model->notes());
+    j.member("nvh", nvh);
     j.member("provenance", prov);
     j.member("scene", sc.source);
     j.member("summary", summary_json(sol.summary()));

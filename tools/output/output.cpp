@@ -102,6 +102,31 @@ nlohmann::json summary_json(const SolverSummary& s) {
   return j;
 }
 
+nlohmann::json nvh_json(const Solution& sol) {
+  const Model& m = sol.model();
+  const NvhSummary s = nvh_summary(sol);
+  nlohmann::json elements = nlohmann::json::array(), bodies = nlohmann::json::array(), impacts = nlohmann::json::array();
+  for (const ElementTorqueExtremes& x : s.elements) {
+    nlohmann::json j{{"element", m.element(x.element).name}, {"torque_final_N_m", x.final_N_m}};
+    if (x.exact) {
+      j.update({{"torque_max_N_m", x.max_N_m}, {"t_torque_max_s", x.t_max_s}, {"torque_min_N_m", x.min_N_m},
+                {"t_torque_min_s", x.t_min_s}, {"torque_overshoot_N_m", x.overshoot_N_m},
+                {"torque_undershoot_N_m", x.undershoot_N_m}});
+    } else {
+      j["torque_extremes"] = "not computed: an element with friction (its stuck torque is a constraint torque)";
+    }
+    elements.push_back(std::move(j));
+  }
+  for (const BodyJerkExtremes& x : s.bodies)
+    bodies.push_back({{"body", m.inertias()[static_cast<std::size_t>(x.inertia)].name}, {"jerk_max_rad_s3", x.max_rad_s3}, {"t_jerk_max_s", x.t_max_s},
+                      {"jerk_min_rad_s3", x.min_rad_s3}, {"t_jerk_min_s", x.t_min_s}});
+  for (const FirstImpact& x : s.first_impacts)
+    impacts.push_back({{"element", m.element(x.element).name},
+                       {"t_first_impact_s", x.t_s ? nlohmann::json(*x.t_s) : nlohmann::json(nullptr)},
+                       {"side", x.side}});
+  return {{"bodies", bodies}, {"elements", elements}, {"first_impacts", impacts}};
+}
+
 nlohmann::json impact_metrics_json(const ImpactMetrics& m) {
   nlohmann::json j = nlohmann::json::object();
   visit_impact_metrics(m, [&](const char* key, auto value) { j[key] = value; });

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "clunk/metrics/impulse_metrics.hpp"
+#include "clunk/metrics/nvh.hpp"
 #include "clunk/model/modal.hpp"
 #include "clunk/scene/scene.hpp"
 #include "clunk/solution/solution.hpp"
@@ -42,6 +43,8 @@ class JsonObjectStream {
   bool first_ = true;
 };
 nlohmann::json summary_json(const SolverSummary& s);
+/// The NVH outputs of a run (nvh_summary), keyed as doc/outputs.md ("NVH outputs").
+nlohmann::json nvh_json(const Solution& sol);
 nlohmann::json modes_json(const Model& model, const Configuration& config, const ModalAnalysis& m);
 /// Q2-Q7 and Q7* of one impact with their units (column_names.hpp: Q2_J ... Q7star_rad_s2), the times of
 /// the Q4 and Q5 peaks (t_peak_Q4_s, t_peak_Q5_s) and whether a window cut them short (interrupted_Q4 ...):

@@ -24,7 +24,8 @@ SegmentScalar::SegmentScalar(const Solution& sol, const Quantity& q, std::size_t
   // Functionals on the balanced state x~ = [theta; theta_dot / w0]: g.x~, g.x~', g.x~''.
   Eigen::RowVectorXd g0 = Eigen::RowVectorXd::Zero(2 * n), g1 = g0, g2 = g0;
   // Order k of the time derivative of x~ that the quantity's value uses: omega -> x~ (velocity part),
-  // alpha -> x~', twist -> x~, torque -> x~ and x~'. `derivative` adds one.
+  // alpha -> x~', jerk -> x~'', twist -> x~, torque -> x~ and x~'. `derivative` adds one.
+  if (derivative && q.kind == Quantity::Kind::jerk) throw std::logic_error("the derivative of jerk is not available");
   const int shift = derivative ? 1 : 0;
   const auto put = [&](int order, int index, double v) {
     Eigen::RowVectorXd& g = order == 0 ? g0 : order == 1 ? g1 : g2;
@@ -36,6 +37,7 @@ SegmentScalar::SegmentScalar(const Solution& sol, const Quantity& q, std::size_t
   switch (q.kind) {
     case Quantity::Kind::omega: put(shift, n + q.index, p.w0()); break;
     case Quantity::Kind::alpha: put(1 + shift, n + q.index, p.w0()); break;
+    case Quantity::Kind::jerk: put(2, n + q.index, p.w0()); break;
     case Quantity::Kind::twist: twist_rows(q.index, shift, 1.0); break;
     case Quantity::Kind::element_torque: {
       const std::int8_t st = p.config().state[static_cast<std::size_t>(q.index)];
@@ -283,8 +285,20 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
 
 double certified_minimum(const Solution& sol, const Quantity& q, double sign, double t0, double t1, double eps,
                          EventLocator& loc) {
+  return certified_minimum_at(sol, q, sign, t0, t1, eps, loc).value;
+}
+
+CertifiedMinimum certified_minimum_at(const Solution& sol, const Quantity& q, double sign, double t0, double t1,
+                                      double eps) {
+  EventLocator loc;
+  return certified_minimum_at(sol, q, sign, t0, t1, eps, loc);
+}
+
+CertifiedMinimum certified_minimum_at(const Solution& sol, const Quantity& q, double sign, double t0, double t1,
+                                      double eps, EventLocator& loc) {
   t1 = std::min(t1, sol.t_end());
   Extremum best;
+  double t_best = t0;  // where best.value is taken: best.tau in the segment that last lowered it
   Sample &lo = loc.scratch_sample(0), &hi = loc.scratch_sample(1);  // the locator's storage, reused
   Witness& w = loc.scratch_witness(0);
   for (std::size_t seg = sol.segment_index(t0); seg < sol.segments().size(); ++seg) {
@@ -305,7 +319,7 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
     const double ta0 = a - sg.t_begin_s, te = b - sg.t_begin_s;
     loc.point(ta0, lo);
     if (!(te > ta0)) {
-      best.value = std::min(best.value, loc.value_at(w, lo));
+      if (const double v = loc.value_at(w, lo); v < best.value) best.value = v, t_best = a;
       continue;
     }
     // The interval doubles while whole intervals are excluded at once, as the event scan's does (only the
@@ -314,14 +328,16 @@ double certified_minimum(const Solution& sol, const Quantity& q, double sign, do
       const double tb = std::min(ta + step, te);
       charge_analysis_scan(loc, sol, p, sg.t_begin_s + ta);
       loc.step(lo, step, tb, hi);
+      const double before = best.value;
       loc.lower_minimum(w, lo, hi, eps, best);
+      if (best.value != before) t_best = sg.t_begin_s + best.tau;
       step = loc.last_excluded_at_once() ? 2.0 * step : h;
       std::swap(lo, hi);
       ta = tb;
     }
   }
   if (!std::isfinite(best.value)) throw NumericalError("certified_minimum: empty or non-finite interval");
-  return best.value;
+  return {best.value, t_best};
 }
 
 namespace {

@@ -12,9 +12,11 @@
 namespace clunk {
 
 struct Quantity {
-  enum class Kind { omega, alpha, twist, element_torque };
+  /// element_torque is the spring and damper torque (no friction part); jerk is d alpha / dt (no derivative
+  /// of it is available: SegmentScalar refuses `derivative` for it).
+  enum class Kind { omega, alpha, twist, element_torque, jerk };
   Kind kind = Kind::alpha;
-  int index = 0;  ///< inertia (omega, alpha) or element (twist, element_torque)
+  int index = 0;  ///< inertia (omega, alpha, jerk) or element (twist, element_torque)
 };
 
 /// A quantity (or its time derivative) on one segment as rows on the modal coordinates:
@@ -65,6 +67,15 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
 /// segment is cut at a quarter period of its fastest mode, intervals whose Taylor lower bound cannot beat
 /// the best value are excluded, and an interior minimum is located by Brent on the derivative.
 double certified_minimum(const Solution& sol, const Quantity& q, double sign, double t0_s, double t1_s, double eps);
+
+/// A certified minimum and the time where that value is taken (an evaluated point of the search).
+struct CertifiedMinimum {
+  double value = 0.0;  ///< of sign * q, as certified_minimum
+  double t_s = 0.0;
+};
+/// certified_minimum with the time of the value it returns (the same value, bit for bit).
+CertifiedMinimum certified_minimum_at(const Solution& sol, const Quantity& q, double sign, double t0_s, double t1_s,
+                                      double eps);
 
 /// Integral of g(t) over [t0, t1] by adaptive Gauss-Kronrod (GSL qag, 61 points) on every segment piece
 /// and at the extra break times given; relative accuracy epsrel.

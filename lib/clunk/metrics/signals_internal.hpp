@@ -56,5 +56,8 @@ std::optional<double> first_extremum(const Solution& sol, const Quantity& q, dou
 /// certified_minimum with the caller's locator (as first_extremum).
 double certified_minimum(const Solution& sol, const Quantity& q, double sign, double t0_s, double t1_s, double eps,
                          EventLocator& loc);
+/// certified_minimum_at with the caller's locator.
+CertifiedMinimum certified_minimum_at(const Solution& sol, const Quantity& q, double sign, double t0_s, double t1_s,
+                                      double eps, EventLocator& loc);
 
 }  // namespace clunk
