@@ -17,7 +17,7 @@ import sys
 
 from check_columns import files_of
 
-UNITS = ("s", "rad", "rad_s", "rad_s2", "rad_s3", "rad2_s4", "N_m", "J", "Hz", "1_s", "deg", "bytes", "signal", "signal2")
+UNITS = ("s", "m", "m_s2", "m_s3", "rad", "rad_s", "rad_s2", "rad_s3", "rad2_s4", "N_m", "J", "Hz", "1_s", "deg", "bytes", "signal", "signal2")
 DIMENSIONLESS_ENDINGS = ("_fraction", "_percent", "_normalised", "_rel")
 DIMENSIONLESS = {
     # counts

@@ -23,6 +23,17 @@ grep -q '"undamped_f_Hz"' "$tmp/out" || { echo "FAIL modes-json: no undamped_f_H
 check simulate-json 0 "" -- "$clunk" simulate --json
 grep -q '"element": "k23"' "$tmp/out" || { echo "FAIL simulate-json: no k23 event"; fail=1; }
 check shipped-scene 0 "" -- "$clunk" simulate --scene "$src/doc/scenes/paper.toml" --json
+grep -q '"nvh"' "$tmp/out" && { echo "FAIL shipped-scene: nvh without --nvh"; fail=1; }
+check nvh 0 "" -- "$clunk" simulate --scene "$src/doc/scenes/paper.toml" --json --nvh
+grep -q '"t_first_impact_s"' "$tmp/out" || { echo "FAIL nvh: no first impact"; fail=1; }
+check nvh-no-json 2 "command line: --nvh: applies only with --json" -- "$clunk" simulate --nvh
+check nvh-bdf 2 "command line: --nvh: applies only to the exact solver" -- "$clunk" simulate --json --nvh --solver bdf
+{ cat "$src/doc/scenes/paper.toml"; printf '\n[vehicle]\nbody = "car"\nwheel_radius = 0.3\n'; } >"$tmp/veh-body.toml"
+check vehicle-body 2 "veh-body.toml: vehicle.body: names no inertia: 'car'" -- "$clunk" simulate --scene "$tmp/veh-body.toml" --json --nvh
+{ cat "$src/doc/scenes/paper.toml"; printf '\n[vehicle]\nbody = "J5"\nwheel_radius = 0\n'; } >"$tmp/veh-r.toml"
+check vehicle-radius 2 "veh-r.toml: vehicle.wheel_radius: must be > 0 (m)" -- "$clunk" simulate --scene "$tmp/veh-r.toml" --json --nvh
+{ cat "$src/doc/scenes/paper.toml"; printf '\n[vehicle]\nbody = "J5"\nwheel_radius = inf\n'; } >"$tmp/veh-inf.toml"
+check vehicle-inf 2 "veh-inf.toml: vehicle.wheel_radius: must be finite" -- "$clunk" simulate --scene "$tmp/veh-inf.toml" --json --nvh
 check csv 0 "" -- "$clunk" simulate --t-end 0.1 --csv "$tmp/a.csv" --rate 1000
 [ "$(grep -vc '^#' "$tmp/a.csv")" -eq 102 ] || { echo "FAIL csv: expected header + 101 rows after the provenance lines"; fail=1; }
 grep -v '^#' "$tmp/a.csv" | head -1 | grep -q '^t_s,theta_J1_rad,' || { echo "FAIL csv: header"; fail=1; }

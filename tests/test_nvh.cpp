@@ -6,7 +6,9 @@
 #include <numbers>
 
 #include "clunk/metrics/nvh.hpp"
+#include "clunk/errors.hpp"
 #include "clunk/scene/scene.hpp"
+#include "clunk/scene/scene_writer.hpp"
 #include "clunk/solver/simulate.hpp"
 #include "helpers.hpp"
 
@@ -142,4 +144,59 @@ TEST_CASE("the paper scene: every element's certified torque extremes bound a de
         break;
       }
   }
+}
+
+namespace {
+
+// Two free inertias (engine, car) on an undamped spring under a step torque on the engine, with a vehicle.
+std::string vehicle_scene(const std::string& vehicle_table) {
+  return "[[inertia]]\nname = \"engine\"\nJ = 0.3\n[[inertia]]\nname = \"car\"\nJ = 0.1\n"
+         "[[element]]\nname = \"k12\"\nfrom = \"engine\"\nto = \"car\"\nk = 2000.0\n"
+         "[excitation]\ntype = \"table\"\ninertia = \"engine\"\nt = [0.0]\ntorque = [50.0]\n"
+         "[initial]\ntype = \"given\"\ntheta = [0.0, 0.0]\nomega = [0.0, 0.0]\n[time]\nt_end = 0.04\n" +
+         vehicle_table;
+}
+
+}  // namespace
+
+TEST_CASE("[vehicle]: the car's longitudinal acceleration and jerk are r alpha and r jerk in closed form") {
+  // As the two-inertia case above: alpha_car = k x / J2 = T / (J1 + J2) (1 - cos w t), peak 2 T / (J1 + J2)
+  // at half the period; jerk_car = T w sin(w t) / (J1 + J2). t_end = 1.04 periods: one maximum of each.
+  const double J1 = 0.3, J2 = 0.1, k = 2000.0, T = 50.0, r = 0.3;
+  const double w = std::sqrt(k * (J1 + J2) / (J1 * J2)), period = 2.0 * std::numbers::pi / w;
+  const Scene sc = parse_scene(vehicle_scene("[vehicle]\nbody = \"car\"\nwheel_radius = 0.3\n"), "v.toml");
+  REQUIRE(sc.vehicle);
+  CHECK(sc.vehicle->body == 1);
+  CHECK(sc.vehicle->wheel_radius_m == 0.3);
+  CHECK(parse_scene(scene_to_toml(sc), "again.toml").vehicle->wheel_radius_m == 0.3);  // the writer keeps it
+  const Solution sol = test::run_scene(sc);
+  const VehicleExtremes v = vehicle_extremes(sol, sc.vehicle->body, sc.vehicle->wheel_radius_m);
+  CHECK(v.accel_max_m_s2 == doctest::Approx(r * 2.0 * T / (J1 + J2)).epsilon(1e-10));
+  CHECK(v.t_accel_max_s == doctest::Approx(period / 2).epsilon(1e-7));
+  CHECK(std::abs(v.accel_min_m_s2) < 1e-9 * v.accel_max_m_s2);
+  CHECK(v.jerk_max_m_s3 == doctest::Approx(r * T * w / (J1 + J2)).epsilon(1e-10));
+  CHECK(v.t_jerk_max_s == doctest::Approx(period / 4).epsilon(1e-7));
+  CHECK(v.jerk_min_m_s3 == doctest::Approx(-r * T * w / (J1 + J2)).epsilon(1e-10));
+  CHECK_THROWS_AS(vehicle_extremes(sol, 2, r), std::invalid_argument);
+  CHECK_THROWS_AS(vehicle_extremes(sol, 1, 0.0), std::invalid_argument);
+}
+
+TEST_CASE("[vehicle]: an unknown body or a wheel radius not finite and > 0 is one error naming the file and field") {
+  const auto message = [](const std::string& table) {
+    try {
+      parse_scene(vehicle_scene(table), "v.toml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  CHECK(message("[vehicle]\nbody = \"truck\"\nwheel_radius = 0.3\n") == "v.toml: vehicle.body: names no inertia: 'truck'");
+  CHECK(message("[vehicle]\nbody = \"car\"\nwheel_radius = 0.0\n") == "v.toml: vehicle.wheel_radius: must be > 0 (m)");
+  CHECK(message("[vehicle]\nbody = \"car\"\nwheel_radius = -0.3\n") == "v.toml: vehicle.wheel_radius: must be > 0 (m)");
+  CHECK(message("[vehicle]\nbody = \"car\"\nwheel_radius = nan\n") == "v.toml: vehicle.wheel_radius: must be finite");
+  CHECK(message("[vehicle]\nbody = \"car\"\nwheel_radius = inf\n") == "v.toml: vehicle.wheel_radius: must be finite");
+  CHECK(message("[vehicle]\nbody = \"car\"\n") == "v.toml: vehicle.wheel_radius: is required");
+  CHECK(message("[vehicle]\nwheel_radius = 0.3\n") == "v.toml: vehicle.body: is required");
+  CHECK(message("[vehicle]\nbody = \"car\"\nwheel_radius = 0.3\nmass = 1500\n") == "v.toml: vehicle.mass: unknown key");
+  CHECK(message("[[vehicle]]\nbody = \"car\"\n") == "v.toml: vehicle: must be a table");
 }

@@ -147,6 +147,7 @@ struct SimulateArgs {
   std::optional<double> atol;
   double hmax = 4e-5;
   bool compare = false;
+  bool nvh = false;
   double max_output_bytes = kDefaultMaxOutputBytes;
   double bdf_max_bytes = static_cast<double>(BdfOptions{}.max_stored_bytes);
   std::optional<std::size_t> max_scan_intervals;
@@ -179,6 +180,9 @@ void check_simulate_flags(const SimulateArgs& a) {
   needs_flag(app, "--force", !a.csv.empty(), "--csv", "applies only with --csv (it replaces an existing CSV file)");
   needs_flag(app, "--max-output-bytes", !a.csv.empty(), "--csv", "applies only with --csv");
   needs_flag(app, "--format", !a.csv.empty(), "--csv", "applies only with --csv (it is that file's format)");
+  needs_flag(app, "--nvh", a.json, "--json", "applies only with --json (it adds to that summary)");
+  needs_flag(app, "--nvh", a.solver == "exact" && !a.compare, a.compare ? "--compare" : "--solver",
+             "applies only to the exact solver (its outputs are certified on the exact solution)");
   if (a.format == "hdf5" && !hdf5_available())
     throw InputError("--format", "hdf5", "this clunk was built without HDF5 (install libhdf5-dev and rebuild)");
 }
@@ -351,13 +355,14 @@ int run_simulate(const SimulateArgs& a) {
   else if (!a.csv.empty())
     write_solution_csv(a.csv, a.force, sol, a.rate, provenance_comment_lines(prov), progress_on_terminal());
   if (a.json) {
-    const nlohmann::json nvh = nvh_json(sol);  // before the first byte: its numerical trouble leaves no partial output
+    // Before the first byte: its numerical trouble (the analysis's scan limit) leaves no partial output.
+    const nlohmann::json nvh = a.nvh ? nvh_json(sol, sc.vehicle) : nlohmann::json();
     JsonObjectStream j(std::cout);  // the events one at a time: a long run's list is never one document
     j.array_member("events", sol.events().size(), [&](std::size_t i) { return event_json(sol.model(), sol.events()[i]); });
     if (sc.ramp)
       j.member("excitation", {{"Tm_N_m", sc.ramp->Tm_N_m}, {"dTm_N_m", sc.ramp->dTm_N_m}, {"ta_s", sc.ramp->ta_s}, {"tb_s", sc.ramp->tb_s}});
     if (!sc.model->notes().empty()) j.member("notes", sc.model->notes());
-    j.member("nvh", nvh);
+    if (a.nvh) j.member("nvh", nvh);
     j.member("provenance", prov);
     j.member("scene", sc.source);
     j.member("summary", summary_json(sol.summary()));
@@ -550,6 +555,9 @@ Command register_simulate(CLI::App& app) {
                   "MiB; least recently used evicted when full; exit 3 if one decomposition alone exceeds it)")
       ->check(positive_integer());
   sub->add_flag("--compare", args->compare, "Run the exact solver and the BDF and report their differences");
+  sub->add_flag("--nvh", args->nvh,
+                "With --json: add the NVH outputs (every element's torque extremes and overshoot, every body's jerk, "
+                "each clearance's first impact, the [vehicle]'s acceleration and jerk; doc/outputs.md)");
   return {sub, [args] { return run_simulate(*args); }};
 }
 

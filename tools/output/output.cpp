@@ -102,7 +102,7 @@ nlohmann::json summary_json(const SolverSummary& s) {
   return j;
 }
 
-nlohmann::json nvh_json(const Solution& sol) {
+nlohmann::json nvh_json(const Solution& sol, const std::optional<VehicleSettings>& vehicle) {
   const Model& m = sol.model();
   const NvhSummary s = nvh_summary(sol);
   nlohmann::json elements = nlohmann::json::array(), bodies = nlohmann::json::array(), impacts = nlohmann::json::array();
@@ -124,7 +124,16 @@ nlohmann::json nvh_json(const Solution& sol) {
     impacts.push_back({{"element", m.element(x.element).name},
                        {"t_first_impact_s", x.t_s ? nlohmann::json(*x.t_s) : nlohmann::json(nullptr)},
                        {"side", x.side}});
-  return {{"bodies", bodies}, {"elements", elements}, {"first_impacts", impacts}};
+  nlohmann::json j{{"bodies", bodies}, {"elements", elements}, {"first_impacts", impacts}};
+  if (vehicle) {
+    const VehicleExtremes v = vehicle_extremes(sol, vehicle->body, vehicle->wheel_radius_m);
+    j["vehicle"] = {{"body", m.inertias()[static_cast<std::size_t>(v.body)].name}, {"wheel_radius_m", v.wheel_radius_m},
+                    {"accel_max_m_s2", v.accel_max_m_s2}, {"t_accel_max_s", v.t_accel_max_s},
+                    {"accel_min_m_s2", v.accel_min_m_s2}, {"t_accel_min_s", v.t_accel_min_s},
+                    {"jerk_max_m_s3", v.jerk_max_m_s3}, {"t_jerk_max_s", v.t_jerk_max_s},
+                    {"jerk_min_m_s3", v.jerk_min_m_s3}, {"t_jerk_min_s", v.t_jerk_min_s}};
+  }
+  return j;
 }
 
 nlohmann::json impact_metrics_json(const ImpactMetrics& m) {

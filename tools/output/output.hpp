@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 #include <functional>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -43,8 +44,9 @@ class JsonObjectStream {
   bool first_ = true;
 };
 nlohmann::json summary_json(const SolverSummary& s);
-/// The NVH outputs of a run (nvh_summary), keyed as doc/outputs.md ("NVH outputs").
-nlohmann::json nvh_json(const Solution& sol);
+/// The NVH outputs of a run (nvh_summary, and vehicle_extremes for the scene's [vehicle] if any), keyed as
+/// doc/outputs.md ("NVH outputs").
+nlohmann::json nvh_json(const Solution& sol, const std::optional<VehicleSettings>& vehicle);
 nlohmann::json modes_json(const Model& model, const Configuration& config, const ModalAnalysis& m);
 /// Q2-Q7 and Q7* of one impact with their units (column_names.hpp: Q2_J ... Q7star_rad_s2), the times of
 /// the Q4 and Q5 peaks (t_peak_Q4_s, t_peak_Q5_s) and whether a window cut them short (interrupted_Q4 ...):

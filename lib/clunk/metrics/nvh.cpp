@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "clunk/metrics/signals.hpp"
 
@@ -66,6 +67,17 @@ BodyJerkExtremes body_jerk_extremes(const Solution& sol, int i) {
   }
   const Extremes x = certified_extremes(sol, q, 1e-12 * std::max(scale, std::numeric_limits<double>::min()));
   return {i, x.max, x.t_max, x.min, x.t_min};
+}
+
+VehicleExtremes vehicle_extremes(const Solution& sol, int body, double r) {
+  if (body < 0 || body >= sol.model().n_inertias()) throw std::invalid_argument("vehicle_extremes: no such body");
+  if (!(std::isfinite(r) && r > 0.0)) throw std::invalid_argument("vehicle_extremes: the wheel radius must be finite and > 0");
+  const double eps = certificate_eps(sol, [&](double t) {
+    return std::max(std::abs(sol.state(t).alpha_rad_s2(body)), std::abs(sol.state_left(t).alpha_rad_s2(body)));
+  });
+  const Extremes a = certified_extremes(sol, {Quantity::Kind::alpha, body}, eps);
+  const BodyJerkExtremes j = body_jerk_extremes(sol, body);
+  return {body, r, r * a.max, a.t_max, r * a.min, a.t_min, r * j.max_rad_s3, j.t_max_s, r * j.min_rad_s3, j.t_min_s};
 }
 
 FirstImpact first_impact(const Solution& sol, int e) {

@@ -40,6 +40,18 @@ struct FirstImpact {
   int side = 0;               ///< the contact side entered (+-1), 0 if none
 };
 
+/// A vehicle's longitudinal acceleration a = r alpha and jerk r d^3 theta / dt^3 of its body (the inertia
+/// carrying the vehicle's mass reflected to the wheel, r the wheel radius): r times the body's certified
+/// extremes (r > 0), at their times.
+struct VehicleExtremes {
+  int body = 0;
+  double wheel_radius_m = 0.0;
+  double accel_max_m_s2 = 0.0, t_accel_max_s = 0.0;
+  double accel_min_m_s2 = 0.0, t_accel_min_s = 0.0;
+  double jerk_max_m_s3 = 0.0, t_jerk_max_s = 0.0;
+  double jerk_min_m_s3 = 0.0, t_jerk_min_s = 0.0;
+};
+
 struct NvhSummary {
   std::vector<ElementTorqueExtremes> elements;  ///< every element, in model order
   std::vector<BodyJerkExtremes> bodies;         ///< every inertia, in model order
@@ -49,6 +61,8 @@ struct NvhSummary {
 ElementTorqueExtremes element_torque_extremes(const Solution& sol, int element);
 BodyJerkExtremes body_jerk_extremes(const Solution& sol, int inertia);
 FirstImpact first_impact(const Solution& sol, int element);
+/// Throws std::invalid_argument for a body outside the model or a wheel radius not finite and > 0.
+VehicleExtremes vehicle_extremes(const Solution& sol, int body, double wheel_radius_m);
 NvhSummary nvh_summary(const Solution& sol);
 
 }  // namespace clunk

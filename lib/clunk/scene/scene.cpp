@@ -154,7 +154,7 @@ Scene parse_scene(std::string_view text, const std::string& source, InitialCheck
 
 Scene scene_from_toml(const toml::table& root, const std::string& source, InitialCheck check) {
   Reader r(source);
-  r.only_keys(root, "", {"name", "reference", "inertia", "element", "excitation", "initial", "time", "metrics", "map"});
+  r.only_keys(root, "", {"name", "reference", "inertia", "element", "excitation", "initial", "time", "metrics", "map", "vehicle"});
 
   Scene sc;
   sc.source = source;
@@ -338,6 +338,16 @@ Scene scene_from_toml(const toml::table& root, const std::string& source, Initia
     if (!(sc.metrics.tw2_s > 0.0)) r.fail("metrics.tw2", "must be > 0");
     if (!(sc.metrics.min_depth_fraction >= 0.0 && sc.metrics.min_depth_fraction <= 1.0))
       r.fail("metrics.min_depth", "must be within [0, 1]");
+  }
+  if (const toml::node* vn = root.get("vehicle")) {
+    const toml::table* t = vn->as_table();
+    if (!t) r.fail("vehicle", "must be a table");
+    r.only_keys(*t, "vehicle", {"body", "wheel_radius"});
+    VehicleSettings v;
+    v.body = inertia_index(r, inertias, "vehicle.body", r.required_string(*t, "vehicle", "body"));
+    v.wheel_radius_m = r.required_number(*t, "vehicle", "wheel_radius");
+    if (!(v.wheel_radius_m > 0.0)) r.fail("vehicle.wheel_radius", "must be > 0 (m)");
+    sc.vehicle = v;
   }
   if (const toml::node* mp = root.get("map")) {
     const toml::table* t = mp->as_table();

@@ -44,6 +44,13 @@ struct MetricSettings {
   double min_depth_fraction = 0.0;  ///< significance for labelling secondary impacts e and h
 };
 
+/// The vehicle (scene table [vehicle]): the body whose angular acceleration times the wheel radius is the
+/// vehicle's longitudinal acceleration (its inertia carries the vehicle mass reflected to the wheel).
+struct VehicleSettings {
+  int body = 0;                  ///< inertia index
+  double wheel_radius_m = 0.0;  ///< finite, > 0
+};
+
 struct Scene {
   std::string source;  ///< file path, or "<paper scene>"
   std::string name;
@@ -64,6 +71,7 @@ struct Scene {
   double t_begin_s = 0.0;
   double t_end_s = 0.5;
   MetricSettings metrics;
+  std::optional<VehicleSettings> vehicle;  ///< none: the scene names no vehicle
   /// Excitation map grid (scene table [map]); empty: the paper's eq 8.
   std::vector<double> map_Tm_N_m, map_ratios;
 

@@ -116,6 +116,9 @@ std::string scene_to_toml(const Scene& sc) {
   if (sc.metrics.body) o << "body = " << toml_string(inertia_name(*sc.metrics.body)) << '\n';
   o << "tw1 = " << toml_number(sc.metrics.tw1_s) << "\ntw2 = " << toml_number(sc.metrics.tw2_s)
     << "\nmin_depth = " << toml_number(sc.metrics.min_depth_fraction) << '\n';
+  if (sc.vehicle)
+    o << "\n[vehicle]\nbody = " << toml_string(inertia_name(sc.vehicle->body))
+      << "\nwheel_radius = " << toml_number(sc.vehicle->wheel_radius_m) << '\n';
   if (!sc.map_Tm_N_m.empty()) o << "\n[map]\nTm = " << toml_array(sc.map_Tm_N_m) << "\nratio = " << toml_array(sc.map_ratios) << '\n';
   return o.str();
 }
