@@ -100,7 +100,7 @@ json "$clunk" simulate --json --set element.k12.friction=5 --t-end 0.1
 { cat "$src/doc/scenes/driveline.toml"; printf '\n[vehicle]\nbody = "vehicle"\nwheel_radius = 0.3\n'; } >"$tmp/car.toml"
 json "$clunk" simulate --json --nvh --scene "$tmp/car.toml"
 grep -q '"accel_max_m_s2"' "$tmp/p$j.json" || { echo "FAIL nvh: no vehicle acceleration"; fail=1; }
-grep -q '"torque_extremes": "not computed: an element with friction' "$tmp/p$j.json" \
+grep -q '"torque_extremes": "not computed: a friction element that sticks' "$tmp/p$j.json" \
   || { echo "FAIL nvh: the friction element's extremes not refused"; fail=1; }
 check study-fr-out 0 "" -- "$clunk" study friction --element k12 --friction 0,30 --out "$tmp/fr" --no-plots --quiet
 check study-zc-out 0 "" -- "$clunk" study zero-crossing --tm 60 --ratios 1,1.2 --ramp-times 0.02 --out "$tmp/zc" --no-plots --quiet

@@ -200,3 +200,26 @@ TEST_CASE("[vehicle]: an unknown body or a wheel radius not finite and > 0 is on
   CHECK(message("[vehicle]\nbody = \"car\"\nwheel_radius = 0.3\nmass = 1500\n") == "v.toml: vehicle.mass: unknown key");
   CHECK(message("[[vehicle]]\nbody = \"car\"\n") == "v.toml: vehicle: must be a table");
 }
+
+TEST_CASE("a friction element that slips throughout: its whole torque's extremes include T_f, in closed form") {
+  // One inertia on a spring k with friction T_f to ground, no torque, from theta = 0 at omega0 > 0: slip+
+  // while theta' > 0, J theta'' = -k theta - T_f: theta = -(T_f / k)(1 - cos w t) + (omega0 / w) sin w t,
+  // rising until tan w t = omega0 k / (T_f w). Over half that time the whole torque k theta + T_f rises:
+  // its minimum is T_f at t = 0 (not 0: the friction part is in it), its maximum the final value.
+  const double J = 0.05, k = 800.0, Tf = 6.0, omega0 = 3.0;
+  const double w = std::sqrt(k / J), t_stop = std::atan(omega0 * k / (Tf * w)) / w, t_end = 0.5 * t_stop;
+  const Model m({{"J", J}}, {test::friction_element("f", 0, kGround, k, 0.0, Tf)});
+  const Solution sol = simulate(m, Excitation({}, 1), given({0.0}, {omega0}), span(t_end));
+  REQUIRE(sol.events().empty());
+  const ElementTorqueExtremes x = element_torque_extremes(sol, 0);
+  REQUIRE(x.exact);
+  const double theta_end = -(Tf / k) * (1.0 - std::cos(w * t_end)) + (omega0 / w) * std::sin(w * t_end);
+  CHECK(x.min_N_m == doctest::Approx(Tf).epsilon(1e-12));
+  CHECK(x.t_min_s == 0.0);
+  CHECK(x.max_N_m == doctest::Approx(k * theta_end + Tf).epsilon(1e-10));
+  CHECK(x.t_max_s == doctest::Approx(t_end).epsilon(1e-12));
+  CHECK(std::abs(x.overshoot_N_m) <= 1e-12 * x.max_N_m);
+  // A run long enough to stick at the turning point has no certified extremes, and says so.
+  const Solution longer = simulate(m, Excitation({}, 1), given({0.0}, {omega0}), span(4.0 * t_stop));
+  CHECK_FALSE(element_torque_extremes(longer, 0).exact);
+}

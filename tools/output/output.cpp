@@ -113,7 +113,7 @@ nlohmann::json nvh_json(const Solution& sol, const std::optional<VehicleSettings
                 {"t_torque_min_s", x.t_min_s}, {"torque_overshoot_N_m", x.overshoot_N_m},
                 {"torque_undershoot_N_m", x.undershoot_N_m}});
     } else {
-      j["torque_extremes"] = "not computed: an element with friction (its stuck torque is a constraint torque)";
+      j["torque_extremes"] = "not computed: a friction element that sticks in the run (its stuck torque is a constraint torque)";
     }
     elements.push_back(std::move(j));
   }

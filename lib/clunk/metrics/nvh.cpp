@@ -37,7 +37,11 @@ ElementTorqueExtremes element_torque_extremes(const Solution& sol, int e) {
   ElementTorqueExtremes r;
   r.element = e;
   r.final_N_m = sol.element_torque(e, sol.t_end());
-  if (sol.model().element(e).has_friction()) {
+  // A friction element that sticks in some segment: its torque there is the constraint torque, not a row.
+  bool sticks = false;
+  if (sol.model().element(e).has_friction())
+    for (const Segment& sg : sol.segments()) sticks = sticks || Model::friction_state(sg.propagator->config(), e) == kStick;
+  if (sticks) {
     r.exact = false;
     r.max_N_m = r.t_max_s = r.min_N_m = r.t_min_s = r.overshoot_N_m = r.undershoot_N_m =
         std::numeric_limits<double>::quiet_NaN();
@@ -48,7 +52,7 @@ ElementTorqueExtremes element_torque_extremes(const Solution& sol, int e) {
   const double eps = certificate_eps(sol, [&](double t) {
     return std::max(std::abs(sol.element_torque(e, t)), std::abs(sol.element_torque(e, left(t))));
   });
-  const Extremes x = certified_extremes(sol, {Quantity::Kind::element_torque, e}, eps);
+  const Extremes x = certified_extremes(sol, {Quantity::Kind::slipping_torque, e}, eps);
   r.max_N_m = x.max;
   r.t_max_s = x.t_max;
   r.min_N_m = x.min;

@@ -12,9 +12,10 @@ namespace clunk {
 
 /// Element e's whole torque over [t_begin, t_end]. The extremes are certified (certified_minimum: no
 /// extremum hides between the search's points) within 1e-12 of the largest |torque| at a segment end, and
-/// are values the torque takes (at t_max_s, t_min_s). An element with friction has no certified extremes
-/// (a stuck element's friction torque is a constraint torque, not one of the search's rows): `exact` is
-/// false and the extremes are NaN; final_N_m is its whole torque all the same.
+/// are values the torque takes (at t_max_s, t_min_s). A friction element that slips (+-T_f) throughout the
+/// run is certified likewise; one that sticks in any segment has no certified extremes (its friction torque
+/// there is a constraint torque, not one of the search's rows): `exact` is false and the extremes are NaN;
+/// final_N_m is its whole torque all the same.
 struct ElementTorqueExtremes {
   int element = 0;
   bool exact = true;

@@ -34,11 +34,19 @@ SegmentScalar::SegmentScalar(const Solution& sol, const Quantity& q, std::size_t
   const auto twist_rows = [&](int e, int order, double scale) {
     for (const TwistTerm& t : m.terms(e)) put(order, t.inertia, t.gain * scale);
   };
+  double friction = 0.0;  // slipping_torque's +-T_f, added to the spring's constant below
   switch (q.kind) {
     case Quantity::Kind::omega: put(shift, n + q.index, p.w0()); break;
     case Quantity::Kind::alpha: put(1 + shift, n + q.index, p.w0()); break;
     case Quantity::Kind::jerk: put(2, n + q.index, p.w0()); break;
     case Quantity::Kind::twist: twist_rows(q.index, shift, 1.0); break;
+    case Quantity::Kind::slipping_torque:
+      if (m.element(q.index).has_friction()) {
+        const std::int8_t fs = Model::friction_state(p.config(), q.index);
+        if (fs == kStick) throw std::logic_error("a stuck friction element's torque is a constraint torque");
+        if (!derivative) friction = m.friction_torque(q.index, fs, 0.0);
+      }
+      [[fallthrough]];
     case Quantity::Kind::element_torque: {
       const std::int8_t st = p.config().state[static_cast<std::size_t>(q.index)];
       const Piece& pc = m.piece(q.index, st);
@@ -50,6 +58,7 @@ SegmentScalar::SegmentScalar(const Solution& sol, const Quantity& q, std::size_t
       break;
     }
   }
+  if (q.kind == Quantity::Kind::slipping_torque) constant_ += friction;
   if (shift + 1 > 2 && q.kind == Quantity::Kind::alpha) throw std::logic_error("third derivative not available");
   // A functional that reads nothing is the zero row, exactly (no product with the basis).
   const auto row = [&](const Eigen::RowVectorXd& g) {

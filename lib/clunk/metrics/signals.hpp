@@ -12,11 +12,12 @@
 namespace clunk {
 
 struct Quantity {
-  /// element_torque is the spring and damper torque (no friction part); jerk is d alpha / dt (no derivative
-  /// of it is available: SegmentScalar refuses `derivative` for it).
-  enum class Kind { omega, alpha, twist, element_torque, jerk };
+  /// element_torque is the spring and damper torque (no friction part); slipping_torque is the whole torque
+  /// of an element that slips or has no friction (+-T_f added; SegmentScalar refuses a segment where it is
+  /// stuck: that torque is a constraint torque); jerk is d alpha / dt (SegmentScalar refuses `derivative`).
+  enum class Kind { omega, alpha, twist, element_torque, jerk, slipping_torque };
   Kind kind = Kind::alpha;
-  int index = 0;  ///< inertia (omega, alpha, jerk) or element (twist, element_torque)
+  int index = 0;  ///< inertia (omega, alpha, jerk) or element (twist, element_torque, slipping_torque)
 };
 
 /// A quantity (or its time derivative) on one segment as rows on the modal coordinates:
