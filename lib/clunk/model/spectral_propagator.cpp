@@ -202,6 +202,231 @@ void SpectralPropagator::reduce_and_decompose(const Model& model, const Configur
   stick_rows_ = h.cast<cd>() * T_;
 }
 
+namespace {
+
+// The state matrix A~ of one configuration and its products: structured, A~ is sparse (an identity block,
+// and K and C with a few entries a row in a chain), so its products with the bases of decompose are sparse
+// products, O(nnz n) instead of O(n^3) each.
+struct StateOperator {
+  const Eigen::MatrixXd& A;
+  bool structured;
+  Eigen::SparseMatrix<double> As;
+  StateOperator(const Eigen::MatrixXd& a, bool s)
+      : A(a), structured(s), As(s ? Eigen::SparseMatrix<double>(a.sparseView()) : Eigen::SparseMatrix<double>()) {}
+  template <class X>
+  Eigen::MatrixXd times(const X& x) const {
+    if (structured) return As * x;
+    return A * x;
+  }
+};
+
+// The 1-norm of a basis or residual. Structured: |z| as sqrt(re^2 + im^2) (vectorised; hypot's overflow
+// guard is moot for the entries of a basis that passes the check), a fifth of a large decomposition's
+// checks; dense: hypot, as always.
+double basis_norm1(const Eigen::MatrixXcd& M, bool structured) {
+  if (!structured) return M.cwiseAbs().colwise().sum().maxCoeff();
+  return (M.real().array().square() + M.imag().array().square()).sqrt().colwise().sum().maxCoeff();
+}
+
+// Left generalised null space of A~ (the rigid coordinates R, S) and its annihilator: the QR of L, whose
+// Householder reflectors H = H_1 ... H_m give Q, the last n - m columns of H (the complementary invariant
+// subspace). Structured, the products with Q are reflector applications, O(n^2 m) with m the (few) rigid
+// coordinates. Pre: m = R.cols() + S.cols() > 0.
+Eigen::HouseholderQR<Eigen::MatrixXd> rigid_annihilator(const Eigen::VectorXd& J, const Eigen::MatrixXd& C,
+                                                        const Eigen::MatrixXd& R, const Eigen::MatrixXd& S, double w0) {
+  const auto n = J.size();
+  const auto mr = R.cols(), ms = S.cols();
+  Eigen::MatrixXd L = Eigen::MatrixXd::Zero(2 * n, mr + ms);
+  for (Eigen::Index j = 0; j < mr; ++j) {
+    L.col(j).head(n) = C * R.col(j);
+    L.col(j).tail(n) = w0 * (J.asDiagonal() * R.col(j));
+  }
+  for (Eigen::Index j = 0; j < ms; ++j) L.col(mr + j).head(n) = J.asDiagonal() * S.col(j);
+  return Eigen::HouseholderQR<Eigen::MatrixXd>(L);
+}
+
+// The eigenvalues (into lambda) and eigenvectors of A~ on the complement of the m rigid coordinates,
+// Q^T A~ Q (none to reduce when m = 0: Q = I), as columns of the full state (Q V). Pre: nm > 0.
+Eigen::MatrixXcd modal_eigenbasis(const StateOperator& op, const Eigen::HouseholderQR<Eigen::MatrixXd>& qr, int m,
+                                  int nm, bool lapack_solver, const std::string& where, Eigen::VectorXcd& lambda) {
+  const auto n2 = op.A.rows();
+  Eigen::MatrixXcd modal_basis(n2, nm);
+  Eigen::MatrixXd Ar;
+  const Eigen::MatrixXd Qd = op.structured ? Eigen::MatrixXd()
+                             : m > 0       ? Eigen::MatrixXd(Eigen::MatrixXd(qr.householderQ()).rightCols(nm))
+                                           : Eigen::MatrixXd::Identity(n2, n2);
+  if (!op.structured) {
+    Ar = Qd.transpose() * op.A * Qd;
+  } else if (m > 0) {
+    // Q^T A Q: the trailing block of H^T (A Q), with A Q a sparse product.
+    const Eigen::MatrixXd Q = Eigen::MatrixXd(qr.householderQ()).rightCols(nm);
+    Eigen::MatrixXd AQ = op.As * Q;
+    AQ.applyOnTheLeft(qr.householderQ().transpose());
+    Ar = AQ.bottomRows(nm);
+  } else {
+    Ar = op.A;
+  }
+  Eigen::MatrixXcd V;
+  if (lapack_solver) {
+    if (!lapack::eigen_decomposition(Ar, lambda, V)) throw NumericalError("eigensolver (LAPACK dgeev) failed in configuration " + where);
+  } else {
+    Eigen::EigenSolver<Eigen::MatrixXd> es(Ar);
+    if (es.info() != Eigen::Success) throw NumericalError("eigensolver failed in configuration " + where);
+    lambda = es.eigenvalues();
+    V = es.eigenvectors();
+  }
+  // Q V = H [0; V], real and imaginary parts apart (Q real).
+  if (!op.structured) {
+    modal_basis.real() = Qd * V.real();
+    modal_basis.imag() = Qd * V.imag();
+  } else if (m > 0) {
+    Eigen::MatrixXd X = Eigen::MatrixXd::Zero(n2, nm);
+    X.bottomRows(nm) = V.real();
+    X.applyOnTheLeft(qr.householderQ());
+    modal_basis.real() = X;
+    X.topRows(m).setZero();
+    X.bottomRows(nm) = V.imag();
+    X.applyOnTheLeft(qr.householderQ());
+    modal_basis.imag() = X;
+  } else {
+    modal_basis = std::move(V);
+  }
+  return modal_basis;
+}
+
+// Conjugate pairs (EigenSolver lists them adjacent): the second column made exactly the conjugate of the
+// first, so that the coordinates of a real state come in exact conjugate pairs; real modes' columns real.
+// Returns the pairing per mode (0 real, 1 first of a pair, 2 its conjugate).
+std::vector<std::int8_t> pair_conjugates(const Eigen::VectorXcd& lambda, Eigen::MatrixXcd& modal_basis, const std::string& where) {
+  const auto nm = static_cast<int>(lambda.size());
+  std::vector<std::int8_t> pair(static_cast<std::size_t>(nm), 0);
+  for (int k = 0; k + 1 < nm; ++k) {
+    if (lambda(k).imag() != 0.0 && lambda(k + 1) == std::conj(lambda(k)) && pair[static_cast<std::size_t>(k)] == 0) {
+      pair[static_cast<std::size_t>(k)] = 1;
+      pair[static_cast<std::size_t>(k + 1)] = 2;
+      modal_basis.col(k + 1) = modal_basis.col(k).conjugate();
+    }
+  }
+  for (int k = 0; k < nm; ++k)
+    if (pair[static_cast<std::size_t>(k)] == 0) {
+      if (lambda(k).imag() != 0.0) throw NumericalError("unpaired complex eigenvalue in configuration " + where);
+      modal_basis.col(k) = modal_basis.col(k).real().cast<cd>();
+    }
+  return pair;
+}
+
+// Newton refinement of a slow real mode's block, A e2 = l e2 + Rb kappa, Rb^T e2 = 0, |e2| = 1, on the
+// bordered system for (d, dkappa, dl), which brings e2 = w/sigma (u's rounding divided by sigma) back to
+// rounding level. The bordered matrix is factorised once (partial pivoting: it is regular by construction)
+// and reused by each step (a chord iteration: e2 and l move by rounding only, so it converges as fast).
+// Structured, it is sparse but for the border e2 (A~ - l I, and R's indicator columns), and a sparse LU
+// takes a fraction of the dense one's O(n^3): a floating group's slow mode, several per configuration of a
+// chain with open clearances, had cost as much as the eigensolution. False (nothing refined) when the
+// sparse factorisation fails: the plain eigenvector is then used, under the checks.
+bool refine_slow_mode(const StateOperator& op, const Eigen::MatrixXd& R, const Eigen::MatrixXd& Rb, Eigen::VectorXd& e2,
+                      Eigen::VectorXd& kappa, double& l) {
+  const auto n2 = static_cast<int>(op.A.rows()), n = n2 / 2, mr = static_cast<int>(R.cols());
+  const int nb = n2 + mr + 1;
+  Eigen::PartialPivLU<Eigen::MatrixXd> blu;
+  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> slu;
+  if (op.structured) {
+    std::vector<Eigen::Triplet<double>> entries;
+    entries.reserve(static_cast<std::size_t>(op.As.nonZeros() + 3 * n2 + 2 * n));
+    for (int j = 0; j < op.As.outerSize(); ++j)
+      for (Eigen::SparseMatrix<double>::InnerIterator a(op.As, j); a; ++a) entries.emplace_back(a.row(), a.col(), a.value());
+    for (int i = 0; i < n2; ++i) {
+      entries.emplace_back(i, i, -l);
+      entries.emplace_back(i, n2 + mr, -e2(i));
+      entries.emplace_back(n2 + mr, i, e2(i));
+    }
+    for (int j = 0; j < mr; ++j)
+      for (int i = 0; i < n; ++i)
+        if (R(i, j) != 0.0) {
+          entries.emplace_back(i, n2 + j, -R(i, j));
+          entries.emplace_back(n2 + j, i, R(i, j));
+        }
+    Eigen::SparseMatrix<double> Bs(nb, nb);
+    Bs.setFromTriplets(entries.begin(), entries.end());  // duplicates (A~'s diagonal, -l) are summed
+    slu.compute(Bs);
+    if (slu.info() != Eigen::Success) return false;
+  } else {
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(nb, nb);
+    B.topLeftCorner(n2, n2) = op.A - l * Eigen::MatrixXd::Identity(n2, n2);
+    B.block(0, n2, n2, mr) = -Rb;
+    B.block(0, n2 + mr, n2, 1) = -e2;
+    B.block(n2, 0, mr, n2) = Rb.transpose();
+    B.block(n2 + mr, 0, 1, n2) = e2.transpose();
+    blu.compute(B);
+  }
+  for (int it = 0; it < 3; ++it) {
+    const Eigen::VectorXd res = op.times(e2) - l * e2 - Rb * kappa;
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nb);
+    rhs.head(n2) = -res;
+    const Eigen::VectorXd d = op.structured ? Eigen::VectorXd(slu.solve(rhs)) : Eigen::VectorXd(blu.solve(rhs));
+    if (!d.allFinite()) break;
+    e2 += d.head(n2);
+    kappa += d.segment(n2, mr);
+    l += d(n2 + mr);
+    const double nu = e2.norm();
+    e2 /= nu;
+    kappa /= nu;
+  }
+  return true;
+}
+
+// T^-1 for T = [R 0; 0 S | modal basis], with the structure of T's columns in its rows: real for real
+// columns, conjugate in pairs.
+Eigen::MatrixXcd basis_inverse(const Eigen::MatrixXcd& T, const std::vector<std::int8_t>& pair, int m, bool structured) {
+  const auto nm = static_cast<int>(pair.size());
+  Eigen::MatrixXcd Tinv;
+  if (structured) {
+    // T = Tr D with Tr real (a conjugate pair u, conj(u) of columns becomes Re u, Im u; real columns
+    // stay) and D block diagonal ([[1, 1], [i, -i]] per pair), so T^-1 = D^-1 Tr^-1 with
+    // D^-1 = [[1, -i], [1, i]]/2 per pair: one real inversion, a quarter of the complex one's work, whose
+    // rows come out real for real columns and in exact conjugate pairs.
+    Eigen::MatrixXd Tr = T.real();
+    for (int k = 0; k < nm; ++k)
+      if (pair[static_cast<std::size_t>(k)] == 2) Tr.col(m + k) = T.col(m + k - 1).imag();
+    const Eigen::MatrixXd Tri = Eigen::PartialPivLU<Eigen::MatrixXd>(Tr).inverse();
+    Tinv.resize(T.rows(), T.cols());
+    Tinv.real() = Tri;
+    Tinv.imag().setZero();
+    for (int k = 0; k < nm; ++k) {
+      if (pair[static_cast<std::size_t>(k)] != 1) continue;
+      Tinv.row(m + k).real() = 0.5 * Tri.row(m + k);
+      Tinv.row(m + k).imag() = -0.5 * Tri.row(m + k + 1);
+      Tinv.row(m + k + 1) = Tinv.row(m + k).conjugate();
+    }
+  } else {
+    // Partial pivoting: T's conditioning is checked by decompose, and project_state refines every product.
+    Tinv = Eigen::PartialPivLU<Eigen::MatrixXcd>(T).inverse();
+    for (int j = 0; j < m; ++j) Tinv.row(j) = Tinv.row(j).real().cast<cd>();
+    for (int k = 0; k < nm; ++k) {
+      const std::int8_t kind = pair[static_cast<std::size_t>(k)];
+      if (kind == 0) Tinv.row(m + k) = Tinv.row(m + k).real().cast<cd>();
+      if (kind == 2) Tinv.row(m + k) = Tinv.row(m + k - 1).conjugate();
+    }
+  }
+  return Tinv;
+}
+
+// |A~ T - T A_bar|_1: A_bar is zero but for the chain couplings N, the slow-mode couplings K and the
+// eigenvalues, so T A_bar is formed from those blocks; A real: A T as two real products.
+double decomposition_residual(const StateOperator& op, const Eigen::MatrixXcd& T, const Eigen::MatrixXd& N,
+                              const Eigen::MatrixXd& K, const Eigen::VectorXcd& lambda, int mr, int ms) {
+  const auto n2 = T.rows();
+  const int m = mr + ms, nm = static_cast<int>(lambda.size());
+  Eigen::MatrixXcd res_mat = Eigen::MatrixXcd::Zero(n2, n2);
+  res_mat.real() = op.times(T.real());
+  res_mat.imag() = op.times(T.imag());
+  if (mr > 0 && ms > 0) res_mat.middleCols(mr, ms) -= T.leftCols(mr) * N.cast<cd>();
+  if (mr > 0 && nm > 0) res_mat.rightCols(nm) -= T.leftCols(mr) * K.cast<cd>();
+  for (int k = 0; k < nm; ++k) res_mat.col(m + k) -= lambda(k) * T.col(m + k);
+  return basis_norm1(res_mat, op.structured);
+}
+
+}  // namespace
+
 void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::MatrixXd& K, const Eigen::MatrixXd& C,
                                    const Eigen::MatrixXd& R, const Eigen::MatrixXd& S, const std::string& where) {
   const double w0 = w0_;
@@ -223,250 +448,84 @@ void SpectralPropagator::decompose(const Eigen::VectorXd& J, const Eigen::Matrix
     return;
   }
   const Eigen::MatrixXd A = state_matrix(J, K, C, w0);
-  // Structured: A~ is sparse (an identity block, and K and C with a few entries a row in a chain), so its
-  // products with the bases below are sparse products, O(nnz n) instead of O(n^3) each.
-  const Eigen::SparseMatrix<double> As = structured_ ? Eigen::SparseMatrix<double>(A.sparseView()) : Eigen::SparseMatrix<double>();
-  const auto times_A = [&](const auto& X) -> Eigen::MatrixXd {
-    if (structured_) return As * X;
-    return A * X;
-  };
+  const StateOperator op(A, structured_);
   mr_ = static_cast<int>(R.cols());
   ms_ = static_cast<int>(S.cols());
   N_ = w0 * (R.transpose() * S);
-
-  // Left generalised null space of A~ and its annihilator (the complementary invariant subspace).
   const int m = mr_ + ms_;
   const int nm = n_ - m;
-  // Q = the last nm columns of H = H_1 ... H_m, the Householder reflectors of L's QR. Structured, the
-  // products with Q are reflector applications, O(n^2 m) with m the (few) rigid coordinates, and none when
-  // m = 0 (Q = I); dense, Q is formed and multiplied.
   Eigen::HouseholderQR<Eigen::MatrixXd> qr;
-  if (m > 0) {
-    Eigen::MatrixXd L = Eigen::MatrixXd::Zero(n_, m);
-    for (int j = 0; j < mr_; ++j) {
-      L.col(j).head(n) = C * R.col(j);
-      L.col(j).tail(n) = w0 * (J.asDiagonal() * R.col(j));
-    }
-    for (int j = 0; j < ms_; ++j) L.col(mr_ + j).head(n) = J.asDiagonal() * S.col(j);
-    qr.compute(L);
-  }
-
-  Eigen::MatrixXcd modal_basis(n_, nm);
+  if (m > 0) qr = rigid_annihilator(J, C, R, S, w0);
   lambda_.resize(nm);
-  if (nm > 0) {
-    Eigen::MatrixXd Ar;
-    const Eigen::MatrixXd Qd = structured_ ? Eigen::MatrixXd()
-                               : m > 0     ? Eigen::MatrixXd(Eigen::MatrixXd(qr.householderQ()).rightCols(nm))
-                                           : Eigen::MatrixXd::Identity(n_, n_);
-    if (!structured_) {
-      Ar = Qd.transpose() * A * Qd;
-    } else if (m > 0) {
-      // Q^T A Q: the trailing block of H^T (A Q), with A Q a sparse product.
-      const Eigen::MatrixXd Q = Eigen::MatrixXd(qr.householderQ()).rightCols(nm);
-      Eigen::MatrixXd AQ = As * Q;
-      AQ.applyOnTheLeft(qr.householderQ().transpose());
-      Ar = AQ.bottomRows(nm);
-    } else {
-      Ar = A;
-    }
-    Eigen::MatrixXcd V;
-    if (lapack_) {
-      if (!lapack::eigen_decomposition(Ar, lambda_, V))
-        throw NumericalError("eigensolver (LAPACK dgeev) failed in configuration " + where);
-    } else {
-      Eigen::EigenSolver<Eigen::MatrixXd> es(Ar);
-      if (es.info() != Eigen::Success)
-        throw NumericalError("eigensolver failed in configuration " + where);
-      lambda_ = es.eigenvalues();
-      V = es.eigenvectors();
-    }
-    // Q V = H [0; V], real and imaginary parts apart (Q real).
-    if (!structured_) {
-      modal_basis.real() = Qd * V.real();
-      modal_basis.imag() = Qd * V.imag();
-    } else if (m > 0) {
-      Eigen::MatrixXd X = Eigen::MatrixXd::Zero(n_, nm);
-      X.bottomRows(nm) = V.real();
-      X.applyOnTheLeft(qr.householderQ());
-      modal_basis.real() = X;
-      X.topRows(m).setZero();
-      X.bottomRows(nm) = V.imag();
-      X.applyOnTheLeft(qr.householderQ());
-      modal_basis.imag() = X;
-    } else {
-      modal_basis = std::move(V);
-    }
-  }
-  // Conjugate pairs (EigenSolver lists them adjacent): make the second column exactly the conjugate of the
-  // first, so that the coordinates of a real state come in exact conjugate pairs.
-  pair_.assign(static_cast<std::size_t>(nm), 0);
-  for (int k = 0; k + 1 < nm; ++k) {
-    if (lambda_(k).imag() != 0.0 && lambda_(k + 1) == std::conj(lambda_(k)) && pair_[static_cast<std::size_t>(k)] == 0) {
-      pair_[static_cast<std::size_t>(k)] = 1;
-      pair_[static_cast<std::size_t>(k + 1)] = 2;
-      modal_basis.col(k + 1) = modal_basis.col(k).conjugate();
-    }
-  }
-  for (int k = 0; k < nm; ++k)
-    if (pair_[static_cast<std::size_t>(k)] == 0) {
-      if (lambda_(k).imag() != 0.0) throw NumericalError("unpaired complex eigenvalue in configuration " + where);
-      modal_basis.col(k) = modal_basis.col(k).real().cast<cd>();
-    }
+  Eigen::MatrixXcd eigen_basis(n_, nm);
+  if (nm > 0) eigen_basis = modal_eigenbasis(op, qr, m, nm, lapack_, where, lambda_);
+  pair_ = pair_conjugates(lambda_, eigen_basis, where);
   // A real mode whose eigenvector lies close to the rigid vectors [r; 0] (the slow decay -c/J_eff of a
   // group tied to the rest only by a small damper across an open gap) makes T nearly singular. First
-  // attempt: replace its eigenvector u by its part orthogonal to them, e2 = (u - P u)/sigma; the pair then
-  // forms an upper-triangular block, A e2 = l e2 + (l/sigma) P u, i.e. a_r' gains kappa xi with
-  // kappa = l rho/sigma, rho = R^T u, and T stays well conditioned. When sigma is so small that dividing by
-  // it amplifies the eigenvector's rounding beyond the residual check (c below ~1e-4 of the paper's scale),
-  // the plain eigenvectors are used instead, under the condition check.
-  const Eigen::MatrixXcd eigen_basis = modal_basis;
-  // Structured: |z| as sqrt(re^2 + im^2) (vectorised; hypot's overflow guard is moot for the entries of a
-  // basis that passes the check), a fifth of a large decomposition's checks; dense: hypot, as always.
-  const auto norm1 = [this](const Eigen::MatrixXcd& M) {
-    if (!structured_) return M.cwiseAbs().colwise().sum().maxCoeff();
-    return (M.real().array().square() + M.imag().array().square()).sqrt().colwise().sum().maxCoeff();
-  };
+  // attempt (triangular): replace its eigenvector by the refined block of triangular_basis, and T stays
+  // well conditioned. When that amplifies the eigenvector's rounding beyond the residual check (c below
+  // ~1e-4 of the paper's scale), the plain eigenvectors are used instead, under the condition check.
   std::string failure;
   for (const bool triangular : {true, false}) {
-    modal_basis = eigen_basis;
+    Eigen::MatrixXcd modal_basis = eigen_basis;
     K_ = Eigen::MatrixXd::Zero(mr_, nm);
-    if (triangular && mr_ > 0) {
-      Eigen::MatrixXd Rb = Eigen::MatrixXd::Zero(n_, mr_);
-      Rb.topRows(n) = R;
-      for (int k = 0; k < nm; ++k) {
-        if (pair_[static_cast<std::size_t>(k)] != 0) continue;
-        Eigen::VectorXd u = modal_basis.col(k).real();
-        u.normalize();
-        const Eigen::VectorXd rho = Rb.transpose() * u;
-        const Eigen::VectorXd w = u - Rb * rho;
-        const double sigma = w.norm();
-        if (!(sigma < 0.5) || !(sigma > 0.0)) continue;
-        // e2 = w/sigma inherits u's rounding divided by sigma; Newton refinement of the block itself,
-        //   A e2 = l e2 + Rb kappa,  Rb^T e2 = 0,  |e2| = 1,
-        // on the bordered system for (d, dkappa, dl) brings it back to rounding level.
-        Eigen::VectorXd e2 = w / sigma, kappa = lambda_(k).real() * rho / sigma;
-        double l = lambda_(k).real();
-        // The bordered matrix is factorised once (partial pivoting: it is regular by construction) and
-        // reused by each step (a chord iteration: e2 and l move by rounding only, so it converges as fast).
-        // Structured, it is sparse but for the border e2 (A~ - l I, and R's indicator columns), and a
-        // sparse LU takes a fraction of the dense one's O(n^3): a floating group's slow mode, several per
-        // configuration of a chain with open clearances, had cost as much as the eigensolution.
-        const int nb = n_ + mr_ + 1;
-        Eigen::PartialPivLU<Eigen::MatrixXd> blu;
-        Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> slu;
-        if (structured_) {
-          std::vector<Eigen::Triplet<double>> entries;
-          entries.reserve(static_cast<std::size_t>(As.nonZeros() + 3 * n_ + 2 * n));
-          for (int j = 0; j < As.outerSize(); ++j)
-            for (Eigen::SparseMatrix<double>::InnerIterator a(As, j); a; ++a) entries.emplace_back(a.row(), a.col(), a.value());
-          for (int i = 0; i < n_; ++i) {
-            entries.emplace_back(i, i, -l);
-            entries.emplace_back(i, n_ + mr_, -e2(i));
-            entries.emplace_back(n_ + mr_, i, e2(i));
-          }
-          for (int j = 0; j < mr_; ++j)
-            for (int i = 0; i < n; ++i)
-              if (R(i, j) != 0.0) {
-                entries.emplace_back(i, n_ + j, -R(i, j));
-                entries.emplace_back(n_ + j, i, R(i, j));
-              }
-          Eigen::SparseMatrix<double> Bs(nb, nb);
-          Bs.setFromTriplets(entries.begin(), entries.end());  // duplicates (A~'s diagonal, -l) are summed
-          slu.compute(Bs);
-          if (slu.info() != Eigen::Success) continue;  // not refined: the plain eigenvector, under the checks
-        } else {
-          Eigen::MatrixXd B = Eigen::MatrixXd::Zero(nb, nb);
-          B.topLeftCorner(n_, n_) = A - l * Eigen::MatrixXd::Identity(n_, n_);
-          B.block(0, n_, n_, mr_) = -Rb;
-          B.block(0, n_ + mr_, n_, 1) = -e2;
-          B.block(n_, 0, mr_, n_) = Rb.transpose();
-          B.block(n_ + mr_, 0, 1, n_) = e2.transpose();
-          blu.compute(B);
-        }
-        for (int it = 0; it < 3; ++it) {
-          const Eigen::VectorXd res = times_A(e2) - l * e2 - Rb * kappa;
-          Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nb);
-          rhs.head(n_) = -res;
-          const Eigen::VectorXd d = structured_ ? Eigen::VectorXd(slu.solve(rhs)) : Eigen::VectorXd(blu.solve(rhs));
-          if (!d.allFinite()) break;
-          e2 += d.head(n_);
-          kappa += d.segment(n_, mr_);
-          l += d(n_ + mr_);
-          const double nu = e2.norm();
-          e2 /= nu;
-          kappa /= nu;
-        }
-        lambda_(k) = l;
-        modal_basis.col(k) = e2.cast<cd>();
-        K_.col(k) = kappa;
-      }
-    }
+    if (triangular && mr_ > 0) triangular_basis(op, R, modal_basis);
     coupled_ = K_.cwiseAbs().colwise().sum().transpose().array() > 0.0;
     if (triangular && !coupled_.any()) continue;  // nothing to change: the plain pass does the work
-
     T_.resize(n_, n_);
     T_.setZero();
     for (int j = 0; j < mr_; ++j) T_.col(j).head(n) = R.col(j).cast<cd>();
     for (int j = 0; j < ms_; ++j) T_.col(mr_ + j).tail(n) = S.col(j).cast<cd>();
     T_.rightCols(nm) = modal_basis;
-    if (structured_) {
-      // T = Tr D with Tr real (a conjugate pair u, conj(u) of columns becomes Re u, Im u; real columns
-      // stay) and D block diagonal ([[1, 1], [i, -i]] per pair), so T^-1 = D^-1 Tr^-1 with
-      // D^-1 = [[1, -i], [1, i]]/2 per pair: one real inversion, a quarter of the complex one's work, whose
-      // rows come out real for real columns and in exact conjugate pairs.
-      Eigen::MatrixXd Tr = T_.real();
-      for (int k = 0; k < nm; ++k)
-        if (pair_[static_cast<std::size_t>(k)] == 2) Tr.col(m + k) = T_.col(m + k - 1).imag();
-      const Eigen::MatrixXd Tri = Eigen::PartialPivLU<Eigen::MatrixXd>(Tr).inverse();
-      Tinv_.resize(n_, n_);
-      Tinv_.real() = Tri;
-      Tinv_.imag().setZero();
-      for (int k = 0; k < nm; ++k) {
-        if (pair_[static_cast<std::size_t>(k)] != 1) continue;
-        Tinv_.row(m + k).real() = 0.5 * Tri.row(m + k);
-        Tinv_.row(m + k).imag() = -0.5 * Tri.row(m + k + 1);
-        Tinv_.row(m + k + 1) = Tinv_.row(m + k).conjugate();
-      }
-    } else {
-      // Partial pivoting: T's conditioning is checked below, and project_state refines every product.
-      Tinv_ = Eigen::PartialPivLU<Eigen::MatrixXcd>(T_).inverse();
-      // Rows of T^-1 inherit the structure of the columns of T: real for real columns, conjugate in pairs.
-      for (int j = 0; j < m; ++j) Tinv_.row(j) = Tinv_.row(j).real().cast<cd>();
-      for (int k = 0; k < nm; ++k) {
-        const std::int8_t kind = pair_[static_cast<std::size_t>(k)];
-        if (kind == 0) Tinv_.row(m + k) = Tinv_.row(m + k).real().cast<cd>();
-        if (kind == 2) Tinv_.row(m + k) = Tinv_.row(m + k - 1).conjugate();
-      }
-    }
-    condition_ = norm1(T_) * norm1(Tinv_);
-    if (!std::isfinite(condition_) || condition_ > 1e11) {
-      failure = "modal basis is ill-conditioned (condition " + std::to_string(condition_) + ") in configuration " +
-                where + ": near-defective eigenstructure (e.g. a tiny damper across an open clearance)";
-      continue;
-    }
-    // Verify A~ T = T A_bar: the decomposition must reproduce A~.
-    // A_bar is zero but for the chain couplings N, the slow-mode couplings K and the eigenvalues, so T A_bar
-    // is formed from those blocks; A real: A T as two real products.
-    Eigen::MatrixXcd res_mat = Eigen::MatrixXcd::Zero(n_, n_);
-    res_mat.real() = times_A(T_.real());
-    res_mat.imag() = times_A(T_.imag());
-    if (mr_ > 0 && ms_ > 0) res_mat.middleCols(mr_, ms_) -= T_.leftCols(mr_) * N_.cast<cd>();
-    if (mr_ > 0 && nm > 0) res_mat.rightCols(nm) -= T_.leftCols(mr_) * K_.cast<cd>();
-    for (int k = 0; k < nm; ++k) res_mat.col(m + k) -= lambda_(k) * T_.col(m + k);
-    const double resid = norm1(res_mat);
-    const double scale = A.cwiseAbs().colwise().sum().maxCoeff() * norm1(T_) + 1.0;
-    if (!(resid <= 1e-9 * scale)) {
-      failure = "modal decomposition residual " + std::to_string(resid / scale) + " in configuration " + where;
-      continue;
-    }
-    failure.clear();
-    break;
+    Tinv_ = basis_inverse(T_, pair_, m, structured_);
+    failure = check_decomposition(op, where);
+    if (failure.empty()) break;
   }
   if (!failure.empty()) throw NumericalError(failure);
   inv_lambda_ = lambda_.cwiseInverse();
   abs_lambda_ = lambda_.cwiseAbs();
   n_evaluated_ = static_cast<int>(std::count_if(pair_.begin(), pair_.end(), [](std::int8_t k) { return k != 2; }));
   max_rate_ = nm > 0 ? lambda_.cwiseAbs().maxCoeff() : 0.0;
+}
+
+// Each real mode u with |u - P u| = sigma < 1/2 (P the projection on the rigid vectors Rb = [R; 0]) gets the
+// eigenvector e2 = (u - P u)/sigma, refined by refine_slow_mode: the pair then forms an upper-triangular
+// block, A e2 = l e2 + (l/sigma) P u, i.e. a_r' gains kappa xi with kappa = l rho/sigma, rho = Rb^T u, set
+// into K_ and lambda_.
+template <class Op>
+void SpectralPropagator::triangular_basis(const Op& op, const Eigen::MatrixXd& R, Eigen::MatrixXcd& modal_basis) {
+  const int n = n_ / 2, nm = static_cast<int>(lambda_.size());
+  Eigen::MatrixXd Rb = Eigen::MatrixXd::Zero(n_, mr_);
+  Rb.topRows(n) = R;
+  for (int k = 0; k < nm; ++k) {
+    if (pair_[static_cast<std::size_t>(k)] != 0) continue;
+    Eigen::VectorXd u = modal_basis.col(k).real();
+    u.normalize();
+    const Eigen::VectorXd rho = Rb.transpose() * u;
+    const Eigen::VectorXd w = u - Rb * rho;
+    const double sigma = w.norm();
+    if (!(sigma < 0.5) || !(sigma > 0.0)) continue;
+    Eigen::VectorXd e2 = w / sigma, kappa = lambda_(k).real() * rho / sigma;
+    double l = lambda_(k).real();
+    if (!refine_slow_mode(op, R, Rb, e2, kappa, l)) continue;
+    lambda_(k) = l;
+    modal_basis.col(k) = e2.cast<cd>();
+    K_.col(k) = kappa;
+  }
+}
+
+// The checks of a decomposition (T_, Tinv_, lambda_, N_, K_ set): T well conditioned (condition_ <= 1e11)
+// and A~ T = T A_bar to 1e-9 of |A~| |T|. Returns the failure, empty when it passes.
+template <class Op>
+std::string SpectralPropagator::check_decomposition(const Op& op, const std::string& where) {
+  condition_ = basis_norm1(T_, structured_) * basis_norm1(Tinv_, structured_);
+  if (!std::isfinite(condition_) || condition_ > 1e11)
+    return "modal basis is ill-conditioned (condition " + std::to_string(condition_) + ") in configuration " + where +
+           ": near-defective eigenstructure (e.g. a tiny damper across an open clearance)";
+  const double resid = decomposition_residual(op, T_, N_, K_, lambda_, mr_, ms_);
+  const double scale = op.A.cwiseAbs().colwise().sum().maxCoeff() * basis_norm1(T_, structured_) + 1.0;
+  if (!(resid <= 1e-9 * scale)) return "modal decomposition residual " + std::to_string(resid / scale) + " in configuration " + where;
+  return {};
 }
 
 namespace {

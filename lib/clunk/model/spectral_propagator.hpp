@@ -258,6 +258,11 @@ class SpectralPropagator {
   void decompose(const Eigen::VectorXd& J, const Eigen::MatrixXd& K, const Eigen::MatrixXd& C, const Eigen::MatrixXd& R,
                  const Eigen::MatrixXd& S, const std::string& where);
   void reduce_and_decompose(const Model& model, const Configuration& config);
+  // Phases of decompose (spectral_propagator.cpp; Op: its state operator).
+  template <class Op>
+  void triangular_basis(const Op& op, const Eigen::MatrixXd& R, Eigen::MatrixXcd& modal_basis);
+  template <class Op>
+  std::string check_decomposition(const Op& op, const std::string& where);
 
   bool structured_ = false;  ///< Method::structured in effect
   bool lapack_ = false;      ///< dgeev in effect
