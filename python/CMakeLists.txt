@@ -16,7 +16,9 @@ set_target_properties(clunk_python PROPERTIES OUTPUT_NAME _clunk LIBRARY_OUTPUT_
 target_link_libraries(clunk_python PRIVATE clunk::clunk)
 clunk_warnings(clunk_python)
 
-file(GLOB CLUNK_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/clunk/*.py)
+# the package's sources, its stubs (*.pyi) and the py.typed marker (PEP 561) that tells type checkers to read them
+file(GLOB CLUNK_PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/clunk/*.py ${CMAKE_CURRENT_SOURCE_DIR}/clunk/*.pyi
+     ${CMAKE_CURRENT_SOURCE_DIR}/clunk/py.typed)
 set(CLUNK_PY_COPIES)
 foreach(src ${CLUNK_PY_SOURCES})
   get_filename_component(name ${src} NAME)
@@ -33,5 +35,15 @@ if(BUILD_TESTING)
            COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python CLUNK_CLI=$<TARGET_FILE:clunk_cli>
                    CLUNK_SOURCE_DIR=${PROJECT_SOURCE_DIR} PYTHONDONTWRITEBYTECODE=1
                    ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  set_tests_properties(python PROPERTIES TIMEOUT 600)
+  set_tests_properties(python PROPERTIES TIMEOUT 600 LABELS python)
+  # The checked-in stubs (clunk/*.pyi) against the built module: mypy's stubtest (Debian's python3-mypy)
+  # compares every name, signature (argument names, kinds, defaults) and property of the stubs with the
+  # module as it imports; stubtest-allowlist.txt holds only pybind11's artefacts, each with its reason.
+  add_test(NAME python_stubs
+           COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python MYPYPATH=${CMAKE_BINARY_DIR}/python
+                   MYPY_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/mypy_cache PYTHONDONTWRITEBYTECODE=1
+                   ${Python3_EXECUTABLE} -m mypy.stubtest --mypy-config-file ${CMAKE_CURRENT_SOURCE_DIR}/stubtest.ini
+                   --allowlist ${CMAKE_CURRENT_SOURCE_DIR}/stubtest-allowlist.txt clunk
+           WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(python_stubs PROPERTIES TIMEOUT 300 LABELS python)
 endif()
