@@ -14,6 +14,10 @@ numerical trouble, with the messages the command line prints. The GIL is release
 The tutorial is doc/python.md.
 """
 
+import ast
+import functools
+import inspect
+import re
 import sys
 
 try:  # the native module needs both; without them its import fails with a bare "initialization failed"
@@ -39,6 +43,50 @@ InputError.__doc__ = "Bad input (a scene field, a parameter path or value, an op
 NumericalError.__doc__ = "Valid input met numerical trouble (an event storm, a work cap, a non-finite state)."
 
 from . import _clunk
+
+
+def _doc_signature(native):
+    """The inspect.Signature of a pybind11 function or method, read from the first line of its docstring,
+    'name(arg: type = default, ...) -> type' (pybind11 gives its callables no signature that inspect reads).
+    Defaults are the reprs pybind11 prints; unnamed arguments (argN) are positional-only."""
+    line = native.__doc__.split("\n", 1)[0]
+    tree = ast.parse(f"def {line}: pass").body[0]
+    a, params = tree.args, []
+    P = inspect.Parameter
+
+    def add(args, kind, defaults=()):
+        defaults = [P.empty] * (len(args) - len(defaults)) + [ast.literal_eval(d) if d is not None else P.empty for d in defaults]
+        for arg, default in zip(args, defaults):
+            k = P.POSITIONAL_ONLY if re.fullmatch(r"arg\d+", arg.arg) else kind
+            params.append(P(arg.arg, k, default=default, annotation=ast.unparse(arg.annotation) if arg.annotation else P.empty))
+
+    add(a.args, P.POSITIONAL_OR_KEYWORD, a.defaults)
+    add(a.kwonlyargs, P.KEYWORD_ONLY, a.kw_defaults)
+    return inspect.Signature(params, return_annotation=ast.unparse(tree.returns) if tree.returns else P.empty)
+
+
+def _signed(native, module="clunk", qualname=None):
+    """native (a pybind11 callable) behind a Python function with its signature (_doc_signature), so that
+    inspect.signature, help() and IDEs show its argument names and defaults; the call is native's."""
+
+    @functools.wraps(native)
+    def call(*args, **kwargs):
+        return native(*args, **kwargs)
+
+    call.__signature__ = _doc_signature(native)
+    call.__module__ = module
+    call.__qualname__ = qualname or native.__name__
+    return call
+
+
+simulate, modes, load_scene, parse_scene, paper_scene, parse_assignment = (
+    _signed(f) for f in (simulate, modes, load_scene, parse_scene, paper_scene, parse_assignment)
+)
+for _cls in (Scene, Solution):  # their public methods, in place (clunk._clunk.Scene is clunk.Scene)
+    for _name, _method in list(vars(_cls).items()):
+        if not _name.startswith("_") and type(_method).__name__ == "instancemethod":
+            setattr(_cls, _name, _signed(_method, _clunk.__name__, f"{_cls.__name__}.{_name}"))
+del _cls, _name, _method
 
 
 def _events_frame(self):
