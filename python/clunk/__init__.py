@@ -45,23 +45,52 @@ NumericalError.__doc__ = "Valid input met numerical trouble (an event storm, a w
 from . import _clunk
 
 
+class _NativeDefault:
+    """A default that pybind11 prints without a Python literal (an enum: '<Solver.exact: 0>'), shown as printed."""
+
+    def __init__(self, text):
+        self.text = text
+
+    def __repr__(self):
+        return self.text
+
+
 def _doc_signature(native):
     """The inspect.Signature of a pybind11 function or method, read from the first line of its docstring,
     'name(arg: type = default, ...) -> type' (pybind11 gives its callables no signature that inspect reads).
-    Defaults are the reprs pybind11 prints; unnamed arguments (argN) are positional-only."""
-    line = native.__doc__.split("\n", 1)[0]
+    Defaults are the values pybind11 prints; unnamed arguments (argN) are positional-only."""
+    printed = []  # defaults printed as '<...>', replaced by a name so that the line parses
+
+    def hold(m):
+        printed.append(m.group())
+        return f"_printed_{len(printed) - 1}"
+
+    line = re.sub(r"(?<== )<[^<>]*>", hold, native.__doc__.split("\n", 1)[0])
     tree = ast.parse(f"def {line}: pass").body[0]
-    a, params = tree.args, []
-    P = inspect.Parameter
+    a, params, P = tree.args, [], inspect.Parameter
 
-    def add(args, kind, defaults=()):
-        defaults = [P.empty] * (len(args) - len(defaults)) + [ast.literal_eval(d) if d is not None else P.empty for d in defaults]
-        for arg, default in zip(args, defaults):
-            k = P.POSITIONAL_ONLY if re.fullmatch(r"arg\d+", arg.arg) else kind
-            params.append(P(arg.arg, k, default=default, annotation=ast.unparse(arg.annotation) if arg.annotation else P.empty))
+    def value(node):
+        if node is None:
+            return P.empty
+        if isinstance(node, ast.Name) and node.id.startswith("_printed_"):
+            return _NativeDefault(printed[int(node.id[len("_printed_"):])])
+        return ast.literal_eval(node)
 
-    add(a.args, P.POSITIONAL_OR_KEYWORD, a.defaults)
-    add(a.kwonlyargs, P.KEYWORD_ONLY, a.kw_defaults)
+    def add(arg, kind, default=None):
+        kind = P.POSITIONAL_ONLY if kind == P.POSITIONAL_OR_KEYWORD and re.fullmatch(r"arg\d+", arg.arg) else kind
+        note = ast.unparse(arg.annotation) if arg.annotation else P.empty
+        params.append(P(arg.arg, kind, default=value(default), annotation=note))
+
+    positional = a.posonlyargs + a.args
+    defaults = [None] * (len(positional) - len(a.defaults)) + a.defaults
+    for i, (arg, default) in enumerate(zip(positional, defaults)):
+        add(arg, P.POSITIONAL_ONLY if i < len(a.posonlyargs) else P.POSITIONAL_OR_KEYWORD, default)
+    if a.vararg:
+        add(a.vararg, P.VAR_POSITIONAL)
+    for arg, default in zip(a.kwonlyargs, a.kw_defaults):
+        add(arg, P.KEYWORD_ONLY, default)
+    if a.kwarg:
+        add(a.kwarg, P.VAR_KEYWORD)
     return inspect.Signature(params, return_annotation=ast.unparse(tree.returns) if tree.returns else P.empty)
 
 

@@ -94,3 +94,26 @@ def test_stub_typed_dicts_have_the_runtime_keys():
     assert unlabelled and all(list(i) == td["_Impact"][: len(i)] for i in unlabelled)
     assert list(modes) == td["_Modes"]
     assert list(modes["damped"][0]) == td["_DampedMode"]
+
+
+class Native:
+    """A stand-in for a pybind11 callable: only its docstring matters to _doc_signature."""
+
+    def __init__(self, doc):
+        self.__doc__ = doc
+
+
+def test_doc_signature_reads_what_pybind11_prints():
+    sig = clunk._doc_signature(Native(
+        "f(arg0: int, /, a: float, b: str = '<string>', *args, c: Solver = <Solver.exact: 0>, "
+        "d: List[str] = [], e: Optional[int] = None, **kwargs) -> dict\n\nThe docstring."))
+    assert [(p.name, p.kind) for p in sig.parameters.values()] == [
+        ("arg0", P.POSITIONAL_ONLY), ("a", P.POSITIONAL_OR_KEYWORD), ("b", P.POSITIONAL_OR_KEYWORD),
+        ("args", P.VAR_POSITIONAL), ("c", P.KEYWORD_ONLY), ("d", P.KEYWORD_ONLY), ("e", P.KEYWORD_ONLY),
+        ("kwargs", P.VAR_KEYWORD)]
+    p = sig.parameters
+    assert p["a"].default is P.empty and p["b"].default == "<string>" and p["d"].default == [] and p["e"].default is None
+    assert repr(p["c"].default) == "<Solver.exact: 0>" and p["c"].annotation == "Solver"
+    assert sig.return_annotation == "dict"
+    # pybind11 names an argument without py::arg argN: positional-only, as pybind11 takes it
+    assert clunk._doc_signature(Native("g(arg0: str) -> None")).parameters["arg0"].kind is P.POSITIONAL_ONLY
