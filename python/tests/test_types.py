@@ -51,6 +51,18 @@ def test_every_public_function_has_a_signature():
     assert list(inspect.signature(clunk.Solution.impacts).parameters) == ["self", "element", "body"]
 
 
+def test_nothing_public_lacks_a_signature():
+    """A native function added to clunk's namespace, or a method added to Scene/Solution, gets one too."""
+    for name in clunk.__all__:
+        obj = getattr(clunk, name)
+        if inspect.isclass(obj):
+            for attr, member in vars(obj).items():
+                if not attr.startswith("_") and callable(member):
+                    inspect.signature(getattr(obj, attr))
+        elif callable(obj):
+            inspect.signature(obj)
+
+
 def test_the_signed_functions_call_the_native_ones():
     scene = clunk.paper_scene()
     a = clunk.simulate(scene=scene, t_end=0.2)
