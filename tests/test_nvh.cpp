@@ -193,6 +193,7 @@ TEST_CASE("[vehicle]: an unknown body or a wheel radius not finite and > 0 is on
   CHECK(message("[vehicle]\nbody = \"truck\"\nwheel_radius = 0.3\n") == "v.toml: vehicle.body: names no inertia: 'truck'");
   CHECK(message("[vehicle]\nbody = \"car\"\nwheel_radius = 0.0\n") == "v.toml: vehicle.wheel_radius: must be > 0 (m)");
   CHECK(message("[vehicle]\nbody = \"car\"\nwheel_radius = -0.3\n") == "v.toml: vehicle.wheel_radius: must be > 0 (m)");
+  CHECK(message("[vehicle]\nbody = \"car\"\nwheel_radius = 1e308\n") == "v.toml: vehicle.wheel_radius: must be <= 100 (m)");
   CHECK(message("[vehicle]\nbody = \"car\"\nwheel_radius = nan\n") == "v.toml: vehicle.wheel_radius: must be finite");
   CHECK(message("[vehicle]\nbody = \"car\"\nwheel_radius = inf\n") == "v.toml: vehicle.wheel_radius: must be finite");
   CHECK(message("[vehicle]\nbody = \"car\"\n") == "v.toml: vehicle.wheel_radius: is required");

@@ -347,6 +347,8 @@ Scene scene_from_toml(const toml::table& root, const std::string& source, Initia
     v.body = inertia_index(r, inertias, "vehicle.body", r.required_string(*t, "vehicle", "body"));
     v.wheel_radius_m = r.required_number(*t, "vehicle", "wheel_radius");
     if (!(v.wheel_radius_m > 0.0)) r.fail("vehicle.wheel_radius", "must be > 0 (m)");
+    // A bound far above any wheel, so that a * r and its jerk stay finite for every resolvable state.
+    if (v.wheel_radius_m > 100.0) r.fail("vehicle.wheel_radius", "must be <= 100 (m)");
     sc.vehicle = v;
   }
   if (const toml::node* mp = root.get("map")) {
