@@ -133,7 +133,7 @@ check signal-given 0 "" -- "$clunk" signal "$tmp/sig.csv" --column alpha_J3_rad_
 check signal-column 2 "no column 'nope'" -- "$clunk" signal "$tmp/sig.csv" --column nope
 printf 't_s,a\n0,1\n0.2,2\n0.1,3\n' >"$tmp/bad.csv"
 check signal-order 2 "bad.csv: line 4, column 1: time must increase (0.1 after 0.2)" -- "$clunk" signal "$tmp/bad.csv" --column a
-# Issue 8, item 6: every numeric flag strict and finite; output size estimated before starting; BDF steps capped.
+# Every numeric flag strict and finite; output size estimated before starting; BDF steps capped.
 check rate-nan 2 "command line: --rate: 'nan' must be finite" -- "$clunk" simulate --csv "$tmp/n.csv" --rate nan
 check rate-huge 2 "--rate: output size: the CSV would be about 384000000001536 bytes (500000000002 rows x 32 columns), above --max-output-bytes 1073741824" -- "$clunk" simulate --csv "$tmp/n.csv" --rate 1e12
 check rate-1e8 2 "above --max-output-bytes 1073741824" -- "$clunk" simulate --csv "$tmp/n.csv" --rate 1e8
